@@ -1,0 +1,84 @@
+"""The interface between the behavioural logic / agent and the MPC (Local Planner).
+
+The agent builds one controller per vehicle (``build once``) and calls
+``step`` every Ts with a :class:`MpcReference`; the controller returns a
+:class:`ControlResult`. States use the rear-axle reference point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from avp_sumo.control.config import ModeWeights
+from avp_sumo.planning.path import Path
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleState:
+    """State of the kinematic single-track model.
+
+    x, y: rear-axle centre (m); theta: heading (rad, CCW from east);
+    v: speed (m/s, negative when reversing); delta: front-wheel steering angle
+    (rad, positive = left); a: current longitudinal acceleration (m/s², kept for
+    the jerk constraint).
+    """
+
+    x: float
+    y: float
+    theta: float
+    v: float = 0.0
+    delta: float = 0.0
+    a: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Obstacle:
+    """An obstacle as the MPC sees it: footprint centre (m), heading (rad), size (m), speed (m/s)."""
+
+    x: float
+    y: float
+    heading: float
+    length: float
+    width: float
+    speed: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class MpcReference:
+    """Everything that changes from step to step.
+
+    ``path``: the reference path; ``path_index``: a hint for the projection;
+    ``weights``: the Table II column of the current FSM mode; ``v_des``
+    (m/s, signed); ``target``: (x_tar, y_tar, θ_tar) for the target-pose terms
+    (used when the mode's Q1..Q3 are non-zero); ``leader``: for the ACC
+    potential, (gap along the path in m, leader speed in m/s) or None;
+    ``obstacles``: nearby obstacles for P_o; ``lane_width`` (m) for P_L.
+    """
+
+    path: Path
+    weights: ModeWeights
+    v_des: float
+    lane_width: float
+    target: tuple[float, float, float] | None = None
+    leader: tuple[float, float] | None = None
+    obstacles: tuple[Obstacle, ...] = field(default_factory=tuple)
+    path_index: int | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class ControlResult:
+    """The first control move and its diagnostics.
+
+    ``a`` (m/s²) and ``w_delta`` (rad/s) are applied over the next Ts;
+    ``predicted`` is the (Hp+1, 5) predicted state trajectory [x, y, θ, v, δ];
+    ``fallback`` is True when the solve failed and comfortable braking was applied.
+    """
+
+    a: float
+    w_delta: float
+    predicted: np.ndarray
+    solve_time_s: float
+    fallback: bool = False
+    status: str = "ok"

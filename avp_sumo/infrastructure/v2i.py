@@ -1,0 +1,146 @@
+"""The V2I drop-off message: the only information the ego receives (paper section II).
+
+This module holds the data model only and imports no SUMO code; the message
+is *built* from a SUMO scenario by :mod:`avp_sumo.infrastructure.netreader`.
+
+Contents, as in the paper's minimal list:
+
+* lane width and bay dimensions;
+* position and orientation of the bays assigned to the vehicle;
+* the waypoint map: nodes with position and heading (lane starts and ends at
+  junctions, bay access points on the aisles, the drop-off);
+* the waypoints associated with 4-way intersections;
+* a mandatory-stop flag per node (set on the junction-entry node before a
+  stop line);
+* and, for the left-turn penalty of eq. (1), which waypoints lie on the
+  external perimeter.
+
+All coordinates are in the internal frame (m, x east, y north, heading in rad
+CCW from east).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from avp_sumo.errors import ScenarioError
+from avp_sumo.geometry import Pose
+
+
+@dataclass(frozen=True, slots=True)
+class Waypoint:
+    """A node of the waypoint map: position (m), heading (rad) and the paper's flags."""
+
+    id: int
+    x: float
+    y: float
+    heading: float
+    stop: bool = False  # mandatory stop before the junction this node leads into
+    perimeter: bool = False  # lies on the lot's external perimeter road
+
+    @property
+    def pose(self) -> Pose:
+        return Pose(self.x, self.y, self.heading)
+
+
+@dataclass(frozen=True, slots=True)
+class Bay:
+    """An assigned parking bay.
+
+    ``x``, ``y``: centre of the bay rectangle (m); ``heading``: the heading of a
+    car parked nose-in, i.e. pointing from the aisle into the bay (rad);
+    ``width`` across, ``length`` along ``heading`` (m). ``access_node`` is the
+    id of the waypoint on the adjacent aisle lane from which the bay is entered
+    (the parking proximity point). ``id`` is ``"parkingAreaId:spaceIndex"``.
+    """
+
+    id: str
+    x: float
+    y: float
+    heading: float
+    width: float
+    length: float
+    access_node: int
+
+    @property
+    def pose(self) -> Pose:
+        return Pose(self.x, self.y, self.heading)
+
+
+@dataclass(frozen=True)
+class V2IMessage:
+    """Everything the infrastructure hands to one AVP vehicle at the drop-off."""
+
+    vehicle_id: str
+    lane_width: float
+    bay_width: float
+    bay_length: float
+    waypoints: tuple[Waypoint, ...]
+    four_way: tuple[int, ...]  # ids of waypoints that belong to 4-way intersections
+    bays: tuple[Bay, ...]  # the assigned bays, in the infrastructure's order
+    drop_off_node: int  # the waypoint where the vehicle is handed over
+
+    def __post_init__(self) -> None:
+        n = len(self.waypoints)
+        for i, w in enumerate(self.waypoints):
+            if w.id != i:
+                raise ScenarioError(f"V2I message: waypoint at index {i} has id {w.id}")
+        for b in self.bays:
+            if not 0 <= b.access_node < n:
+                raise ScenarioError(f"V2I message: bay {b.id} names unknown access node {b.access_node}")
+        if not 0 <= self.drop_off_node < n:
+            raise ScenarioError(f"V2I message: unknown drop-off node {self.drop_off_node}")
+        if not self.bays:
+            raise ScenarioError(f"V2I message for vehicle {self.vehicle_id!r} has no assigned bay")
+
+    @property
+    def drop_off(self) -> Pose:
+        return self.waypoints[self.drop_off_node].pose
+
+    def bay(self, bay_id: str) -> Bay:
+        for b in self.bays:
+            if b.id == bay_id:
+                return b
+        raise KeyError(bay_id)
+
+    # -- serialisation -------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["waypoints"] = [asdict(w) for w in self.waypoints]
+        d["bays"] = [asdict(b) for b in self.bays]
+        d["four_way"] = list(self.four_way)
+        return d
+
+    def to_json(self, indent: int | None = 2) -> str:
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> V2IMessage:
+        try:
+            return V2IMessage(
+                vehicle_id=str(d["vehicle_id"]),
+                lane_width=float(d["lane_width"]),
+                bay_width=float(d["bay_width"]),
+                bay_length=float(d["bay_length"]),
+                waypoints=tuple(Waypoint(**w) for w in d["waypoints"]),
+                four_way=tuple(int(i) for i in d["four_way"]),
+                bays=tuple(Bay(**b) for b in d["bays"]),
+                drop_off_node=int(d["drop_off_node"]),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ScenarioError(f"malformed V2I message: {exc}") from None
+
+    @staticmethod
+    def from_json(text: str) -> V2IMessage:
+        try:
+            return V2IMessage.from_dict(json.loads(text))
+        except json.JSONDecodeError as exc:
+            raise ScenarioError(f"malformed V2I message JSON: {exc}") from None
+
+
+def heading_difference(a: float, b: float) -> float:
+    """Signed difference b − a wrapped to [-pi, pi) (rad)."""
+    return (b - a + math.pi) % (2.0 * math.pi) - math.pi

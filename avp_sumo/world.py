@@ -1,0 +1,58 @@
+"""The world snapshot: what the SUMO bridge (or a test world) tells the sensor model.
+
+It is ground truth; the sensor model decides what the ego actually perceives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class WorldSnapshot:
+    """Every other vehicle at one instant, as parallel read-only numpy arrays of length N.
+
+    ``x``, ``y``: footprint centre (m, internal frame); ``heading`` (rad, CCW
+    from east); ``length``, ``width`` (m); ``speed`` (m/s, signed along
+    heading); ``parked``: True for cars standing in a parking bay. ``ids`` are
+    opaque strings (SUMO ids), used only for bookkeeping, never for decisions.
+    """
+
+    t: float
+    ids: tuple[str, ...]
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+    speed: np.ndarray
+    parked: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.ids)
+        for name in ("x", "y", "heading", "length", "width", "speed", "parked"):
+            dtype = bool if name == "parked" else float
+            arr = np.ascontiguousarray(getattr(self, name), dtype=dtype)
+            if arr.shape != (n,):
+                raise ValueError(f"WorldSnapshot.{name} has shape {arr.shape}, expected ({n},)")
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def without(self, vehicle_id: str) -> WorldSnapshot:
+        """The snapshot minus one vehicle (the ego itself)."""
+        if vehicle_id not in self.ids:
+            return self
+        keep = np.array([i != vehicle_id for i in self.ids])
+        return WorldSnapshot(self.t, tuple(i for i in self.ids if i != vehicle_id),
+                             self.x[keep], self.y[keep], self.heading[keep], self.length[keep],
+                             self.width[keep], self.speed[keep], self.parked[keep])
+
+    @staticmethod
+    def empty(t: float = 0.0) -> WorldSnapshot:
+        z = np.zeros(0)
+        return WorldSnapshot(t, (), z, z, z, z, z, z, np.zeros(0, dtype=bool))
