@@ -1,0 +1,77 @@
+"""The Global Planner's output: the chosen bay, the node route and the geometric path.
+
+This is what the behavioural logic and the Local Planner consume.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from avp_sumo.infrastructure.v2i import Bay
+from avp_sumo.planning.path import Path
+
+TurnKind = Literal["left", "right", "straight"]
+
+
+@dataclass(frozen=True, eq=False)
+class JunctionCrossing:
+    """One junction traversal along the route.
+
+    ``s_entry``/``s_exit``: path arc length (m) at the junction-entry node (the
+    stop line) and at the exit node; ``entry_node``/``exit_node``: waypoint ids;
+    ``turn``: the manoeuvre; ``stop``: the entry node carries the mandatory-stop
+    flag; ``four_way``: the junction is a 4-way intersection; ``area``: (k, 2)
+    polygon (m) of the crossing area (the junction box, counter-clockwise).
+    """
+
+    s_entry: float
+    s_exit: float
+    entry_node: int
+    exit_node: int
+    turn: TurnKind
+    stop: bool
+    four_way: bool
+    area: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A route from the vehicle to a bay's access (proximity) node.
+
+    ``route_nodes``: waypoint ids from the first route node to the bay's access
+    node; ``node_s``: path arc length (m) at each of those nodes; ``cost``: the
+    Dijkstra cost of eq. (1); ``length``: geometric path length (m);
+    ``connection_s``: the path starts with a connection manoeuvre that ends at
+    this arc length (0 when there is none); ``junctions``: the junction
+    crossings in path order.
+    """
+
+    bay: Bay
+    route_nodes: tuple[int, ...]
+    node_s: tuple[float, ...]
+    cost: float
+    length: float
+    path: Path
+    junctions: tuple[JunctionCrossing, ...] = field(default_factory=tuple)
+    connection_s: float = 0.0
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready summary, as printed by ``avp-sumo plan``."""
+        return {
+            "bay": self.bay.id,
+            "route_nodes": list(self.route_nodes),
+            "cost": self.cost,
+            "length_m": self.length,
+            "path": self.path.as_rows(),
+        }
+
+
+@dataclass(frozen=True)
+class Unreachable:
+    """No assigned bay can be reached; ``reason`` says why (one line)."""
+
+    reason: str
+    blocked_arcs: tuple[tuple[int, int], ...] = ()
