@@ -1,0 +1,230 @@
+"""Global Planner: Dijkstra to the assigned bays, geometric path, global-in-the-loop.
+
+Paper section III. Input: the V2I message only. The planner is built once per
+vehicle (graph, arc geometry) and then queried:
+
+* :meth:`GlobalPlanner.plan` — Dijkstra (scipy.sparse.csgraph) from a start
+  node to every assigned bay's access node; the chosen bay minimises the
+  route cost of eq. (1) (with k2 = 0 this is the route length, the paper's
+  choice in section VI). The path joins the arcs' geometry.
+* :meth:`GlobalPlanner.replan` — global-in-the-loop (section III-C): given the
+  jam position and the ego pose, block the arc closest to the jam, re-run
+  Dijkstra to the remaining bays and generate a connection manoeuvre from the
+  current pose onto the new route: forward (Dubins) where feasible, else a
+  Reeds–Shepp curve that may reverse (the backward-turn connection of
+  Fig. 6). Returns :class:`~avp_sumo.planning.plan.Unreachable` when no bay
+  can be reached.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from avp_sumo.config import VehicleConfig
+from avp_sumo.errors import UnreachableError
+from avp_sumo.geometry import Pose
+from avp_sumo.infrastructure.v2i import Bay, V2IMessage
+from avp_sumo.planning.config import PlannerConfig
+from avp_sumo.planning.curves import CurvePath
+from avp_sumo.planning.dubins import dubins_shortest
+from avp_sumo.planning.graph import WaypointGraph
+from avp_sumo.planning.path import Path
+from avp_sumo.planning.plan import JunctionCrossing, Plan, Unreachable
+from avp_sumo.planning.reeds_shepp import reeds_shepp_all
+
+REVERSE_FACTOR = 2.0  # a metre driven backwards costs this many forward metres
+CUSP_COST = 5.0  # m-equivalent per change of direction
+
+
+class GlobalPlanner:
+    """Graph search and path generation for one vehicle's V2I message."""
+
+    def __init__(self, msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig | None = None) -> None:
+        self.msg = msg
+        self.vehicle = vehicle
+        self.cfg = cfg or PlannerConfig()
+        self.graph = WaypointGraph(msg, vehicle, self.cfg)
+        self.blocked: set[tuple[int, int]] = set()
+        self.excluded_bays: set[str] = set()
+        self._road_tree: cKDTree | None = None
+
+    # -- nominal planning -------------------------------------------------------------
+    def plan(self, start_node: int | None = None, bays: tuple[Bay, ...] | None = None) -> Plan | Unreachable:
+        """Best route from ``start_node`` (default: the drop-off) to one of ``bays``."""
+        start = self.msg.drop_off_node if start_node is None else start_node
+        candidates = tuple(b for b in (bays if bays is not None else self.msg.bays)
+                           if b.id not in self.excluded_bays)
+        if not candidates:
+            return Unreachable("no assigned bay is left", tuple(sorted(self.blocked)))
+        dist, pred = dijkstra(self.graph.csr(self.blocked), directed=True, indices=start,
+                              return_predecessors=True)
+        best: tuple[float, int, Bay] | None = None
+        for order, b in enumerate(candidates):
+            c = float(dist[b.access_node])
+            if math.isfinite(c) and (best is None or (c, order) < (best[0], best[1])):
+                best = (c, order, b)
+        if best is None:
+            names = ", ".join(b.id for b in candidates)
+            return Unreachable(f"no assigned bay ({names}) is reachable from node {start}",
+                               tuple(sorted(self.blocked)))
+        cost, _, bay = best
+        nodes = _walk(pred, start, bay.access_node)
+        return self._assemble(nodes, bay, cost)
+
+    def plan_or_raise(self, start_node: int | None = None) -> Plan:
+        """:meth:`plan`, raising :class:`UnreachableError` instead of returning Unreachable."""
+        p = self.plan(start_node)
+        if isinstance(p, Unreachable):
+            raise UnreachableError(f"vehicle {self.msg.vehicle_id!r}: {p.reason}")
+        return p
+
+    def _route_path(self, nodes: list[int]) -> tuple[Path, list[float]]:
+        g = self.graph
+        if len(nodes) == 1:
+            w = self.msg.waypoints[nodes[0]]
+            ahead = w.pose.to_world(0.01, 0.0)
+            p = Path(np.array([w.x, ahead[0]]), np.array([w.y, ahead[1]]), np.full(2, w.heading), np.zeros(2),
+                     np.ones(2), np.array([0.0, 0.01]))
+            return p, [0.0]
+        parts = [g.arc_path(a, b) for a, b in zip(nodes[:-1], nodes[1:], strict=True)]
+        node_s = [0.0]
+        for p in parts:
+            node_s.append(node_s[-1] + p.length)
+        return Path.concatenate(parts), node_s
+
+    def _assemble(self, nodes: list[int], bay: Bay, cost: float, connection: Path | None = None) -> Plan:
+        path, node_s = self._route_path(nodes)
+        conn_s = 0.0
+        if connection is not None and connection.length > 1e-6:
+            conn_s = connection.length
+            path = Path.concatenate([connection, path])
+            node_s = [s + conn_s for s in node_s]
+        junctions = []
+        g = self.graph
+        for i, (a, b) in enumerate(zip(nodes[:-1], nodes[1:], strict=True)):
+            arc = g.arc(a, b)
+            if not arc.crossing:
+                continue
+            jn = g.junctions[g.node_junction[a]]
+            junctions.append(JunctionCrossing(
+                s_entry=node_s[i], s_exit=node_s[i + 1], entry_node=a, exit_node=b, turn=arc.kind,
+                stop=self.msg.waypoints[a].stop, four_way=jn.four_way, area=jn.area))
+        return Plan(bay=bay, route_nodes=tuple(nodes), node_s=tuple(node_s), cost=float(cost),
+                    length=path.length, path=path, junctions=tuple(junctions), connection_s=conn_s)
+
+    # -- global-in-the-loop --------------------------------------------------------------
+    def block_near(self, x: float, y: float, radius: float = 6.0) -> tuple[int, int] | None:
+        """Block the arc closest to (x, y) (m); returns it, or None if no arc is near."""
+        near = self.graph.arcs_near(x, y, radius)
+        for _, arc in near:
+            if (arc.j, arc.k) not in self.blocked:
+                self.blocked.add((arc.j, arc.k))
+                return (arc.j, arc.k)
+        return None
+
+    def replan(self, pose: Pose, jam_xy: tuple[float, float]) -> Plan | Unreachable:
+        """Global-in-the-loop: block the arc nearest the jam, re-route, connect from ``pose``.
+
+        ``pose`` is the ego's rear-axle pose. The connection may end at any
+        node within ``connection_max_length`` from which a remaining bay is
+        reachable; the cost is the manoeuvre (reverse metres and cusps
+        penalised) plus the eq.-(1) cost to go. A bay whose access node is at
+        the jam is no longer a candidate.
+        """
+        blocked = self.block_near(*jam_xy)
+        if blocked is not None:
+            # a bay whose access node is the blocked arc's head sits at the jam: drop it
+            for b in self.msg.bays:
+                if b.access_node == blocked[1] and _dist(self.msg.waypoints[b.access_node], jam_xy) < 8.0:
+                    self.excluded_bays.add(b.id)
+        return self.connect(pose, jam_xy)
+
+    def connect(self, pose: Pose, avoid_xy: tuple[float, float] | None = None) -> Plan | Unreachable:
+        """Best (connection manoeuvre + route) from an arbitrary pose to the remaining bays."""
+        candidates = tuple(b for b in self.msg.bays if b.id not in self.excluded_bays)
+        if not candidates:
+            return Unreachable("no assigned bay is left", tuple(sorted(self.blocked)))
+        csr = self.graph.csr(self.blocked)
+        targets = np.array([b.access_node for b in candidates])
+        # cost-to-go from every node to each bay: Dijkstra on the reversed graph
+        dist_all, pred_all = dijkstra(csr.T.tocsr(), directed=True, indices=targets, return_predecessors=True)
+        best_row = np.argmin(dist_all, axis=0)
+        to_go = dist_all[best_row, np.arange(self.graph.n)]
+        reachable = np.isfinite(to_go)
+        if not reachable.any():
+            return Unreachable("no assigned bay is reachable after blocking the jam", tuple(sorted(self.blocked)))
+        radius = self.cfg.connection_max_length
+        d = np.hypot(self.graph.xy[:, 0] - pose.x, self.graph.xy[:, 1] - pose.y)
+        cand_nodes = np.nonzero(reachable & (d <= radius))[0]
+        best: tuple[float, int, Path] | None = None
+        r = self.vehicle.r_min
+        for m in cand_nodes[np.argsort(d[cand_nodes])]:
+            goal = self.msg.waypoints[int(m)].pose
+            for curve in self._connection_curves(pose, goal, r):
+                if curve.length > radius:
+                    continue
+                man = self._manoeuvre_cost(curve)
+                total = man + float(to_go[m])
+                if best is not None and total >= best[0]:
+                    continue
+                path = curve.sample(self.cfg.path_spacing)
+                if not self._connection_ok(path, avoid_xy):
+                    continue
+                best = (total, int(m), path)
+        if best is None:
+            return Unreachable("no feasible connection manoeuvre onto a route to a remaining bay",
+                               tuple(sorted(self.blocked)))
+        total, m, conn = best
+        row = int(best_row[m])
+        nodes = [m]
+        pr = pred_all[row]
+        while pr[nodes[-1]] >= 0:
+            nodes.append(int(pr[nodes[-1]]))
+        bay = candidates[row]
+        return self._assemble(nodes, bay, total, connection=conn)
+
+    def _connection_curves(self, a: Pose, b: Pose, r: float) -> list[CurvePath]:
+        out = [dubins_shortest(a, b, r)]
+        out.extend(reeds_shepp_all(a, b, r))
+        return out
+
+    @staticmethod
+    def _manoeuvre_cost(curve: CurvePath) -> float:
+        fwd = sum(s.length for s in curve.segments if s.direction > 0)
+        rev = sum(s.length for s in curve.segments if s.direction < 0)
+        dirs = [s.direction for s in curve.segments if s.length > 1e-9]
+        cusps = sum(1 for p, q in zip(dirs[:-1], dirs[1:], strict=True) if p != q)
+        return fwd + REVERSE_FACTOR * rev + CUSP_COST * cusps
+
+    def _connection_ok(self, path: Path, avoid_xy: tuple[float, float] | None) -> bool:
+        """The manoeuvre stays on the roads and keeps clear of the jam."""
+        if self._road_tree is None:
+            self._road_tree = cKDTree(self.graph.road_samples())
+        # rear axle within the lane band of some lane centreline (either direction)
+        dist, _ = self._road_tree.query(np.column_stack([path.x, path.y]))
+        if np.any(dist > 0.5 * self.msg.lane_width + 0.3):
+            return False
+        if avoid_xy is not None:
+            # keep the whole body (front bumper reach) away from the jam
+            reach = self.vehicle.rear_to_front_bumper + 2.0
+            if np.any(np.hypot(path.x - avoid_xy[0], path.y - avoid_xy[1]) < reach):
+                return False
+        return True
+
+
+def _walk(pred: np.ndarray, start: int, goal: int) -> list[int]:
+    nodes = [goal]
+    while nodes[-1] != start:
+        p = int(pred[nodes[-1]])
+        if p < 0:
+            raise RuntimeError("broken predecessor chain")
+        nodes.append(p)
+    return nodes[::-1]
+
+
+def _dist(w: object, xy: tuple[float, float]) -> float:
+    return math.hypot(w.x - xy[0], w.y - xy[1])  # type: ignore[attr-defined]

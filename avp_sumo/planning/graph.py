@@ -1,0 +1,284 @@
+"""The waypoint graph: adjacency from the paper's criterion, arc weights of eq. (1).
+
+Paper section III-A: nodes j and k are joined by an arc j → k iff
+
+1. x_k > 0 in the frame with origin at j and x axis along j's heading, and
+2. no other node with j's orientation lies between j and k.
+
+Read literally, every node ahead would be joined to j. We interpret the
+criterion so that arcs follow lanes and the junction turns a car can drive:
+
+* **Straight arcs.** k has j's orientation (within ``heading_tol_deg``) and lies
+  on j's lane line (|y_k| ≤ ``lane_tol``): j → k iff k is the *nearest* such node
+  ahead (condition 2 along the lane line). This joins consecutive nodes of a
+  lane and, across a junction, a lane end to the straight continuation.
+* **Turn arcs.** k's heading differs from j's by ±90° (within tolerance), k lies
+  on the matching side (left turn: y_k > 0, right turn: y_k < 0), x_k > 0, the
+  distance |jk| ≤ ``max_turn_span``, and no node with j's orientation lies on
+  j's lane line between j and k (condition 2: only the last node before a
+  junction, its stop line, can turn). Among the candidates of one turn sense,
+  the nearest one is the junction exit (the first node after the turn).
+  Heading changes of 180° (U-turns) are never arcs.
+
+Weights (eq. 1): W = k1·L + k2·S with L the geometric arc length (m) and S = 1
+for a left turn unless both ends lie on the external perimeter, else 0.
+
+Junction crossings (used by the behavioural logic) are the turn arcs and the
+straight arcs leaving a node that also has turn arcs; the nodes they join are
+clustered into junctions, and each junction's crossing area is the convex hull
+of its nodes grown by half a lane width.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy.sparse import csr_matrix
+
+from avp_sumo.config import VehicleConfig
+from avp_sumo.geometry import Pose
+from avp_sumo.infrastructure.v2i import V2IMessage
+from avp_sumo.planning.config import PlannerConfig
+from avp_sumo.planning.curves import CurvePath, Segment
+from avp_sumo.planning.dubins import dubins_shortest
+from avp_sumo.planning.path import Path
+
+ArcKind = Literal["straight", "left", "right"]
+
+
+@dataclass(frozen=True, slots=True)
+class Arc:
+    """A directed arc j → k with its geometric length (m), kind, and eq.-(1) weight."""
+
+    j: int
+    k: int
+    kind: ArcKind
+    length: float
+    weight: float
+    crossing: bool  # traverses a junction
+
+
+@dataclass(frozen=True, eq=False)
+class Junction:
+    """A junction of the waypoint map: member node ids and crossing-area polygon (m)."""
+
+    nodes: tuple[int, ...]
+    area: np.ndarray  # (k, 2), counter-clockwise
+    four_way: bool
+
+
+def turn_curve(a: Pose, b: Pose, r_min: float) -> CurvePath:
+    """The junction-turn curve from entry pose ``a`` to exit pose ``b``.
+
+    For a ±90° turn: a straight, a circular arc tangent to both lane lines of
+    the largest radius that fits (≥ r_min), and a straight — the path keeps to
+    the lane lines and stays inside the quarter box spanned by the two lanes,
+    so it never invades the opposite lane. Other geometries fall back to the
+    shortest Dubins curve with radius r_min.
+    """
+    u, v = a.to_local(b.x, b.y)
+    dth = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
+    if abs(abs(dth) - math.pi / 2) < math.radians(3.0) and u > 0 and v * dth > 0:
+        r = min(u, abs(v))
+        if r >= r_min - 1e-9:
+            kind = "L" if dth > 0 else "R"
+            segs = (Segment("S", u - r, 1), Segment(kind, r * abs(dth), 1), Segment("S", abs(v) - r, 1))
+            return CurvePath(start=a, segments=segs, radius=r, word=f"S{kind}S")
+    return dubins_shortest(a, b, r_min)
+
+
+def straight_path(a: Pose, b: Pose, spacing: float, direction: int = 1) -> Path:
+    """Straight path from a to b, heading fixed at a's heading, samples ≤ spacing apart."""
+    d = math.hypot(b.x - a.x, b.y - a.y)
+    n = max(2, int(math.ceil(d / spacing)) + 1)
+    t = np.linspace(0.0, 1.0, n)
+    return Path(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), np.full(n, a.theta), np.zeros(n),
+                np.full(n, float(direction)), t * d)
+
+
+class WaypointGraph:
+    """Adjacency, weights and arc geometry of one V2I waypoint map. Built once per vehicle."""
+
+    def __init__(self, msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig) -> None:
+        self.msg = msg
+        self.cfg = cfg
+        self.r_min = vehicle.r_min
+        wps = msg.waypoints
+        self.n = len(wps)
+        self.xy = np.array([[w.x, w.y] for w in wps], dtype=float).reshape(-1, 2)
+        self.heading = np.array([w.heading for w in wps], dtype=float)
+        self.perimeter = np.array([w.perimeter for w in wps], dtype=bool)
+        self.arcs: list[Arc] = []
+        self.arc_index: dict[tuple[int, int], int] = {}
+        self._curves: dict[tuple[int, int], CurvePath | None] = {}
+        self._paths: dict[tuple[int, int], Path] = {}
+        self._build()
+        self._weights = np.array([a.weight for a in self.arcs])
+        self._rows = np.array([a.j for a in self.arcs], dtype=np.int64)
+        self._cols = np.array([a.k for a in self.arcs], dtype=np.int64)
+        self.junctions, self.node_junction = self._cluster_junctions()
+
+    # -- construction ------------------------------------------------------------------
+    def _build(self) -> None:
+        cfg = self.cfg
+        n = self.n
+        if n == 0:
+            return
+        tol = math.radians(cfg.heading_tol_deg)
+        c, s = np.cos(self.heading), np.sin(self.heading)
+        dx = self.xy[None, :, 0] - self.xy[:, None, 0]  # [j, k]
+        dy = self.xy[None, :, 1] - self.xy[:, None, 1]
+        u = c[:, None] * dx + s[:, None] * dy  # x_k in j's frame
+        v = -s[:, None] * dx + c[:, None] * dy  # y_k in j's frame
+        dth = (self.heading[None, :] - self.heading[:, None] + np.pi) % (2 * np.pi) - np.pi
+        same = np.abs(dth) < tol
+        on_line = same & (np.abs(v) <= cfg.lane_tol)
+        ahead = u > 1e-6
+        line_ahead = on_line & ahead
+        # nearest same-line node ahead of each j (condition 2 along the lane line)
+        big = np.where(line_ahead, u, np.inf)
+        nearest = np.argmin(big, axis=1)
+        nearest_u = big[np.arange(n), nearest]
+        dist = np.hypot(dx, dy)
+        has_turn = np.zeros(n, dtype=bool)
+        turn_arcs: list[tuple[int, int, ArcKind]] = []
+        for sense, kind in ((1.0, "left"), (-1.0, "right")):
+            cand = (np.abs(dth - sense * np.pi / 2) < tol) & ahead & (sense * v > cfg.lane_tol) \
+                & (dist <= cfg.max_turn_span)
+            # blocked if a node with j's orientation on j's line lies between j and k
+            cand &= u < nearest_u[:, None] - 1e-6
+            dm = np.where(cand, dist, np.inf)
+            best = np.argmin(dm, axis=1)
+            for j in np.nonzero(np.isfinite(dm[np.arange(n), best]))[0]:
+                turn_arcs.append((int(j), int(best[j]), kind))  # type: ignore[arg-type]
+                has_turn[j] = True
+        for j in np.nonzero(np.isfinite(nearest_u))[0]:
+            k = int(nearest[j])
+            self._add_arc(int(j), k, "straight", float(nearest_u[j]), crossing=bool(has_turn[j]))
+        for j, k, kind in turn_arcs:
+            self._add_arc(j, k, kind, None, crossing=True)
+
+    def _add_arc(self, j: int, k: int, kind: ArcKind, length: float | None, crossing: bool) -> None:
+        if kind == "straight":
+            curve = None
+            assert length is not None
+        else:
+            curve = turn_curve(self.msg.waypoints[j].pose, self.msg.waypoints[k].pose, self.r_min)
+            length = curve.length
+        left_penalty = 1.0 if kind == "left" and not (self.perimeter[j] and self.perimeter[k]) else 0.0
+        w = self.cfg.k1 * length + self.cfg.k2 * left_penalty
+        self.arc_index[(j, k)] = len(self.arcs)
+        self.arcs.append(Arc(j, k, kind, float(length), float(w), crossing))
+        self._curves[(j, k)] = curve
+
+    def _cluster_junctions(self) -> tuple[list[Junction], dict[int, int]]:
+        parent = list(range(self.n))
+
+        def find(i: int) -> int:
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for a in self.arcs:
+            if a.crossing:
+                parent[find(a.j)] = find(a.k)
+        groups: dict[int, list[int]] = {}
+        for a in self.arcs:
+            if a.crossing:
+                for i in (a.j, a.k):
+                    groups.setdefault(find(i), [])
+        for i in range(self.n):
+            r = find(i)
+            if r in groups:
+                groups[r].append(i)
+        four = set(self.msg.four_way)
+        junctions: list[Junction] = []
+        node_junction: dict[int, int] = {}
+        half = 0.5 * self.msg.lane_width
+        for members in groups.values():
+            members = sorted(set(members))
+            pts = self.xy[members]
+            area = _grown_hull(pts, half)
+            for i in members:
+                node_junction[i] = len(junctions)
+            junctions.append(Junction(tuple(members), area, any(i in four for i in members)))
+        return junctions, node_junction
+
+    # -- queries ---------------------------------------------------------------------------
+    def csr(self, blocked: frozenset[tuple[int, int]] | set[tuple[int, int]] = frozenset()) -> csr_matrix:
+        """Sparse adjacency with eq.-(1) weights; blocked arcs removed."""
+        w = self._weights
+        keep = np.ones(len(self.arcs), dtype=bool)
+        for jk in blocked:
+            i = self.arc_index.get(jk)
+            if i is not None:
+                keep[i] = False
+        return csr_matrix((w[keep], (self._rows[keep], self._cols[keep])), shape=(self.n, self.n))
+
+    def arc(self, j: int, k: int) -> Arc:
+        return self.arcs[self.arc_index[(j, k)]]
+
+    def arc_path(self, j: int, k: int) -> Path:
+        """The sampled geometric path of arc j → k (cached)."""
+        key = (j, k)
+        p = self._paths.get(key)
+        if p is None:
+            a, b = self.msg.waypoints[j].pose, self.msg.waypoints[k].pose
+            curve = self._curves[key]
+            p = straight_path(a, b, self.cfg.path_spacing) if curve is None else curve.sample(self.cfg.path_spacing)
+            self._paths[key] = p
+        return p
+
+    def arcs_near(self, x: float, y: float, radius: float) -> list[tuple[float, Arc]]:
+        """Arcs whose geometry passes within ``radius`` m of (x, y), nearest first."""
+        out = []
+        for a in self.arcs:
+            pa, pb = self.xy[a.j], self.xy[a.k]
+            # cheap reject by the bounding box of the two nodes (turns stay inside it)
+            if not (min(pa[0], pb[0]) - radius <= x <= max(pa[0], pb[0]) + radius
+                    and min(pa[1], pb[1]) - radius <= y <= max(pa[1], pb[1]) + radius):
+                continue
+            p = self.arc_path(a.j, a.k)
+            d = float(np.min(np.hypot(p.x - x, p.y - y)))
+            if d <= radius:
+                out.append((d, a))
+        out.sort(key=lambda t: (t[0], t[1].j, t[1].k))
+        return out
+
+    def road_samples(self) -> np.ndarray:
+        """(M, 2) points sampled along every arc: the drivable lane centrelines."""
+        pts = [np.column_stack([self.arc_path(a.j, a.k).x, self.arc_path(a.j, a.k).y]) for a in self.arcs]
+        return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+def _grown_hull(pts: np.ndarray, grow: float) -> np.ndarray:
+    """Convex hull of points, each grown into a square of half-side ``grow`` (CCW polygon)."""
+    offs = np.array([[grow, grow], [-grow, grow], [-grow, -grow], [grow, -grow]])
+    cloud = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 2)
+    return _convex_hull(cloud)
+
+
+def _convex_hull(p: np.ndarray) -> np.ndarray:
+    """Andrew's monotone chain; returns the hull counter-clockwise."""
+    pts = sorted(set(map(tuple, np.round(p, 9))))
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float)
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
+            lower.pop()
+        lower.append(q)
+    upper: list[tuple[float, float]] = []
+    for q in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
+            upper.pop()
+        upper.append(q)
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
