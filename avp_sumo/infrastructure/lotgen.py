@@ -598,6 +598,11 @@ def make_lot(params: LotParams, out_dir: str | Path, name: str = "lot",
     ids = [s.id for s in avp]
     if len(set(ids)) != len(ids):
         raise ConfigError(f"duplicate AVP vehicle ids in {ids}")
+    for spec in avp:
+        if not spec.id or spec.id.startswith(("p_", "bg")) or " " in spec.id:
+            raise ConfigError(f"invalid AVP vehicle id {spec.id!r} (non-empty, no spaces, not p_* or bg*)")
+        if not (math.isfinite(spec.depart) and spec.depart >= 0.0):
+            raise ConfigError(f"AVP {spec.id!r}: depart = {spec.depart} must be a finite time >= 0 s")
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
     nod, edg, typ, cfg = _write_net_sources(params, d, name)

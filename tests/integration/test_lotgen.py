@@ -273,3 +273,29 @@ def test_cli_main(tmp_path, capsys):
     assert main([str(tmp_path / "d"), "--aisle-length", "30"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "do not fit in a 30 m aisle block" in err[0]
+
+
+@pytest.mark.parametrize("junction_type", ["priority", "right_before_left", "allway_stop", "priority_stop"])
+def test_junction_types_run_without_warnings(junction_type, tmp_path):
+    import subprocess
+
+    p = LotParams(aisles=3, cross_aisles=3, junction_type=junction_type, arrivals_per_hour=150.0, duration=150.0,
+                  park_time_min=10.0, park_time_max=30.0, seed=2)
+    files = make_lot(p, tmp_path, "jt")
+    net = sumolib.net.readNet(str(files.net))
+    assert {n.getType() for n in net.getNodes() if n.getID() != "entry"} == {junction_type}
+    res = subprocess.run([sumo_binary("sumo"), "-c", str(files.sumocfg), "--end", "300"],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "Warning" not in res.stderr and "Error" not in res.stderr, res.stderr
+
+
+def test_avp_bay_errors(tmp_path):
+    from avp_sumo.errors import ScenarioError
+
+    lay = lot_layout(SMALL)
+    area = next(a for a in lay.areas if a.occupied > 0)
+    with pytest.raises(ScenarioError, match=f"bay '{area.id}:0' is occupied by a parked car"):
+        make_lot(SMALL, tmp_path, "e", avp=[AvpSpec("ego1", 1.0, (f"{area.id}:0",))])
+    with pytest.raises(ScenarioError, match="unknown bay 'pa_nowhere:1'"):
+        make_lot(SMALL, tmp_path, "e", avp=[AvpSpec("ego1", 1.0, ("pa_nowhere:1",))])

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
 from avp_sumo.errors import ConfigError
-from avp_sumo.infrastructure.lotgen import PAPER_PARAMS, LotParams, lot_layout
+from avp_sumo.infrastructure.lotgen import PAPER_PARAMS, AvpSpec, LotParams, lot_layout, make_lot
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
@@ -73,3 +74,15 @@ def test_paper_params():
     assert PAPER_PARAMS.aisles == 4 and PAPER_PARAMS.cross_aisles == 4
     assert PAPER_PARAMS.stop_junctions == ("n1_1",)
     assert 0.7 <= PAPER_PARAMS.occupancy <= 0.8
+
+
+@pytest.mark.parametrize(("avp", "message"), [
+    ([AvpSpec("", 1.0)], "invalid AVP vehicle id ''"),
+    ([AvpSpec("bg1", 1.0)], "invalid AVP vehicle id 'bg1'"),
+    ([AvpSpec("ego1", -1.0)], "AVP 'ego1': depart = -1.0 must be a finite time >= 0 s"),
+    ([AvpSpec("ego1", 1.0), AvpSpec("ego1", 2.0)], "duplicate AVP vehicle ids"),
+])
+def test_invalid_avp_specs(avp, message, tmp_path):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        make_lot(LotParams(), tmp_path, "x", avp=avp)
+    assert not list(tmp_path.iterdir())  # rejected before anything is written
