@@ -38,7 +38,8 @@ Conventions (the V2I reader and the tests rely on them; units m, frame x east, y
   startPos/endPos covering the bays and one ``<space>`` per bay. SUMO 1.28 reports a parked
   car's position as its front bumper at the space's x, y and its compass angle as
   ``(180 - space angle) mod 360``; so a space is written at bay centre +
-  ``(bay_length/2 - 0.25) * u`` (u: unit vector from the aisle into the bay) with space
+  ``(bay_length/2) * u`` (u: unit vector from the aisle into the bay) — SUMO's lot
+  rectangle, which reaches ``length`` back from (x, y), is then exactly the bay — with space
   angle 0 for bays south of the road (car faces south, nose-in) and 180 for bays north.
   Bay ids for ``avp.bays`` are ``"pa_{edge}:{index}"`` with index = order in the file.
 * Occupancy: SUMO gives an arriving car the lowest free space index (checked in
@@ -80,7 +81,7 @@ PARKED_STOP_DURATION = 1_000_000.0  # s: background parked cars never leave in p
 CAR_LENGTH = 4.5
 CAR_WIDTH = 1.8
 CAR_MIN_GAP = 1.0
-FRONT_INSET = 0.25  # m between a parked car's front bumper and the bay's far end
+FRONT_INSET = 0.0  # m between a parked car's front bumper and the bay's far end (SUMO lot = bay)
 
 _DEFAULT_R_MIN = VehicleConfig().r_min
 

@@ -369,8 +369,9 @@ class _LaneGraph:
                     vl = net.getLane(via)  # type: ignore[attr-defined]
                     via_len += vl.getLength()
                     outs = vl.getOutgoing()
-                    via = outs[0].getViaLaneID() if outs and outs[0].getToLane().getFunction() == "internal" \
-                        else ""
+                    # internal lanes can chain (":n_8_0 -> :n_13_0") before the target lane
+                    nxt = outs[0].getToLane().getID() if outs else ""
+                    via = nxt if nxt.startswith(":") else ""
                 self.succ[lid].append((to, via_len))
         self.perimeter_nodes = self._perimeter_junctions(net)
 

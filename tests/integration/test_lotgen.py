@@ -95,14 +95,15 @@ def test_loads_runs_and_parks(which, small_lot, sumo):
     assert libsumo.simulation.getCollidingVehiclesNumber() == 0
 
 
-def test_front_bumper_is_quarter_metre_from_bay_end():
+def test_front_bumper_is_at_the_bay_far_end():
+    """SUMO's lot rectangle (length back from the space x, y) coincides with the bay."""
     layout = lot_layout(PAPER_PARAMS)
     p = PAPER_PARAMS
     for a in layout.areas:
         y_road = a.row * p.spacing
         for s in a.spaces:
             far = y_road - p.lane_width - p.bay_length if a.south else y_road + p.lane_width + p.bay_length
-            assert abs(s.sy - far) == pytest.approx(0.25)
+            assert abs(s.sy - far) == pytest.approx(0.0, abs=1e-9)
             assert s.heading == pytest.approx(-math.pi / 2 if a.south else math.pi / 2)
             assert abs(s.x - s.sx) < 1e-9
 
