@@ -52,12 +52,64 @@ class MpcConfig:
     W_o: float = 10.0  # obstacle APF weight; not in Table II
     weights: WeightTable = field(default_factory=WeightTable)
     solver: str = "osqp"  # "osqp" (RTI/SQP on OSQP, production) or "ipopt" (reference NLP)
+    # --- model ---
+    rk4_substeps: int = 2  # RK4 sub-intervals per Ts inside the MPC
+    # --- Nominal drive (Table II gives Q4 = 0 and W_ACC = 0): see docs/mpc.md ---
+    q4_floor: float = 1.0  # Q4 used when the mode's Q4 is lower and no ACC potential is active
+    steer_feedforward: bool = True  # Q5 penalises δ − atan(L·κ_path) instead of δ
+    # --- APF shapes (docs/mpc.md, docs/apf.png) ---
+    lane_k_border: float = 4.0  # P_L = r(1 + k r⁴), r = offset / (lane_width/2 − half width)
+    lane_min_half_free: float = 0.15  # m, floor of lane_width/2 − half width
+    obs_power: int = 4  # even exponent of the obstacle superellipse
+    obs_decay: float = 6.0  # P_o = exp(−decay (ρ − 1))
+    obs_margin: float = 0.3  # m added to the obstacle semi-axes besides the ego half width
+    obs_ego_points: int = 3  # evaluation points along the ego's centre line
+    max_obstacles: int = 4  # obstacle slots in the MPC (nearest ones are used)
+    acc_d0: float = 3.0  # m, standstill gap (bumper to bumper)
+    acc_time_headway: float = 1.0  # s, T_h of the safe gap d0 + T_h·v
+    acc_sigma: float = 2.0  # m, scale of P_ACC
+    acc_k_close: float = 3.0  # extra factor on P_ACC when the gap is below the safe gap
+    sink_sigma: float = 5.0  # m, scale of P_sink
+    # --- solvers ---
+    jit: bool = True  # compile the QP-data function with the C compiler (falls back to the VM)
+    jit_flags: str = "-O1"
+    sqp_iterations: int = 3  # Gauss–Newton SQP iterations per step on OSQP (1 = RTI)
+    gn_regularisation: float = 1e-6  # proximal term added to the Gauss–Newton Hessian
+    osqp_eps: float = 1e-5  # OSQP eps_abs = eps_rel
+    osqp_max_iter: int = 400
+    ipopt_tol: float = 1e-8
+    ipopt_max_iter: int = 200
+    fallback_decel: float = 1.5  # m/s², comfortable braking of the fallback control
 
     def __post_init__(self) -> None:
         check_range(self, "ts", 0.01, 5.0)
         check_range(self, "hp", 1, 100)
         check_range(self, "hc", 1, 100)
         check_range(self, "W_o", 0.0, 1e6)
+        check_range(self, "rk4_substeps", 1, 50)
+        check_range(self, "q4_floor", 0.0, 1e6)
+        check_range(self, "lane_k_border", 0.0, 1e4)
+        check_range(self, "lane_min_half_free", 0.01, 10.0)
+        check_range(self, "obs_power", 2, 16)
+        check_range(self, "obs_decay", 0.1, 100.0)
+        check_range(self, "obs_margin", 0.0, 5.0)
+        check_range(self, "obs_ego_points", 1, 10)
+        check_range(self, "max_obstacles", 0, 32)
+        check_range(self, "acc_d0", 0.0, 50.0)
+        check_range(self, "acc_time_headway", 0.0, 10.0)
+        check_range(self, "acc_sigma", 0.01, 100.0)
+        check_range(self, "acc_k_close", 0.0, 100.0)
+        check_range(self, "sink_sigma", 0.01, 1000.0)
+        check_range(self, "sqp_iterations", 1, 50)
+        check_range(self, "gn_regularisation", 0.0, 1e3)
+        check_range(self, "osqp_eps", 1e-10, 1e-1)
+        check_range(self, "osqp_max_iter", 1, 100000)
+        check_range(self, "ipopt_tol", 1e-12, 1e-1)
+        check_range(self, "ipopt_max_iter", 1, 100000)
+        check_range(self, "fallback_decel", 0.01, 10.0)
+        if self.obs_power % 2:
+            from avp_sumo.errors import ConfigError
+            raise ConfigError(f"MpcConfig.obs_power must be even, got {self.obs_power}")
         if self.hc > self.hp:
             from avp_sumo.errors import ConfigError
             raise ConfigError(f"MpcConfig.hc = {self.hc} exceeds hp = {self.hp}")
