@@ -82,12 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
     from avp_sumo.infrastructure import lotgen
 
     lotgen.register_cli(sub)
-    try:
-        from avp_sumo.sumo import runner
-    except ImportError:
-        runner = None  # type: ignore[assignment]
-    if runner is not None:
-        runner.register_cli(sub)
+    from avp_sumo.sumo import runner
+
+    runner.register_cli(sub)
     return p
 
 

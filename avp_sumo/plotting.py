@@ -90,3 +90,76 @@ def plot_plan(msg: V2IMessage, plan: object, file: str | os.PathLike[str], graph
     fig.tight_layout()
     fig.savefig(file, dpi=130)
     plt.close(fig)
+
+
+def _shade_modes(ax: plt.Axes, t: np.ndarray, modes: np.ndarray) -> None:
+    if len(t) == 0:
+        return
+    start = 0
+    for i in range(1, len(t) + 1):
+        if i == len(t) or modes[i] != modes[start]:
+            t0 = t[start] - 0.25
+            t1 = t[i - 1] + 0.25
+            ax.axvspan(t0, t1, color=MODE_COLOURS.get(str(modes[start]), "0.8"), alpha=0.15, lw=0)
+            start = i
+
+
+def plot_speed_steering(t: np.ndarray, v: np.ndarray, steer: np.ndarray, modes: np.ndarray,
+                        file: str | os.PathLike[str], title: str, v_lim_kmh: tuple[float, float],
+                        steer_lim_deg: float) -> None:
+    """Fig. 7 style: speed (km/h) and wheel steering angle (deg) over time, FSM mode shaded."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    a1.plot(t, v * 3.6, color="black", lw=1.3)
+    for lim in v_lim_kmh:
+        a1.axhline(lim, color="red", ls="--", lw=0.8)
+    a1.set_ylabel("speed [km/h]")
+    a2.plot(t, np.degrees(steer), color="black", lw=1.3)
+    for lim in (-steer_lim_deg, steer_lim_deg):
+        a2.axhline(lim, color="red", ls="--", lw=0.8)
+    a2.set_ylabel("wheel steering angle [deg]")
+    a2.set_xlabel("time [s]")
+    for ax in (a1, a2):
+        _shade_modes(ax, t, modes)
+        ax.grid(alpha=0.3)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c, alpha=0.3) for c in MODE_COLOURS.values()]
+    a1.legend(handles, list(MODE_COLOURS), loc="upper right", fontsize=7, ncol=4)
+    a1.set_title(title)
+    fig.tight_layout()
+    fig.savefig(file, dpi=130)
+    plt.close(fig)
+
+
+def plot_map(msg: V2IMessage, graph: object, file: str | os.PathLike[str],
+             vehicles: Iterable[tuple[float, float, float, float, float, bool]],
+             tracks: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+             assigned: dict[str, list[Bay]], jams: dict[str, list[tuple[float, float]]]) -> None:
+    """Fig. 4 style: lanes, bays of each AVP, parked/standing cars, jams, driven paths coloured by mode.
+
+    ``vehicles``: (cx, cy, heading, length, width, parked) of the other cars at the end;
+    ``tracks``: AVP id → (x, y, mode) arrays.
+    """
+    fig, ax = plt.subplots(figsize=(14, 8))
+    _draw_lanes(ax, graph, msg.lane_width)
+    veh = list(vehicles)
+    draw_obstacles(ax, [v[:5] for v in veh if v[5]], "0.55")
+    draw_obstacles(ax, [v[:5] for v in veh if not v[5]], "tab:red", alpha=0.5)
+    markers = "os^Dv<>p"
+    for n, (vid, (x, y, modes)) in enumerate(sorted(tracks.items())):
+        for i in range(1, len(x)):
+            ax.plot(x[i - 1:i + 1], y[i - 1:i + 1], color=MODE_COLOURS.get(str(modes[i]), "k"), lw=2.0, zorder=5)
+        if len(x):
+            ax.plot(x[0], y[0], markers[n % len(markers)], color="black", ms=7, zorder=6)
+            ax.annotate(vid, (x[-1], y[-1]), fontsize=8, zorder=7, xytext=(3, 3), textcoords="offset points")
+        for k, b in enumerate(assigned.get(vid, [])):
+            _draw_bay(ax, b, "tab:green", f"{vid}:{k + 1}")
+        for jx, jy in jams.get(vid, []):
+            ax.plot(jx, jy, "X", color="red", ms=13, zorder=8)
+    handles = [plt.Line2D([0], [0], color=c, lw=3) for c in MODE_COLOURS.values()]
+    ax.legend(handles, list(MODE_COLOURS), loc="upper right", fontsize=8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("AVP paths by FSM mode (grey: parked cars, red: standing / moving cars, X: jams)")
+    fig.tight_layout()
+    fig.savefig(file, dpi=120)
+    plt.close(fig)

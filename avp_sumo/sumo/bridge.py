@@ -1,0 +1,301 @@
+"""The SUMO bridge: the only module of avp_sumo that talks to a running SUMO.
+
+The connection is passed in: the ``libsumo`` module (headless, in-process) or
+the ``traci`` module / a ``traci.Connection`` (e.g. with sumo-gui). Nothing
+here imports either at module level, so the same code serves both.
+
+Measured SUMO 1.28 behaviour handled here (see shared notes):
+
+* positions are front bumpers; angles are compass degrees — converted by
+  :mod:`avp_sumo.frames`;
+* a remote-controlled vehicle more than ~2.45 m off its lane centre is
+  off-net and then disappears after a step without ``moveToXY``: every
+  controlled vehicle is moved every step, parked ones included;
+* ``setPreviousSpeed`` after ``moveToXY`` zeroed the reported speed: never
+  called; ``setSpeed`` (speed mode 0) sets what SUMO reports;
+* background cars respect the AVP at junctions only when its upcoming edges
+  are set: :meth:`SumoBridge.sync_route` keeps its SUMO route in step with
+  the plan.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from avp_sumo.control.interface import VehicleState
+from avp_sumo.errors import ScenarioError
+from avp_sumo.frames import (
+    front_bumpers_to_centres,
+    heading_to_sumo_angle,
+    rear_axle_to_front_bumper,
+    sumo_angles_to_headings,
+)
+from avp_sumo.world import WorldSnapshot
+
+# TraCI variable ids (traci.constants); literal so that no traci import is needed here
+VAR_SPEED = 0x40
+VAR_POSITION = 0x42
+VAR_ANGLE = 0x43
+VAR_LENGTH = 0x44
+VAR_WIDTH = 0x4D
+VAR_STOPSTATE = 0xB5
+VAR_ROAD_ID = 0x50
+_SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LENGTH, VAR_WIDTH, VAR_STOPSTATE)
+_PARKING_BIT = 2  # getStopState bit 1: parking
+
+#: options the co-simulation needs; the scenario may set others but not these
+SAFE_OPTIONS: dict[str, str] = {
+    "--step-length": "0.5",
+    "--time-to-teleport": "-1",
+    "--collision.action": "warn",
+    "--collision.check-junctions": "true",
+    "--collision.mingap-factor": "0",
+    "--no-step-log": "true",
+}
+
+
+def sumo_binary(gui: bool = False) -> str:
+    """Path of ``sumo`` (or ``sumo-gui``) from the eclipse-sumo wheel, else from PATH."""
+    name = "sumo-gui" if gui else "sumo"
+    try:
+        import sumo  # the eclipse-sumo wheel
+
+        cand = os.path.join(sumo.SUMO_HOME, "bin", name)
+        if os.path.isfile(cand):
+            return cand
+    except ImportError:
+        pass
+    found = shutil.which(name)
+    if found is None:
+        raise ScenarioError(f"cannot find the {name} binary (install the eclipse-sumo wheel)")
+    return found
+
+
+def merge_options(user: Sequence[str], forced: dict[str, str]) -> list[str]:
+    """Command-line options with ``forced`` overriding the same option in ``user`` (no duplicates)."""
+    out: list[str] = []
+    skip = False
+    forced_keys = set(forced)
+    for i, tok in enumerate(user):
+        if skip:
+            skip = False
+            continue
+        key = tok.split("=", 1)[0]
+        if key in forced_keys:
+            # drop the user's value, whether given as "--k v" or "--k=v"
+            skip = "=" not in tok and i + 1 < len(user) and not user[i + 1].startswith("--")
+            continue
+        out.append(tok)
+    for k, v in forced.items():
+        out.extend([k, v])
+    return out
+
+
+def start(conn: Any, sumocfg: str | os.PathLike[str], extra: Sequence[str] = (), gui: bool = False,
+          seed: int | None = None, fcd_file: str | None = None) -> None:
+    """Start SUMO on ``conn`` from a sumocfg with the co-simulation's safe options."""
+    forced = dict(SAFE_OPTIONS)
+    if seed is not None:
+        forced["--seed"] = str(int(seed))
+    if fcd_file is not None:
+        forced["--fcd-output"] = str(fcd_file)
+    cmd = [sumo_binary(gui), "-c", str(sumocfg), *merge_options(list(extra), forced)]
+    if gui:
+        cmd += ["--start", "true", "--quit-on-end", "true"]
+    try:
+        conn.start(cmd)
+    except Exception as exc:  # libsumo raises TraCIException / FatalTraCIError with SUMO's message
+        raise ScenarioError(f"SUMO refused {sumocfg}: {str(exc).strip().splitlines()[-1] if str(exc) else exc}") \
+            from None
+
+
+@dataclass
+class _Tracked:
+    length: float
+    width: float
+
+
+class SumoBridge:
+    """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation."""
+
+    def __init__(self, conn: Any, rear_to_front: float) -> None:
+        self.conn = conn
+        self.rear_to_front = rear_to_front
+        self._tracked: dict[str, _Tracked] = {}
+        self._routes: dict[str, tuple[str, ...]] = {}
+        self._edge_cache: dict[tuple[int, int], str] = {}
+
+    # -- time and membership -------------------------------------------------------
+    def time(self) -> float:
+        return float(self.conn.simulation.getTime())
+
+    def step_length(self) -> float:
+        return float(self.conn.simulation.getDeltaT())
+
+    def step(self) -> None:
+        self.conn.simulationStep()
+
+    def expected(self) -> int:
+        """Vehicles still to come or running (0 when the scenario is over)."""
+        return int(self.conn.simulation.getMinExpectedNumber())
+
+    def update_membership(self) -> list[str]:
+        """Subscribe newly departed vehicles, forget arrived ones; returns the departed ids."""
+        sim, veh = self.conn.simulation, self.conn.vehicle
+        departed = list(sim.getDepartedIDList())
+        for vid in departed:
+            veh.subscribe(vid, _SUBSCRIBED)
+            self._tracked[vid] = _Tracked(float(veh.getLength(vid)), float(veh.getWidth(vid)))
+        for vid in sim.getArrivedIDList():
+            self._tracked.pop(vid, None)
+            self._routes.pop(vid, None)
+        return departed
+
+    def is_avp(self, vid: str) -> bool:
+        """AVP-tagged: ``avp=true`` on the vehicle or on its vType."""
+        veh = self.conn.vehicle
+        if str(veh.getParameter(vid, "avp")).lower() == "true":
+            return True
+        vt = veh.getTypeID(vid)
+        return str(self.conn.vehicletype.getParameter(vt, "avp")).lower() == "true"
+
+    # -- reading -------------------------------------------------------------------
+    def snapshot(self) -> WorldSnapshot:
+        """Every tracked vehicle (footprint centre, heading, size, speed, parked flag)."""
+        res = self.conn.vehicle.getAllSubscriptionResults()
+        ids = tuple(sorted(vid for vid in res if vid in self._tracked))
+        n = len(ids)
+        xf = np.empty(n)
+        yf = np.empty(n)
+        ang = np.empty(n)
+        spd = np.empty(n)
+        ln = np.empty(n)
+        wd = np.empty(n)
+        parked = np.zeros(n, dtype=bool)
+        for i, vid in enumerate(ids):
+            r = res[vid]
+            xf[i], yf[i] = r[VAR_POSITION]
+            ang[i] = r[VAR_ANGLE]
+            spd[i] = r[VAR_SPEED]
+            ln[i] = r[VAR_LENGTH]
+            wd[i] = r[VAR_WIDTH]
+            parked[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
+        # vehicles off the map report −1073741824: drop them from what sensors can see
+        ok = (xf > -1e8) & (yf > -1e8)
+        h = sumo_angles_to_headings(ang)
+        cx, cy = front_bumpers_to_centres(xf, yf, h, ln)
+        keep = np.nonzero(ok)[0]
+        return WorldSnapshot(self.time(), tuple(ids[i] for i in keep), cx[keep], cy[keep], h[keep], ln[keep],
+                             wd[keep], spd[keep], parked[keep])
+
+    def parked_front_positions(self) -> np.ndarray:
+        """(N, 2) front-bumper positions of SUMO cars parked in bays now."""
+        res = self.conn.vehicle.getAllSubscriptionResults()
+        pts = [r[VAR_POSITION] for r in res.values() if int(r[VAR_STOPSTATE]) & _PARKING_BIT]
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def collisions(self) -> list[tuple[str, str]]:
+        """SUMO's own collision list this step (collider, victim)."""
+        return [(c.collider, c.victim) for c in self.conn.simulation.getCollisions()]
+
+    # -- writing -------------------------------------------------------------------
+    def take_over(self, vid: str) -> None:
+        """Switch off SUMO's driver for ``vid``: speed mode 0, lane-change mode 0."""
+        veh = self.conn.vehicle
+        veh.setSpeedMode(vid, 0)
+        veh.setLaneChangeMode(vid, 0)
+        veh.setParameter(vid, "avp.controlled", "true")
+
+    def reposition(self, vid: str, state: VehicleState) -> None:
+        """Place ``vid`` at the model state (rear axle → front bumper) and report its speed."""
+        xf, yf = rear_axle_to_front_bumper(state.x, state.y, state.theta, self.rear_to_front)
+        veh = self.conn.vehicle
+        veh.moveToXY(vid, "", -1, xf, yf, heading_to_sumo_angle(state.theta), 2)
+        # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
+        veh.setSpeed(vid, abs(state.v))
+
+    def release(self, vid: str) -> None:
+        """Hand ``vid`` back to SUMO's driver (used when our control ends)."""
+        veh = self.conn.vehicle
+        veh.setSpeed(vid, -1)
+        veh.setSpeedMode(vid, 31)
+
+    def road_of(self, x: float, y: float) -> str:
+        """Normal (non-internal) edge id under (x, y) in m, or '' (cached on a 1 m grid)."""
+        key = (int(math.floor(x)), int(math.floor(y)))
+        e = self._edge_cache.get(key)
+        if e is None:
+            try:
+                e = str(self.conn.simulation.convertRoad(x, y, False, "passenger")[0])
+            except Exception:
+                e = ""
+            if e.startswith(":"):
+                e = ""
+            self._edge_cache[key] = e
+        return e
+
+    def edges_along(self, xs: Iterable[float], ys: Iterable[float]) -> tuple[str, ...]:
+        """The sequence of normal edges under the given points (consecutive duplicates removed)."""
+        out: list[str] = []
+        for x, y in zip(xs, ys, strict=True):
+            e = self.road_of(float(x), float(y))
+            if e and (not out or out[-1] != e):
+                out.append(e)
+        return tuple(out)
+
+    def sync_route(self, vid: str, planned_edges: Sequence[str]) -> None:
+        """Keep the SUMO route of ``vid`` equal to the rest of the plan from its current edge.
+
+        Called when the current edge or the plan changes; SUMO needs the
+        upcoming edges so that background cars treat the AVP as a foe at
+        junctions.
+        """
+        veh = self.conn.vehicle
+        cur = veh.getRoadID(vid)
+        if not cur or cur.startswith(":"):
+            return
+        try:
+            i = list(planned_edges).index(cur)
+        except ValueError:
+            rest: tuple[str, ...] = (cur,)
+        else:
+            rest = tuple(planned_edges[i:])
+        if self._routes.get(vid) == rest:
+            return
+        try:
+            veh.setRoute(vid, list(rest))
+        except Exception:
+            # a non-contiguous edge sequence (the plan leaves the net): keep only the current edge
+            rest = (cur,)
+            try:
+                veh.setRoute(vid, [cur])
+            except Exception:
+                return
+        self._routes[vid] = rest
+
+    def notify_parked(self, vid: str, bay_id: str, how: str) -> None:
+        """Tell the infrastructure (SUMO params) that ``vid`` reached ``bay_id``."""
+        area, _, idx = bay_id.rpartition(":")
+        self.conn.vehicle.setParameter(vid, "avp.parked", bay_id)
+        self.conn.vehicle.setParameter(vid, "avp.parked_in", how)
+        try:
+            self.conn.parkingarea.setParameter(area, f"avp.space.{idx}", vid)
+        except Exception:  # older SUMO: parkingarea params not writable; the vehicle param remains
+            pass
+
+
+def occupied_spaces(front_xy: np.ndarray, spaces: dict[str, tuple[float, float]], tol: float = 0.5) -> set[str]:
+    """Bay ids whose SUMO space position (front bumper) has a parked car within ``tol`` m."""
+    if len(front_xy) == 0 or not spaces:
+        return set()
+    ids = list(spaces)
+    pts = np.array([spaces[i] for i in ids])
+    d2 = ((pts[:, None, :] - front_xy[None, :, :]) ** 2).sum(axis=2)
+    return {ids[i] for i in np.nonzero(d2.min(axis=1) < tol * tol)[0]}

@@ -1,0 +1,188 @@
+"""The tick orchestrator: one fixed order per 0.5 s step, any number of AVP vehicles.
+
+Order of one tick (after SUMO has advanced to time t):
+
+1. membership — subscribe departed vehicles; AVP-tagged ones get their V2I
+   message from the infrastructure (with SUMO's actual bay occupancy) and an
+   :class:`~avp_sumo.agent.AvpAgent` of their own, and are taken over;
+2. sense — one world snapshot for everyone (so no AVP sees another's
+   future);
+3. decide → plan → control — each agent, in id order (deterministic);
+4. reposition — every controlled vehicle is moved (parked ones too: an
+   off-net vehicle that is not moved disappears), and its SUMO route is
+   kept in step with its plan;
+Safety bookkeeping runs on the snapshot of step 2, before anyone moves:
+our own footprint collision check of each AVP (as SUMO has it now) against
+every vehicle, parked ones included (SUMO reports none with cars in bays).
+
+The plugin (:func:`avp_sumo.sumo.plugin.attach`) and ``avp-sumo run`` both
+drive this class.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from avp_sumo.agent import AvpAgent
+from avp_sumo.config import AvpConfig
+from avp_sumo.errors import AvpError
+from avp_sumo.infrastructure.netreader import Scenario, build_message
+from avp_sumo.metrics import clearances, footprint
+from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
+
+STEP_EPS = 1e-6
+
+
+@dataclass
+class TickCost:
+    """Wall-clock cost split of the ticks so far (s)."""
+
+    sumo_step: float = 0.0
+    membership: float = 0.0
+    snapshot: float = 0.0
+    agents: float = 0.0
+    reposition: float = 0.0
+    safety: float = 0.0
+    ticks: int = 0
+    agent_parts: dict[str, float] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, float]:
+        d = {k: getattr(self, k) for k in ("sumo_step", "membership", "snapshot", "agents", "reposition",
+                                             "safety")}
+        d.update({f"agent.{k}": v for k, v in self.agent_parts.items()})
+        return d
+
+
+class Orchestrator:
+    """Controls every AVP-tagged vehicle of one running SUMO simulation."""
+
+    def __init__(self, conn: Any, scenario: Scenario, config: AvpConfig | None = None,
+                 on_event: Callable[[dict[str, object]], None] | None = None) -> None:
+        self.cfg = config or AvpConfig()
+        self.scenario = scenario
+        self.bridge = SumoBridge(conn, self.cfg.vehicle.rear_to_front_bumper)
+        self.agents: dict[str, AvpAgent] = {}
+        self.failed: dict[str, str] = {}  # AVP ids we could not take over, with the reason
+        self.events: list[dict[str, object]] = []
+        self.on_event = on_event
+        self.cost = TickCost()
+        self._spaces = {bid: (b.front_x, b.front_y) for bid, b in scenario.bays.items()}
+        self._last_tick: float | None = None
+        self._claimed: set[str] = set()
+        dt = self.bridge.step_length()
+        self.ts = self.cfg.mpc.ts
+        if abs(dt - self.ts) > STEP_EPS and abs((self.ts / dt) - round(self.ts / dt)) > 1e-6:
+            raise AvpError(f"SUMO step length {dt} s does not divide the MPC sample time {self.ts} s")
+        self.act_every = max(1, round(self.ts / dt))
+        self._steps = 0
+
+    # -- events ---------------------------------------------------------------------
+    def emit(self, kind: str, **data: object) -> None:
+        ev = {"t": round(self.bridge.time(), 3), "event": kind, **data}
+        self.events.append(ev)
+        if self.on_event is not None:
+            self.on_event(ev)
+
+    # -- the tick ------------------------------------------------------------------------
+    def after_sumo_step(self) -> None:
+        """Run one tick; call it right after each ``simulationStep`` (the StepListener does)."""
+        c = self.cost
+        t0 = _time.perf_counter()
+        departed = self.bridge.update_membership()
+        for vid in departed:
+            if self.bridge.is_avp(vid):
+                self._adopt(vid)
+        t1 = _time.perf_counter()
+        c.membership += t1 - t0
+        self._steps += 1
+        if self._steps % self.act_every and not departed:
+            # between control instants (SUMO step shorter than Ts) keep moving our vehicles
+            self._reposition_all()
+            return
+        t = self.bridge.time()
+        world = self.bridge.snapshot()
+        t2 = _time.perf_counter()
+        c.snapshot += t2 - t1
+        # the snapshot holds everyone where SUMO has them now, our vehicles included
+        self._safety(world)
+        t2b = _time.perf_counter()
+        c.safety += t2b - t2
+        t2 = t2b
+        for vid in sorted(self.agents):
+            ag = self.agents[vid]
+            if ag.done:
+                continue
+            ev = ag.step(t, world.without(vid))
+            for e in ev:
+                self.emit(e.pop("event"), vehicle=vid, **e)
+        t3 = _time.perf_counter()
+        c.agents += t3 - t2
+        self._reposition_all()
+        t4 = _time.perf_counter()
+        c.reposition += t4 - t3
+        c.ticks += 1
+        for ag in self.agents.values():
+            for k, v in ag.cost.items():
+                c.agent_parts[k] = c.agent_parts.get(k, 0.0) + v
+            ag.cost.clear()
+
+    def _adopt(self, vid: str) -> None:
+        occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | self._claimed
+        try:
+            msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
+            agent = AvpAgent(msg, self.cfg, t0=self.bridge.time())
+        except AvpError as exc:
+            self.failed[vid] = str(exc)
+            self.emit("avp_rejected", vehicle=vid, reason=str(exc))
+            return
+        self.agents[vid] = agent
+        # other AVPs must not be handed the bay this one is heading to
+        self._claimed.add(agent.plan.bay.id)
+        self.bridge.take_over(vid)
+        self.emit("avp_taken_over", vehicle=vid, assigned_bays=[b.id for b in msg.bays], bay=agent.plan.bay.id)
+
+    def _reposition_all(self) -> None:
+        for vid in sorted(self.agents):
+            ag = self.agents[vid]
+            self.bridge.reposition(vid, ag.state)
+            if ag.route_dirty:
+                p = ag.plan.path
+                ag.sumo_edges = self.bridge.edges_along(p.x[:: 8], p.y[:: 8])
+                ag.route_dirty = False
+            if not ag.parked:
+                self.bridge.sync_route(vid, ag.sumo_edges)
+            if ag.parked and not ag.notified:
+                self.bridge.notify_parked(vid, ag.bay_id, ag.parked_in)
+                ag.notified = True
+
+    def _safety(self, world: Any) -> None:
+        if not self.agents or len(world) == 0:
+            return
+        ids = np.array(world.ids)
+        for vid in sorted(self.agents):
+            ag = self.agents[vid]
+            s = ag.state
+            near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0) & (ids != vid))[0]
+            if len(near) == 0:
+                ag.metrics.contact([])
+                continue
+            d = clearances(footprint(s.x, s.y, s.theta, self.cfg.vehicle), world.x[near], world.y[near],
+                           world.heading[near], world.length[near], world.width[near])
+            hit = [str(ids[i]) for i, di in zip(near, d, strict=True) if di <= 0.0]
+            before = ag.metrics.collisions
+            ag.metrics.contact(hit)
+            if ag.metrics.collisions > before:
+                self.emit("collision", vehicle=vid, others=hit)
+            ag.metrics.min_clearance = min(ag.metrics.min_clearance, float(d.min()))
+
+    # -- results ---------------------------------------------------------------------------
+    def summaries(self) -> list[dict[str, object]]:
+        out = [self.agents[v].summary() for v in sorted(self.agents)]
+        for vid, reason in sorted(self.failed.items()):
+            out.append({"id": vid, "parked": False, "error": reason})
+        return out
