@@ -1,0 +1,658 @@
+"""The Local Planner: MPC with artificial potential fields (paper section IV, cost (2), constraints (3)).
+
+Formulation (docs/mpc.md has the details and the decisions):
+
+* Decision variables U = [a_0, w_0, …, a_{Hc−1}, w_{Hc−1}]: the Hc control moves (held constant
+  after Hc). The states are a function of the inputs (single shooting over the RK4 twin of
+  :mod:`avp_sumo.control.model`).
+* Because v̇ = a and δ̇ = w_δ, the predicted v and δ are *linear* in U: every constraint of (3)
+  is linear and exact (hard); only the cost is non-linear. Bounds that a disturbed initial state
+  makes impossible are relaxed to the closest reachable trajectory (:meth:`_Problem.bounds`).
+* Cost (2) is a sum of squared residuals r(U; p) over the predicted steps i = 1..Hp (APFs,
+  target pose, speed, steering, Δv = a·Ts, Δδ = w_δ·Ts).
+* ``"ipopt"``: the reference NLP (nlpsol/IPOPT, exact Hessian, warm-started primal and dual).
+  ``"osqp"``: production Gauss–Newton SQP on OSQP: one CasADi Function of (Z_guess, p) returns
+  the QP's P (upper triangle, fixed sparsity) and q; A is constant; l, u are updated from the
+  state; OSQP only updates values (no re-setup) and is warm-started.
+
+The reference data p (path reference points along the horizon, obstacles, leader, target,
+weights) is built with a little vectorised numpy work per step from the shifted previous solution.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+
+from avp_sumo.config import VehicleConfig
+from avp_sumo.control import potentials as apf
+from avp_sumo.control.config import ModeWeights, MpcConfig
+from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState
+from avp_sumo.control.model import CA, NU, NX, rk4
+from avp_sumo.planning.path import Path
+
+_INF = 1e30
+_N_WEIGHTS = 11  # W_L, W_o, W_ACC, Q1..Q5, R1, R2, Q4over
+_N_REF = 5  # rx, ry, rθ, rκ (travel-direction signed), δ_ff
+_N_OBS = 7  # ox, oy, heading, speed, semi_u, semi_w, active
+
+
+class _Layout:
+    """Offsets of the blocks of the parameter vector p."""
+
+    def __init__(self, hp: int, n_obs: int) -> None:
+        self.hp = hp
+        self.n_obs = n_obs
+        o = 0
+        self.z0 = o; o += NX  # noqa: E702
+        self.a_prev = o; o += 1  # noqa: E702
+        self.w = o; o += _N_WEIGHTS  # noqa: E702
+        self.v_des = o; o += 2  # v_des, sign(v_des)  # noqa: E702
+        self.half_free = o; o += 1  # noqa: E702
+        self.target = o; o += 3  # noqa: E702
+        self.dir0 = o; o += 1  # noqa: E702
+        self.sink = o; o += 2  # s_remaining at the start, active  # noqa: E702
+        self.leader = o; o += 3  # gap, speed, active  # noqa: E702
+        self.refs = o; o += _N_REF * hp  # noqa: E702
+        self.obs = o; o += _N_OBS * n_obs  # noqa: E702
+        self.n = o
+
+
+class _Problem:
+    """The symbolic MPC problem for one vehicle and configuration (built once)."""
+
+    def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig) -> None:
+        self.vehicle = vehicle
+        self.cfg = cfg
+        hp, hc, ts = cfg.hp, cfg.hc, cfg.ts
+        self.hp, self.hc, self.ts = hp, hc, ts
+        self.nu = NU * hc
+        self.lay = lay = _Layout(hp, cfg.max_obstacles)
+        U = ca.SX.sym("U", self.nu)
+        p = ca.SX.sym("p", lay.n)
+        r, traj = self._residuals(U, p)
+        self.n_res = r.shape[0]
+        self.f_pred = ca.Function("mpc_pred", [p, U], [traj])  # (NX, hp+1)
+
+        # ---- constant constraint matrix A: rows a_k, w_k, jerk_k, v_i − v_0, δ_i − δ_0 ----
+        nu = self.nu
+        rows = []
+        for k in range(hc):
+            rows.append(_unit(nu, {NU * k: 1.0}))  # a_k
+        for k in range(hc):
+            rows.append(_unit(nu, {NU * k + 1: 1.0}))  # w_k
+        for k in range(hc):  # jerk: a_k − a_{k−1} (a_{−1} = the applied a, moved into the bounds)
+            rows.append(_unit(nu, {NU * k: 1.0, NU * (k - 1): -1.0} if k > 0 else {0: 1.0}))
+        # v_i − v_0 = Ts Σ_{j<i} a_j and δ_i − δ_0 = Ts Σ_{j<i} w_j (inputs held after Hc)
+        self.M = np.zeros((hp, hc))  # M[i−1, k] = Ts · (number of steps j < i using input k)
+        for i in range(1, hp + 1):
+            for j in range(i):
+                self.M[i - 1, min(j, hc - 1)] += ts
+        for comp in (0, 1):
+            for i in range(hp):
+                rows.append(_unit(nu, {NU * k + comp: self.M[i, k] for k in range(hc)}))
+        self.A = np.array(rows)
+        self.n_con = self.A.shape[0]
+        self.row_v = 3 * hc
+        self.row_d = self.row_v + hp
+        self._base_bounds()
+
+        # ---- Gauss–Newton QP data in one Function: (U_guess, p) -> (P upper triangle, q) ----
+        J = ca.jacobian(r, U)
+        reg = cfg.gn_regularisation
+        # P = 2 JᵀJ + reg·I, q = 2 Jᵀ(r − J U) − reg·U: the linearised residuals around U, plus a
+        # small proximal term (keeps P positive definite when a direction has no cost)
+        H = ca.triu(ca.densify(2.0 * ca.mtimes(J.T, J)) + reg * ca.SX.eye(nu))
+        g = 2.0 * ca.mtimes(J.T, r - ca.mtimes(J, U)) - reg * U
+        fopts = {"cse": True}
+        self.f_qp = ca.Function("mpc_qp", [U, p], [H, g], fopts)
+        self.jit = False
+        if cfg.jit:
+            self.f_qp, self.jit = _jit(self.f_qp, cfg.jit_flags)
+        self.P_sparsity = H.sparsity()
+        self.cost_fn = ca.Function("mpc_cost", [U, p], [ca.sumsqr(r)], fopts)
+        self.res_fn = ca.Function("mpc_res", [U, p], [r], fopts)
+
+        # ---- exact NLP for IPOPT (same residuals, same linear constraints) ----
+        self.nlp = {"x": U, "p": p, "f": ca.sumsqr(r), "g": ca.mtimes(ca.DM(self.A), U)}
+
+    # ------------------------------------------------------------------
+    def _residuals(self, U: ca.SX, p: ca.SX) -> tuple[ca.SX, ca.SX]:
+        cfg, veh, lay = self.cfg, self.vehicle, self.lay
+        hp, hc, ts = self.hp, self.hc, self.ts
+        z = tuple(p[lay.z0 + k] for k in range(NX))
+        # the square roots of the weights are parameters (sqrt(0) has no derivative w.r.t. p)
+        sw = [p[lay.w + k] for k in range(_N_WEIGHTS)]
+        sWL, sWo, sWacc, sQ1, sQ2, sQ3, sQ4, sQ5, sR1, sR2, sQ4o = sw
+        v_des, sgn_v = p[lay.v_des], p[lay.v_des + 1]
+        half_free = p[lay.half_free]
+        xt, yt, tht = p[lay.target], p[lay.target + 1], p[lay.target + 2]
+        dir0 = p[lay.dir0]
+        s_rem0, sink_on = p[lay.sink], p[lay.sink + 1]
+        gap0, v_lead, acc_on = p[lay.leader], p[lay.leader + 1], p[lay.leader + 2]
+        ego_pts = _ego_points(veh, cfg.obs_ego_points)
+        res = []
+        traj = [ca.vertcat(*z)]
+        dist = 0.0  # signed distance travelled along the car's facing (m)
+        for i in range(1, hp + 1):
+            k = min(i - 1, hc - 1)
+            a, wd = U[NU * k], U[NU * k + 1]
+            v_prev = z[3]
+            z = rk4(z, a, wd, ts, cfg.rk4_substeps, veh.wheelbase, CA)
+            traj.append(ca.vertcat(*z))
+            x, y, th, v, d = z
+            dist = dist + 0.5 * ts * (v_prev + v)  # exact: v is linear in time
+            t_i = i * ts
+            ro = lay.refs + _N_REF * (i - 1)
+            rx, ry, rth, rk, dff = (p[ro + j] for j in range(_N_REF))
+            # lane keeping
+            e = apf.lane_offset(x, y, rx, ry, rth, rk, CA)
+            res.append(sWL * apf.p_lane(e, half_free, cfg.lane_k_border, CA))
+            # obstacles (each one moves at constant speed along its heading)
+            c, s = ca.cos(th), ca.sin(th)
+            for j in range(lay.n_obs):
+                oo = lay.obs + _N_OBS * j
+                ox, oy, oh, osp, su, sv, on = (p[oo + m] for m in range(_N_OBS))
+                oxi = ox + osp * t_i * ca.cos(oh)
+                oyi = oy + osp * t_i * ca.sin(oh)
+                for off in ego_pts:
+                    rho = apf.obstacle_rho(x + off * c, y + off * s, oxi, oyi, oh, su, sv, cfg.obs_power, CA)
+                    res.append(sWo * on * apf.p_obstacle(rho, cfg.obs_decay, CA))
+            # ACC and sink (W_ACC); progress along the path = dir0 · distance travelled
+            prog = dir0 * dist
+            gap = gap0 + v_lead * t_i - prog
+            v_path = dir0 * v
+            res.append(sWacc * acc_on * apf.p_acc(gap, v_path, cfg.acc_d0, cfg.acc_time_headway,
+                                                  cfg.acc_sigma, CA))
+            res.append(sWacc * acc_on * apf.p_acc_close(gap, v_path, cfg.acc_d0, cfg.acc_time_headway,
+                                                        cfg.acc_sigma, cfg.acc_k_close, CA))
+            res.append(sWacc * sink_on * apf.p_sink(s_rem0 - prog, cfg.sink_sigma))
+            # target pose, speed, steering effort (relative to the path's feedforward steering)
+            res.append(sQ1 * (x - xt))
+            res.append(sQ2 * (y - yt))
+            res.append(sQ3 * (th - tht))
+            res.append(sQ4 * (v - v_des))
+            res.append(sQ4o * ca.fmax(sgn_v * (v - v_des), 0.0))
+            res.append(sQ5 * (d - dff))
+            res.append(sR1 * ts * a)  # Δv(i) = a·Ts
+            res.append(sR2 * ts * wd)  # Δδ(i) = w_δ·Ts
+        return ca.vertcat(*res), ca.horzcat(*traj)
+
+    # ------------------------------------------------------------------
+    def _base_bounds(self) -> None:
+        veh, hc, ts = self.vehicle, self.hc, self.ts
+        m = self.n_con
+        l = np.full(m, -_INF)
+        u = np.full(m, _INF)
+        l[0:hc], u[0:hc] = veh.a_min, veh.a_max
+        l[hc:2 * hc], u[hc:2 * hc] = -veh.steer_rate_max, veh.steer_rate_max
+        l[2 * hc:3 * hc], u[2 * hc:3 * hc] = veh.jerk_min * ts, veh.jerk_max * ts
+        self.l0, self.u0 = l, u
+        self.l = l.copy()
+        self.u = u.copy()
+
+    def bounds(self, z0: np.ndarray, a_prev: float) -> tuple[np.ndarray, np.ndarray]:
+        """l, u of the constraints for the current state (arrays are reused, do not keep them).
+
+        The v and δ bounds are relaxed only where they cannot be met: when even the hardest
+        braking (steering back) that the jerk/acceleration (rate) bounds allow stays outside,
+        the bound becomes that extreme trajectory, so the QP stays feasible after a disturbance.
+        """
+        veh, hp, hc, ts = self.vehicle, self.hp, self.hc, self.ts
+        l, u = self.l, self.u
+        a_p = min(max(a_prev, veh.a_min), veh.a_max)
+        l[2 * hc] = self.l0[2 * hc] + a_p
+        u[2 * hc] = self.u0[2 * hc] + a_p
+        v0, d0 = z0[3], z0[4]
+        # extreme input sequences within the a / jerk bounds (v_i is monotone in every a_k)
+        a_lo = np.empty(hc)
+        a_hi = np.empty(hc)
+        lo = hi = a_p
+        for k in range(hc):
+            lo = max(veh.a_min, lo + veh.jerk_min * ts)
+            hi = min(veh.a_max, hi + veh.jerk_max * ts)
+            a_lo[k], a_hi[k] = lo, hi
+        dv_lo = self.M @ a_lo
+        dv_hi = self.M @ a_hi
+        rv = slice(self.row_v, self.row_v + hp)
+        np.maximum(veh.v_max - v0, dv_lo, out=u[rv])
+        np.minimum(veh.v_min - v0, dv_hi, out=l[rv])
+        dd = self.M.sum(axis=1) * veh.steer_rate_max
+        rd = slice(self.row_d, self.row_d + hp)
+        np.maximum(veh.max_steer - d0, -dd, out=u[rd])
+        np.minimum(-veh.max_steer - d0, dd, out=l[rd])
+        return l, u
+
+
+def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool]:
+    """JIT-compile ``f`` with the system C compiler (≈4x faster); the VM version if that fails."""
+    try:
+        fj = ca.Function(f.name() + "_jit", f.sx_in(), f.call(f.sx_in()),
+                         {"cse": True, "jit": True, "compiler": "shell",
+                          "jit_options": {"flags": flags.split(), "verbose": False}})
+        return fj, True
+    except Exception:  # noqa: BLE001 - no compiler: the interpreted function is still correct
+        return f, False
+
+
+_PROBLEMS: dict[tuple[VehicleConfig, MpcConfig], _Problem] = {}
+
+
+def get_problem(vehicle: VehicleConfig, cfg: MpcConfig) -> _Problem:
+    """The (cached) symbolic problem for a vehicle and configuration: compiled once per process."""
+    key = (vehicle, cfg)
+    prob = _PROBLEMS.get(key)
+    if prob is None:
+        prob = _PROBLEMS[key] = _Problem(vehicle, cfg)
+    return prob
+
+
+def _unit(n: int, entries: dict[int, float]) -> np.ndarray:
+    v = np.zeros(n)
+    for k, val in entries.items():
+        v[k] += val
+    return v
+
+
+def _ego_points(veh: VehicleConfig, n: int) -> list[float]:
+    """Offsets (m, from the rear axle along the heading) of the ego's obstacle evaluation points."""
+    c = veh.rear_to_centre
+    if n == 1:
+        return [c]
+    span = max(0.5 * veh.length - 0.5 * veh.width, 0.0)
+    return [c - span + 2.0 * span * k / (n - 1) for k in range(n)]
+
+
+class _PathCache:
+    """Per-path data computed once: cusp segment bounds."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        cusps = path.cusps()
+        # segment k spans samples [starts[k], ends[k]] with a constant direction
+        self.starts = np.concatenate([[0], cusps + 1])
+        self.ends = np.concatenate([cusps, [len(path) - 1]])
+        self.n = len(path)
+
+
+class Controller:
+    """Common part of both controllers: reference building, fallback, bookkeeping.
+
+    ``step`` never raises: any failure (exception, non-finite or infeasible solve) applies the
+    comfortable-braking fallback, increments ``fallbacks`` and continues. ``solve_times`` holds
+    the wall time (s) of the last steps (parameter work + QP build + solve).
+    """
+
+    name = "base"
+
+    def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig) -> None:
+        self.vehicle = vehicle
+        self.cfg = cfg
+        self.prob = get_problem(vehicle, cfg)
+        self.lay = self.prob.lay
+        self.p = np.zeros(self.lay.n)
+        self.fallbacks = 0
+        self.steps = 0
+        self.solve_times: deque[float] = deque(maxlen=100_000)
+        self._pred_buf, self._pred_eval = _buffer(self.prob.f_pred)
+        self._pred_out = np.zeros((self.prob.hp + 1) * NX)
+        self._pred_buf.set_arg(0, memoryview(self.p))
+        self._U = np.zeros(self.prob.nu)
+        self._pred_buf.set_arg(1, memoryview(self._U))
+        self._pred_buf.set_res(0, memoryview(self._pred_out))
+        self._a_seq_idx = np.array([NU * min(j, cfg.hc - 1) for j in range(cfg.hp)])
+        self._obs_far = np.array([1e4, 1e4, 0.0, 0.0, 1.0, 1.0, 0.0])
+        self._ego_pts = _ego_points(vehicle, cfg.obs_ego_points)
+        self.reset()
+
+    # ---------------- public API ----------------
+    def reset(self) -> None:
+        """Forget the warm start and the path hint (counters are kept)."""
+        self._guess = np.zeros(self.prob.nu)
+        self._warm = False
+        self._path_cache: _PathCache | None = None
+        self._hint: int | None = None
+        self._tar_key: tuple[int, tuple[float, float, float]] | None = None
+        self._tar_s = 0.0
+        self._reset_solver()
+
+    def step(self, state: VehicleState, ref: MpcReference) -> ControlResult:
+        """One MPC step: the control (a, w_δ) to apply over the next Ts. Never raises."""
+        t0 = time.perf_counter()
+        self.steps += 1
+        status = "ok"
+        try:
+            z0 = np.array([state.x, state.y, state.theta, state.v, state.delta], dtype=float)
+            if not np.all(np.isfinite(z0)) or not math.isfinite(state.a):
+                raise ValueError("non-finite state")
+            if not self._warm:
+                self._guess[:] = 0.0
+                self._guess[0::NU] = min(max(state.a, self.vehicle.a_min), self.vehicle.a_max)
+            self._build_params(z0, state.a, ref)
+            l, u = self.prob.bounds(z0, state.a)
+            ok, status = self._solve(l, u)
+            U = self._U
+            if not ok or not np.all(np.isfinite(U)):
+                raise RuntimeError(status if status != "ok" else "non-finite solution")
+            a, w = self._clip_first(U[0], U[1], state)
+            self._guess[:-NU] = U[NU:]
+            self._guess[-NU:] = U[-NU:]
+            self._warm = True
+            self._pred_eval()
+            pred = self._pred_out.reshape(self.prob.hp + 1, NX).copy()
+            fb = False
+        except Exception as exc:  # noqa: BLE001 - the controller must never raise
+            a, w, pred = self._fallback(state)
+            status = f"fallback: {exc}"[:200]
+            fb = True
+        dt = time.perf_counter() - t0
+        self.solve_times.append(dt)
+        return ControlResult(a=float(a), w_delta=float(w), predicted=pred, solve_time_s=dt, fallback=fb,
+                             status=status)
+
+    # ---------------- solver hooks ----------------
+    def _reset_solver(self) -> None:
+        pass
+
+    def _solve(self, l: np.ndarray, u: np.ndarray) -> tuple[bool, str]:
+        """Solve with the current self.p / self._guess; write the inputs into self._U."""
+        raise NotImplementedError
+
+    # ---------------- helpers ----------------
+    def _clip_first(self, a: float, w: float, state: VehicleState) -> tuple[float, float]:
+        """Clip the first move onto the hard bounds of (3) (removes solver tolerance slips)."""
+        veh, ts = self.vehicle, self.cfg.ts
+        a_p = min(max(state.a, veh.a_min), veh.a_max)
+        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
+        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        # v bound on the next state, where reachable within the jerk/acceleration bounds
+        lo_v = (veh.v_min - state.v) / ts
+        hi_v = (veh.v_max - state.v) / ts
+        lo2, hi2 = max(lo, lo_v), min(hi, hi_v)
+        if lo2 <= hi2:
+            lo, hi = lo2, hi2
+        a = min(max(a, lo), hi)
+        wl = max(-veh.steer_rate_max, (-veh.max_steer - state.delta) / ts)
+        wh = min(veh.steer_rate_max, (veh.max_steer - state.delta) / ts)
+        if wl > wh:
+            wl = wh = 0.0
+        w = min(max(w, wl), wh)
+        return a, w
+
+    def _fallback(self, state: VehicleState) -> tuple[float, float, np.ndarray]:
+        """Comfortable braking towards standstill within the jerk, a and steering-rate bounds."""
+        self.fallbacks += 1
+        self._warm = False
+        self._reset_solver()
+        veh, ts = self.vehicle, self.cfg.ts
+        try:
+            v = float(state.v) if math.isfinite(state.v) else 0.0
+            a_prev = float(state.a) if math.isfinite(state.a) else 0.0
+            a_p = min(max(a_prev, veh.a_min), veh.a_max)
+            want = min(max(-v / ts, -self.cfg.fallback_decel), self.cfg.fallback_decel)
+            lo = max(veh.a_min, a_p + veh.jerk_min * ts)
+            hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+            a = min(max(want, lo), hi)
+            w = 0.0  # hold the steering angle
+            z = np.array([state.x, state.y, state.theta, v, state.delta], dtype=float)
+            pred = np.zeros((self.cfg.hp + 1, NX))
+            pred[0] = z
+            for i in range(1, self.cfg.hp + 1):
+                x, y, th, vv, d = pred[i - 1]
+                pred[i] = (x + vv * ts * math.cos(th), y + vv * ts * math.sin(th),
+                           th + vv * ts * math.tan(d) / veh.wheelbase, vv + a * ts, d)
+            if not np.all(np.isfinite(pred)):
+                pred = np.full((self.cfg.hp + 1, NX), np.nan)
+            return a, w, pred
+        except Exception:  # noqa: BLE001
+            return 0.0, 0.0, np.full((self.cfg.hp + 1, NX), np.nan)
+
+    def _build_params(self, z0: np.ndarray, a_prev: float, ref: MpcReference) -> None:
+        lay, cfg, veh, p = self.lay, self.cfg, self.vehicle, self.p
+        hp, ts = cfg.hp, cfg.ts
+        path = ref.path
+        pc = self._path_cache
+        if pc is None or pc.path is not path:
+            pc = self._path_cache = _PathCache(path)
+            self._hint = None
+        hint = ref.path_index if ref.path_index is not None else self._hint
+        idx = path.project(z0[0], z0[1], hint)
+        self._hint = idx
+        seg = int(np.searchsorted(pc.ends, idx))
+        lo_i, hi_i = pc.starts[seg], pc.ends[seg]
+        dir0 = float(path.direction[idx]) or 1.0
+        hd = path.heading[idx]
+        s0 = path.s[idx] + dir0 * (math.cos(hd) * (z0[0] - path.x[idx]) + math.sin(hd) * (z0[1] - path.y[idx]))
+        # predicted progress from the shifted previous solution (v linear in time: trapezoid is exact)
+        a_seq = self._guess[self._a_seq_idx]
+        v = z0[3] + ts * np.cumsum(a_seq)
+        v_all = np.concatenate(([z0[3]], v))
+        dist = np.cumsum(0.5 * ts * (v_all[:-1] + v_all[1:]))
+        s_i = np.clip(s0 + dir0 * dist, path.s[lo_i], path.s[hi_i])
+        ii = np.clip(np.searchsorted(path.s, s_i), lo_i, hi_i)
+        refs = p[lay.refs:lay.refs + _N_REF * hp].reshape(hp, _N_REF)
+        refs[:, 0] = path.x[ii]
+        refs[:, 1] = path.y[ii]
+        refs[:, 2] = path.heading[ii]
+        rk = path.direction[ii] * path.curvature[ii]
+        refs[:, 3] = rk
+        refs[:, 4] = np.arctan(veh.wheelbase * rk) if cfg.steer_feedforward else 0.0
+        # the reference headings continuous with the car's heading (for the frame only, harmless)
+        p[lay.z0:lay.z0 + NX] = z0
+        p[lay.a_prev] = a_prev
+        # weights
+        wts: ModeWeights = ref.weights
+        acc_on = 1.0 if (ref.leader is not None and wts.W_ACC > 0.0) else 0.0
+        q4 = wts.Q4
+        q4_over = 0.0
+        if q4 < cfg.q4_floor:
+            if acc_on:
+                q4_over = cfg.q4_floor  # one-sided: never faster than v_des, ACC drives
+            else:
+                q4 = cfg.q4_floor
+        p[lay.w:lay.w + _N_WEIGHTS] = (wts.W_L, cfg.W_o, wts.W_ACC, wts.Q1, wts.Q2, wts.Q3, q4, wts.Q5,
+                                      wts.R1, wts.R2, q4_over)
+        np.sqrt(p[lay.w:lay.w + _N_WEIGHTS], out=p[lay.w:lay.w + _N_WEIGHTS])
+        p[lay.v_des] = ref.v_des
+        p[lay.v_des + 1] = 1.0 if ref.v_des >= 0.0 else -1.0
+        p[lay.half_free] = max(0.5 * ref.lane_width - 0.5 * veh.width, cfg.lane_min_half_free)
+        p[lay.dir0] = dir0
+        if ref.target is not None:
+            xt, yt, tht = ref.target
+            p[lay.target] = xt
+            p[lay.target + 1] = yt
+            p[lay.target + 2] = z0[2] + math.remainder(tht - z0[2], 2.0 * math.pi)
+            key = (id(path), (float(xt), float(yt), float(tht)))
+            if key != self._tar_key:
+                j = path.project(xt, yt)
+                hj = path.heading[j]
+                dj = float(path.direction[j]) or 1.0
+                self._tar_s = path.s[j] + dj * (math.cos(hj) * (xt - path.x[j]) + math.sin(hj) * (yt - path.y[j]))
+                self._tar_key = key
+            p[lay.sink] = self._tar_s - s0
+            p[lay.sink + 1] = 1.0
+        else:
+            p[lay.target:lay.target + 3] = (z0[0], z0[1], z0[2])
+            p[lay.sink] = 0.0
+            p[lay.sink + 1] = 0.0
+        if acc_on:
+            gap, vl = ref.leader  # type: ignore[misc]
+            p[lay.leader:lay.leader + 3] = (gap, vl, 1.0)
+        else:
+            p[lay.leader:lay.leader + 3] = (1e3, 0.0, 0.0)
+        # obstacles: the nearest ones in the slots, the others parked far away and inactive
+        n_obs = lay.n_obs
+        obs = p[lay.obs:lay.obs + _N_OBS * n_obs].reshape(n_obs, _N_OBS) if n_obs else None
+        if obs is not None:
+            obs[:] = self._obs_far
+            ob = ref.obstacles
+            if ob:
+                if len(ob) > n_obs:
+                    d2 = [(o.x - z0[0]) ** 2 + (o.y - z0[1]) ** 2 for o in ob]
+                    ob = [ob[k] for k in np.argsort(d2)[:n_obs]]
+                infl = 0.5 * veh.width + cfg.obs_margin
+                for j, o in enumerate(ob):
+                    obs[j] = (o.x, o.y, o.heading, o.speed, 0.5 * o.length + infl, 0.5 * o.width + infl, 1.0)
+
+
+def _buffer(f: ca.Function) -> tuple[Any, Any]:
+    """Zero-copy evaluation buffer of a CasADi Function."""
+    return f.buffer()
+
+
+class OsqpController(Controller):
+    """Production controller: Gauss–Newton SQP (``cfg.sqp_iterations``) on OSQP, values-only updates."""
+
+    name = "osqp"
+
+    def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig) -> None:
+        import osqp
+
+        super().__init__(vehicle, cfg)
+        prob = self.prob
+        self._osqp = osqp
+        self._Px = np.zeros(prob.P_sparsity.nnz())
+        self._q = np.zeros(prob.nu)
+        self._Ug = np.zeros(prob.nu)
+        self._qp_buf, self._qp_eval = _buffer(prob.f_qp)
+        self._qp_buf.set_arg(0, memoryview(self._Ug))
+        self._qp_buf.set_arg(1, memoryview(self.p))
+        self._qp_buf.set_res(0, memoryview(self._Px))
+        self._qp_buf.set_res(1, memoryview(self._q))
+        colind, row = prob.P_sparsity.get_ccs()
+        self._P_ind = (np.array(row, dtype=np.int64), np.array(colind, dtype=np.int64))
+        self._A = sp.csc_matrix(prob.A)
+        self._y_perm = self._dual_shift()
+        self._x_last = np.zeros(prob.nu)
+        self._y_last = np.zeros(prob.n_con)
+        self.qp_iterations = 0
+        self._setup()
+
+    def _setup(self) -> None:
+        prob, cfg = self.prob, self.cfg
+        # a well-conditioned dummy P with the final sparsity; values are replaced every step
+        Pd = np.ones(prob.P_sparsity.nnz())
+        row, colind = self._P_ind
+        P = sp.csc_matrix((Pd, row, colind), shape=(prob.nu, prob.nu))
+        P = P + sp.csc_matrix(np.diag(np.full(prob.nu, float(prob.nu))))
+        P = sp.csc_matrix(sp.triu(P))
+        P.sort_indices()
+        assert P.nnz == prob.P_sparsity.nnz()
+        self._solver = self._osqp.OSQP()
+        self._solver.setup(P, np.zeros(prob.nu), self._A, prob.l0.clip(-_INF, _INF), prob.u0.clip(-_INF, _INF),
+                           verbose=False, eps_abs=cfg.osqp_eps, eps_rel=cfg.osqp_eps, max_iter=cfg.osqp_max_iter,
+                           polishing=False, warm_starting=True, adaptive_rho=True, check_termination=5)
+        self._solved = self._osqp.SolverStatus.OSQP_SOLVED
+        self._inacc = self._osqp.SolverStatus.OSQP_SOLVED_INACCURATE
+        # The public OSQP.solve() rebuilds a namespace of its info on every call (≈8 µs of a
+        # ≈10 µs solve); the extension object behind it is used directly when it is there
+        # (osqp 1.x). Fallback: the public API.
+        raw = getattr(self._solver, "_solver", None)
+        self._raw = raw if all(hasattr(raw, m) for m in ("update_data_vec", "update_data_mat", "solve",
+                                                            "info", "solution")) else None
+
+    def _dual_shift(self) -> np.ndarray:
+        """Row permutation that shifts the constraint duals by one step (last kept)."""
+        prob = self.prob
+        hc, hp = prob.hc, prob.hp
+        perm = np.arange(prob.n_con)
+        for base, n in ((0, hc), (hc, hc), (2 * hc, hc), (prob.row_v, hp), (prob.row_d, hp)):
+            perm[base:base + n] = base + np.minimum(np.arange(n) + 1, n - 1)
+        return perm
+
+    def _reset_solver(self) -> None:
+        if hasattr(self, "_x_last"):
+            self._x_last[:] = 0.0
+            self._y_last[:] = 0.0
+
+    def _solve(self, l: np.ndarray, u: np.ndarray) -> tuple[bool, str]:
+        prob, s = self.prob, self._solver
+        nu = prob.nu
+        self._Ug[:] = self._guess
+        x_ws = self._x_last
+        x_ws[:] = self._guess
+        y_ws = self._y_last[self._y_perm]
+        raw = self._raw
+        if raw is None:
+            s.update(l=l, u=u)
+        else:
+            raw.update_data_vec(q=None, l=l, u=u)
+        for it in range(self.cfg.sqp_iterations):
+            self._qp_eval()
+            if raw is None:
+                s.update(Px=self._Px, q=self._q)
+                if it == 0:
+                    s.warm_start(x=x_ws, y=y_ws)
+                res = s.solve(raise_error=False)
+                info, x, y = res.info, res.x, res.y
+            else:
+                raw.update_data_mat(P_x=self._Px, P_i=None, A_x=None, A_i=None)
+                raw.update_data_vec(q=self._q, l=None, u=None)
+                if it == 0:
+                    raw.warm_start(x_ws, y_ws)
+                raw.solve()
+                info, sol = raw.info, raw.solution
+                x, y = sol.x, sol.y
+            st = info.status_val
+            self.qp_iterations += info.iter
+            if st != self._solved and st != self._inacc:
+                return False, f"osqp status {info.status}"
+            self._Ug[:] = x[:nu]
+        self._U[:] = self._Ug
+        self._y_last[:] = y
+        return True, "ok"
+
+
+class IpoptController(Controller):
+    """Reference controller: the exact NLP with CasADi nlpsol + IPOPT, warm-started primal and dual."""
+
+    name = "ipopt"
+
+    def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig) -> None:
+        super().__init__(vehicle, cfg)
+        opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                "ipopt.tol": cfg.ipopt_tol, "ipopt.max_iter": cfg.ipopt_max_iter,
+                "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-3,
+                "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9}
+        self._nlp = ca.nlpsol("mpc_ipopt", "ipopt", self.prob.nlp, opts)
+
+    def _reset_solver(self) -> None:
+        self._lam_g = None
+        self._lam_x = None
+
+    def _solve(self, l: np.ndarray, u: np.ndarray) -> tuple[bool, str]:
+        prob = self.prob
+        kw: dict[str, Any] = {"x0": self._guess, "p": self.p, "lbg": l, "ubg": u}
+        if self._lam_g is not None:
+            kw["lam_g0"] = self._lam_g
+            kw["lam_x0"] = self._lam_x
+        sol = self._nlp(**kw)
+        st = self._nlp.stats()
+        if not st.get("success", False):
+            return False, f"ipopt {st.get('return_status', '?')}"
+        x = np.asarray(sol["x"]).ravel()
+        self._U[:] = x[:prob.nu]
+        lg = np.asarray(sol["lam_g"]).ravel()
+        self._lam_g = lg
+        self._lam_x = np.asarray(sol["lam_x"]).ravel()
+        return True, "ok"
+
+
+def build_controller(vehicle: VehicleConfig, cfg: MpcConfig, solver: str | None = None) -> Controller:
+    """Build the MPC for one vehicle (do it once, then call ``step`` every Ts).
+
+    ``solver``: ``"osqp"`` (production) or ``"ipopt"`` (reference); ``None`` uses ``cfg.solver``.
+    """
+    name = cfg.solver if solver is None else solver
+    if name == "osqp":
+        return OsqpController(vehicle, cfg)
+    if name == "ipopt":
+        return IpoptController(vehicle, cfg)
+    from avp_sumo.errors import ConfigError
+    raise ConfigError(f"unknown MPC solver {name!r} (known: osqp, ipopt)")
