@@ -109,6 +109,7 @@ class BehaviourConfig:
     parking_heading_deg: float = 15.0  # leader misaligned by more than this is parking
     parking_lateral: float = 0.6  # m; leader centre this far off the path is parking
     parking_range: float = 15.0  # m; gap up to which a parking leader stops the ego
+    v_parking: float = 1.5  # m/s; a misaligned former leader slower than this is parking
     stop_clear_time: float = 1.0  # s without any stop cause before transition 6
     # -- jam ---------------------------------------------------------------------------------------
     jam_time: float = 3.0  # s an obstacle must stand still before it counts as a jam
@@ -125,7 +126,7 @@ class BehaviourConfig:
     mandatory_stop_time: float = 0.5  # s standing at a mandatory stop before it may be released
     release_distance: float = 4.0  # m from the yield pose within which a left turn may be released
     opposite_range: float = 40.0  # m beyond the junction entry scanned in the opposite lane
-    oncoming_time_gap: float = 8.0  # s; oncoming vehicles arriving later than this are ignored
+    oncoming_time_gap: float = 12.0  # s; oncoming vehicles arriving later than this are ignored
     # -- bay / connection --------------------------------------------------------------------------
     near_bay_distance: float = 8.0  # m before the path end where v_des -> 0 and target weights on
     connection_end_distance: float = 1.0  # m before the connection end where v_ref -> 0
@@ -158,6 +159,7 @@ class BehaviourConfig:
         check_range(self, "parking_heading_deg", 1.0, 90.0)
         check_range(self, "parking_lateral", 0.0, 5.0)
         check_range(self, "parking_range", 0.0, 100.0)
+        check_range(self, "v_parking", 0.0, 10.0)
         check_range(self, "stop_clear_time", 0.0, 60.0)
         check_range(self, "jam_time", 0.0, 120.0)
         check_range(self, "jam_time_leader", 0.0, 600.0)

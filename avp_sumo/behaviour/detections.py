@@ -1,0 +1,395 @@
+"""Detections: what the behavioural logic extracts from a Perception and the route (section V).
+
+Definitions (all distances in m, along the current :class:`~avp_sumo.planning.path.Path`):
+
+* *gap*: arc length from the ego's front bumper to the nearest sample point of
+  the other footprint (clamped at 0);
+* *on the path*: the footprint's lateral interval w.r.t. the path (left +)
+  intersects ±(lane_width/2 + path_margin) and some of it is ahead of the
+  front bumper, within ``path_horizon``;
+* *opposite lane*: the lane to the left of the path, lane_width wide
+  (footprint centre at lateral offset in [lane_width/2, 3·lane_width/2]);
+* *standing*: |speed| < ``v_still``; a track's *standing time* is the time since
+  it was last seen moving (or since it was first seen);
+* *leading vehicle*: the nearest on-path object, if it faces along the path
+  (within ``leader_heading_tol_deg``), has been seen moving, is within
+  ``acc_range`` and has not reached the entry of the next pending precedence
+  junction (a leader inside such a junction no longer counts: the ego must give
+  way on its own);
+* *parking leading vehicle*: the nearest on-path object, seen moving before,
+  now slower than ``v_parking`` and misaligned with the path (heading off by more
+  than ``parking_heading_deg`` or centre more than ``parking_lateral`` off the
+  path): it is turning into a bay; within ``parking_range``;
+* *close-range obstacle*: the nearest on-path object within ``close_range`` when it
+  is not the leading vehicle, or a standing leader closer than ``leader_min_gap``;
+* *long-range standing obstacle*: the nearest standing on-path object that was
+  never seen moving, within ``long_range`` (lowers v_des in Nominal);
+* *jam*: standing on-path objects (not a parking leader) that have stood for
+  ``jam_time`` (``jam_time_leader`` for a former leader) within ``jam_range``,
+  clustered within ``jam_cluster`` along the path, together with standing
+  objects in the opposite lane beside them; with ``jam_both_lanes`` the opposite
+  lane must be blocked too. Its position (x_jam, y_jam) is the mean centre of the
+  cluster;
+* *crossing area*: objects with a sample point inside the junction polygon
+  inflated by ``crossing_margin``; *oncoming*: objects in the opposite lane
+  beyond a left-turn junction's entry (entry-pose frame, up to
+  ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``.
+
+Track association across steps uses the perception's ids (the stand-in for a
+tracker); tracks unseen for ``track_timeout`` are dropped.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from avp_sumo.behaviour.config import BehaviourConfig
+from avp_sumo.behaviour.sensing import Perception, footprint_samples
+from avp_sumo.config import VehicleConfig
+from avp_sumo.control.interface import VehicleState
+from avp_sumo.geometry import wrap_angle, wrap_angles
+from avp_sumo.planning.path import Path
+from avp_sumo.planning.plan import JunctionCrossing
+
+
+@dataclass(frozen=True, slots=True)
+class PathObject:
+    """A perceived object related to the path.
+
+    ``k``: row in the Perception; ``id``; ``gap`` (m, ≥ 0); ``s_near``/``s_far``:
+    arc length of its nearest/farthest sample point; ``lateral``: signed offset of
+    its centre (m, left +); ``v_along``: its velocity component along the path
+    (m/s); ``speed`` (m/s); ``heading_error``: its heading minus the path tangent
+    (rad); ``standing_time`` (s); ``was_moving``: seen moving since tracked.
+    """
+
+    k: int
+    id: str
+    gap: float
+    s_near: float
+    s_far: float
+    lateral: float
+    v_along: float
+    speed: float
+    heading_error: float
+    standing_time: float
+    was_moving: bool
+    x: float
+    y: float
+
+
+@dataclass(frozen=True, slots=True)
+class JamDetection:
+    """A jam: position (m) of the blocking cluster, its gap (m), object ids, both lanes blocked."""
+
+    x: float
+    y: float
+    gap: float
+    ids: tuple[str, ...]
+    both_lanes: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Detections:
+    """Everything the FSM needs from one perception step (see the module doc for definitions).
+
+    ``s_ego``: arc length (m) of the ego's rear axle on the path; ``path_index``:
+    the nearest path sample; ``junction``: index in ``plan.junctions`` of the
+    junction scanned (None when none); ``crossing``/``oncoming``: ids detected
+    in its crossing area / oncoming in its opposite lane.
+    """
+
+    t: float
+    s_ego: float
+    path_index: int
+    on_path: tuple[PathObject, ...] = ()
+    opposite_lane: tuple[PathObject, ...] = ()
+    leader: PathObject | None = None
+    parking_leader: PathObject | None = None
+    close_obstacle: PathObject | None = None
+    long_range_obstacle: PathObject | None = None
+    jam: JamDetection | None = None
+    junction: int | None = None
+    crossing: tuple[str, ...] = ()
+    oncoming: tuple[str, ...] = ()
+    perception: Perception | None = field(default=None, repr=False)
+
+    @property
+    def stop_cause(self) -> str | None:
+        """The transition-5 condition that holds, or None (jam > parking leader > close range)."""
+        if self.jam is not None:
+            return "jam detection"
+        if self.parking_leader is not None:
+            return "parking leading vehicle"
+        if self.close_obstacle is not None:
+            return "close-range obstacle on the path"
+        return None
+
+    @property
+    def crossing_clear(self) -> bool:
+        """Nothing in the scanned crossing area and nothing oncoming."""
+        return not self.crossing and not self.oncoming
+
+
+# ----------------------------------------------------------------------------------------------
+# path helpers
+
+
+def path_pose_at(path: Path, s: float) -> tuple[float, float, float]:
+    """Pose (x, y, heading) of the path at arc length ``s`` (m), linearly interpolated, clamped."""
+    s = min(max(s, float(path.s[0])), float(path.s[-1]))
+    i = int(np.searchsorted(path.s, s, side="right")) - 1
+    i = min(max(i, 0), len(path) - 2)
+    ds = path.s[i + 1] - path.s[i]
+    f = 0.0 if ds <= 0 else (s - path.s[i]) / ds
+    x = path.x[i] + f * (path.x[i + 1] - path.x[i])
+    y = path.y[i] + f * (path.y[i + 1] - path.y[i])
+    h = path.heading[i] + f * wrap_angle(float(path.heading[i + 1] - path.heading[i]))
+    return float(x), float(y), wrap_angle(float(h))
+
+
+def path_index_at(path: Path, s: float) -> int:
+    """Index of the last path sample at or before arc length ``s``."""
+    return int(min(max(np.searchsorted(path.s, s, side="right") - 1, 0), len(path) - 1))
+
+
+class PathFrame:
+    """A ≈1 m polyline of a Path for fast vectorised Frenet projection of many points."""
+
+    def __init__(self, path: Path, spacing: float = 1.0) -> None:
+        self.path = path
+        step = max(1, int(round(spacing / max(path.length / max(len(path) - 1, 1), 1e-6))))
+        idx = np.arange(0, len(path), step)
+        if idx[-1] != len(path) - 1:
+            idx = np.append(idx, len(path) - 1)
+        self.x = path.x[idx]
+        self.y = path.y[idx]
+        self.s = path.s[idx]
+        dx, dy = np.diff(self.x), np.diff(self.y)
+        ln = np.hypot(dx, dy)
+        ok = ln > 1e-9
+        self.ux = np.where(ok, dx / np.where(ok, ln, 1.0), 1.0)
+        self.uy = np.where(ok, dy / np.where(ok, ln, 1.0), 0.0)
+        self.len = ln
+
+    def frenet(self, px: np.ndarray, py: np.ndarray, s_lo: float, s_hi: float
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Project points (any shape) onto the path between s_lo and s_hi.
+
+        Returns arc length s, signed lateral offset d (left of the travel
+        direction +), and the unit travel direction (tx, ty) at the projection.
+        """
+        lo = max(int(np.searchsorted(self.s, s_lo, side="right")) - 1, 0)
+        hi = min(int(np.searchsorted(self.s, s_hi, side="left")) + 1, len(self.s) - 1)
+        if hi <= lo:
+            hi = min(lo + 1, len(self.s) - 1)
+            lo = hi - 1
+        ax, ay = self.x[lo:hi], self.y[lo:hi]
+        ux, uy, ln = self.ux[lo:hi], self.uy[lo:hi], self.len[lo:hi]
+        shape = np.shape(px)
+        qx = np.ravel(px)[:, None] - ax[None, :]
+        qy = np.ravel(py)[:, None] - ay[None, :]
+        t = np.clip(qx * ux + qy * uy, 0.0, ln)
+        ex = qx - t * ux
+        ey = qy - t * uy
+        j = np.argmin(ex * ex + ey * ey, axis=1)
+        r = np.arange(len(j))
+        cross = ux[j] * qy[r, j] - uy[j] * qx[r, j]
+        dist = np.hypot(ex[r, j], ey[r, j])
+        d = np.where(cross >= 0.0, dist, -dist)
+        s = self.s[lo:hi][j] + t[r, j]
+        return s.reshape(shape), d.reshape(shape), ux[j].reshape(shape), uy[j].reshape(shape)
+
+
+def points_in_polygon(px: np.ndarray, py: np.ndarray, poly: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """Which points lie inside polygon ``poly`` (k, 2) or within ``margin`` (m) of its edges."""
+    px = np.ravel(px)[:, None]
+    py = np.ravel(py)[:, None]
+    x0, y0 = poly[:, 0][None, :], poly[:, 1][None, :]
+    x1, y1 = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crosses = ((y0 > py) != (y1 > py)) & (px < (x1 - x0) * (py - y0) / (y1 - y0) + x0)
+    inside = (np.count_nonzero(crosses, axis=1) % 2) == 1
+    if margin > 0.0:
+        ex, ey = x1 - x0, y1 - y0
+        l2 = np.maximum(ex * ex + ey * ey, 1e-12)
+        t = np.clip(((px - x0) * ex + (py - y0) * ey) / l2, 0.0, 1.0)
+        dx, dy = px - (x0 + t * ex), py - (y0 + t * ey)
+        inside |= np.min(dx * dx + dy * dy, axis=1) <= margin * margin
+    return inside
+
+
+# ----------------------------------------------------------------------------------------------
+# the detector
+
+
+@dataclass
+class _Track:
+    first_seen: float
+    last_seen: float
+    last_moving: float
+    was_moving: bool
+
+
+class Detector:
+    """Turns perceptions into :class:`Detections`; keeps the per-object tracks (standing times).
+
+    ``lane_width`` (m) overrides ``cfg.lane_width`` (the V2I message gives it).
+    """
+
+    def __init__(self, cfg: BehaviourConfig, vehicle: VehicleConfig, lane_width: float | None = None) -> None:
+        self.cfg = cfg
+        self.vehicle = vehicle
+        self.lane_width = cfg.lane_width if lane_width is None else lane_width
+        self._tracks: dict[str, _Track] = {}
+        self._frame: PathFrame | None = None
+
+    def reset(self) -> None:
+        """Forget all tracks."""
+        self._tracks.clear()
+
+    def frame_for(self, path: Path) -> PathFrame:
+        if self._frame is None or self._frame.path is not path:
+            self._frame = PathFrame(path)
+        return self._frame
+
+    def _update_tracks(self, t: float, p: Perception) -> dict[str, _Track]:
+        cfg = self.cfg
+        moving = np.abs(p.speed) >= cfg.v_still
+        for k, oid in enumerate(p.ids):
+            tr = self._tracks.get(oid)
+            if tr is None or t - tr.last_seen > cfg.track_timeout:
+                tr = _Track(t, t, t, False)
+                self._tracks[oid] = tr
+            tr.last_seen = t
+            if moving[k]:
+                tr.last_moving = t
+                tr.was_moving = True
+        stale = [oid for oid, tr in self._tracks.items() if t - tr.last_seen > cfg.track_timeout]
+        for oid in stale:
+            del self._tracks[oid]
+        return self._tracks
+
+    def detect(self, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
+               path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
+               leader_limit_s: float | None = None) -> Detections:
+        """All detections at time ``t`` (s).
+
+        ``s_ego``/``path_index``: the ego's rear-axle arc length on ``path`` and
+        nearest sample; ``junction``: index into ``junctions`` to scan (crossing
+        area, and the opposite lane when it is a left turn); ``leader_limit_s``: arc
+        length beyond which an object no longer counts as the leading vehicle.
+        """
+        cfg = self.cfg
+        tracks = self._update_tracks(t, perception)
+        n = len(perception)
+        if n == 0:
+            return Detections(t, s_ego, path_index, junction=junction, perception=perception)
+        p = perception
+        half = 0.5 * self.lane_width + cfg.path_margin
+        s_front = s_ego + self.vehicle.rear_to_front_bumper
+        frame = self.frame_for(path)
+        px, py = footprint_samples(p.x, p.y, p.heading, p.length, p.width)  # (n, 9)
+        # pre-select objects near the path window by their centres (cheap), then project all points
+        s_c, d_c, tx_c, ty_c = frame.frenet(p.x, p.y, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
+        rad = 0.5 * np.hypot(p.length, p.width)
+        near = (np.abs(d_c) < half + self.lane_width + rad) & (s_c + rad > s_front)
+        on_path: list[PathObject] = []
+        opposite: list[PathObject] = []
+        sel = np.nonzero(near)[0]
+        if sel.size:
+            sp, dp, _, _ = frame.frenet(px[sel], py[sel], s_ego - self.vehicle.rear_overhang,
+                                        s_front + cfg.path_horizon)
+            dmin, dmax = dp.min(axis=1), dp.max(axis=1)
+            smin, smax = sp.min(axis=1), sp.max(axis=1)
+            in_corr = (dmin < half) & (dmax > -half) & (smax > s_front) & (smin < s_front + cfg.path_horizon)
+            opp = ~in_corr & (d_c[sel] >= 0.5 * self.lane_width) & (d_c[sel] <= 1.5 * self.lane_width) \
+                & (smax > s_front)
+            tang = np.arctan2(ty_c[sel], tx_c[sel])
+            herr = wrap_angles(p.heading[sel] - tang)
+            v_al = p.speed[sel] * np.cos(herr)
+            for j, k in enumerate(sel):
+                if not (in_corr[j] or opp[j]):
+                    continue
+                tr = tracks[p.ids[k]]
+                po = PathObject(int(k), p.ids[k], max(0.0, float(smin[j] - s_front)), float(smin[j]),
+                                float(smax[j]), float(d_c[k]), float(v_al[j]), float(p.speed[k]), float(herr[j]),
+                                t - tr.last_moving, tr.was_moving, float(p.x[k]), float(p.y[k]))
+                (on_path if in_corr[j] else opposite).append(po)
+        on_path.sort(key=lambda o: o.gap)
+        opposite.sort(key=lambda o: o.gap)
+
+        leader = parking = close = long_obs = None
+        if on_path:
+            first = on_path[0]
+            standing = abs(first.speed) < cfg.v_still
+            aligned = abs(first.heading_error) <= math.radians(cfg.leader_heading_tol_deg)
+            misaligned = (abs(first.heading_error) > math.radians(cfg.parking_heading_deg)
+                          or abs(first.lateral) > cfg.parking_lateral)
+            before_limit = leader_limit_s is None or first.s_near <= leader_limit_s
+            if (first.was_moving and misaligned and abs(first.speed) < cfg.v_parking
+                    and first.gap <= cfg.parking_range):
+                parking = first
+            elif first.was_moving and aligned and first.gap <= cfg.acc_range and before_limit:
+                leader = first
+            if leader is None and parking is None and first.gap < cfg.close_range:
+                close = first
+            elif leader is not None and standing and first.gap < cfg.leader_min_gap:
+                close = first
+            for o in on_path:
+                if not o.was_moving and abs(o.speed) < cfg.v_still and o.gap <= cfg.long_range:
+                    long_obs = o
+                    break
+        jam = self._jam(on_path, opposite, parking)
+
+        crossing: tuple[str, ...] = ()
+        oncoming: tuple[str, ...] = ()
+        if junction is not None and 0 <= junction < len(junctions):
+            jc = junctions[junction]
+            if jc.area is not None and len(jc.area) >= 3:
+                inside = points_in_polygon(px, py, np.asarray(jc.area, dtype=float), cfg.crossing_margin)
+                inside = inside.reshape(px.shape).any(axis=1)
+                crossing = tuple(p.ids[k] for k in np.nonzero(inside)[0])
+            if jc.turn == "left":
+                oncoming = self._oncoming(p, path, jc, set(crossing))
+        return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
+                          jam, junction, crossing, oncoming, perception)
+
+    def _jam(self, on_path: list[PathObject], opposite: list[PathObject],
+             parking: PathObject | None) -> JamDetection | None:
+        cfg = self.cfg
+
+        def stood(o: PathObject) -> bool:
+            need = cfg.jam_time_leader if o.was_moving else cfg.jam_time
+            return abs(o.speed) < cfg.v_still and o.standing_time >= need
+
+        cands = [o for o in on_path if o is not parking and o.gap <= cfg.jam_range and stood(o)]
+        if not cands:
+            return None
+        first = cands[0]
+        cluster = [o for o in cands if o.s_near <= first.s_far + cfg.jam_cluster]
+        s_lo, s_hi = first.s_near - cfg.jam_cluster, max(o.s_far for o in cluster) + cfg.jam_cluster
+        beside = [o for o in opposite if s_lo <= o.s_near <= s_hi and stood(o)]
+        both = bool(beside)
+        if cfg.jam_both_lanes and not both:
+            return None
+        objs = cluster + beside
+        return JamDetection(float(np.mean([o.x for o in objs])), float(np.mean([o.y for o in objs])),
+                            first.gap, tuple(o.id for o in objs), both)
+
+    def _oncoming(self, p: Perception, path: Path, jc: JunctionCrossing, exclude: set[str]) -> tuple[str, ...]:
+        cfg = self.cfg
+        ex, ey, eh = path_pose_at(path, jc.s_entry)
+        c, s = math.cos(eh), math.sin(eh)
+        u = c * (p.x - ex) + s * (p.y - ey)
+        v = -s * (p.x - ex) + c * (p.y - ey)
+        v_toward = -p.speed * np.cos(p.heading - eh)  # speed towards the entry, along −u
+        band = (v >= 0.5 * self.lane_width - 0.5) & (v <= 1.5 * self.lane_width + 0.5)
+        ahead = (u >= 0.0) & (u <= cfg.opposite_range)
+        coming = v_toward > cfg.v_still
+        eta = u / np.maximum(v_toward, 1e-6)
+        hit = band & ahead & coming & (eta <= cfg.oncoming_time_gap) & ~p.parked
+        return tuple(p.ids[k] for k in np.nonzero(hit)[0] if p.ids[k] not in exclude)

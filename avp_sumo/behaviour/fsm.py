@@ -1,0 +1,555 @@
+"""The behavioural logic's finite-state machine (paper section V, Fig. 3, Tables I and II).
+
+States: Nominal, Stop&Go ACC, Stop, Precedence (type 1: mandatory stop, type 2:
+left turn) and Path re-computation. The transitions are the data table
+:data:`TRANSITIONS` — ``(from, to, number, guard, label)`` rows with the numbers
+of Fig. 3 and the conditions of Table I; rows of the same source state are
+tried in table order (first true guard wins, at most one transition per step):
+
+== ================== ================== =================================================================
+ #  from               to                 condition (Table I)
+== ================== ================== =================================================================
+ 1  Precedence         Nominal            no further detection in the crossing area (and opposite lane, type 2)
+ 5  Nominal            Stop               jam detection / parking leading vehicle / close-range obstacle
+ 2  Nominal            Precedence         a LH turn must be performed / next route node is a precedence node
+ 3  Nominal            Stop&Go ACC        leading vehicle detection
+ 5  Stop&Go ACC        Stop               jam detection / parking leading vehicle / close-range obstacle
+ 4  Stop&Go ACC        Nominal            absence of leading vehicle detection (for ``leader_lost_time``)
+ 7  Stop               Path re-comp.      jam detection confirmed AND vehicle has stopped
+ 6  Stop               Nominal            no further on-path detection (no stop cause for ``stop_clear_time``)
+ 8  Path re-comp.      Nominal            connection manoeuvre tracked, if present
+== ================== ================== =================================================================
+
+Each state selects its Table II column (:class:`~avp_sumo.control.config.WeightTable`):
+Nominal → ``nominal``, ACC → ``acc``, Stop → ``stop``, Precedence →
+``precedence``, Path re-computation → ``jam_retro``. Near the bay (the last
+``near_bay_distance`` of the path) Nominal and ACC set v_des = 0, the target to
+the path's end pose and switch Q1..Q3 to the Stop column's values (the
+target-pose terms of section V-A/B).
+
+Usage (one instance per vehicle)::
+
+    logic = BehaviourLogic(cfg.behaviour, cfg.sensors, cfg.vehicle, cfg.mpc.weights)
+    logic.set_plan(plan, t)
+    d = logic.step(t, ego_state, world.without(ego_id))
+    if d.replan_request: logic.set_plan(planner.replan(...), t)   # global-in-the-loop
+    ref = d.to_mpc_reference()
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from enum import Enum
+
+import numpy as np
+
+from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig
+from avp_sumo.behaviour.detections import (
+    Detections,
+    Detector,
+    JamDetection,
+    path_pose_at,
+    points_in_polygon,
+)
+from avp_sumo.behaviour.sensing import Perception, SensorModel
+from avp_sumo.config import VehicleConfig
+from avp_sumo.control.config import ModeWeights, WeightTable
+from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
+from avp_sumo.planning.path import Path
+from avp_sumo.planning.plan import JunctionCrossing, Plan
+from avp_sumo.world import WorldSnapshot
+
+
+class Mode(Enum):
+    """The FSM states of Fig. 3."""
+
+    NOMINAL = "nominal"
+    ACC = "acc"
+    STOP = "stop"
+    PRECEDENCE = "precedence"
+    PATH_RECOMPUTATION = "path_recomputation"
+
+
+@dataclass(frozen=True, slots=True)
+class TransitionRecord:
+    """One transition taken: time (s), source, destination, Fig. 3 number, the condition that held."""
+
+    t: float
+    src: Mode
+    dst: Mode
+    number: int
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class ReplanRequest:
+    """Global-in-the-loop request (section III-C): jam position (m), time (s), ego state, last route node."""
+
+    x_jam: float
+    y_jam: float
+    t: float
+    ego: VehicleState
+    last_node: int | None
+    jam: JamDetection
+
+    @property
+    def jam_xy(self) -> tuple[float, float]:
+        return self.x_jam, self.y_jam
+
+
+@dataclass(frozen=True, eq=False)
+class Decision:
+    """The behavioural logic's output for one step.
+
+    ``mode``/``precedence_type`` (None, 1 or 2); ``weights``: the Table II column
+    in force; ``v_des`` (m/s, signed); ``target``: (x, y, θ) of the target-pose
+    terms or None; ``leader``: (gap m, speed m/s) or None; ``obstacles`` for the
+    obstacle APF; ``replan_request``: set on the steps where the FSM waits for a
+    new Plan; ``detections`` used; ``path``/``path_index``/``lane_width`` for the
+    MPC reference.
+    """
+
+    t: float
+    mode: Mode
+    precedence_type: int | None
+    weights: ModeWeights
+    v_des: float
+    target: tuple[float, float, float] | None
+    leader: tuple[float, float] | None
+    obstacles: tuple[Obstacle, ...]
+    replan_request: ReplanRequest | None
+    detections: Detections
+    path: Path
+    path_index: int
+    lane_width: float
+
+    def to_mpc_reference(self) -> MpcReference:
+        """The :class:`MpcReference` for the Local Planner."""
+        return MpcReference(path=self.path, weights=self.weights, v_des=self.v_des, lane_width=self.lane_width,
+                            target=self.target, leader=self.leader, obstacles=self.obstacles,
+                            path_index=self.path_index)
+
+
+@dataclass(frozen=True, slots=True)
+class _Ctx:
+    t: float
+    ego: VehicleState
+    det: Detections
+
+
+Guard = Callable[["BehaviourLogic", _Ctx], "str | None"]
+
+
+@dataclass(frozen=True, slots=True)
+class Transition:
+    """A row of the transition table: the guard returns the reason (str) when it holds, else None."""
+
+    src: Mode
+    dst: Mode
+    number: int
+    guard: Guard
+    label: str
+
+
+# ----------------------------------------------------------------------------------------------
+# guards (side-effect free; they read the logic's timers)
+
+
+def _g1_crossing_free(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    if bl._clear_since is None or c.t - bl._clear_since < bl.cfg.crossing_clear_time - 1e-9:
+        return None
+    if bl._remaining_to_stop(c) > bl.cfg.release_distance:
+        return None
+    if bl.precedence_type == 1 and bl._stood_at_stop < bl.cfg.mandatory_stop_time - 1e-9:
+        return None
+    return "no further detection in the crossing area"
+
+
+def _g5_stop_cause(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    return c.det.stop_cause
+
+
+def _g2_precedence(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    j = bl._pending
+    if j is None:
+        return None
+    jc = bl.plan.junctions[j]
+    s_stop = bl._stop_s(j)
+    if s_stop - bl.s_ego > bl.cfg.precedence_approach:
+        return None
+    if bl.s_ego + bl.vehicle.rear_to_front_bumper > jc.s_entry + 0.5:
+        return None
+    ld = c.det.leader
+    if ld is not None and ld.s_near < jc.s_entry:  # queue behind the leader first (ACC)
+        return None
+    return "next route node is a precedence node" if jc.stop else "LH turn must be performed"
+
+
+def _g3_leader(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    return "leading vehicle detection" if c.det.leader is not None else None
+
+
+def _g4_no_leader(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    if bl._leader_absent_since is not None and c.t - bl._leader_absent_since >= bl.cfg.leader_lost_time - 1e-9:
+        return "absence of leading vehicle detection"
+    return None
+
+
+def _g7_jam_confirmed(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    if c.det.jam is not None and abs(c.ego.v) < bl.cfg.v_stopped:
+        return "jam detection confirmed and vehicle has stopped"
+    return None
+
+
+def _g6_no_on_path(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    if bl._no_cause_since is not None and c.t - bl._no_cause_since >= bl.cfg.stop_clear_time - 1e-9:
+        return "no further on-path detection"
+    return None
+
+
+def _g8_connection_tracked(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    if not bl._plan_received:
+        return None
+    cs = bl.plan.connection_s
+    if cs <= 0.0:
+        return "no connection manoeuvre"
+    if bl.s_ego >= cs - bl.cfg.connection_end_distance - 0.5 and abs(c.ego.v) < bl.cfg.v_stopped:
+        return "connection manoeuvre tracked"
+    if bl.s_ego >= cs:
+        return "connection manoeuvre tracked"
+    return None
+
+
+N, A, S, P, R = Mode.NOMINAL, Mode.ACC, Mode.STOP, Mode.PRECEDENCE, Mode.PATH_RECOMPUTATION
+
+#: The transition table of Fig. 3 / Table I (priority = order within a source state).
+TRANSITIONS: tuple[Transition, ...] = (
+    Transition(P, N, 1, _g1_crossing_free, "no further detection in the crossing area"),
+    Transition(N, S, 5, _g5_stop_cause, "jam detection / parking leading vehicle / close-range obstacle"),
+    Transition(N, P, 2, _g2_precedence, "LH turn must be performed / next route node is a precedence node"),
+    Transition(N, A, 3, _g3_leader, "leading vehicle detection"),
+    Transition(A, S, 5, _g5_stop_cause, "jam detection / parking leading vehicle / close-range obstacle"),
+    Transition(A, N, 4, _g4_no_leader, "absence of leading vehicle detection"),
+    Transition(S, R, 7, _g7_jam_confirmed, "jam detection confirmed AND vehicle has stopped"),
+    Transition(S, N, 6, _g6_no_on_path, "no further on-path detection"),
+    Transition(R, N, 8, _g8_connection_tracked, "connection manoeuvre tracked, if present"),
+)
+
+
+def junction_stop_s(path: Path, jc: JunctionCrossing, vehicle: VehicleConfig, margin: float) -> float:
+    """Rear-axle arc length (m) of the stop/yield pose before a junction.
+
+    The pose maximises visibility into the crossing area without invading it:
+    the front sensors are as far forward as possible while the ego's front
+    (bumper corners and centre) stays ``margin`` outside the area polygon. Falls
+    back to "front bumper ``margin`` before ``s_entry``" when the polygon is unusable.
+    """
+    fallback = jc.s_entry - vehicle.rear_to_front_bumper - margin
+    area = None if jc.area is None else np.asarray(jc.area, dtype=float)
+    if area is None or area.ndim != 2 or len(area) < 3:
+        return max(0.0, fallback)
+    lo, hi = jc.s_entry - vehicle.rear_to_front_bumper - 10.0, jc.s_exit
+    sel = np.nonzero((path.s >= lo) & (path.s <= hi))[0]
+    if sel.size == 0:
+        return max(0.0, fallback)
+    c, s = np.cos(path.heading[sel]), np.sin(path.heading[sel])
+    f, hw = vehicle.rear_to_front_bumper, 0.5 * vehicle.width
+    pts_x = np.stack([path.x[sel] + c * f - s * v for v in (-hw, 0.0, hw)], axis=1)
+    pts_y = np.stack([path.y[sel] + s * f + c * v for v in (-hw, 0.0, hw)], axis=1)
+    inside = points_in_polygon(pts_x, pts_y, area, margin).reshape(pts_x.shape).any(axis=1)
+    hit = np.nonzero(inside)[0]
+    if hit.size == 0:
+        return max(0.0, fallback)
+    first = hit[0]
+    s_touch = float(path.s[sel[max(first - 1, 0)]])  # last sample still outside
+    return max(0.0, min(s_touch, jc.s_entry))
+
+
+class BehaviourLogic:
+    """Sensing, detections and FSM of one AVP vehicle; build once, then :meth:`set_plan` / :meth:`step`.
+
+    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value).
+    """
+
+    def __init__(self, cfg: BehaviourConfig, sensors: SensorConfig, vehicle: VehicleConfig,
+                 weights: WeightTable, lane_width: float | None = None) -> None:
+        self.cfg = cfg
+        self.vehicle = vehicle
+        self.weights = weights
+        self.lane_width = cfg.lane_width if lane_width is None else lane_width
+        self.sensor_model = SensorModel(sensors, vehicle)
+        self.detector = Detector(cfg, vehicle, self.lane_width)
+        self.mode = Mode.NOMINAL
+        self.precedence_type: int | None = None
+        self._records: list[TransitionRecord] = []
+        self._plan: Plan | None = None
+        self.s_ego = 0.0
+        self.path_index = 0
+        self._reset_plan_state()
+        self._leader_absent_since: float | None = None
+        self._no_cause_since: float | None = None
+        self._clear_since: float | None = None
+        self._stood_at_stop = 0.0
+        self._last_t: float | None = None
+        self._stop_target_s: float | None = None
+        self._request: ReplanRequest | None = None
+        self._plan_received = False
+        self._replan_failed_at: float | None = None
+        self._last_jam: JamDetection | None = None
+        self.last_perception: Perception | None = None
+
+    # -- public API ---------------------------------------------------------------------------
+    @property
+    def plan(self) -> Plan:
+        if self._plan is None:
+            from avp_sumo.errors import AvpError
+            raise AvpError("BehaviourLogic: set_plan() must be called before step()")
+        return self._plan
+
+    @property
+    def transitions(self) -> tuple[TransitionRecord, ...]:
+        """Every transition taken so far, in order."""
+        return tuple(self._records)
+
+    def set_plan(self, plan: Plan, t: float) -> None:
+        """Adopt ``plan`` at time ``t`` (s): the initial route, or the answer to a replan request."""
+        self._plan = plan
+        self._reset_plan_state()
+        if self.mode is Mode.PATH_RECOMPUTATION:
+            self._plan_received = True
+            self._request = None
+
+    def replan_failed(self, t: float) -> None:
+        """The planner found no route: stay stopped and repeat the request after ``replan_retry_time``."""
+        self._replan_failed_at = t
+        self._request = None
+
+    def step(self, t: float, ego: VehicleState, world: WorldSnapshot) -> Decision:
+        """One behavioural-logic step at time ``t`` (s) for the ego state and the world without the ego."""
+        plan = self.plan
+        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        self._last_t = t
+        self._localise(ego)
+        self._update_junctions()
+        perception = self.sensor_model.perceive(ego, world)
+        self.last_perception = perception
+        scan = self._prec_junction if self.mode is Mode.PRECEDENCE else self._pending
+        limit = None if self._pending is None else plan.junctions[self._pending].s_entry
+        det = self.detector.detect(t, ego, perception, plan.path, self.s_ego, self.path_index, plan.junctions,
+                                   scan, limit)
+        self._update_timers(t, dt, ego, det)
+        ctx = _Ctx(t, ego, det)
+        for tr in TRANSITIONS:
+            if tr.src is not self.mode:
+                continue
+            reason = tr.guard(self, ctx)
+            if reason is not None:
+                self._take(tr, reason, ctx)
+                break
+        return self._output(ctx)
+
+    # -- internals ------------------------------------------------------------------------------
+    def _reset_plan_state(self) -> None:
+        self._handled: set[int] = set()
+        self._pending: int | None = None
+        self._prec_junction: int | None = None
+        self._stop_cache: dict[int, float] = {}
+        self._need_global_projection = True
+
+    def _localise(self, ego: VehicleState) -> None:
+        path = self.plan.path
+        if self._need_global_projection:
+            self.path_index = path.project(ego.x, ego.y)
+            self._need_global_projection = False
+        else:
+            self.path_index = path.project(ego.x, ego.y, hint=self.path_index, window=120)
+        i = self.path_index
+        # refine within the segment for a continuous s
+        j = min(i, len(path) - 2)
+        ex, ey = path.x[j + 1] - path.x[j], path.y[j + 1] - path.y[j]
+        l2 = ex * ex + ey * ey
+        f = 0.0 if l2 <= 0 else float(np.clip(((ego.x - path.x[j]) * ex + (ego.y - path.y[j]) * ey) / l2, 0.0, 1.0))
+        self.s_ego = float(path.s[j] + f * (path.s[j + 1] - path.s[j]))
+
+    def _is_precedence(self, jc: JunctionCrossing) -> bool:
+        return jc.stop or jc.turn == "left"
+
+    def _update_junctions(self) -> None:
+        s_front = self.s_ego + self.vehicle.rear_to_front_bumper
+        self._pending = None
+        for j, jc in enumerate(self.plan.junctions):
+            if j in self._handled or not self._is_precedence(jc):
+                continue
+            if j != self._prec_junction and s_front > jc.s_entry + 0.5:
+                self._handled.add(j)  # passed without a precedence manoeuvre (e.g. while in ACC)
+                continue
+            if j != self._prec_junction:
+                self._pending = j
+                break
+
+    def _stop_s(self, j: int) -> float:
+        if j not in self._stop_cache:
+            self._stop_cache[j] = junction_stop_s(self.plan.path, self.plan.junctions[j], self.vehicle,
+                                                  self.cfg.stop_line_margin)
+        return self._stop_cache[j]
+
+    def _remaining_to_stop(self, c: _Ctx) -> float:
+        if self._prec_junction is None:
+            return 0.0
+        return self._stop_s(self._prec_junction) - self.s_ego
+
+    def _update_timers(self, t: float, dt: float, ego: VehicleState, det: Detections) -> None:
+        if det.leader is None:
+            if self._leader_absent_since is None:
+                self._leader_absent_since = t
+        else:
+            self._leader_absent_since = None
+        if det.stop_cause is None:
+            if self._no_cause_since is None:
+                self._no_cause_since = t
+        else:
+            self._no_cause_since = None
+        if self.mode is Mode.PRECEDENCE:
+            if det.crossing_clear:
+                if self._clear_since is None:
+                    self._clear_since = t
+            else:
+                self._clear_since = None
+            near = self._prec_junction is not None and \
+                self._stop_s(self._prec_junction) - self.s_ego <= self.cfg.release_distance
+            if abs(ego.v) < self.cfg.v_stopped and near:
+                self._stood_at_stop += dt
+            elif self._stood_at_stop < self.cfg.mandatory_stop_time:
+                self._stood_at_stop = 0.0  # the mandatory stop must be one continuous standstill
+        if self.mode is Mode.PATH_RECOMPUTATION and self._request is None and not self._plan_received \
+                and self._replan_failed_at is not None and t - self._replan_failed_at >= self.cfg.replan_retry_time \
+                and self._last_jam is not None:
+            self._replan_failed_at = None
+            self._request = self._make_request(t, ego, self._last_jam)
+
+    def _take(self, tr: Transition, reason: str, c: _Ctx) -> None:
+        self._records.append(TransitionRecord(c.t, tr.src, tr.dst, tr.number, reason))
+        if tr.src is Mode.PRECEDENCE and self._prec_junction is not None:
+            self._handled.add(self._prec_junction)
+            self._prec_junction = None
+        self.mode = tr.dst
+        self.precedence_type = None
+        if tr.dst is Mode.PRECEDENCE:
+            j = self._pending
+            assert j is not None
+            self._prec_junction = j
+            self._pending = None
+            self.precedence_type = 1 if self.plan.junctions[j].stop else 2
+            self._clear_since = c.t if c.det.crossing_clear else None
+            self._stood_at_stop = 0.0
+        elif tr.dst is Mode.STOP:
+            self._stop_target_s = None
+            self._no_cause_since = None
+        elif tr.dst is Mode.ACC:
+            self._leader_absent_since = None
+        elif tr.dst is Mode.PATH_RECOMPUTATION:
+            assert c.det.jam is not None
+            self._last_jam = c.det.jam
+            self._plan_received = False
+            self._replan_failed_at = None
+            self._request = self._make_request(c.t, c.ego, c.det.jam)
+        elif tr.dst is Mode.NOMINAL and tr.src is Mode.PATH_RECOMPUTATION:
+            self._plan_received = False
+
+    def _make_request(self, t: float, ego: VehicleState, jam: JamDetection) -> ReplanRequest:
+        plan = self.plan
+        last = None
+        for node, s in zip(plan.route_nodes, plan.node_s, strict=False):
+            if s <= self.s_ego + 1e-6:
+                last = node
+        return ReplanRequest(jam.x, jam.y, t, ego, last, jam)
+
+    def _base_speed(self) -> float:
+        """Cruise or turn speed from the curvature just ahead, signed by the path direction."""
+        path = self.plan.path
+        i = self.path_index
+        s_hi = self.s_ego + self.vehicle.rear_to_front_bumper + self.cfg.turn_preview
+        j = int(np.searchsorted(path.s, s_hi, side="right"))
+        kmax = float(np.max(np.abs(path.curvature[i:max(j, i + 1)])))
+        v = self.cfg.v_turn if kmax > self.cfg.turn_curvature else self.cfg.v_cruise
+        if path.direction[min(i, len(path) - 1)] < 0:
+            return max(self.cfg.v_reverse, -v)
+        return v
+
+    def _obstacles(self, ego: VehicleState) -> tuple[Obstacle, ...]:
+        p = self.last_perception
+        if p is None or len(p) == 0 or self.cfg.mpc_max_obstacles == 0:
+            return ()
+        d = np.hypot(p.x - ego.x, p.y - ego.y)
+        order = [k for k in np.argsort(d) if d[k] <= self.cfg.mpc_obstacle_range][: self.cfg.mpc_max_obstacles]
+        return tuple(Obstacle(float(p.x[k]), float(p.y[k]), float(p.heading[k]), float(p.length[k]),
+                              float(p.width[k]), float(p.speed[k])) for k in order)
+
+    def _near_bay(self, weights: ModeWeights) -> tuple[ModeWeights, float, tuple[float, float, float]] | None:
+        path = self.plan.path
+        if path.length - self.s_ego > self.cfg.near_bay_distance:
+            return None
+        st = self.weights.stop
+        return replace(weights, Q1=st.Q1, Q2=st.Q2, Q3=st.Q3), 0.0, path_pose_at(path, path.length)
+
+    def _output(self, c: _Ctx) -> Decision:
+        cfg, det, path = self.cfg, c.det, self.plan.path
+        target: tuple[float, float, float] | None = None
+        leader = None if det.leader is None else (det.leader.gap, det.leader.v_along)
+        request = None
+        mode = self.mode
+        if mode is Mode.NOMINAL or mode is Mode.ACC:
+            weights = self.weights.nominal if mode is Mode.NOMINAL else self.weights.acc
+            v_des = self._base_speed()
+            if det.long_range_obstacle is not None and v_des > 0:
+                v_des = min(v_des, cfg.v_obstacle)
+            nb = self._near_bay(weights)
+            if nb is not None:
+                weights, v_des, target = nb
+        elif mode is Mode.STOP:
+            weights, v_des = self.weights.stop, 0.0
+            s_t = self._stop_target(c)
+            target = path_pose_at(path, s_t)
+        elif mode is Mode.PRECEDENCE:
+            weights = self.weights.precedence
+            assert self._prec_junction is not None
+            s_stop = self._stop_s(self._prec_junction)
+            rem = max(0.0, s_stop - self.s_ego)
+            v_cap = cfg.v_turn if self.precedence_type == 1 else cfg.v_scan
+            v_des = min(v_cap, math.sqrt(2.0 * cfg.b_comf * rem))
+            target = path_pose_at(path, s_stop)
+        else:  # path re-computation
+            weights = self.weights.jam_retro
+            request = self._request
+            if not self._plan_received:
+                v_des = 0.0
+                target = path_pose_at(path, self.s_ego)
+            else:
+                cs = self.plan.connection_s
+                i = self.path_index
+                backward = path.direction[min(i, len(path) - 1)] < 0
+                v_des = cfg.v_reverse if backward else cfg.v_connect
+                if cs - self.s_ego <= cfg.connection_end_distance:
+                    v_des = 0.0
+                target = path_pose_at(path, cs)
+        return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
+                        self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width)
+
+    def _stop_target(self, c: _Ctx) -> float:
+        """Rear-axle arc length of the stop pose: before the stop cause, no later than comfortable braking."""
+        det = c.det
+        cause_s = None
+        if det.jam is not None:
+            cause_s = det.jam.gap
+        for o in (det.parking_leader, det.close_obstacle):
+            if o is not None:
+                cause_s = o.gap if cause_s is None else min(cause_s, o.gap)
+        s_brake = self.s_ego + c.ego.v * c.ego.v / (2.0 * self.cfg.b_comf)
+        s_t = s_brake if cause_s is None else min(s_brake, self.s_ego + cause_s - self.cfg.stop_standoff)
+        if self._stop_target_s is not None:
+            s_t = min(s_t, self._stop_target_s)
+        s_t = max(s_t, self.s_ego)
+        self._stop_target_s = s_t
+        return s_t

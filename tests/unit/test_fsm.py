@@ -1,0 +1,334 @@
+"""The FSM of Fig. 3: one test per Table I transition (1-8), with scripted ego motion."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig
+from avp_sumo.behaviour.fsm import TRANSITIONS, BehaviourLogic, Decision, Mode, junction_stop_s
+from avp_sumo.behaviour.testworld import (
+    LANE,
+    Mover,
+    Parked,
+    TestWorld,
+    chain,
+    junction_scenario,
+    make_plan,
+    run,
+    straight,
+)
+from avp_sumo.config import VehicleConfig
+from avp_sumo.control.config import WeightTable
+from avp_sumo.control.interface import MpcReference, VehicleState
+
+VEH = VehicleConfig()
+W = WeightTable()
+LANE_Y = -0.5 * LANE
+
+
+def logic(**kw: object) -> BehaviourLogic:
+    return BehaviourLogic(BehaviourConfig(**kw), SensorConfig(), VEH, W)  # type: ignore[arg-type]
+
+
+def aisle(length: float = 150.0):
+    return make_plan(straight(0.0, LANE_Y, 0.0, length))
+
+
+def numbers(bl: BehaviourLogic) -> list[int]:
+    return [r.number for r in bl.transitions]
+
+
+def test_transition_table_is_exactly_fig3() -> None:
+    rows = {(t.src, t.dst, t.number) for t in TRANSITIONS}
+    n, a, s, p, r = Mode.NOMINAL, Mode.ACC, Mode.STOP, Mode.PRECEDENCE, Mode.PATH_RECOMPUTATION
+    assert rows == {(p, n, 1), (n, p, 2), (n, a, 3), (a, n, 4), (n, s, 5), (a, s, 5), (s, n, 6), (s, r, 7),
+                    (r, n, 8)}
+
+
+# -- 3 and 4 ---------------------------------------------------------------------------------------
+
+
+def test_3_leader_detection_engages_acc_and_stop_and_go_is_not_a_jam() -> None:
+    bl = logic()
+    lead = Mover("L", np.array([[20.0, LANE_Y], [400.0, LANE_Y]]), 2.0, stops=((10.0, 12.0), (25.0, 27.5)))
+    tr = run(bl, TestWorld([lead]), aisle(200.0), VehicleState(0.0, LANE_Y, 0.0, 0.0), 40.0)
+    assert numbers(bl) == [3]
+    assert bl.transitions[0].src is Mode.NOMINAL and bl.transitions[0].dst is Mode.ACC
+    assert all(d.mode is Mode.ACC for d in tr.decisions)
+    assert all(d.weights == W.acc for d in tr.decisions)
+    assert all(d.replan_request is None and d.detections.jam is None for d in tr.decisions)
+    gaps = [d.leader[0] for d in tr.decisions if d.leader is not None]
+    assert len(gaps) == len(tr.decisions) and min(gaps) > 1.0
+    assert any(abs(s.v) < 0.1 for s in tr.states[25:]), "stop-and-go: the ego stood behind the stopped leader"
+
+
+def test_4_absence_of_leader_returns_to_nominal() -> None:
+    bl = logic(leader_lost_time=1.0)
+    lead = Mover("L", np.array([[20.0, LANE_Y], [45.0, LANE_Y]]), 2.5, vanish=True)  # leaves the world at t = 10
+    tr = run(bl, TestWorld([lead]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.0), 20.0)
+    assert numbers(bl) == [3, 4]
+    t4 = bl.transitions[1].t
+    assert 10.0 + 1.0 <= t4 <= 12.0
+    assert tr.mode_sequence() == [Mode.ACC, Mode.NOMINAL]
+    assert tr.decisions[-1].weights == W.nominal and tr.decisions[-1].leader is None
+
+
+# -- 5 and 6 ---------------------------------------------------------------------------------------
+
+
+def test_5_close_range_obstacle_stops_and_6_resumes_when_it_has_left() -> None:
+    bl = logic(stop_clear_time=1.0)
+    # a car pulls out of a bay across the aisle just ahead of the ego, then leaves to the north
+    cross = Mover("C", np.array([[20.0, -8.0], [20.0, 30.0]]), 1.5, t_start=2.0)
+    tr = run(bl, TestWorld([cross]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 30.0)
+    assert numbers(bl)[:2] == [5, 6]
+    assert bl.transitions[0].reason == "close-range obstacle on the path"
+    assert bl.transitions[1].reason == "no further on-path detection"
+    stop = [d for d in tr.decisions if d.mode is Mode.STOP]
+    assert stop and all(d.weights == W.stop and d.v_des == 0.0 and d.target is not None for d in stop)
+    # the ego never reached the crossing car's lane
+    xs = np.array([s.x for s in tr.states])
+    t = np.array(tr.t)
+    inside = (t > 2.0) & (t < bl.transitions[1].t)
+    assert np.all(xs[inside] + VEH.rear_to_front_bumper < 20.0 - 0.9)
+
+
+def test_5_parking_leader_from_acc() -> None:
+    bl = logic()
+    # the leader drives ahead, then turns right into a bay south of the aisle and parks
+    pts = np.array([[15.0, LANE_Y], [30.0, LANE_Y], [33.0, -3.5], [33.0, -8.0]])
+    lead = Mover("L", pts, 1.0)  # slow enough (< v_parking) to count as parking while it turns in
+    tr = run(bl, TestWorld([lead]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 1.0), 40.0)
+    assert numbers(bl)[:2] == [3, 5]
+    assert bl.transitions[1].src is Mode.ACC and bl.transitions[1].reason == "parking leading vehicle"
+    assert 6 in numbers(bl), "once parked in the bay the leader is off the path"
+    assert Mode.PATH_RECOMPUTATION not in tr.modes
+
+
+def test_5_jam_then_7_path_recomputation_with_request() -> None:
+    bl = logic(jam_time=3.0)
+    jam = [Parked("J1", 60.0, LANE_Y, 0.0, parked=False), Parked("J2", 61.0, -LANE_Y, math.pi, parked=False)]
+    tr = run(bl, TestWorld(jam), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 60.0,
+             until=lambda d, e: d.mode is Mode.PATH_RECOMPUTATION)
+    assert numbers(bl) == [5, 7]
+    assert bl.transitions[0].reason == "jam detection"
+    last = tr.decisions[-1]
+    assert tr.mode_sequence() == [Mode.NOMINAL, Mode.STOP, Mode.PATH_RECOMPUTATION]
+    assert abs(tr.states[-1].v) < BehaviourConfig().v_stopped
+    req = last.replan_request
+    assert req is not None and req.jam.both_lanes
+    assert req.x_jam == pytest.approx(60.5) and req.y_jam == pytest.approx(0.0)
+    assert req.last_node == 0
+    assert last.weights == W.jam_retro
+    # the ego saw the obstacles standing for jam_time before calling it a jam
+    first_seen = min(d.t for d in tr.decisions if d.detections.on_path)
+    assert bl.transitions[0].t - first_seen >= 3.0 - 1e-9
+
+
+def test_7_needs_the_ego_stopped() -> None:
+    bl = logic(jam_time=0.5)
+    jam = [Parked("J1", 30.0, LANE_Y, 0.0, parked=False)]
+    tr = run(bl, TestWorld(jam), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 30.0,
+             until=lambda d, e: d.mode is Mode.PATH_RECOMPUTATION)
+    k = [i for i, d in enumerate(tr.decisions) if d.mode is Mode.STOP]
+    assert k, "went through Stop"
+    moving = [i for i in k if abs(tr.states[i].v) >= 0.1]
+    assert moving, "the ego was still braking in Stop"
+    assert numbers(bl) == [5, 7]
+    assert abs(tr.states[-1].v) < 0.1
+
+
+# -- 8 ---------------------------------------------------------------------------------------------
+
+
+def _jam_world() -> TestWorld:
+    return TestWorld([Parked("J1", 40.0, LANE_Y, 0.0, parked=False), Parked("J2", 40.0, -LANE_Y, math.pi,
+                                                                            parked=False)])
+
+
+def test_8_backward_connection_is_tracked_then_nominal() -> None:
+    bl = logic(jam_time=1.0)
+    seen: list[Decision] = []
+
+    def replanner(d: Decision, ego: VehicleState):
+        seen.append(d)
+        back = straight(ego.x, ego.y, 0.0, 8.0, direction=-1)  # reverse 8 m, then a new path (west)
+        e = back.end
+        fwd = straight(e.x, e.y, 0.0, 1.0)
+        return make_plan(chain([back, fwd]), connection_s=back.length)
+
+    tr = run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 80.0, replanner=replanner,
+             until=lambda d, e: bl.transitions and bl.transitions[-1].number == 8)
+    assert numbers(bl) == [5, 7, 8]
+    assert bl.transitions[-1].reason == "connection manoeuvre tracked"
+    assert len(seen) == 1
+    conn = [d for d in tr.decisions if d.mode is Mode.PATH_RECOMPUTATION and d.replan_request is None]
+    assert conn and all(d.weights == W.jam_retro for d in conn)
+    assert any(d.v_des == -1.0 for d in conn)
+    assert conn[-1].v_des == 0.0
+    assert min(s.v for s in tr.states) < -0.5, "the ego really reversed"
+    assert tr.decisions[-1].mode is Mode.NOMINAL
+
+
+def test_8_without_connection_returns_at_once() -> None:
+    bl = logic(jam_time=1.0)
+
+    def replanner(d: Decision, ego: VehicleState):
+        return make_plan(straight(ego.x, ego.y, math.pi / 2, 30.0))
+
+    tr = run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 60.0, replanner=replanner,
+             until=lambda d, e: bl.transitions and bl.transitions[-1].number == 8)
+    assert numbers(bl) == [5, 7, 8]
+    t7, t8 = bl.transitions[1].t, bl.transitions[2].t
+    assert t8 - t7 <= 0.5 + 1e-9
+    assert bl.transitions[-1].reason == "no connection manoeuvre"
+    assert tr.decisions[-1].mode is Mode.NOMINAL
+
+
+def test_failed_replan_repeats_the_request() -> None:
+    bl = logic(jam_time=1.0, replan_retry_time=2.0)
+    calls: list[float] = []
+
+    def replanner(d: Decision, ego: VehicleState):
+        calls.append(d.t)
+        return None
+
+    run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 50.0, replanner=replanner)
+    assert bl.mode is Mode.PATH_RECOMPUTATION
+    assert len(calls) >= 2 and calls[1] - calls[0] >= 2.0
+
+
+# -- 2 and 1 ---------------------------------------------------------------------------------------
+
+
+def _stop_front_x(sc, bl: BehaviourLogic) -> float:
+    s = junction_stop_s(sc.plan.path, sc.plan.junctions[0], VEH, bl.cfg.stop_line_margin)
+    return float(np.interp(s, sc.plan.path.s, sc.plan.path.x)) + VEH.rear_to_front_bumper
+
+
+def test_2_and_1_mandatory_stop_waits_for_the_crossing_vehicle() -> None:
+    sc = junction_scenario("straight", stop=True)
+    bl = logic()
+    cross = Mover("C", np.array([[-0.5 * LANE, 45.0], [-0.5 * LANE, -60.0]]), 2.5)  # southbound through the box
+    tr = run(bl, TestWorld([cross]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 45.0)
+    assert numbers(bl) == [2, 1]
+    assert bl.transitions[0].reason == "next route node is a precedence node"
+    prec = [d for d in tr.decisions if d.mode is Mode.PRECEDENCE]
+    assert all(d.precedence_type == 1 and d.weights == W.precedence and d.target is not None for d in prec)
+    xs = np.array([s.x for s in tr.states]) + VEH.rear_to_front_bumper
+    t = np.array(tr.t)
+    t1 = bl.transitions[1].t
+    # stood still before the box while the crossing vehicle was inside it
+    in_area = np.array([bool(d.detections.crossing) for d in tr.decisions])
+    assert in_area.any()
+    v = np.abs(tr.speeds())
+    assert np.all(xs[t < t1] < -sc.half)
+    assert np.any((v < 0.1) & in_area)
+    assert np.all(v[in_area & (t > 16.0) & (t < t1)] < 0.1)
+    assert not in_area[(t >= t1 - 1.0) & (t <= t1)].any()
+    # stopped close to the visibility pose: front bumper within 1 m of the margin line
+    assert np.min(np.abs(xs[v < 0.1] - _stop_front_x(sc, bl))) < 1.0
+    assert tr.decisions[-1].mode is Mode.NOMINAL and xs[-1] > sc.half
+
+
+def test_2_mandatory_stop_even_when_the_junction_is_empty() -> None:
+    sc = junction_scenario("straight", stop=True)
+    bl = logic()
+    tr = run(bl, TestWorld([]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 40.0)
+    assert numbers(bl) == [2, 1]
+    t1 = bl.transitions[1].t
+    v = np.abs(tr.speeds())
+    t = np.array(tr.t)
+    assert np.any(v[t <= t1] < 0.1), "the ego came to a full stop before release"
+
+
+def test_2_and_1_left_turn_yields_to_oncoming_then_proceeds() -> None:
+    sc = junction_scenario("left")
+    bl = logic()
+    oncoming = Mover("O", np.array([[50.0, 0.5 * LANE], [-80.0, 0.5 * LANE]]), 2.5)  # westbound, opposite lane
+    tr = run(bl, TestWorld([oncoming]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 60.0)
+    assert numbers(bl)[:2] == [2, 1]
+    assert bl.transitions[0].reason == "LH turn must be performed"
+    prec = [d for d in tr.decisions if d.mode is Mode.PRECEDENCE]
+    assert all(d.precedence_type == 2 and d.weights == W.precedence for d in prec)
+    assert max(d.v_des for d in prec) <= BehaviourConfig().v_scan + 1e-9
+    assert any(d.detections.oncoming for d in prec)
+    v = np.abs(tr.speeds())
+    t = np.array(tr.t)
+    t1 = bl.transitions[1].t
+    assert np.any(v[t < t1] < 0.1), "yielded: stopped before turning"
+    xs = np.array([s.x for s in tr.states]) + VEH.rear_to_front_bumper
+    assert np.all(xs[t < t1] < -sc.half + 0.05), "did not invade the intersection while yielding"
+    # released only after the oncoming car passed the junction
+    ox = oncoming.state(t1)[0]
+    assert ox < 0.0
+    assert 5 not in numbers(bl), "no conflict afterwards"
+    assert tr.states[-1].y > 10.0
+
+
+def test_2_left_turn_without_traffic_does_not_stop() -> None:
+    sc = junction_scenario("left")
+    bl = logic()
+    tr = run(bl, TestWorld([]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 50.0)
+    assert numbers(bl) == [2, 1]
+    t = np.array(tr.t)
+    assert np.all(np.abs(tr.speeds())[t <= bl.transitions[1].t + 5.0] > 0.5)
+
+
+def test_right_turn_without_stop_flag_is_not_a_precedence_node() -> None:
+    sc = junction_scenario("right")
+    bl = logic()
+    run(bl, TestWorld([]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 40.0)
+    assert numbers(bl) == []
+
+
+# -- outputs ----------------------------------------------------------------------------------------
+
+
+def test_near_the_bay_nominal_sets_the_target_pose() -> None:
+    plan = aisle(30.0)
+    bl = logic(near_bay_distance=8.0)
+    tr = run(bl, TestWorld([]), plan, VehicleState(0.0, LANE_Y, 0.0, 2.5), 25.0)
+    far = [d for d, s in zip(tr.decisions, tr.states, strict=True) if 30.0 - s.x > 8.5]
+    near = [d for d, s in zip(tr.decisions, tr.states, strict=True) if 30.0 - s.x < 7.5]
+    assert far and near
+    assert all(d.target is None and d.weights == W.nominal and d.v_des > 0 for d in far)
+    for d in near:
+        assert d.v_des == 0.0 and d.target == pytest.approx((30.0, LANE_Y, 0.0))
+        assert (d.weights.Q1, d.weights.Q2, d.weights.Q3) == (W.stop.Q1, W.stop.Q2, W.stop.Q3)
+        assert d.weights.W_L == W.nominal.W_L
+    assert abs(tr.states[-1].v) < 0.1 and tr.states[-1].x == pytest.approx(30.0, abs=0.3)
+
+
+def test_long_range_standing_obstacle_lowers_v_des() -> None:
+    bl = logic()
+    obstacle = Parked("X", 50.0, LANE_Y, 0.0, parked=False)
+    bl.set_plan(aisle(), 0.0)
+    d = bl.step(0.0, VehicleState(0.0, LANE_Y, 0.0, 2.5), TestWorld([obstacle]).snapshot(0.0))
+    assert d.mode is Mode.NOMINAL
+    assert d.detections.long_range_obstacle is not None
+    assert d.v_des == pytest.approx(BehaviourConfig().v_obstacle)
+
+
+def test_decision_to_mpc_reference() -> None:
+    bl = logic()
+    bl.set_plan(aisle(), 0.0)
+    world = TestWorld([Mover("L", np.array([[15.0, LANE_Y], [100.0, LANE_Y]]), 2.0), Parked("P", 10.0, -6.0, 0.0)])
+    d = bl.step(0.0, VehicleState(0.0, LANE_Y, 0.0, 2.0), world.snapshot(0.0))
+    ref = d.to_mpc_reference()
+    assert isinstance(ref, MpcReference)
+    assert d.mode is Mode.ACC and ref.weights == W.acc and ref.leader is not None
+    assert ref.leader[0] == pytest.approx(15.0 - 2.25 - VEH.rear_to_front_bumper, abs=0.2)
+    assert ref.leader[1] == pytest.approx(2.0)
+    assert len(ref.obstacles) == 2 and ref.lane_width == pytest.approx(3.2)
+    assert ref.path is d.path and ref.path_index == d.path_index
+
+
+def test_step_before_set_plan_is_an_error() -> None:
+    from avp_sumo.errors import AvpError
+
+    with pytest.raises(AvpError, match="set_plan"):
+        logic().step(0.0, VehicleState(0.0, 0.0, 0.0), TestWorld([]).snapshot(0.0))
