@@ -65,16 +65,23 @@ def main(out: str) -> None:
     # (c) ACC
     a = ax[1, 0]
     gap = np.linspace(0.0, 15.0, 400)
+    a2 = a.twinx()
     for v in (0.0, 1.5, 3.0):
-        p = apf.p_acc(gap, v, cfg.acc_d0, cfg.acc_time_headway, cfg.acc_sigma)
+        p = apf.p_acc(gap, v, cfg.acc_d0, cfg.acc_time_headway, cfg.acc_sigma, cfg.acc_sat)
         pc = apf.p_acc_close(gap, v, cfg.acc_d0, cfg.acc_time_headway, cfg.acc_sigma, cfg.acc_k_close)
-        a.plot(gap, p ** 2 + pc ** 2, label=f"v = {v} m/s, safe gap {cfg.acc_d0 + cfg.acc_time_headway * v:.1f} m")
+        safe = cfg.acc_d0 + cfg.acc_time_headway * v
+        (ln,) = a.plot(gap, p ** 2 + pc ** 2, label=f"v = {v} m/s, safe gap {safe:.1f} m")
+        a2.plot(gap, apf.acc_fade(gap, v, cfg.acc_d0, cfg.acc_time_headway, cfg.acc_fade_gap, cfg.acc_fade_width),
+                ":", color=ln.get_color())
+    a2.set_ylabel("speed-term fade g (dotted)")
+    a2.set_ylim(0, 1.05)
     a.set_ylim(0, 40)
+    a.legend(loc="center right")
     a.set_xlabel("gap to the leader, bumper to bumper (m)")
-    a.set_ylabel("cost / W_ACC")
-    a.set_title(f"P_ACC² + P_close²: (e/σ)² + (k·min(e,0)/σ)²\ne = gap − (d0 + T_h v), σ = {cfg.acc_sigma} m, "
-                f"k = {cfg.acc_k_close}", fontsize=10)
-    a.legend()
+    a.set_ylabel("cost / W_ACC (solid)")
+    a.set_title(f"P_ACC = {cfg.acc_sat}·tanh(e/{cfg.acc_sat})/σ, P_close = k·min(e,0)/σ, e = gap − (d0 + T_h v)\n"
+                f"d0 = {cfg.acc_d0} m, T_h = {cfg.acc_time_headway} s, σ = {cfg.acc_sigma} m, k = {cfg.acc_k_close}",
+                fontsize=9)
 
     # (d) sink
     a = ax[1, 1]

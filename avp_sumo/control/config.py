@@ -68,6 +68,10 @@ class MpcConfig:
     acc_d0: float = 3.0  # m, standstill gap (bumper to bumper)
     acc_time_headway: float = 1.0  # s, T_h of the safe gap d0 + T_h·v
     acc_sigma: float = 2.0  # m, scale of P_ACC
+    acc_sat: float = 3.0  # m, P_ACC's attraction saturates beyond this gap surplus
+    acc_fade_gap: float = 3.0  # m of gap surplus where the speed term is half faded in
+    acc_overspeed_weight: float = 30.0  # one-sided penalty on v beyond v_des behind a leader
+    acc_fade_width: float = 1.0  # m, width of that fade
     acc_k_close: float = 3.0  # extra factor on P_ACC when the gap is below the safe gap
     sink_sigma: float = 5.0  # m, scale of P_sink
     # --- solvers ---
@@ -99,6 +103,10 @@ class MpcConfig:
         check_range(self, "acc_time_headway", 0.0, 10.0)
         check_range(self, "acc_sigma", 0.01, 100.0)
         check_range(self, "acc_k_close", 0.0, 100.0)
+        check_range(self, "acc_sat", 0.1, 100.0)
+        check_range(self, "acc_overspeed_weight", 0.0, 1e6)
+        check_range(self, "acc_fade_gap", -50.0, 100.0)
+        check_range(self, "acc_fade_width", 0.01, 100.0)
         check_range(self, "sink_sigma", 0.01, 1000.0)
         check_range(self, "sqp_iterations", 1, 50)
         check_range(self, "gn_regularisation", 0.0, 1e3)

@@ -49,10 +49,11 @@ class Backend:
     exp: Any
     fmin: Any
     fmax: Any
+    tanh: Any
 
 
-NP = Backend("numpy", np.sin, np.cos, np.tan, np.arctan, np.sqrt, np.exp, np.minimum, np.maximum)
-CA = Backend("casadi", ca.sin, ca.cos, ca.tan, ca.atan, ca.sqrt, ca.exp, ca.fmin, ca.fmax)
+NP = Backend("numpy", np.sin, np.cos, np.tan, np.arctan, np.sqrt, np.exp, np.minimum, np.maximum, np.tanh)
+CA = Backend("casadi", ca.sin, ca.cos, ca.tan, ca.atan, ca.sqrt, ca.exp, ca.fmin, ca.fmax, ca.tanh)
 
 
 def _rhs(x: Any, y: Any, th: Any, v: Any, d: Any, a: Any, w: Any, wheelbase: float,
@@ -82,7 +83,7 @@ def rk4(z: tuple[Any, Any, Any, Any, Any], a: Any, w: Any, dt: float, substeps: 
 
 
 # plain-float backend for the plant: math is ~10x faster than numpy on scalars
-_FLOAT = Backend("float", math.sin, math.cos, math.tan, math.atan, math.sqrt, math.exp, min, max)
+_FLOAT = Backend("float", math.sin, math.cos, math.tan, math.atan, math.sqrt, math.exp, min, max, math.tanh)
 
 
 DEFAULT_SUBSTEPS = 2

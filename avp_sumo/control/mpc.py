@@ -169,7 +169,7 @@ class _Problem:
             gap = gap0 + v_lead * t_i - prog
             v_path = dir0 * v
             res.append(sWacc * acc_on * apf.p_acc(gap, v_path, cfg.acc_d0, cfg.acc_time_headway,
-                                                  cfg.acc_sigma, CA))
+                                                  cfg.acc_sigma, cfg.acc_sat, CA))
             res.append(sWacc * acc_on * apf.p_acc_close(gap, v_path, cfg.acc_d0, cfg.acc_time_headway,
                                                         cfg.acc_sigma, cfg.acc_k_close, CA))
             res.append(sWacc * sink_on * apf.p_sink(s_rem0 - prog, cfg.sink_sigma))
@@ -177,7 +177,10 @@ class _Problem:
             res.append(sQ1 * (x - xt))
             res.append(sQ2 * (y - yt))
             res.append(sQ3 * (th - tht))
-            res.append(sQ4 * (v - v_des))
+            # with an ACC leader the speed term fades out near the safe gap (ACC sets the speed)
+            fade = 1.0 - acc_on * (1.0 - apf.acc_fade(gap, v_path, cfg.acc_d0, cfg.acc_time_headway,
+                                                       cfg.acc_fade_gap, cfg.acc_fade_width, CA))
+            res.append(sQ4 * fade * (v - v_des))
             res.append(sQ4o * ca.fmax(sgn_v * (v - v_des), 0.0))
             res.append(sQ5 * (d - dff))
             res.append(sR1 * ts * a)  # Δv(i) = a·Ts
@@ -449,13 +452,9 @@ class Controller:
         # weights
         wts: ModeWeights = ref.weights
         acc_on = 1.0 if (ref.leader is not None and wts.W_ACC > 0.0) else 0.0
-        q4 = wts.Q4
-        q4_over = 0.0
-        if q4 < cfg.q4_floor:
-            if acc_on:
-                q4_over = cfg.q4_floor  # one-sided: never faster than v_des, ACC drives
-            else:
-                q4 = cfg.q4_floor
+        # Nominal drive: Table II's Q4 = 0 would leave nothing that drives the car (docs/mpc.md)
+        q4 = max(wts.Q4, cfg.q4_floor)
+        q4_over = cfg.acc_overspeed_weight if acc_on else 0.0  # one-sided: not faster than v_des
         p[lay.w:lay.w + _N_WEIGHTS] = (wts.W_L, cfg.W_o, wts.W_ACC, wts.Q1, wts.Q2, wts.Q3, q4, wts.Q5,
                                       wts.R1, wts.R2, q4_over)
         np.sqrt(p[lay.w:lay.w + _N_WEIGHTS], out=p[lay.w:lay.w + _N_WEIGHTS])

@@ -84,9 +84,22 @@ def acc_gap_error(gap: Any, v: Any, d0: float, t_headway: float) -> Any:
     return gap - (d0 + t_headway * v)
 
 
-def p_acc(gap: Any, v: Any, d0: float, t_headway: float, sigma: float, xp: Backend = NP) -> Any:
-    """ACC potential P_ACC = e/σ: attractive towards the safe gap d0 + T_h·v behind the leader."""
-    return acc_gap_error(gap, v, d0, t_headway) / sigma
+def p_acc(gap: Any, v: Any, d0: float, t_headway: float, sigma: float, sat: float, xp: Backend = NP) -> Any:
+    """ACC potential P_ACC = sat·tanh(e/sat)/σ: attractive towards the safe gap d0 + T_h·v.
+
+    Linear (e/σ) within a few metres of the safe gap; the attraction fades beyond ``sat`` m so
+    that a far leader does not drive the car above its reference speed (see :func:`acc_fade`).
+    """
+    return sat * xp.tanh(acc_gap_error(gap, v, d0, t_headway) / sat) / sigma
+
+
+def acc_fade(gap: Any, v: Any, d0: float, t_headway: float, e_mid: float, width: float, xp: Backend = NP) -> Any:
+    """Factor in [0, 1] on the speed-tracking term in ACC mode: 0 near the safe gap, 1 far behind.
+
+    g = (1 + tanh((e − e_mid)/width))/2: with the leader close the ACC potential alone sets the
+    speed; with the leader far (e ≫ e_mid) the car tracks v_des as on a free road.
+    """
+    return 0.5 * (1.0 + xp.tanh((acc_gap_error(gap, v, d0, t_headway) - e_mid) / width))
 
 
 def p_acc_close(gap: Any, v: Any, d0: float, t_headway: float, sigma: float, k_close: float,

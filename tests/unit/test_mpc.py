@@ -210,3 +210,18 @@ def test_unknown_solver_is_a_config_error() -> None:
         build_controller(VEH, CFG, "qpoases")
     with pytest.raises(ConfigError):
         MpcConfig(obs_power=3)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_acc_stops_behind_a_standing_leader_without_speeding(controllers: dict, solver: str) -> None:
+    c = controllers[solver]
+    c.reset()
+    v_des = 2.78
+    sc = S.Scenario("acc_stand", S.straight_path(Pose(0.0, 0.0, 0.0), 80.0), VehicleState(0.0, 0.0, 0.0, v=2.5),
+                    steps=60, leader=(25.0, 0.0), weights=WeightTable().acc, v_des=v_des)
+    tr = S.run(c, sc, VEH, TS)
+    assert max(s.v for s in tr.states) < v_des + 0.1  # a far leader does not pull it above v_des
+    margin = np.array(tr.gaps) - np.array([CFG.acc_d0 + CFG.acc_time_headway * s.v for s in tr.states[:-1]])
+    assert margin.min() > -0.01
+    assert abs(tr.states[-1].v) < 0.05 and tr.gaps[-1] < CFG.acc_d0 + 0.2
+    assert not S.constraint_violations(tr, VEH, TS, TOL)

@@ -31,10 +31,12 @@ CASES = {
     "p_obstacle": (lambda px, py, ox, oy, oh, su, sw, xp: apf.p_obstacle(
         apf.obstacle_rho(px, py, ox, oy, oh, su, sw, 4, xp), 6.0, xp), 7,
         lambda n: np.column_stack([RNG.uniform(-8, 8, (n, 4)), RNG.uniform(-4, 4, n), RNG.uniform(1, 4, (n, 2))])),
-    "p_acc": (lambda g, v, xp: apf.p_acc(g, v, 3.0, 1.0, 2.0, xp), 2,
+    "p_acc": (lambda g, v, xp: apf.p_acc(g, v, 3.0, 1.0, 2.0, 6.0, xp), 2,
               lambda n: np.column_stack([RNG.uniform(0, 30, n), RNG.uniform(0, 4, n)])),
     "p_acc_close": (lambda g, v, xp: apf.p_acc_close(g, v, 3.0, 1.0, 2.0, 3.0, xp), 2,
                     lambda n: np.column_stack([RNG.uniform(0, 30, n), RNG.uniform(0, 4, n)])),
+    "acc_fade": (lambda g, v, xp: apf.acc_fade(g, v, 3.0, 1.0, 3.0, 1.0, xp), 2,
+                 lambda n: np.column_stack([RNG.uniform(0, 30, n), RNG.uniform(0, 4, n)])),
     "p_sink": (lambda s, xp: apf.p_sink(s, 5.0), 1, lambda n: RNG.uniform(-10, 50, (n, 1))),
 }
 
@@ -90,8 +92,14 @@ def test_obstacle_potential_follows_the_footprint_and_heading() -> None:
 def test_acc_potential_attracts_to_the_safe_gap() -> None:
     v = 2.0
     safe = 3.0 + 1.0 * v
-    assert apf.p_acc(safe, v, 3.0, 1.0, 2.0) == 0.0
-    assert apf.p_acc(safe + 4.0, v, 3.0, 1.0, 2.0) == pytest.approx(2.0)
+    assert apf.p_acc(safe, v, 3.0, 1.0, 2.0, 3.0) == 0.0
+    assert apf.p_acc(safe + 0.2, v, 3.0, 1.0, 2.0, 3.0) == pytest.approx(0.1, rel=1e-2)  # linear near the gap
+    assert apf.p_acc(safe + 30.0, v, 3.0, 1.0, 2.0, 3.0) == pytest.approx(1.5, rel=1e-6)  # saturated far away
+    assert apf.p_acc(safe - 1.0, v, 3.0, 1.0, 2.0, 3.0) < 0.0
+    # speed-term fade: ~0 at the safe gap, 1/2 at e_mid, ~1 far behind
+    assert apf.acc_fade(safe, v, 3.0, 1.0, 3.0, 1.0) < 0.01
+    assert apf.acc_fade(safe + 3.0, v, 3.0, 1.0, 3.0, 1.0) == pytest.approx(0.5)
+    assert apf.acc_fade(safe + 10.0, v, 3.0, 1.0, 3.0, 1.0) > 0.99
     assert apf.p_acc_close(safe + 4.0, v, 3.0, 1.0, 2.0, 3.0) == 0.0
     assert apf.p_acc_close(safe - 1.0, v, 3.0, 1.0, 2.0, 3.0) == pytest.approx(-1.5)
     assert apf.p_sink(10.0, 5.0) == 2.0 and apf.p_sink(-5.0, 5.0) == -1.0
