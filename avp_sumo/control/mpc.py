@@ -199,6 +199,7 @@ class _Problem:
         self.l0, self.u0 = l, u
         self.l = l.copy()
         self.u = u.copy()
+        self._dd = self.M.sum(axis=1) * veh.steer_rate_max  # largest |δ_i − δ_0| the rate bound allows
 
     def bounds(self, z0: np.ndarray, a_prev: float) -> tuple[np.ndarray, np.ndarray]:
         """l, u of the constraints for the current state (arrays are reused, do not keep them).
@@ -226,7 +227,7 @@ class _Problem:
         rv = slice(self.row_v, self.row_v + hp)
         np.maximum(veh.v_max - v0, dv_lo, out=u[rv])
         np.minimum(veh.v_min - v0, dv_hi, out=l[rv])
-        dd = self.M.sum(axis=1) * veh.steer_rate_max
+        dd = self._dd
         rd = slice(self.row_d, self.row_d + hp)
         np.maximum(veh.max_steer - d0, -dd, out=u[rd])
         np.minimum(-veh.max_steer - d0, dd, out=l[rd])
@@ -300,6 +301,7 @@ class Controller:
         self.prob = get_problem(vehicle, cfg)
         self.lay = self.prob.lay
         self.p = np.zeros(self.lay.n)
+        self._z0 = np.zeros(NX)
         self.fallbacks = 0
         self.steps = 0
         self.solve_times: deque[float] = deque(maxlen=100_000)
@@ -331,9 +333,11 @@ class Controller:
         self.steps += 1
         status = "ok"
         try:
-            z0 = np.array([state.x, state.y, state.theta, state.v, state.delta], dtype=float)
-            if not np.all(np.isfinite(z0)) or not math.isfinite(state.a):
+            vals = (state.x, state.y, state.theta, state.v, state.delta)
+            if not all(map(math.isfinite, vals)) or not math.isfinite(state.a):
                 raise ValueError("non-finite state")
+            z0 = self._z0
+            z0[:] = vals
             if not self._warm:
                 self._guess[:] = 0.0
                 self._guess[0::NU] = min(max(state.a, self.vehicle.a_min), self.vehicle.a_max)
