@@ -27,6 +27,11 @@ class SensorConfig:
       the front bumper;
     * surround-view cameras (``surround_range``): 360° around the footprint centre.
 
+    Defaults: long-range radar 80 m / 18°, short-range radar 30 m / 120°, camera
+    40 m / 60° mounted 1.8 m behind the bumper, surround view 15 m (the range at
+    which fisheye surround cameras still detect a car; it is what lets the ego,
+    stopped at a stop line, see traffic coming along the crossing road).
+
     An object is seen by a sensor when at least ``min_visible_points`` of its nine
     sample points (centre, 4 corners, 4 edge midpoints) lie inside the sensor's
     range and field of view with a line of sight not blocked by another
@@ -41,12 +46,12 @@ class SensorConfig:
     long_radar_fov_deg: float = 18.0
     long_radar_setback: float = 0.0
     short_radar_range: float = 30.0
-    short_radar_fov_deg: float = 90.0
+    short_radar_fov_deg: float = 120.0
     short_radar_setback: float = 0.0
     camera_range: float = 40.0
     camera_fov_deg: float = 60.0
     camera_setback: float = 1.8
-    surround_range: float = 8.0
+    surround_range: float = 15.0
     min_visible_points: int = 1
     occlusion: bool = True
     noise_std: float = 0.0  # m, Gaussian position noise; 0 disables
@@ -123,10 +128,11 @@ class BehaviourConfig:
     stop_line_margin: float = 0.3  # m kept between the front bumper and the crossing area
     crossing_margin: float = 1.0  # m by which the crossing area is inflated for detections
     crossing_clear_time: float = 1.0  # s the crossing area must be free before transition 1
+    crossing_lookahead: float = 3.0  # s; a moving vehicle that will enter the area within this counts as in it
     mandatory_stop_time: float = 0.5  # s standing at a mandatory stop before it may be released
     release_distance: float = 4.0  # m from the yield pose within which a left turn may be released
     opposite_range: float = 40.0  # m beyond the junction entry scanned in the opposite lane
-    oncoming_time_gap: float = 12.0  # s; oncoming vehicles arriving later than this are ignored
+    oncoming_time_gap: float = 15.0  # s; oncoming vehicles arriving later than this are ignored
     # -- bay / connection --------------------------------------------------------------------------
     near_bay_distance: float = 8.0  # m before the path end where v_des -> 0 and target weights on
     connection_end_distance: float = 1.0  # m before the connection end where v_ref -> 0
@@ -170,6 +176,7 @@ class BehaviourConfig:
         check_range(self, "stop_line_margin", 0.0, 5.0)
         check_range(self, "crossing_margin", 0.0, 10.0)
         check_range(self, "crossing_clear_time", 0.0, 60.0)
+        check_range(self, "crossing_lookahead", 0.0, 30.0)
         check_range(self, "mandatory_stop_time", 0.0, 60.0)
         check_range(self, "release_distance", 0.0, 50.0)
         check_range(self, "opposite_range", 0.0, 500.0)

@@ -31,7 +31,9 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   lane must be blocked too. Its position (x_jam, y_jam) is the mean centre of the
   cluster;
 * *crossing area*: objects with a sample point inside the junction polygon
-  inflated by ``crossing_margin``; *oncoming*: objects in the opposite lane
+  inflated by ``crossing_margin``, or moving objects whose front, extrapolated
+  at constant velocity, enters it within ``crossing_lookahead`` (a vehicle about
+  to enter; followers behind the ego are ignored); *oncoming*: objects in the opposite lane
   beyond a left-turn junction's entry (entry-pose frame, up to
   ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``.
 
@@ -296,29 +298,36 @@ class Detector:
         # pre-select objects near the path window by their centres (cheap), then project all points
         s_c, d_c, tx_c, ty_c = frame.frenet(p.x, p.y, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
         rad = 0.5 * np.hypot(p.length, p.width)
-        near = (np.abs(d_c) < half + self.lane_width + rad) & (s_c + rad > s_front)
-        on_path: list[PathObject] = []
-        opposite: list[PathObject] = []
+        ahead = s_c + rad > s_front
+        # footprint points are projected only for objects that can reach the corridor; the
+        # opposite lane is decided on the centre alone
+        near = ahead & (np.abs(d_c) < half + rad)
+        opp_c = ahead & (d_c >= 0.5 * self.lane_width) & (d_c <= 1.5 * self.lane_width)
+        in_corr_all = np.zeros(n, dtype=bool)
+        smin_all = s_c - rad
+        smax_all = s_c + rad
         sel = np.nonzero(near)[0]
         if sel.size:
             sp, dp, _, _ = frame.frenet(px[sel], py[sel], s_ego - self.vehicle.rear_overhang,
                                         s_front + cfg.path_horizon)
             dmin, dmax = dp.min(axis=1), dp.max(axis=1)
             smin, smax = sp.min(axis=1), sp.max(axis=1)
-            in_corr = (dmin < half) & (dmax > -half) & (smax > s_front) & (smin < s_front + cfg.path_horizon)
-            opp = ~in_corr & (d_c[sel] >= 0.5 * self.lane_width) & (d_c[sel] <= 1.5 * self.lane_width) \
-                & (smax > s_front)
-            tang = np.arctan2(ty_c[sel], tx_c[sel])
-            herr = wrap_angles(p.heading[sel] - tang)
-            v_al = p.speed[sel] * np.cos(herr)
-            for j, k in enumerate(sel):
-                if not (in_corr[j] or opp[j]):
-                    continue
+            in_corr_all[sel] = (dmin < half) & (dmax > -half) & (smax > s_front) \
+                & (smin < s_front + cfg.path_horizon)
+            smin_all[sel], smax_all[sel] = smin, smax
+        opp_c &= ~in_corr_all
+        on_path: list[PathObject] = []
+        opposite: list[PathObject] = []
+        keep = np.nonzero(in_corr_all | opp_c)[0]
+        if keep.size:
+            herr = wrap_angles(p.heading[keep] - np.arctan2(ty_c[keep], tx_c[keep]))
+            v_al = p.speed[keep] * np.cos(herr)
+            for j, k in enumerate(keep):
                 tr = tracks[p.ids[k]]
-                po = PathObject(int(k), p.ids[k], max(0.0, float(smin[j] - s_front)), float(smin[j]),
-                                float(smax[j]), float(d_c[k]), float(v_al[j]), float(p.speed[k]), float(herr[j]),
-                                t - tr.last_moving, tr.was_moving, float(p.x[k]), float(p.y[k]))
-                (on_path if in_corr[j] else opposite).append(po)
+                po = PathObject(int(k), p.ids[k], max(0.0, float(smin_all[k] - s_front)), float(smin_all[k]),
+                                float(smax_all[k]), float(d_c[k]), float(v_al[j]), float(p.speed[k]),
+                                float(herr[j]), t - tr.last_moving, tr.was_moving, float(p.x[k]), float(p.y[k]))
+                (on_path if in_corr_all[k] else opposite).append(po)
         on_path.sort(key=lambda o: o.gap)
         opposite.sort(key=lambda o: o.gap)
 
@@ -350,8 +359,10 @@ class Detector:
         if junction is not None and 0 <= junction < len(junctions):
             jc = junctions[junction]
             if jc.area is not None and len(jc.area) >= 3:
-                inside = points_in_polygon(px, py, np.asarray(jc.area, dtype=float), cfg.crossing_margin)
+                area = np.asarray(jc.area, dtype=float)
+                inside = points_in_polygon(px, py, area, cfg.crossing_margin)
                 inside = inside.reshape(px.shape).any(axis=1)
+                inside |= self._entering(ego, p, area)
                 crossing = tuple(p.ids[k] for k in np.nonzero(inside)[0])
             if jc.turn == "left":
                 oncoming = self._oncoming(p, path, jc, set(crossing))
@@ -379,6 +390,29 @@ class Detector:
         objs = cluster + beside
         return JamDetection(float(np.mean([o.x for o in objs])), float(np.mean([o.y for o in objs])),
                             first.gap, tuple(o.id for o in objs), both)
+
+    def _entering(self, ego: VehicleState, p: Perception, area: np.ndarray) -> np.ndarray:
+        """Moving objects whose front enters the (inflated) area within ``crossing_lookahead`` s."""
+        cfg = self.cfg
+        out = np.zeros(len(p), dtype=bool)
+        if cfg.crossing_lookahead <= 0.0:
+            return out
+        c, s = math.cos(ego.theta), math.sin(ego.theta)
+        behind = (c * (p.x - ego.x) + s * (p.y - ego.y) < 0.0) & (np.cos(p.heading - ego.theta) > 0.7)
+        cand = np.nonzero((np.abs(p.speed) >= cfg.v_still) & ~behind)[0]
+        if cand.size == 0:
+            return out
+        taus = np.arange(0.5, cfg.crossing_lookahead + 1e-9, 0.5)
+        hc, hs = np.cos(p.heading[cand]), np.sin(p.heading[cand])
+        sgn = np.sign(p.speed[cand])
+        fx = p.x[cand] + sgn * hc * 0.5 * p.length[cand]
+        fy = p.y[cand] + sgn * hs * 0.5 * p.length[cand]
+        vx, vy = p.speed[cand] * hc, p.speed[cand] * hs
+        qx = fx[:, None] + vx[:, None] * taus[None, :]
+        qy = fy[:, None] + vy[:, None] * taus[None, :]
+        hit = points_in_polygon(qx, qy, area, cfg.crossing_margin).reshape(qx.shape).any(axis=1)
+        out[cand[hit]] = True
+        return out
 
     def _oncoming(self, p: Perception, path: Path, jc: JunctionCrossing, exclude: set[str]) -> tuple[str, ...]:
         cfg = self.cfg

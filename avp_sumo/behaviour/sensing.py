@@ -7,11 +7,14 @@ hide what is behind them: an object is seen by a sensor when at least
 ``SensorConfig.min_visible_points`` of its nine sample points (centre, corners,
 edge midpoints) lie inside the sector with an unobstructed line of sight, i.e.
 the segment from the sensor to the point crosses no *other* footprint
-(Fig. 5: a parked car hides a jam behind it).
+(Fig. 5: a parked car hides a jam behind it). Lines of sight are traced from
+the front-most front sensor for the three front sensors and from the footprint
+centre for the surround view; a bearing-bucket pre-filter keeps the exact
+segment/rectangle tests to the few pairs that can intersect.
 
 Everything is vectorised with numpy and works on a
 :class:`~avp_sumo.world.WorldSnapshot` (ground truth, without the ego itself);
-no SUMO import. Typical cost: a few hundred µs per step with 200 vehicles in
+no SUMO import. Typical cost: about 0.5 ms per step with 200 vehicles in
 the snapshot (see ``benchmarks/sensing_bench.py``).
 """
 
@@ -41,6 +44,7 @@ SENSOR_BITS: dict[str, int] = {"long_radar": LONG_RADAR, "short_radar": SHORT_RA
 _SAMPLE_UNIT = np.array([[0.0, 0.0], [1, 1], [-1, 1], [-1, -1], [1, -1],
                          [1, 0], [-1, 0], [0, 1], [0, -1]], dtype=float)
 _SHRINK = 0.97
+_N_BINS = 720  # bearing buckets of the occlusion pre-filter (0.5°)
 N_SAMPLES = len(_SAMPLE_UNIT)
 
 
@@ -146,6 +150,80 @@ def segments_blocked(px: np.ndarray, py: np.ndarray, cx: np.ndarray, cy: np.ndar
         return tlo < thi
 
 
+def points_occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, cx: np.ndarray, cy: np.ndarray,
+                    ch: np.ndarray, hl: np.ndarray, hw: np.ndarray) -> np.ndarray:
+    """Which points (K,) are hidden from the origin by a rectangle (M,) other than their ``owner``.
+
+    A cheap angular/range pre-filter selects the (point, rectangle) pairs where
+    the rectangle's angular span (seen from the origin) contains the point's
+    bearing and the rectangle starts nearer than the point; only those pairs
+    get the exact Liang–Barsky test of :func:`segments_blocked`.
+    """
+    k = px.size
+    rc = np.hypot(cx, cy)
+    bc = np.arctan2(cy, cx)
+    c, s = np.cos(ch), np.sin(ch)
+    # angular half-spans of the rectangles around their centre bearings (corner bearings)
+    ux = np.stack([hl, -hl, -hl, hl])
+    uy = np.stack([hw, hw, -hw, -hw])
+    qx = cx + c * ux - s * uy
+    qy = cy + s * ux + c * uy
+    d = wrap_angles(np.arctan2(qy, qx) - bc)  # (4, M)
+    lo, hi = d.min(axis=0), d.max(axis=0)
+    inside = rc <= np.hypot(hl, hw)  # origin (nearly) inside: test everything exactly
+    lo = np.where(inside, -np.pi, lo)
+    hi = np.where(inside, np.pi, hi)
+    r_near = np.maximum(rc - np.hypot(hl, hw), 0.0)
+    pr = np.hypot(px, py)
+    pb = np.arctan2(py, px)
+    # bucket the bearings: each rectangle is listed in every bin its span touches, so a
+    # point meets only the rectangles of its own bin (pairs ~ K·few instead of K·M)
+    nb = _N_BINS
+    scale = nb / (2.0 * np.pi)
+    pbin = np.minimum(((pb + np.pi) * scale).astype(np.int64), nb - 1)
+    b_lo = np.floor((bc + lo + np.pi) * scale).astype(np.int64)
+    b_hi = np.floor((bc + hi + np.pi) * scale).astype(np.int64)
+    span = np.minimum(b_hi - b_lo + 1, nb)
+    total = int(span.sum())
+    occ = np.repeat(np.arange(cx.size), span)
+    first = np.cumsum(span) - span
+    bins = (np.repeat(b_lo, span) + (np.arange(total) - np.repeat(first, span))) % nb
+    order = np.argsort(bins, kind="stable")
+    occ_sorted = occ[order]
+    counts = np.bincount(bins, minlength=nb)
+    starts = np.cumsum(counts) - counts
+    pc = counts[pbin]
+    npairs = int(pc.sum())
+    out = np.zeros(k, dtype=bool)
+    if npairs == 0:
+        return out
+    ki = np.repeat(np.arange(k), pc)
+    offs = np.arange(npairs) - np.repeat(np.cumsum(pc) - pc, pc)
+    mj = occ_sorted[np.repeat(starts[pbin], pc) + offs]
+    keep = (mj != owner[ki]) & (pr[ki] > r_near[mj])
+    ki, mj = ki[keep], mj[keep]
+    if ki.size == 0:
+        return out
+    cj, sj = c[mj], s[mj]
+    ox = -(cj * cx[mj] + sj * cy[mj])
+    oy = sj * cx[mj] - cj * cy[mj]
+    dx = cj * px[ki] + sj * py[ki]
+    dy = -sj * px[ki] + cj * py[ki]
+    a, b = hl[mj], hw[mj]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ix = 1.0 / dx
+        iy = 1.0 / dy
+        t1 = (-a - ox) * ix
+        t2 = (a - ox) * ix
+        t3 = (-b - oy) * iy
+        t4 = (b - oy) * iy
+        tlo = np.maximum(np.maximum(np.minimum(t1, t2), np.minimum(t3, t4)), 0.0)
+        thi = np.minimum(np.minimum(np.maximum(t1, t2), np.maximum(t3, t4)), 1.0)
+        hit = tlo < thi
+    out[ki[hit]] = True
+    return out
+
+
 class SensorModel:
     """The ego's sensor set, built once per vehicle; :meth:`perceive` every step.
 
@@ -167,11 +245,13 @@ class SensorModel:
                    _half_fov(cfg.camera_fov_deg)),
             Sensor("surround", SURROUND, vehicle.rear_to_centre, cfg.surround_range, math.pi),
         )
-        # sensors sharing an origin share the occlusion computation
-        groups: dict[float, list[Sensor]] = {}
-        for sen in self.sensors:
-            groups.setdefault(round(sen.origin, 9), []).append(sen)
-        self._groups = [(orig, tuple(sens)) for orig, sens in groups.items()]
+        # Lines of sight are traced once per group: the front sensors from the front-most of
+        # them (their apexes differ by ~1 m, which changes what is hidden very little), the
+        # surround view from the footprint centre. Ranges and fields of view use each apex.
+        front_s = tuple(sen for sen in self.sensors if sen.half_fov < math.pi)
+        round_s = tuple(sen for sen in self.sensors if sen.half_fov >= math.pi)
+        self._groups = [(max(sen.origin for sen in g), g) for g in (front_s, round_s) if g]
+        self._reach = max(abs(sen.origin - vehicle.rear_to_centre) + sen.range for sen in self.sensors)
         self.rng = np.random.default_rng(cfg.seed)
 
     @property
@@ -200,41 +280,42 @@ class SensorModel:
         self_like = np.hypot(u - self.vehicle.rear_to_centre, v) < 0.5 * np.minimum(self.vehicle.width, world.width)
 
         mask = np.zeros(n, dtype=np.uint8)
+        pre = np.nonzero((np.hypot(u - self.vehicle.rear_to_centre, v) - rad < self._reach) & ~self_like)[0]
+        if pre.size == 0:
+            return Perception.empty(world.t, ego)
+        u, v, h, rad = u[pre], v[pre], h[pre], rad[pre]
+        length, width = world.length[pre], world.width[pre]
         for origin, sens in self._groups:
-            uo = u - origin
-            r = np.hypot(uo, v)
-            bearing = np.arctan2(v, uo)
-            # conservative pre-filter: the circumscribed circle meets some sector
-            ang = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
-            cand = np.zeros(n, dtype=bool)
+            cand = np.zeros(pre.size, dtype=bool)
             for sen in sens:
-                cand |= (r - rad < sen.range) & ((np.abs(bearing) - ang <= sen.half_fov) | (r <= rad))
-            cand &= ~self_like
+                uo = u - sen.origin
+                r = np.hypot(uo, v)
+                # conservative: the circumscribed circle meets the sector
+                ang = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
+                cand |= (r - rad < sen.range) & ((np.abs(np.arctan2(v, uo)) - ang <= sen.half_fov) | (r <= rad))
             ci = np.nonzero(cand)[0]
             if ci.size == 0:
                 continue
-            cu, cv, chh = uo[ci], v[ci], h[ci]
-            hl, hw = 0.5 * world.length[ci], 0.5 * world.width[ci]
-            px, py = footprint_samples(cu, cv, chh, world.length[ci], world.width[ci])  # (C, 9)
-            pr = np.hypot(px, py)
-            pb = np.arctan2(py, px)
-            cover = [(sen, (pr < sen.range) & (np.abs(pb) <= sen.half_fov)) for sen in sens]
-            need = np.zeros(px.shape, dtype=bool)
-            for _, cov in cover:
+            cu, cv, chh = u[ci] - origin, v[ci], h[ci]
+            px, py = footprint_samples(cu, cv, chh, length[ci], width[ci])  # (C, 9), origin-relative
+            cover = []
+            for sen in sens:
+                qx = px + (origin - sen.origin)
+                cover.append((sen, (np.hypot(qx, py) < sen.range) & (np.abs(np.arctan2(py, qx)) <= sen.half_fov)))
+            need = cover[0][1].copy()
+            for _, cov in cover[1:]:
                 need |= cov
-            los = need.copy()
+            los = need
             if self.cfg.occlusion and ci.size > 1:
                 kk = np.nonzero(need.ravel())[0]
                 if kk.size:
-                    owner = kk // N_SAMPLES
-                    blocked = segments_blocked(px.ravel()[kk], py.ravel()[kk], cu, cv, chh, hl, hw)
-                    blocked[np.arange(kk.size), owner] = False
-                    flat = los.ravel()
-                    flat[kk] = ~blocked.any(axis=1)
+                    flat = need.ravel().copy()
+                    flat[kk] = ~points_occluded(px.ravel()[kk], py.ravel()[kk], kk // N_SAMPLES,
+                                                cu, cv, chh, 0.5 * length[ci], 0.5 * width[ci])
                     los = flat.reshape(px.shape)
             for sen, cov in cover:
                 seen = np.count_nonzero(cov & los, axis=1) >= self.cfg.min_visible_points
-                mask[ci[seen]] |= sen.bit
+                mask[pre[ci[seen]]] |= sen.bit
 
         idx = np.nonzero(mask)[0]
         if self.cfg.dropout > 0.0 and idx.size:
