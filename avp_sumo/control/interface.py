@@ -53,7 +53,8 @@ class MpcReference:
     ``weights``: the Table II column of the current FSM mode; ``v_des``
     (m/s, signed); ``target``: (x_tar, y_tar, θ_tar) for the target-pose terms
     (used when the mode's Q1..Q3 are non-zero); ``leader``: for the ACC
-    potential, (gap along the path in m, leader speed in m/s) or None;
+    potential, (gap along the path in m, ego front bumper to leader rear bumper,
+    leader speed along the path in m/s) or None (the leader must not also be in ``obstacles``);
     ``obstacles``: nearby obstacles for P_o; ``lane_width`` (m) for P_L.
     """
 
