@@ -13,15 +13,16 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   it was last seen moving (or since it was first seen);
 * *leading vehicle*: the nearest on-path object, if it faces along the path
   (within ``leader_heading_tol_deg``), has been seen moving, is within
-  ``acc_range`` and has not reached the entry of the next pending precedence
-  junction (a leader inside such a junction no longer counts: the ego must give
-  way on its own);
+  ``acc_range`` and its front has not passed the entry of the next pending
+  precedence junction (a leader entering such a junction no longer counts: the
+  ego must stop / give way on its own);
 * *parking leading vehicle*: the nearest on-path object, seen moving before,
   now slower than ``v_parking`` and misaligned with the path (heading off by more
   than ``parking_heading_deg`` or centre more than ``parking_lateral`` off the
   path): it is turning into a bay; within ``parking_range``;
 * *close-range obstacle*: the nearest on-path object within ``close_range`` when it
-  is not the leading vehicle, or a standing leader closer than ``leader_min_gap``;
+  is not the leading vehicle and not driving away along the path, or a standing
+  leader closer than ``leader_min_gap``;
 * *long-range standing obstacle*: the nearest standing on-path object that was
   never seen moving, within ``long_range`` (lowers v_des in Nominal);
 * *jam*: standing on-path objects (not a parking leader) that have stood for
@@ -33,7 +34,8 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
 * *crossing area*: objects with a sample point inside the junction polygon
   inflated by ``crossing_margin``, or moving objects whose front, extrapolated
   at constant velocity, enters it within ``crossing_lookahead`` (a vehicle about
-  to enter; followers behind the ego are ignored); *oncoming*: objects in the opposite lane
+  to enter; followers behind the ego and cars classified as parked in a bay are
+  ignored); *oncoming*: objects in the opposite lane
   beyond a left-turn junction's entry (entry-pose frame, up to
   ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``.
 
@@ -338,13 +340,14 @@ class Detector:
             aligned = abs(first.heading_error) <= math.radians(cfg.leader_heading_tol_deg)
             misaligned = (abs(first.heading_error) > math.radians(cfg.parking_heading_deg)
                           or abs(first.lateral) > cfg.parking_lateral)
-            before_limit = leader_limit_s is None or first.s_near <= leader_limit_s
+            before_limit = leader_limit_s is None or first.s_far <= leader_limit_s
             if (first.was_moving and misaligned and abs(first.speed) < cfg.v_parking
                     and first.gap <= cfg.parking_range):
                 parking = first
             elif first.was_moving and aligned and first.gap <= cfg.acc_range and before_limit:
                 leader = first
-            if leader is None and parking is None and first.gap < cfg.close_range:
+            moving_away = aligned and first.v_along > cfg.v_still
+            if leader is None and parking is None and first.gap < cfg.close_range and not moving_away:
                 close = first
             elif leader is not None and standing and first.gap < cfg.leader_min_gap:
                 close = first
@@ -363,6 +366,7 @@ class Detector:
                 inside = points_in_polygon(px, py, area, cfg.crossing_margin)
                 inside = inside.reshape(px.shape).any(axis=1)
                 inside |= self._entering(ego, p, area)
+                inside &= ~p.parked  # cars standing in bays next to the junction never block it
                 crossing = tuple(p.ids[k] for k in np.nonzero(inside)[0])
             if jc.turn == "left":
                 oncoming = self._oncoming(p, path, jc, set(crossing))

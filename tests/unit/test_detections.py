@@ -191,3 +191,20 @@ def test_jam_hidden_behind_parked_cars_is_detected_only_once_in_line_of_sight() 
     req = [d.replan_request for d in tr_occ.decisions if d.replan_request is not None]
     assert req and req[0].jam.both_lanes
     assert (req[0].x_jam, req[0].y_jam) == pytest.approx((0.0, -15.0))
+
+
+def test_a_standing_leader_too_close_is_a_close_range_obstacle() -> None:
+    path = straight(0.0, LANE_Y, 0.0, 100.0)
+    cfg = BehaviourConfig(leader_min_gap=1.5)
+    det = Detector(cfg, VEH)
+    lead = TestWorld([Mover("L", np.array([[10.0, LANE_Y], [100.0, LANE_Y]]), 1.0, stops=((0.5, 100.0),))])
+    ego = VehicleState(10.5 - 2.25 - 1.0 - FRONT, LANE_Y, 0.0, 1.0)
+    d0 = detect_once(lead, path, ego, 0.0, cfg, det)
+    assert d0.leader is not None and d0.close_obstacle is None
+    d1 = detect_once(lead, path, ego, 1.0, cfg, det)
+    assert d1.leader is not None and d1.leader.gap == pytest.approx(1.0, abs=0.1)
+    assert d1.close_obstacle is d1.leader and d1.stop_cause == "close-range obstacle on the path"
+    # the same car driving away at close range is no obstacle
+    away = TestWorld([Mover("A", np.array([[10.0, LANE_Y], [100.0, LANE_Y]]), 2.0)])
+    d = detect_once(away, path, ego, 0.0, cfg, Detector(cfg, VEH), leader_limit_s=0.0)
+    assert d.leader is None and d.close_obstacle is None

@@ -332,3 +332,19 @@ def test_step_before_set_plan_is_an_error() -> None:
 
     with pytest.raises(AvpError, match="set_plan"):
         logic().step(0.0, VehicleState(0.0, 0.0, 0.0), TestWorld([]).snapshot(0.0))
+
+
+def test_following_a_leader_through_a_stop_junction_still_stops() -> None:
+    """The leader drives through the stop node: 4 (it no longer counts), 2, stop, 1, then ACC again."""
+    sc = junction_scenario("straight", stop=True, approach=50.0)
+    bl = logic()
+    lead = Mover("L", np.array([[-40.0, LANE_Y], [200.0, LANE_Y]]), 2.5)
+    tr = run(bl, TestWorld([lead]), sc.plan, VehicleState(-50.0, LANE_Y, 0.0, 2.5), 50.0)
+    assert numbers(bl)[:4] == [3, 4, 2, 1]
+    front = np.array([s.x for s in tr.states]) + VEH.rear_to_front_bumper
+    t = np.array(tr.t)
+    v = np.abs(tr.speeds())
+    t1 = bl.transitions[3].t
+    assert np.all(front[t < t1] < -sc.half)
+    assert np.any(v[t < t1] < 0.1)
+    assert 3 in numbers(bl)[4:], "picked the leader up again after the junction"

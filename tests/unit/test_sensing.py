@@ -155,3 +155,21 @@ def test_config_validation() -> None:
         SensorConfig(min_visible_points=10)
     with pytest.raises(ConfigError, match="dropout"):
         SensorConfig(dropout=1.0)
+
+
+def test_bucketed_occlusion_matches_the_exhaustive_test() -> None:
+    from avp_sumo.behaviour.sensing import points_occluded
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        m = 40
+        cx, cy = rng.uniform(-30, 30, m), rng.uniform(-30, 30, m)
+        ch = rng.uniform(-math.pi, math.pi, m)
+        hl, hw = rng.uniform(1.5, 3.0, m), rng.uniform(0.7, 1.2, m)
+        px, py = footprint_samples(cx, cy, ch, 2 * hl, 2 * hw)
+        owner = np.repeat(np.arange(m), px.shape[1])
+        px, py = px.ravel(), py.ravel()
+        full = segments_blocked(px, py, cx, cy, ch, hl, hw)
+        full[np.arange(px.size), owner] = False
+        got = points_occluded(px, py, owner, cx, cy, ch, hl, hw)
+        assert np.array_equal(got, full.any(axis=1))
