@@ -4,7 +4,9 @@ Runs the cases of :mod:`avp_sumo.control.scenarios` (straight, 90° turn, passin
 stop at a target pose with a Nominal→Stop switch, ACC behind a slower leader, reverse) for
 several seeds of initial offsets, with both solvers in the same process, and prints the median
 and p99 step time per solver (a step = APF/parameter work + QP build + solve), their ratio and
-the largest distance between the two closed-loop paths.
+the largest distance between the two closed-loop paths. Wall-clock figures come from
+``ControlResult.solve_time_s``; the ``cpu`` figures are the thread CPU time of the same steps,
+which a loaded machine's preemption does not inflate.
 
     /work/venv/bin/python benchmarks/mpc_bench.py [--seeds 5] [--sqp 3] [--json]
 """
@@ -15,6 +17,7 @@ import argparse
 import dataclasses
 import json
 import sys
+import time
 
 import numpy as np
 
@@ -22,6 +25,20 @@ from avp_sumo.config import VehicleConfig
 from avp_sumo.control import scenarios as S
 from avp_sumo.control.config import MpcConfig
 from avp_sumo.control.mpc import build_controller
+
+
+class _CpuTimed:
+    """Wraps a controller: records the thread CPU time of each step (immune to preemption)."""
+
+    def __init__(self, inner: object) -> None:
+        self.inner = inner
+        self.cpu: list[float] = []
+
+    def step(self, state, ref):  # noqa: ANN001, ANN201
+        t0 = time.thread_time()
+        res = self.inner.step(state, ref)  # type: ignore[attr-defined]
+        self.cpu.append(time.thread_time() - t0)
+        return res
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -39,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = dataclasses.replace(cfg, jit=False)
     ctrl = {name: build_controller(veh, cfg, name) for name in ("osqp", "ipopt")}
     times: dict[str, list[float]] = {name: [] for name in ctrl}
+    cpu: dict[str, list[float]] = {name: [] for name in ctrl}
     per_case: dict[str, float] = {}
     max_dv = 0.0
     violations = 0
@@ -47,8 +65,10 @@ def main(argv: list[str] | None = None) -> int:
             traces = {}
             for name, c in ctrl.items():
                 c.reset()
-                tr = S.run(c, sc, veh, cfg.ts)
+                timed = _CpuTimed(c)
+                tr = S.run(timed, sc, veh, cfg.ts)
                 times[name] += [r.solve_time_s for r in tr.results]
+                cpu[name] += timed.cpu
                 violations += len(S.constraint_violations(tr, veh, cfg.ts))
                 traces[name] = tr
             d = float(np.max(np.hypot(*(traces["osqp"].xy() - traces["ipopt"].xy()).T)))
@@ -61,6 +81,9 @@ def main(argv: list[str] | None = None) -> int:
         a = np.array(t) * 1e3
         out[f"{name}_median_ms"] = round(float(np.median(a)), 4)
         out[f"{name}_p99_ms"] = round(float(np.percentile(a, 99)), 4)
+        b = np.array(cpu[name]) * 1e3
+        out[f"{name}_cpu_median_ms"] = round(float(np.median(b)), 4)
+        out[f"{name}_cpu_p99_ms"] = round(float(np.percentile(b, 99)), 4)
         out[f"{name}_fallbacks"] = ctrl[name].fallbacks
     out["ratio_median"] = round(out["ipopt_median_ms"] / out["osqp_median_ms"], 2)  # type: ignore[operator]
     out["max_path_distance_m"] = round(max(per_case.values()), 4)
