@@ -25,8 +25,9 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   leader closer than ``leader_min_gap``;
 * *long-range standing obstacle*: the nearest standing on-path object that was
   never seen moving, within ``long_range`` (lowers v_des in Nominal);
-* *jam*: standing on-path objects (not a parking leader) that have stood for
-  ``jam_time`` (``jam_time_leader`` for a former leader) within ``jam_range``,
+* *jam*: standing on-path objects that have stood for ``jam_time``
+  (``jam_time_leader`` for one seen moving before, e.g. a former or parking
+  leader) within ``jam_range``,
   clustered within ``jam_cluster`` along the path, together with standing
   objects in the opposite lane beside them; with ``jam_both_lanes`` the opposite
   lane must be blocked too. Its position (x_jam, y_jam) is the mean centre of the
@@ -355,7 +356,7 @@ class Detector:
                 if not o.was_moving and abs(o.speed) < cfg.v_still and o.gap <= cfg.long_range:
                     long_obs = o
                     break
-        jam = self._jam(on_path, opposite, parking)
+        jam = self._jam(on_path, opposite)
 
         crossing: tuple[str, ...] = ()
         oncoming: tuple[str, ...] = ()
@@ -373,15 +374,15 @@ class Detector:
         return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
                           jam, junction, crossing, oncoming, perception)
 
-    def _jam(self, on_path: list[PathObject], opposite: list[PathObject],
-             parking: PathObject | None) -> JamDetection | None:
+    def _jam(self, on_path: list[PathObject], opposite: list[PathObject]) -> JamDetection | None:
         cfg = self.cfg
 
         def stood(o: PathObject) -> bool:
             need = cfg.jam_time_leader if o.was_moving else cfg.jam_time
             return abs(o.speed) < cfg.v_still and o.standing_time >= need
 
-        cands = [o for o in on_path if o is not parking and o.gap <= cfg.jam_range and stood(o)]
+        # a parking leader that stays put becomes a jam too, after jam_time_leader (it was moving)
+        cands = [o for o in on_path if o.gap <= cfg.jam_range and stood(o)]
         if not cands:
             return None
         first = cands[0]

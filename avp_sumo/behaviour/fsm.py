@@ -292,6 +292,7 @@ class BehaviourLogic:
         self._no_cause_since: float | None = None
         self._clear_since: float | None = None
         self._stood_at_stop = 0.0
+        self._was_stopped = False
         self._last_t: float | None = None
         self._stop_target_s: float | None = None
         self._request: ReplanRequest | None = None
@@ -419,10 +420,12 @@ class BehaviourLogic:
                 self._clear_since = None
             near = self._prec_junction is not None and \
                 self._stop_s(self._prec_junction) - self.s_ego <= self.cfg.release_distance
-            if abs(ego.v) < self.cfg.v_stopped and near:
-                self._stood_at_stop += dt
+            stopped = abs(ego.v) < self.cfg.v_stopped
+            if stopped and near and self._was_stopped:
+                self._stood_at_stop += dt  # only whole intervals spent standing count
             elif self._stood_at_stop < self.cfg.mandatory_stop_time:
                 self._stood_at_stop = 0.0  # the mandatory stop must be one continuous standstill
+        self._was_stopped = abs(ego.v) < self.cfg.v_stopped
         if self.mode is Mode.PATH_RECOMPUTATION and self._request is None and not self._plan_received \
                 and self._replan_failed_at is not None and t - self._replan_failed_at >= self.cfg.replan_retry_time \
                 and self._last_jam is not None:

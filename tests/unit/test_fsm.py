@@ -89,6 +89,8 @@ def test_5_close_range_obstacle_stops_and_6_resumes_when_it_has_left() -> None:
     assert bl.transitions[1].reason == "no further on-path detection"
     stop = [d for d in tr.decisions if d.mode is Mode.STOP]
     assert stop and all(d.weights == W.stop and d.v_des == 0.0 and d.target is not None for d in stop)
+    after = [d for d in tr.decisions if d.t >= bl.transitions[1].t]
+    assert after[0].mode is Mode.NOMINAL and after[0].weights == W.nominal and after[0].v_des > 0
     # the ego never reached the crossing car's lane
     xs = np.array([s.x for s in tr.states])
     t = np.array(tr.t)
@@ -157,7 +159,7 @@ def test_8_backward_connection_is_tracked_then_nominal() -> None:
         seen.append(d)
         back = straight(ego.x, ego.y, 0.0, 8.0, direction=-1)  # reverse 8 m, then a new path (west)
         e = back.end
-        fwd = straight(e.x, e.y, 0.0, 1.0)
+        fwd = straight(e.x, e.y, 0.0, 30.0)
         return make_plan(chain([back, fwd]), connection_s=back.length)
 
     tr = run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 80.0, replanner=replanner,
@@ -170,7 +172,7 @@ def test_8_backward_connection_is_tracked_then_nominal() -> None:
     assert any(d.v_des == -1.0 for d in conn)
     assert conn[-1].v_des == 0.0
     assert min(s.v for s in tr.states) < -0.5, "the ego really reversed"
-    assert tr.decisions[-1].mode is Mode.NOMINAL
+    assert tr.decisions[-1].mode is Mode.NOMINAL and tr.decisions[-1].weights == W.nominal
 
 
 def test_8_without_connection_returns_at_once() -> None:
@@ -348,3 +350,41 @@ def test_following_a_leader_through_a_stop_junction_still_stops() -> None:
     assert np.all(front[t < t1] < -sc.half)
     assert np.any(v[t < t1] < 0.1)
     assert 3 in numbers(bl)[4:], "picked the leader up again after the junction"
+
+
+def test_t_junction_left_turn_with_stop_flag_is_type_1() -> None:
+    sc = junction_scenario("left", stop=True, kind="t")
+    assert not sc.plan.junctions[0].four_way
+    bl = logic()
+    tr = run(bl, TestWorld([]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 45.0)
+    assert numbers(bl) == [2, 1]
+    assert bl.transitions[0].reason == "next route node is a precedence node"
+    assert {d.precedence_type for d in tr.decisions if d.mode is Mode.PRECEDENCE} == {1}
+    t1 = bl.transitions[1].t
+    assert np.any(np.abs(tr.speeds())[np.array(tr.t) < t1] < 0.1)
+
+
+def test_parking_leader_that_stays_on_the_path_becomes_a_jam() -> None:
+    bl = logic(jam_time_leader=6.0)
+    # the leader starts turning into a bay, then stops half way, blocking the aisle
+    lead = Mover("L", np.array([[15.0, LANE_Y], [30.0, LANE_Y], [32.0, -3.0]]), 1.0, stops=((16.0, 1e9),))
+    tr = run(bl, TestWorld([lead]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 1.0), 60.0,
+             until=lambda d, e: d.mode is Mode.PATH_RECOMPUTATION)
+    assert numbers(bl) == [3, 5, 7]
+    assert tr.decisions[-1].replan_request is not None
+    assert bl.transitions[1].reason == "parking leading vehicle"
+    assert bl.transitions[2].t - 15.5 >= 6.0 - 1e-9  # last seen moving at t = 15.5
+
+
+def test_config_validation_and_toml_keys() -> None:
+    from avp_sumo.configtools import from_mapping
+    from avp_sumo.errors import ConfigError
+
+    cfg = from_mapping(BehaviourConfig, {"jam_time": 5, "jam_both_lanes": True, "mpc_max_obstacles": 4})
+    assert cfg.jam_time == 5.0 and cfg.jam_both_lanes and cfg.mpc_max_obstacles == 4
+    with pytest.raises(ConfigError, match="close_range"):
+        BehaviourConfig(close_range=-1.0)
+    with pytest.raises(ConfigError, match="v_stopped"):
+        BehaviourConfig(v_stopped=0.5, v_still=0.3)
+    with pytest.raises(ConfigError, match="unknown configuration key 'jam_tim'"):
+        from_mapping(BehaviourConfig, {"jam_tim": 1.0})
