@@ -130,6 +130,7 @@ class BehaviourConfig:
     crossing_clear_time: float = 1.0  # s the crossing area must be free before transition 1
     crossing_lookahead: float = 3.0  # s; a moving vehicle that will enter the area within this counts as in it
     mandatory_stop_time: float = 0.5  # s standing at a mandatory stop before it may be released
+    target_lead_time: float = 3.0  # s; precedence target ≤ this × v_cap ahead (0: the stop pose itself)
     release_distance: float = 4.0  # m from the yield pose within which a left turn may be released
     opposite_range: float = 40.0  # m beyond the junction entry scanned in the opposite lane
     oncoming_time_gap: float = 15.0  # s; oncoming vehicles arriving later than this are ignored
@@ -178,6 +179,7 @@ class BehaviourConfig:
         check_range(self, "crossing_clear_time", 0.0, 60.0)
         check_range(self, "crossing_lookahead", 0.0, 30.0)
         check_range(self, "mandatory_stop_time", 0.0, 60.0)
+        check_range(self, "target_lead_time", 0.0, 60.0)
         check_range(self, "release_distance", 0.0, 50.0)
         check_range(self, "opposite_range", 0.0, 500.0)
         check_range(self, "oncoming_time_gap", 0.0, 120.0)

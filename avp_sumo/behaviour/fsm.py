@@ -27,6 +27,30 @@ Nominal → ``nominal``, ACC → ``acc``, Stop → ``stop``, Precedence →
 the path's end pose and switch Q1..Q3 to the Stop column's values (the
 target-pose terms of section V-A/B).
 
+State outputs (v_des, target):
+
+* Nominal: v_cruise (v_turn where |κ| > turn_curvature just ahead), capped at
+  v_obstacle while a standing obstacle is on the path at long range; near the bay
+  v_des = 0 and target = the path's end pose.
+* Stop&Go ACC: as Nominal, plus ``leader`` = (gap, speed along the path).
+* Stop: v_des = 0, target = the path pose where a comfortable stop (b_comf)
+  ends, but no later than ``stop_standoff`` before the stop cause; the target only
+  ever moves back while in Stop.
+* Precedence: target = the stop/yield pose of :func:`junction_stop_s`
+  (front bumper ``stop_line_margin`` outside the crossing area, the most forward
+  pose that does not invade it, i.e. best visibility), or nearer: no more than
+  ``target_lead_time`` × v_cap ahead, so that the target-pose terms do not
+  accelerate the car; v_des = min(v_cap, √(2·b_comf·distance to the stop pose))
+  with v_cap = v_turn (type 1) or v_scan (type 2). Type 1 is released (1) only
+  after a continuous standstill of ``mandatory_stop_time`` at the stop pose and
+  ``crossing_clear_time`` without detections in the crossing area; type 2 as soon
+  as the ego is within ``release_distance`` of the yield pose and the crossing
+  area and the opposite lane have been clear for ``crossing_clear_time``.
+* Path re-computation: until a new Plan arrives v_des = 0, target = the current
+  pose and ``replan_request`` is set; then v_des = v_reverse on backward samples
+  of the connection (v_connect forward), 0 within ``connection_end_distance`` of
+  ``plan.connection_s``, target = the connection's end pose.
+
 Usage (one instance per vehicle)::
 
     logic = BehaviourLogic(cfg.behaviour, cfg.sensors, cfg.vehicle, cfg.mpc.weights)
@@ -522,7 +546,10 @@ class BehaviourLogic:
             rem = max(0.0, s_stop - self.s_ego)
             v_cap = cfg.v_turn if self.precedence_type == 1 else cfg.v_scan
             v_des = min(v_cap, math.sqrt(2.0 * cfg.b_comf * rem))
-            target = path_pose_at(path, s_stop)
+            s_tar = s_stop
+            if cfg.target_lead_time > 0.0:  # a reachable target: no faster than v_cap towards the stop
+                s_tar = min(s_stop, self.s_ego + v_cap * cfg.target_lead_time)
+            target = path_pose_at(path, s_tar)
         else:  # path re-computation
             weights = self.weights.jam_retro
             request = self._request
