@@ -23,15 +23,16 @@ tried in table order (first true guard wins, at most one transition per step):
 Each state selects its Table II column (:class:`~avp_sumo.control.config.WeightTable`):
 Nominal → ``nominal``, ACC → ``acc``, Stop → ``stop``, Precedence →
 ``precedence``, Path re-computation → ``jam_retro``. Near the bay (the last
-``near_bay_distance`` of the path) Nominal and ACC set v_des = 0, the target to
-the path's end pose and switch Q1..Q3 to the Stop column's values (the
+``near_bay_distance`` of the path) Nominal and ACC bring v_des down to 0 along a
+comfortable braking profile (b_comf) ending at the path's end pose, set the
+target to that pose and switch Q1..Q3 to the Stop column's values (the
 target-pose terms of section V-A/B).
 
 State outputs (v_des, target):
 
 * Nominal: v_cruise (v_turn where |κ| > turn_curvature just ahead), capped at
   v_obstacle while a standing obstacle is on the path at long range; near the bay
-  v_des = 0 and target = the path's end pose.
+  v_des = min(that, √(2·b_comf·remaining)) → 0 and target = the path's end pose.
 * Stop&Go ACC: as Nominal, plus ``leader`` = (gap, speed along the path).
 * Stop: v_des = 0, target = the path pose where a comfortable stop (b_comf)
   ends, but no later than ``stop_standoff`` before the stop cause; the target only
@@ -148,12 +149,20 @@ class Decision:
     path: Path
     path_index: int
     lane_width: float
+    mpc_hint: int | None = None
 
     def to_mpc_reference(self) -> MpcReference:
-        """The :class:`MpcReference` for the Local Planner."""
+        """The :class:`MpcReference` for the Local Planner.
+
+        Its ``path_index`` hint is ``mpc_hint`` when set: right after a tracked backward
+        connection the hint is moved 4 samples past the cusp, because ``Path.project``
+        searches from hint − 4 and must not land on the finished backward samples
+        (the car stops a little short of the cusp).
+        """
+        hint = self.path_index if self.mpc_hint is None else self.mpc_hint
         return MpcReference(path=self.path, weights=self.weights, v_des=self.v_des, lane_width=self.lane_width,
                             target=self.target, leader=self.leader, obstacles=self.obstacles,
-                            path_index=self.path_index)
+                            path_index=hint)
 
 
 @dataclass(frozen=True, slots=True)
@@ -318,6 +327,7 @@ class BehaviourLogic:
         self._stood_at_stop = 0.0
         self._was_stopped = False
         self._last_t: float | None = None
+        self._v_now = 0.0
         self._stop_target_s: float | None = None
         self._request: ReplanRequest | None = None
         self._plan_received = False
@@ -357,6 +367,7 @@ class BehaviourLogic:
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         self._localise(ego)
+        self._v_now = ego.v
         self._update_junctions()
         perception = self.sensor_model.perceive(ego, world)
         self.last_perception = perception
@@ -382,6 +393,7 @@ class BehaviourLogic:
         self._prec_junction: int | None = None
         self._stop_cache: dict[int, float] = {}
         self._need_global_projection = True
+        self._floor_index = 0  # localisation never goes back before this sample (past a tracked connection)
 
     def _localise(self, ego: VehicleState) -> None:
         path = self.plan.path
@@ -389,7 +401,8 @@ class BehaviourLogic:
             self.path_index = path.project(ego.x, ego.y)
             self._need_global_projection = False
         else:
-            self.path_index = path.project(ego.x, ego.y, hint=self.path_index, window=120)
+            self.path_index = path.project(ego.x, ego.y, hint=max(self.path_index, self._floor_index), window=120)
+        self.path_index = max(self.path_index, self._floor_index)
         i = self.path_index
         # refine within the segment for a continuous s
         j = min(i, len(path) - 2)
@@ -484,6 +497,17 @@ class BehaviourLogic:
             self._request = self._make_request(c.t, c.ego, c.det.jam)
         elif tr.dst is Mode.NOMINAL and tr.src is Mode.PATH_RECOMPUTATION:
             self._plan_received = False
+            path = self.plan.path
+            cs = self.plan.connection_s
+            if cs > 0.0:
+                # the connection is done: continue from its end (the cusp), not on its backward samples
+                j = int(np.searchsorted(path.s, cs - 1e-6))
+                while j < len(path) - 1 and path.direction[j] < 0 and path.direction[j + 1] > 0 or \
+                        (j < len(path) - 1 and path.direction[j] < 0 and path.s[j] < cs + 0.5):
+                    j += 1
+                self._floor_index = min(j, len(path) - 1)
+                self.path_index = max(self.path_index, self._floor_index)
+                self.s_ego = max(self.s_ego, float(path.s[self.path_index]))
 
     def _make_request(self, t: float, ego: VehicleState, jam: JamDetection) -> ReplanRequest:
         plan = self.plan
@@ -519,7 +543,12 @@ class BehaviourLogic:
         if path.length - self.s_ego > self.cfg.near_bay_distance:
             return None
         st = self.weights.stop
-        return replace(weights, Q1=st.Q1, Q2=st.Q2, Q3=st.Q3), 0.0, path_pose_at(path, path.length)
+        # v_des falls along a comfortable braking profile to 0 at the proximity pose (a step to 0
+        # here overshot the pose by 1.7 m from 10 km/h); the target-pose terms do the final metre
+        # (the remaining distance is measured before this step's motion: subtract one step of travel)
+        rem = max(0.0, path.length - self.s_ego - abs(self._v_now) * self.cfg.step_preview)
+        v_des = min(abs(self._base_speed()), math.sqrt(2.0 * self.cfg.b_comf * rem))
+        return replace(weights, Q1=st.Q1, Q2=st.Q2, Q3=st.Q3), v_des, path_pose_at(path, path.length)
 
     def _output(self, c: _Ctx) -> Decision:
         cfg, det, path = self.cfg, c.det, self.plan.path
@@ -565,7 +594,13 @@ class BehaviourLogic:
                     v_des = 0.0
                 target = path_pose_at(path, cs)
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
-                        self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width)
+                        self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
+                        self._mpc_hint())
+
+    def _mpc_hint(self) -> int | None:
+        if self._floor_index <= 0 or self.mode is Mode.PATH_RECOMPUTATION:
+            return None
+        return min(max(self.path_index, self._floor_index + 4), len(self.plan.path) - 1)
 
     def _stop_target(self, c: _Ctx) -> float:
         """Rear-axle arc length of the stop pose: before the stop cause, no later than comfortable braking."""

@@ -298,8 +298,13 @@ def test_near_the_bay_nominal_sets_the_target_pose() -> None:
     near = [d for d, s in zip(tr.decisions, tr.states, strict=True) if 30.0 - s.x < 7.5]
     assert far and near
     assert all(d.target is None and d.weights == W.nominal and d.v_des > 0 for d in far)
+    for d, s in zip(tr.decisions, tr.states, strict=True):
+        rem = 30.0 - s.x
+        if rem < 7.5:  # braking profile to 0 at the proximity pose
+            assert d.v_des <= math.sqrt(2.0 * bl.cfg.b_comf * max(rem, 0.0)) + 0.05
+    assert near[-1].v_des == pytest.approx(0.0, abs=0.3)
     for d in near:
-        assert d.v_des == 0.0 and d.target == pytest.approx((30.0, LANE_Y, 0.0))
+        assert d.target == pytest.approx((30.0, LANE_Y, 0.0))
         assert (d.weights.Q1, d.weights.Q2, d.weights.Q3) == (W.stop.Q1, W.stop.Q2, W.stop.Q3)
         assert d.weights.W_L == W.nominal.W_L
     assert abs(tr.states[-1].v) < 0.1 and tr.states[-1].x == pytest.approx(30.0, abs=0.3)

@@ -162,3 +162,27 @@ def test_closed_loop_leader_is_followed_not_taken_for_a_jam(mpc_driver_factory) 
     assert gaps.min() > 1.0
     assert not _collisions(tr, world)
     assert tr.states[-1].x > 40.0
+
+
+def test_closed_loop_jam_backward_connection_then_new_path(mpc_driver_factory) -> None:
+    """5 → 7 → (global-in-the-loop stand-in) → backward connection at −1 m/s → 8 → on along the new path."""
+    world = TestWorld([Parked("J1", 40.0, LANE_Y, 0.0, parked=False),
+                       Parked("J2", 40.0, -LANE_Y, math.pi, parked=False)])
+    bl = BehaviourLogic(BehaviourConfig(jam_time=1.0), SensorConfig(), VEH, WeightTable())
+
+    def replanner(d, ego):
+        back = straight(ego.x, ego.y, 0.0, 8.0, direction=-1)
+        e = back.end
+        turn = arc(e.x, e.y, 0.0, 8.0, math.pi / 2)
+        return make_plan(chain([back, turn, straight(e.x + 8.0, e.y + 8.0, math.pi / 2, 30.0)]),
+                         connection_s=back.length)
+
+    drv = mpc_driver_factory()
+    tr = run(bl, world, make_plan(straight(0.0, LANE_Y, 0.0, 150.0)), VehicleState(0.0, LANE_Y, 0.0, 2.5), 40.0,
+             driver=drv, replanner=replanner)
+    assert [r.number for r in bl.transitions] == [5, 7, 8]
+    conn = [(d, s) for d, s in zip(tr.decisions, tr.states, strict=True)
+            if d.mode is Mode.PATH_RECOMPUTATION and d.replan_request is None]
+    assert any(d.v_des == -1.0 for d, _ in conn) and min(s.v for _, s in conn) < -0.8
+    assert not _collisions(tr, world)
+    assert tr.states[-1].y > 20.0, "left along the new path after the connection"
