@@ -216,8 +216,20 @@ class CurvePath:
         return Path(x, y, heading, curv, dirs, s)
 
 
+# Normalised goal coordinates below this are set to exactly 0 (picometres at R = 1 m): float
+# noise must not turn "start == goal" or "straight ahead" into a loop.
+_NOISE = 1e-12
+
+
+def _denoise(v: float) -> float:
+    return 0.0 if abs(v) < _NOISE else v  # also turns -0.0 into +0.0 (atan2(0, -0.0) is π)
+
+
 def local_goal(start: Pose, goal: Pose, radius: float) -> tuple[float, float, float]:
-    """``goal`` in the frame of ``start``, scaled by 1/radius: (x, y, Δθ wrapped to [-π, π))."""
+    """``goal`` in the frame of ``start``, scaled by 1/radius: (x, y, Δθ wrapped to [-π, π)).
+
+    Components smaller than 1e-12 are returned as exactly 0.
+    """
     if not (math.isfinite(radius) and radius > 0.0):
         raise ValueError(f"turning radius must be finite and > 0, got {radius!r}")
     for p in (start, goal):
@@ -225,7 +237,20 @@ def local_goal(start: Pose, goal: Pose, radius: float) -> tuple[float, float, fl
             raise ValueError(f"pose must be finite, got {p!r}")
     dx, dy = goal.x - start.x, goal.y - start.y
     c, s = math.cos(start.theta), math.sin(start.theta)
-    return (c * dx + s * dy) / radius, (-s * dx + c * dy) / radius, wrap_angle(goal.theta - start.theta)
+    return (_denoise((c * dx + s * dy) / radius), _denoise((-s * dx + c * dy) / radius),
+            _denoise(wrap_angle(goal.theta - start.theta)))
+
+
+def one_minus_cos(a: float) -> float:
+    """1 − cos a without cancellation for small a."""
+    h = math.sin(0.5 * a)
+    return 2.0 * h * h
+
+
+def one_plus_cos(a: float) -> float:
+    """1 + cos a without cancellation near a = ±π."""
+    h = math.cos(0.5 * a)
+    return 2.0 * h * h
 
 
 def build(start: Pose, kinds: Sequence[str], lengths: Sequence[float], directions: Sequence[int],

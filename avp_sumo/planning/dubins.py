@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from avp_sumo.geometry import Pose
-from avp_sumo.planning.curves import CurvePath, build, local_goal
+from avp_sumo.planning.curves import CurvePath, build, local_goal, one_minus_cos, one_plus_cos
 
 __all__ = ["DUBINS_WORDS", "dubins_all", "dubins_shortest", "dubins_words"]
 
@@ -30,26 +30,26 @@ def _m2p(a: float) -> float:
 
 def _lsl(x: float, y: float, phi: float) -> tuple[float, float, float]:
     # Vector from the start's left circle centre (0, 1) to the goal's left centre: along the straight.
-    cx, cy = x - math.sin(phi), y + math.cos(phi) - 1.0
-    u = math.hypot(cx, cy)
-    t = _m2p(math.atan2(cy, cx)) if u > _TINY else 0.0
-    return t, u, _m2p(phi - t)
+    cx, cy = x - math.sin(phi), y - one_minus_cos(phi)
+    t = _m2p(math.atan2(cy, cx))  # exact even for tiny offsets (a near-coincident circle means a loop)
+    return t, math.hypot(cx, cy), _m2p(phi - t)
 
 
 def _lsr(x: float, y: float, phi: float) -> tuple[float, float, float] | None:
     # Start left centre (0, 1) to goal right centre; inner tangent needs centre distance >= 2.
-    cx, cy = x + math.sin(phi), y - math.cos(phi) - 1.0
-    d2 = cx * cx + cy * cy
-    if d2 < 4.0:
+    cx, cy = x + math.sin(phi), y - one_plus_cos(phi)
+    # |C|² − 4 = cx² + (cy − 2)(cy + 2), with cy + 2 = y + 1 − cos φ computed without cancellation
+    d2m4 = cx * cx + (cy - 2.0) * (y + one_minus_cos(phi))
+    if d2m4 < 0.0:
         return None
-    u = math.sqrt(d2 - 4.0)
+    u = math.sqrt(d2m4)
     t = _m2p(math.atan2(cy, cx) - math.atan2(-2.0, u))
     return t, u, _m2p(t - phi)
 
 
 def _lrl(x: float, y: float, phi: float) -> tuple[float, float, float] | None:
     # Start and goal left centres C1 = (0, 1), C3; the middle right circle touches both (distance 2).
-    cx, cy = x - math.sin(phi), y + math.cos(phi) - 1.0
+    cx, cy = x - math.sin(phi), y - one_minus_cos(phi)
     dd = math.hypot(cx, cy)
     if dd > 4.0:
         return None

@@ -15,7 +15,7 @@ import math
 from collections.abc import Callable
 
 from avp_sumo.geometry import Pose
-from avp_sumo.planning.curves import CurvePath, build, local_goal
+from avp_sumo.planning.curves import CurvePath, build, local_goal, one_minus_cos, one_plus_cos
 from avp_sumo.planning.dubins import dubins_words
 
 __all__ = ["reeds_shepp_all", "reeds_shepp_candidates", "reeds_shepp_shortest"]
@@ -47,7 +47,7 @@ def _polar(x: float, y: float) -> tuple[float, float]:
 
 def _lp_sp_lp(x: float, y: float, phi: float) -> Params | None:
     # L+ S+ L+   (8.1)
-    u, t = _polar(x - math.sin(phi), y - 1.0 + math.cos(phi))
+    u, t = _polar(x - math.sin(phi), y - one_minus_cos(phi))
     if t < -_Z:
         return None
     v = _pos(phi - t)
@@ -58,11 +58,12 @@ def _lp_sp_lp(x: float, y: float, phi: float) -> Params | None:
 
 def _lp_sp_rp(x: float, y: float, phi: float) -> Params | None:
     # L+ S+ R+   (8.2)
-    u1, t1 = _polar(x + math.sin(phi), y - 1.0 - math.cos(phi))
-    u1 *= u1
-    if u1 < 4.0:
+    xi, eta = x + math.sin(phi), y - one_plus_cos(phi)
+    t1 = math.atan2(eta, xi)
+    u1 = xi * xi + (eta - 2.0) * (y + one_minus_cos(phi))  # |·|² − 4 without cancellation
+    if u1 < 0.0:
         return None
-    u = math.sqrt(u1 - 4.0)
+    u = math.sqrt(u1)
     t = _pos(t1 + math.atan2(2.0, u))
     v = _pos(t - phi)
     if t < -_Z or v < -_Z:
@@ -72,7 +73,7 @@ def _lp_sp_rp(x: float, y: float, phi: float) -> Params | None:
 
 def _lp_rm_l(x: float, y: float, phi: float) -> Params | None:
     # L+ R- L±   (8.3/8.4: C|C|C and C|CC)
-    xi, eta = x - math.sin(phi), y - 1.0 + math.cos(phi)
+    xi, eta = x - math.sin(phi), y - one_minus_cos(phi)
     u1, theta = _polar(xi, eta)
     if u1 > 4.0:
         return None
@@ -96,7 +97,7 @@ def _tau_omega(u: float, v: float, xi: float, eta: float, phi: float) -> tuple[f
 
 def _lp_rup_lum_rm(x: float, y: float, phi: float) -> Params | None:
     # L+ R+ L- R-   (8.7: CCu|CuC)
-    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    xi, eta = x + math.sin(phi), y - one_plus_cos(phi)
     rho = 0.25 * (2.0 + math.hypot(xi, eta))
     if rho > 1.0:
         return None
@@ -110,7 +111,7 @@ def _lp_rup_lum_rm(x: float, y: float, phi: float) -> Params | None:
 
 def _lp_rum_lum_rp(x: float, y: float, phi: float) -> Params | None:
     # L+ R- L- R+   (8.8: C|CuCu|C)
-    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    xi, eta = x + math.sin(phi), y - one_plus_cos(phi)
     rho = (20.0 - xi * xi - eta * eta) / 16.0
     if not 0.0 <= rho <= 1.0:
         return None
@@ -126,7 +127,7 @@ def _lp_rum_lum_rp(x: float, y: float, phi: float) -> Params | None:
 
 def _lp_rm_sm_lm(x: float, y: float, phi: float) -> Params | None:
     # L+ R-(π/2) S- L-   (8.9)
-    xi, eta = x - math.sin(phi), y - 1.0 + math.cos(phi)
+    xi, eta = x - math.sin(phi), y - one_minus_cos(phi)
     rho, theta = _polar(xi, eta)
     if rho < 2.0:
         return None
@@ -141,7 +142,7 @@ def _lp_rm_sm_lm(x: float, y: float, phi: float) -> Params | None:
 
 def _lp_rm_sm_rm(x: float, y: float, phi: float) -> Params | None:
     # L+ R-(π/2) S- R-   (8.10)
-    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    xi, eta = x + math.sin(phi), y - one_plus_cos(phi)
     rho, theta = _polar(-eta, xi)
     if rho < 2.0:
         return None
@@ -155,7 +156,7 @@ def _lp_rm_sm_rm(x: float, y: float, phi: float) -> Params | None:
 
 def _lp_rm_s_lm_rp(x: float, y: float, phi: float) -> Params | None:
     # L+ R-(π/2) S- L-(π/2) R+   (8.11)
-    xi, eta = x + math.sin(phi), y - 1.0 - math.cos(phi)
+    xi, eta = x + math.sin(phi), y - one_plus_cos(phi)
     rho, _ = _polar(xi, eta)
     if rho < 2.0:
         return None
@@ -169,30 +170,32 @@ def _lp_rm_s_lm_rp(x: float, y: float, phi: float) -> Params | None:
     return t, -_HALF_PI, u, -_HALF_PI, v
 
 
-# (base formula, its steering kinds, also apply the "backwards" symmetry)
-_FAMILIES: tuple[tuple[Base, str, bool], ...] = (
-    (_lp_sp_lp, "LSL", False),
-    (_lp_sp_rp, "LSR", False),
-    (_lp_rm_l, "LRL", True),
-    (_lp_rup_lum_rm, "LRLR", False),
-    (_lp_rum_lum_rp, "LRLR", False),
-    (_lp_rm_sm_lm, "LRSL", True),
-    (_lp_rm_sm_rm, "LRSR", True),
-    (_lp_rm_s_lm_rp, "LRSLR", False),
+# (base formula, its steering kinds, its direction pattern (0: either), also apply "backwards")
+_FAMILIES: tuple[tuple[Base, str, tuple[int, ...], bool], ...] = (
+    (_lp_sp_lp, "LSL", (1, 1, 1), False),
+    (_lp_sp_rp, "LSR", (1, 1, 1), False),
+    (_lp_rm_l, "LRL", (1, -1, 0), True),
+    (_lp_rup_lum_rm, "LRLR", (1, 1, -1, -1), False),
+    (_lp_rum_lum_rp, "LRLR", (1, -1, -1, 1), False),
+    (_lp_rm_sm_lm, "LRSL", (1, -1, -1, -1), True),
+    (_lp_rm_sm_rm, "LRSR", (1, -1, -1, -1), True),
+    (_lp_rm_s_lm_rp, "LRSLR", (1, -1, -1, -1, 1), False),
 )
 
 _SWAP = str.maketrans("LR", "RL")
 
 
-def _directions(params: Params) -> tuple[int, ...]:
-    """Driving direction of each segment from the parameter signs.
-
-    A zero-length segment takes its neighbour's direction so that it never
-    creates a spurious cusp.
-    """
-    dirs = [0 if abs(p) <= _Z else (1 if p > 0.0 else -1) for p in params]
-    known = next((d for d in dirs if d != 0), 1)
-    prev = known
+def _directions(params: Params, pattern: tuple[int, ...]) -> tuple[int, ...]:
+    """Driving direction of each segment: the parameter's sign; for a segment within the
+    tolerance of zero the word's own sign (so the word stays one of the 48) or, where
+    the word allows both, the sign of the value or else the neighbour's."""
+    dirs = []
+    for p, pat in zip(params, pattern, strict=True):
+        if abs(p) > _Z or (pat == 0 and p != 0.0):
+            dirs.append(1 if p > 0.0 else -1)
+        else:
+            dirs.append(pat)
+    prev = next((d for d in dirs if d != 0), 1)
     for i, d in enumerate(dirs):
         if d == 0:
             dirs[i] = prev
@@ -212,45 +215,50 @@ def _cusps(dirs: tuple[int, ...], params: Params) -> int:
     return n
 
 
-def reeds_shepp_candidates(x: float, y: float, phi: float) -> list[tuple[str, Params]]:
+Candidate = tuple[str, Params, tuple[int, ...]]
+
+
+def reeds_shepp_candidates(x: float, y: float, phi: float) -> list[Candidate]:
     """All Reeds–Shepp solutions for the unit-radius goal (x, y, phi) in the start frame.
 
-    Returns (kinds, signed normalised lengths): e.g. ("LSR", (t, u, v)); a
-    negative length is driven in reverse.
+    Returns (kinds, signed normalised lengths, direction pattern): e.g.
+    ("LSR", (t, u, v), (1, 1, 1)); a negative length is driven in reverse, the
+    pattern gives the word's direction of each segment (0: either sign).
     """
-    out: list[tuple[str, Params]] = []
+    out: list[Candidate] = []
     cphi, sphi = math.cos(phi), math.sin(phi)
     xb, yb = x * cphi + y * sphi, x * sphi - y * cphi
-    for base, kinds, backwards in _FAMILIES:
+    for base, kinds, pat, backwards in _FAMILIES:
         mirrored = kinds.translate(_SWAP)
+        npat = tuple(-d for d in pat)
         # identity, time flip (drive it reversed), reflection (mirror L/R), both
         r = base(x, y, phi)
         if r is not None:
-            out.append((kinds, r))
+            out.append((kinds, r, pat))
         r = base(-x, y, -phi)
         if r is not None:
-            out.append((kinds, tuple(-p for p in r)))
+            out.append((kinds, tuple(-p for p in r), npat))
         r = base(x, -y, -phi)
         if r is not None:
-            out.append((mirrored, r))
+            out.append((mirrored, r, pat))
         r = base(-x, -y, phi)
         if r is not None:
-            out.append((mirrored, tuple(-p for p in r)))
+            out.append((mirrored, tuple(-p for p in r), npat))
         if backwards:
             # the same word driven from the goal to the start: reversed segment order
-            rk, rm = kinds[::-1], mirrored[::-1]
+            rk, rm, rp, rn = kinds[::-1], mirrored[::-1], pat[::-1], npat[::-1]
             r = base(xb, yb, phi)
             if r is not None:
-                out.append((rk, r[::-1]))
+                out.append((rk, r[::-1], rp))
             r = base(-xb, yb, -phi)
             if r is not None:
-                out.append((rk, tuple(-p for p in r[::-1])))
+                out.append((rk, tuple(-p for p in r[::-1]), rn))
             r = base(xb, -yb, -phi)
             if r is not None:
-                out.append((rm, r[::-1]))
+                out.append((rm, r[::-1], rp))
             r = base(-xb, -yb, phi)
             if r is not None:
-                out.append((rm, tuple(-p for p in r[::-1])))
+                out.append((rm, tuple(-p for p in r[::-1]), rn))
     return out
 
 
@@ -258,9 +266,11 @@ def _word(kinds: str, dirs: tuple[int, ...]) -> str:
     return "".join(k + ("+" if d > 0 else "-") for k, d in zip(kinds, dirs, strict=True))
 
 
-def _make(start: Pose, kinds: str, params: Params, radius: float) -> CurvePath:
-    dirs = _directions(params)
-    lengths = tuple(0.0 if abs(p) <= _Z else p for p in params)
+def _make(start: Pose, kinds: str, params: Params, pattern: tuple[int, ...], radius: float) -> CurvePath:
+    dirs = _directions(params, pattern)
+    # a value a hair on the wrong side of zero (accepted by the tolerance) becomes 0, not a
+    # tiny move the wrong way
+    lengths = tuple(0.0 if p * d < 0.0 else p for p, d in zip(params, dirs, strict=True))
     return build(start, kinds, lengths, dirs, radius, _word(kinds, dirs))
 
 
@@ -272,10 +282,10 @@ def reeds_shepp_all(start: Pose, goal: Pose, radius: float, *, max_cusps: int | 
     """
     x, y, phi = local_goal(start, goal, radius)
     out = []
-    for kinds, params in reeds_shepp_candidates(x, y, phi):
-        if max_cusps is not None and _cusps(_directions(params), params) > max_cusps:
+    for kinds, params, pat in reeds_shepp_candidates(x, y, phi):
+        if max_cusps is not None and _cusps(_directions(params, pat), params) > max_cusps:
             continue
-        out.append(_make(start, kinds, params, radius))
+        out.append(_make(start, kinds, params, pat, radius))
     return out
 
 
@@ -300,22 +310,23 @@ def reeds_shepp_shortest(start: Pose, goal: Pose, radius: float, *, max_cusps: i
     if max_cusps is not None:
         # forward Dubins, and reverse Dubins = a forward path from the goal to the start driven backwards
         for w, p in dubins_words(x, y, phi):
-            cands.append((w, p))
+            cands.append((w, p, (1, 1, 1)))
         cphi, sphi = math.cos(phi), math.sin(phi)
         bx, by = -(x * cphi + y * sphi), x * sphi - y * cphi  # start in the goal's frame
         for w, p in dubins_words(bx, by, -phi):
-            cands.append((w[::-1], tuple(-q for q in p[::-1])))
-    best: tuple[str, Params] | None = None
+            cands.append((w[::-1], tuple(-q for q in p[::-1]), (-1, -1, -1)))
+    best: Candidate | None = None
     best_len = math.inf
     best_cusps = 0
-    for kinds, params in cands:
+    for cand in cands:
+        params = cand[1]
         length = sum(abs(p) for p in params)
         if length > best_len + _Z:
             continue
-        cusps = _cusps(_directions(params), params)
+        cusps = _cusps(_directions(params, cand[2]), params)
         if max_cusps is not None and cusps > max_cusps:
             continue
         if length < best_len - _Z or cusps < best_cusps:
-            best, best_len, best_cusps = (kinds, params), length, cusps
+            best, best_len, best_cusps = cand, length, cusps
     assert best is not None  # the CSC family always has a solution
-    return _make(start, best[0], best[1], radius)
+    return _make(start, best[0], best[1], best[2], radius)
