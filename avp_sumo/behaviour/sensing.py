@@ -287,21 +287,32 @@ class SensorModel:
         length, width = world.length[pre], world.width[pre]
         for origin, sens in self._groups:
             cand = np.zeros(pre.size, dtype=bool)
+            polar: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
             for sen in sens:
-                uo = u - sen.origin
-                r = np.hypot(uo, v)
-                # conservative: the circumscribed circle meets the sector
-                ang = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
-                cand |= (r - rad < sen.range) & ((np.abs(np.arctan2(v, uo)) - ang <= sen.half_fov) | (r <= rad))
+                if sen.origin not in polar:
+                    uo = u - sen.origin
+                    r = np.hypot(uo, v)
+                    # conservative: the circumscribed circle meets the sector
+                    half_angle = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
+                    polar[sen.origin] = (r, np.abs(np.arctan2(v, uo)) - half_angle, r <= rad)
+                r, off, inside = polar[sen.origin]
+                cand |= (r - rad < sen.range) & ((off <= sen.half_fov) | inside)
             ci = np.nonzero(cand)[0]
             if ci.size == 0:
                 continue
             cu, cv, chh = u[ci] - origin, v[ci], h[ci]
             px, py = footprint_samples(cu, cv, chh, length[ci], width[ci])  # (C, 9), origin-relative
             cover = []
+            ppolar: dict[float, tuple[np.ndarray, np.ndarray]] = {}
             for sen in sens:
-                qx = px + (origin - sen.origin)
-                cover.append((sen, (np.hypot(qx, py) < sen.range) & (np.abs(np.arctan2(py, qx)) <= sen.half_fov)))
+                if sen.origin not in ppolar:
+                    qx = px + (origin - sen.origin)
+                    ppolar[sen.origin] = (np.hypot(qx, py), np.abs(np.arctan2(py, qx)))
+                pr, pb = ppolar[sen.origin]
+                cov = pr < sen.range
+                if sen.half_fov < math.pi:
+                    cov &= pb <= sen.half_fov
+                cover.append((sen, cov))
             need = cover[0][1].copy()
             for _, cov in cover[1:]:
                 need |= cov
