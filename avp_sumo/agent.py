@@ -68,6 +68,7 @@ class AvpAgent:
         self._n_transitions = 0
         self._replan_t: float | None = None
         self.last_mode = Mode.NOMINAL
+        self.last_decision = None
 
     @property
     def bay_id(self) -> str:
@@ -112,6 +113,7 @@ class AvpAgent:
                                "reverse": bool((res.path.direction[res.path.s <= res.connection_s] < 0).any())})
             dec = self.behaviour.step(t, self.state, world)
         c2 = self._tick("plan", c1)
+        self.last_decision = dec
         res_c = self.controller.step(self.state, dec.to_mpc_reference())
         c3 = self._tick("mpc", c2)
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)

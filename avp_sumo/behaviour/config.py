@@ -136,6 +136,7 @@ class BehaviourConfig:
     oncoming_time_gap: float = 15.0  # s; oncoming vehicles arriving later than this are ignored
     # -- bay / connection --------------------------------------------------------------------------
     near_bay_distance: float = 8.0  # m before the path end where v_des -> 0 and target weights on
+    step_preview: float = 0.5  # s of travel subtracted from remaining distances in approach profiles
     connection_end_distance: float = 1.0  # m before the connection end where v_ref -> 0
     replan_retry_time: float = 5.0  # s after a failed re-plan before the request is repeated
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
@@ -184,6 +185,7 @@ class BehaviourConfig:
         check_range(self, "opposite_range", 0.0, 500.0)
         check_range(self, "oncoming_time_gap", 0.0, 120.0)
         check_range(self, "near_bay_distance", 0.0, 100.0)
+        check_range(self, "step_preview", 0.0, 5.0)
         check_range(self, "connection_end_distance", 0.0, 20.0)
         check_range(self, "replan_retry_time", 0.0, 600.0)
         check_range(self, "mpc_obstacle_range", 0.0, 500.0)

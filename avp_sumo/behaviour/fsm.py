@@ -534,7 +534,14 @@ class BehaviourLogic:
         if p is None or len(p) == 0 or self.cfg.mpc_max_obstacles == 0:
             return ()
         d = np.hypot(p.x - ego.x, p.y - ego.y)
-        order = [k for k in np.argsort(d) if d[k] <= self.cfg.mpc_obstacle_range][: self.cfg.mpc_max_obstacles]
+        # only obstacles on the side the car travels towards: a car waiting behind the ego must not
+        # push it forward through the repulsive potential (it crept over a stop line that way)
+        i = min(self.path_index, len(self.plan.path) - 1)
+        sgn = float(self.plan.path.direction[i]) or 1.0
+        along = (p.x - ego.x) * math.cos(ego.theta) + (p.y - ego.y) * math.sin(ego.theta)
+        ahead = sgn * along > -(self.vehicle.rear_overhang if sgn > 0 else self.vehicle.rear_to_front_bumper)
+        order = [k for k in np.argsort(d) if d[k] <= self.cfg.mpc_obstacle_range and ahead[k]][
+            : self.cfg.mpc_max_obstacles]
         return tuple(Obstacle(float(p.x[k]), float(p.y[k]), float(p.heading[k]), float(p.length[k]),
                               float(p.width[k]), float(p.speed[k])) for k in order)
 

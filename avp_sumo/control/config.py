@@ -56,6 +56,7 @@ class MpcConfig:
     rk4_substeps: int = 2  # RK4 sub-intervals per Ts inside the MPC
     # --- Nominal drive (Table II gives Q4 = 0 and W_ACC = 0): see docs/mpc.md ---
     q4_floor: float = 1.0  # Q4 used when the mode's Q4 is lower and no ACC potential is active
+    target_sat: float = 1.5  # m; target position errors saturate smoothly (E·tanh(e/E)) beyond this
     steer_feedforward: bool = True  # Q5 penalises δ − atan(L·κ_path) instead of δ
     # --- APF shapes (docs/mpc.md, docs/apf.png) ---
     lane_k_border: float = 4.0  # P_L = r(1 + k r⁴), r = offset / (lane_width/2 − half width)
@@ -92,6 +93,7 @@ class MpcConfig:
         check_range(self, "W_o", 0.0, 1e6)
         check_range(self, "rk4_substeps", 1, 50)
         check_range(self, "q4_floor", 0.0, 1e6)
+        check_range(self, "target_sat", 0.05, 1e3)
         check_range(self, "lane_k_border", 0.0, 1e4)
         check_range(self, "lane_min_half_free", 0.01, 10.0)
         check_range(self, "obs_power", 2, 16)

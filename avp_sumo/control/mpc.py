@@ -174,8 +174,11 @@ class _Problem:
                                                         cfg.acc_sigma, cfg.acc_k_close, CA))
             res.append(sWacc * sink_on * apf.p_sink(s_rem0 - prog, cfg.sink_sigma))
             # target pose, speed, steering effort (relative to the path's feedforward steering)
-            res.append(sQ1 * (x - xt))
-            res.append(sQ2 * (y - yt))
+            # saturated: a distant target must not pull the car above v_des (it accelerated to
+            # 15 km/h towards a stop line 20 m away); within target_sat the term is quadratic
+            E = cfg.target_sat
+            res.append(sQ1 * E * ca.tanh((x - xt) / E))
+            res.append(sQ2 * E * ca.tanh((y - yt) / E))
             res.append(sQ3 * (th - tht))
             # with an ACC leader the speed term fades out near the safe gap (ACC sets the speed)
             fade = 1.0 - acc_on * (1.0 - apf.acc_fade(gap, v_path, cfg.acc_d0, cfg.acc_time_headway,
@@ -201,7 +204,7 @@ class _Problem:
         self.u = u.copy()
         self._dd = self.M.sum(axis=1) * veh.steer_rate_max  # largest |δ_i − δ_0| the rate bound allows
 
-    def bounds(self, z0: np.ndarray, a_prev: float) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, z0: np.ndarray, a_prev: float, direction: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """l, u of the constraints for the current state (arrays are reused, do not keep them).
 
         The v and δ bounds are relaxed only where they cannot be met: when even the hardest
@@ -225,8 +228,13 @@ class _Problem:
         dv_lo = self.M @ a_lo
         dv_hi = self.M @ a_hi
         rv = slice(self.row_v, self.row_v + hp)
-        np.maximum(veh.v_max - v0, dv_lo, out=u[rv])
-        np.minimum(veh.v_min - v0, dv_hi, out=l[rv])
+        # the path's direction decides the sign of v: never back up on a forward segment (a car
+        # stopping at a target would otherwise reverse after an overshoot), never creep forward on
+        # a reverse one; 0 (unknown) keeps the full ODD range
+        v_hi = veh.v_max if direction >= 0 else 0.0
+        v_lo = veh.v_min if direction <= 0 else 0.0
+        np.maximum(v_hi - v0, dv_lo, out=u[rv])
+        np.minimum(v_lo - v0, dv_hi, out=l[rv])
         dd = self._dd
         rd = slice(self.row_d, self.row_d + hp)
         np.maximum(veh.max_steer - d0, -dd, out=u[rd])
@@ -302,6 +310,7 @@ class Controller:
         self.lay = self.prob.lay
         self.p = np.zeros(self.lay.n)
         self._z0 = np.zeros(NX)
+        self._direction = 0.0  # travel direction of the path at the projection (+1, -1; 0 unknown)
         self.fallbacks = 0
         self.steps = 0
         self.solve_times: deque[float] = deque(maxlen=100_000)
@@ -342,7 +351,7 @@ class Controller:
                 self._guess[:] = 0.0
                 self._guess[0::NU] = min(max(state.a, self.vehicle.a_min), self.vehicle.a_max)
             self._build_params(z0, state.a, ref)
-            l, u = self.prob.bounds(z0, state.a)
+            l, u = self.prob.bounds(z0, state.a, self._direction)
             ok, status = self._solve(l, u)
             U = self._U
             if not ok or not np.all(np.isfinite(U)):
@@ -434,6 +443,7 @@ class Controller:
         seg = int(np.searchsorted(pc.ends, idx))
         lo_i, hi_i = pc.starts[seg], pc.ends[seg]
         dir0 = float(path.direction[idx]) or 1.0
+        self._direction = dir0
         hd = path.heading[idx]
         s0 = path.s[idx] + dir0 * (math.cos(hd) * (z0[0] - path.x[idx]) + math.sin(hd) * (z0[1] - path.y[idx]))
         # predicted progress from the shifted previous solution (v linear in time: trapezoid is exact)

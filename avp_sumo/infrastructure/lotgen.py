@@ -211,6 +211,26 @@ class AvpSpec:
 
 
 @dataclass(frozen=True)
+class ScriptedSpec:
+    """A plain SUMO vehicle with a fixed route, e.g. a jam or a crossing car.
+
+    ``edges``: its route; ``depart_pos`` (m on the first edge, None = SUMO's
+    default); ``stop_lane``/``stop_pos``/``stop_duration``: an optional stop on
+    a lane (``<stop lane=… endPos=… duration=…/>``; a long duration makes a
+    jam). ``depart_speed`` in m/s or None.
+    """
+
+    id: str
+    depart: float
+    edges: tuple[str, ...]
+    depart_pos: float | None = None
+    stop_lane: str | None = None
+    stop_pos: float | None = None
+    stop_duration: float | None = None
+    depart_speed: float | None = None
+
+
+@dataclass(frozen=True)
 class LotFiles:
     """Paths of the files of one generated lot."""
 
@@ -476,7 +496,8 @@ def _vehicle(vid: str, vtype: str, depart: float, edges: Sequence[str], **attrs:
     return v
 
 
-def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], path: Path) -> None:
+def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], path: Path,
+                  scripted: Sequence[ScriptedSpec] = ()) -> None:
     # AVP bays: validated free, and reserved against background arrivals.
     areas = {a.id: a for a in layout.areas}
     reserved_min: dict[str, int] = {}
@@ -503,6 +524,21 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
         if spec.bays:
             ET.SubElement(v, "param", key="avp.bays", value=" ".join(spec.bays))
         trips.append(_Trip(spec.depart, v, n))
+        n += 1
+    for sc in scripted:
+        for e in sc.edges:
+            if not net.hasEdge(e):
+                raise ScenarioError(f"scripted vehicle {sc.id!r}: unknown edge {e!r}")
+        attrs: dict[str, str] = {}
+        if sc.depart_pos is not None:
+            attrs["departPos"] = _fmt(sc.depart_pos)
+        if sc.depart_speed is not None:
+            attrs["departSpeed"] = _fmt(sc.depart_speed)
+        v = _vehicle(sc.id, "car", sc.depart, list(sc.edges), **attrs)
+        if sc.stop_lane is not None:
+            ET.SubElement(v, "stop", lane=sc.stop_lane, endPos=_fmt(sc.stop_pos or 0.0),
+                          duration=_fmt(sc.stop_duration if sc.stop_duration is not None else PARKED_STOP_DURATION))
+        trips.append(_Trip(sc.depart, v, n))
         n += 1
     if p.arrivals_per_hour > 0.0:
         rng = random.Random(p.seed * 1_000_003 + 17)
@@ -590,13 +626,16 @@ def _write_sumocfg(p: LotParams, files: LotFiles) -> None:
 
 # -- public entry points ------------------------------------------------------------------------
 def make_lot(params: LotParams, out_dir: str | Path, name: str = "lot",
-             avp: Sequence[AvpSpec] = ()) -> LotFiles:
-    """Write all files of lot ``params`` into ``out_dir`` (created) and build the net."""
+             avp: Sequence[AvpSpec] = (), scripted: Sequence[ScriptedSpec] = ()) -> LotFiles:
+    """Write all files of lot ``params`` into ``out_dir`` (created) and build the net.
+
+    ``avp``: AVP vehicles; ``scripted``: plain SUMO vehicles with fixed routes (jams, crossing cars).
+    """
     import sumolib  # only avp_sumo.infrastructure may import sumolib
 
     if not name or any(c in name for c in "/\\ "):
         raise ConfigError(f"invalid lot name {name!r}")
-    ids = [s.id for s in avp]
+    ids = [s.id for s in avp] + [s.id for s in scripted]
     if len(set(ids)) != len(ids):
         raise ConfigError(f"duplicate AVP vehicle ids in {ids}")
     for spec in avp:
@@ -613,7 +652,7 @@ def make_lot(params: LotParams, out_dir: str | Path, name: str = "lot",
     net = sumolib.net.readNet(str(files.net))
     layout = lot_layout(params)
     _write_additional(layout, net, files.add)
-    _write_routes(params, layout, net, avp, files.rou)
+    _write_routes(params, layout, net, avp, files.rou, scripted)
     _write_sumocfg(params, files)
     return files
 

@@ -38,6 +38,7 @@ from avp_sumo.planning.reeds_shepp import reeds_shepp_all
 
 REVERSE_FACTOR = 2.0  # a metre driven backwards costs this many forward metres
 CUSP_COST = 5.0  # m-equivalent per change of direction
+OFF_GRAPH_FACTOR = 1.5  # a manoeuvre off the lane graph costs more than the same length along lanes
 
 
 class GlobalPlanner:
@@ -118,13 +119,20 @@ class GlobalPlanner:
 
     # -- global-in-the-loop --------------------------------------------------------------
     def block_near(self, x: float, y: float, radius: float = 6.0) -> tuple[int, int] | None:
-        """Block the arc closest to (x, y) (m); returns it, or None if no arc is near."""
+        """Block the arc closest to (x, y) (m); returns it, or None if no arc is near.
+
+        Arcs as close as the nearest one within half a lane width are blocked
+        too: a jam reported on the road centreline blocks both lanes.
+        """
         near = self.graph.arcs_near(x, y, radius)
-        for _, arc in near:
-            if (arc.j, arc.k) not in self.blocked:
+        if not near:
+            return None
+        d0 = near[0][0]
+        first = (near[0][1].j, near[0][1].k)
+        for d, arc in near:
+            if d <= d0 + 0.5 * self.msg.lane_width:
                 self.blocked.add((arc.j, arc.k))
-                return (arc.j, arc.k)
-        return None
+        return first
 
     def replan(self, pose: Pose, jam_xy: tuple[float, float]) -> Plan | Unreachable:
         """Global-in-the-loop: block the arc nearest the jam, re-route, connect from ``pose``.
@@ -158,16 +166,29 @@ class GlobalPlanner:
         if not reachable.any():
             return Unreachable("no assigned bay is reachable after blocking the jam", tuple(sorted(self.blocked)))
         radius = self.cfg.connection_max_length
+        best: tuple[float, int, Path] | None = None
+        # 1. keep following the arc the vehicle is on, if its head still leads to a bay
+        for _, arc in self.graph.arcs_near(pose.x, pose.y, 0.5 * self.msg.lane_width):
+            if (arc.j, arc.k) in self.blocked or not reachable[arc.k]:
+                continue
+            ap = self.graph.arc_path(arc.j, arc.k)
+            i = ap.project(pose.x, pose.y)
+            if abs(((ap.heading[i] - pose.theta + np.pi) % (2 * np.pi)) - np.pi) > np.radians(30) or i >= len(ap) - 1:
+                continue
+            rest = Path(ap.x[i:], ap.y[i:], ap.heading[i:], ap.curvature[i:], ap.direction[i:], ap.s[i:] - ap.s[i])
+            total = rest.length + float(to_go[arc.k])
+            if (best is None or total < best[0]) and self._connection_ok(rest, avoid_xy):
+                best = (total, arc.k, rest)
+        # 2. a Dubins or Reeds–Shepp manoeuvre onto any node nearby (off-graph metres cost more)
         d = np.hypot(self.graph.xy[:, 0] - pose.x, self.graph.xy[:, 1] - pose.y)
         cand_nodes = np.nonzero(reachable & (d <= radius))[0]
-        best: tuple[float, int, Path] | None = None
         r = self.vehicle.r_min
         for m in cand_nodes[np.argsort(d[cand_nodes])]:
             goal = self.msg.waypoints[int(m)].pose
             for curve in self._connection_curves(pose, goal, r):
                 if curve.length > radius:
                     continue
-                man = self._manoeuvre_cost(curve)
+                man = OFF_GRAPH_FACTOR * self._manoeuvre_cost(curve)
                 total = man + float(to_go[m])
                 if best is not None and total >= best[0]:
                     continue
@@ -204,9 +225,17 @@ class GlobalPlanner:
         """The manoeuvre stays on the roads and keeps clear of the jam."""
         if self._road_tree is None:
             self._road_tree = cKDTree(self.graph.road_samples())
-        # rear axle within the lane band of some lane centreline (either direction)
-        dist, _ = self._road_tree.query(np.column_stack([path.x, path.y]))
-        if np.any(dist > 0.5 * self.msg.lane_width + 0.3):
+        # the whole footprint within the lane band of some lane centreline (either direction)
+        v = self.vehicle
+        step = max(1, int(0.5 / max(self.cfg.path_spacing, 1e-3)))
+        x, y, h = path.x[::step], path.y[::step], path.heading[::step]
+        c, s = np.cos(h), np.sin(h)
+        pts = [np.column_stack([x, y])]
+        for du in (-v.rear_overhang, v.rear_to_front_bumper):
+            for dv in (-0.5 * v.width, 0.5 * v.width):
+                pts.append(np.column_stack([x + du * c - dv * s, y + du * s + dv * c]))
+        dist, _ = self._road_tree.query(np.vstack(pts))
+        if np.any(dist > 0.5 * self.msg.lane_width + 0.5):
             return False
         if avoid_xy is not None:
             # keep the whole body (front bumper reach) away from the jam

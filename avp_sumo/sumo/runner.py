@@ -159,6 +159,38 @@ def _write_outputs(out: Path, orch: Orchestrator, world: Any, config: AvpConfig,
                  {v: a.jams for v, a in orch.agents.items()})
 
 
+def run_isolated(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | None, config: AvpConfig,
+                 **kwargs: Any) -> dict[str, object]:
+    """:func:`run_scenario` in a fresh process (spawned), returning its summary.
+
+    libsumo keeps one global simulation per process, and a second simulation
+    started in a process that already ran one with taken-over vehicles has
+    been seen to crash inside SUMO (1.28). Anything that runs several
+    simulations (tests, sweeps) runs each in its own process; a crash of that
+    process becomes an incomplete summary instead of taking the caller down.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        fut = pool.submit(run_scenario, str(sumocfg), None if out is None else str(out), config, **kwargs)
+        try:
+            return fut.result()
+        except BrokenProcessPool:
+            summary: dict[str, object] = {"scenario": str(sumocfg), "seed": config.sim.seed, "complete": False,
+                                          "error": "the simulation process died (SUMO crashed)", "avp": []}
+            if out is not None:
+                p = Path(out) / "summary.json"
+                if p.is_file():  # what the child managed to write is kept
+                    try:
+                        summary = {**json.loads(p.read_text()), **{"complete": False, "error": summary["error"]}}
+                    except ValueError:
+                        pass
+            return summary
+
+
 def register_cli(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     r = sub.add_parser("run", help="run a scenario with AVP vehicles (headless by default)")
     r.add_argument("scenario", help="SUMO .sumocfg")
