@@ -393,3 +393,16 @@ def test_config_validation_and_toml_keys() -> None:
         BehaviourConfig(v_stopped=0.5, v_still=0.3)
     with pytest.raises(ConfigError, match="unknown configuration key 'jam_tim'"):
         from_mapping(BehaviourConfig, {"jam_tim": 1.0})
+
+
+def test_left_turn_yield_survives_sensor_noise_and_dropout() -> None:
+    sc = junction_scenario("left")
+    bl = BehaviourLogic(BehaviourConfig(), SensorConfig(noise_std=0.15, speed_noise_std=0.1, dropout=0.2, seed=11),
+                        VEH, W)
+    oncoming = Mover("O", np.array([[50.0, 0.5 * LANE], [-80.0, 0.5 * LANE]]), 2.5)
+    tr = run(bl, TestWorld([oncoming]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 60.0)
+    assert numbers(bl)[:2] == [2, 1]
+    t1 = bl.transitions[1].t
+    assert oncoming.state(t1)[0] < -sc.half, "not released while the oncoming car had yet to pass"
+    assert 5 not in numbers(bl)
+    assert tr.states[-1].y > 10.0
