@@ -21,7 +21,14 @@ weights) is built with a little vectorised numpy work per step from the shifted 
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import pathlib
+import platform
+import shutil
+import subprocess
+import tempfile
 import time
 from collections import deque
 from typing import Any
@@ -243,7 +250,19 @@ class _Problem:
 
 
 def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool]:
-    """JIT-compile ``f`` with the system C compiler (≈4x faster); the VM version if that fails."""
+    """JIT-compile ``f`` with the system C compiler (≈4x faster); the VM version if that fails.
+
+    The compiled library is cached on disk (see :func:`_jit_cache_dir`), keyed by a hash of
+    the generated C code, the flags and the CasADi version, so a fresh process loads it in
+    milliseconds instead of compiling for seconds. Without a usable cache (or compiler) it
+    falls back to CasADi's in-memory JIT, then to the interpreted function.
+    """
+    cache = _jit_cache_dir()
+    if cache is not None:
+        try:
+            return _jit_cached(f, flags, cache), True
+        except Exception:  # noqa: BLE001 - any cache problem: compile in memory as before
+            pass
     try:
         fj = ca.Function(f.name() + "_jit", f.sx_in(), f.call(f.sx_in()),
                          {"cse": True, "jit": True, "compiler": "shell",
@@ -251,6 +270,54 @@ def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool]:
         return fj, True
     except Exception:  # noqa: BLE001 - no compiler: the interpreted function is still correct
         return f, False
+
+
+def _jit_cache_dir() -> pathlib.Path | None:
+    """Directory of the compiled-function cache: ``$AVP_SUMO_JIT_CACHE``, else
+    ``$XDG_CACHE_HOME/avp_sumo/jit`` (``~/.cache/avp_sumo/jit``); None if the variable is
+    set to ``off`` / empty or the directory cannot be created."""
+    env = os.environ.get("AVP_SUMO_JIT_CACHE")
+    if env is not None and env.strip().lower() in ("", "0", "off", "none"):
+        return None
+    if env:
+        d = pathlib.Path(env)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        d = pathlib.Path(base) / "avp_sumo" / "jit"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return d
+
+
+def _jit_cached(f: ca.Function, flags: str, cache: pathlib.Path) -> ca.Function:
+    """``f`` as an external function compiled from generated C, through the on-disk cache.
+
+    The key hashes exactly what determines the binary (C source, flags, compiler, CasADi
+    version), so a changed problem never loads a stale library. The library is compiled in a
+    private temporary directory and moved into place with ``os.replace``: concurrent
+    processes at worst compile the same file twice, never load a half-written one.
+    """
+    name = f.name() + "_jit"
+    fx = ca.Function(name, f.sx_in(), f.call(f.sx_in()), {"cse": True})
+    cg = ca.CodeGenerator(name + ".c", {"with_header": False})
+    cg.add(fx)
+    code = cg.dump()
+    cc = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+    if cc is None:
+        raise RuntimeError("no C compiler")
+    key = hashlib.sha256("\0".join((code, flags, cc, ca.__version__, platform.machine())).encode()).hexdigest()
+    lib = cache / f"{name}_{key[:24]}.so"
+    if not lib.is_file():
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            src = pathlib.Path(tmp) / (name + ".c")
+            src.write_text(code, encoding="utf-8")
+            out = pathlib.Path(tmp) / "lib.so"
+            subprocess.run([cc, *flags.split(), "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
+                           check=True, capture_output=True, timeout=600)
+            os.replace(out, lib)
+    return ca.external(name, str(lib))
 
 
 _PROBLEMS: dict[tuple[VehicleConfig, MpcConfig], _Problem] = {}
