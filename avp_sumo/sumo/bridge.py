@@ -131,6 +131,9 @@ class SumoBridge:
         self._tracked: dict[str, _Tracked] = {}
         self._routes: dict[str, tuple[str, ...]] = {}
         self._edge_cache: dict[tuple[int, int], str] = {}
+        self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
+        self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
+        self._controlled: set[str] = set()
 
     # -- time and membership -------------------------------------------------------
     def time(self) -> float:
@@ -147,15 +150,33 @@ class SumoBridge:
         return int(self.conn.simulation.getMinExpectedNumber())
 
     def update_membership(self) -> list[str]:
-        """Subscribe newly departed vehicles, forget arrived ones; returns the departed ids."""
+        """Subscribe newly departed vehicles, forget arrived ones; returns the departed ids.
+
+        Cars parked in a bay do not move: when one starts parking its pose is
+        stored and its subscription dropped (the per-step subscription
+        results then hold only moving vehicles); it is subscribed again when
+        its parking ends.
+        """
         sim, veh = self.conn.simulation, self.conn.vehicle
         departed = list(sim.getDepartedIDList())
         for vid in departed:
             veh.subscribe(vid, _SUBSCRIBED)
             self._tracked[vid] = _Tracked(float(veh.getLength(vid)), float(veh.getWidth(vid)))
+        for vid in sim.getParkingEndingVehiclesIDList():
+            if self._parked.pop(vid, None) is not None:
+                self._static = None
+                veh.subscribe(vid, _SUBSCRIBED)
+        for vid in sim.getParkingStartingVehiclesIDList():
+            if vid in self._tracked and vid not in self._controlled:
+                xf, yf = veh.getPosition(vid)
+                self._parked[vid] = (float(xf), float(yf), float(veh.getAngle(vid)))
+                self._static = None
+                veh.unsubscribe(vid)
         for vid in sim.getArrivedIDList():
             self._tracked.pop(vid, None)
             self._routes.pop(vid, None)
+            if self._parked.pop(vid, None) is not None:
+                self._static = None
         return departed
 
     def is_avp(self, vid: str) -> bool:
@@ -167,38 +188,61 @@ class SumoBridge:
         return str(self.conn.vehicletype.getParameter(vt, "avp")).lower() == "true"
 
     # -- reading -------------------------------------------------------------------
+    def _static_arrays(self) -> tuple[tuple[str, ...], np.ndarray]:
+        """Ids and (N, 6) rows [cx, cy, heading, length, width, 0] of the cars parked in bays."""
+        if self._static is None:
+            ids = tuple(sorted(self._parked))
+            rows = np.zeros((len(ids), 6))
+            for i, vid in enumerate(ids):
+                xf, yf, ang = self._parked[vid]
+                tr = self._tracked[vid]
+                rows[i, :5] = (xf, yf, ang, tr.length, tr.width)
+            if len(ids):
+                h = sumo_angles_to_headings(rows[:, 2])
+                cx, cy = front_bumpers_to_centres(rows[:, 0], rows[:, 1], h, rows[:, 3])
+                rows[:, 0], rows[:, 1], rows[:, 2] = cx, cy, h
+            self._static = (ids, rows)
+        return self._static
+
     def snapshot(self) -> WorldSnapshot:
         """Every tracked vehicle (footprint centre, heading, size, speed, parked flag)."""
         res = self.conn.vehicle.getAllSubscriptionResults()
-        ids = tuple(sorted(vid for vid in res if vid in self._tracked))
-        n = len(ids)
+        tracked = self._tracked
+        mids = [vid for vid in res if vid in tracked]
+        n = len(mids)
         xf = np.empty(n)
         yf = np.empty(n)
         ang = np.empty(n)
         spd = np.empty(n)
         ln = np.empty(n)
         wd = np.empty(n)
-        parked = np.zeros(n, dtype=bool)
-        for i, vid in enumerate(ids):
+        stopped = np.zeros(n, dtype=bool)
+        for i, vid in enumerate(mids):
             r = res[vid]
             xf[i], yf[i] = r[VAR_POSITION]
             ang[i] = r[VAR_ANGLE]
             spd[i] = r[VAR_SPEED]
             ln[i] = r[VAR_LENGTH]
             wd[i] = r[VAR_WIDTH]
-            parked[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
+            stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
         # vehicles off the map report −1073741824: drop them from what sensors can see
         ok = (xf > -1e8) & (yf > -1e8)
         h = sumo_angles_to_headings(ang)
         cx, cy = front_bumpers_to_centres(xf, yf, h, ln)
+        sids, st = self._static_arrays()
         keep = np.nonzero(ok)[0]
-        return WorldSnapshot(self.time(), tuple(ids[i] for i in keep), cx[keep], cy[keep], h[keep], ln[keep],
-                             wd[keep], spd[keep], parked[keep])
+        ids = tuple(mids[i] for i in keep) + sids
+        order = np.argsort(np.array(ids, dtype=object), kind="stable") if ids else np.zeros(0, dtype=int)
+        cat = lambda a, b: np.concatenate([a[keep], b])[order]  # noqa: E731
+        return WorldSnapshot(self.time(), tuple(ids[i] for i in order), cat(cx, st[:, 0]), cat(cy, st[:, 1]),
+                             cat(h, st[:, 2]), cat(ln, st[:, 3]), cat(wd, st[:, 4]), cat(spd, st[:, 5]),
+                             np.concatenate([stopped[keep], np.ones(len(sids), dtype=bool)])[order])
 
     def parked_front_positions(self) -> np.ndarray:
         """(N, 2) front-bumper positions of SUMO cars parked in bays now."""
+        pts = [(x, y) for x, y, _ in self._parked.values()]
         res = self.conn.vehicle.getAllSubscriptionResults()
-        pts = [r[VAR_POSITION] for r in res.values() if int(r[VAR_STOPSTATE]) & _PARKING_BIT]
+        pts += [r[VAR_POSITION] for r in res.values() if int(r[VAR_STOPSTATE]) & _PARKING_BIT]
         return np.array(pts, dtype=float).reshape(-1, 2)
 
     def collisions(self) -> list[tuple[str, str]]:
@@ -209,6 +253,7 @@ class SumoBridge:
     def take_over(self, vid: str) -> None:
         """Switch off SUMO's driver for ``vid``: speed mode 0, lane-change mode 0."""
         veh = self.conn.vehicle
+        self._controlled.add(vid)
         veh.setSpeedMode(vid, 0)
         veh.setLaneChangeMode(vid, 0)
         veh.setParameter(vid, "avp.controlled", "true")

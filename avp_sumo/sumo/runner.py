@@ -73,7 +73,9 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
         end = config.sim.end_time
         last_print = 0.0
         while True:
+            t_step = time.perf_counter()
             conn.simulationStep()
+            orch.cost.sumo_step += time.perf_counter() - t_step
             orch.after_sumo_step()
             sim_t = float(conn.simulation.getTime())
             finished = {v for v, a in orch.agents.items() if a.done} | set(orch.failed)
