@@ -27,11 +27,12 @@ with 4 incoming and 4 outgoing normal edges.
 Bays. Explicit ``<space x y angle width length/>``: SUMO places a parked car's
 front bumper at (x, y) with compass angle (180 − angle) mod 360, i.e. internal
 heading ``angle − 90°``; the bay rectangle is SUMO's lot rectangle, extending
-``length`` back from (x, y). ``roadsideCapacity`` areas are laid out as SUMO
-does (MSParkingArea): the area's lane stretch, moved to the right by
-(lane width + area width)/2, divided into ``capacity`` lots of equal length;
-lot rotation = lane direction (compass) + ``angle``. Bay heading in the
-message is the heading a car parked in the bay faces.
+``length`` back from (x, y). ``roadsideCapacity`` areas are laid out as SUMO 1.28
+does (measured with libsumo, see :func:`_roadside_bays`): ``capacity`` lots of
+equal length (endPos − startPos)/capacity along the lane, each rectangle
+rotated clockwise by ``angle`` from the lane direction and touching the lane's
+right edge. Bay heading in the message is the heading a car parked in the bay
+faces.
 """
 
 from __future__ import annotations
@@ -241,36 +242,41 @@ def _bay(aid: str, idx: int, lane: str, fx: float, fy: float, rotation_deg: floa
 
 def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: int, width: float,
                    length: float, angle: float) -> list[BayInfo]:
-    """Lots of a roadsideCapacity area, laid out as MSParkingArea does (right-hand traffic)."""
+    """Lots of a ``roadsideCapacity`` area as SUMO 1.28 lays them out (right-hand traffic).
+
+    Measured against libsumo (tests/integration/test_roadside.py): the area's lane
+    stretch is moved right by (lane width + area width)/2; lot ``i`` has its mid point
+    ``m`` at (i + 0.5)·(endPos − startPos)/capacity along it. A parked car faces the
+    lane direction rotated *clockwise* by ``angle``; its ``width`` × ``length`` rectangle
+    is centred abreast of ``m`` and pushed away from the lane until its nearest corner
+    touches the lane's right edge, i.e. its centre lies
+    ``length/2·|sin a| + width/2·|cos a| − width/2`` right of ``m``. The front bumper
+    (SUMO's reported position) is ``length/2`` ahead of that centre, except for
+    ``angle == 0`` where SUMO puts it at the lot's downstream end.
+    """
     shape = np.asarray(lane.getShape(), dtype=float)  # type: ignore[attr-defined]
-    shape = _subpart(shape, start, end)
+    # lane positions → shape positions (SUMO's interpolateLanePosToGeometryPos)
+    geom = float(_cumlen(shape)[-1]) / (lane.getLength() or 1.0)  # type: ignore[attr-defined]
+    shape = _subpart(shape, start * geom, end * geom)
     shape = _move_right(shape, 0.5 * lane.getWidth() + 0.5 * width)  # type: ignore[attr-defined]
-    dim = (end - start) / capacity
+    dim = (end - start) / capacity * geom
+    a = math.radians(angle)
+    push = 0.5 * length * abs(math.sin(a)) + 0.5 * width * abs(math.cos(a)) - 0.5 * width
     out = []
     for i in range(capacity):
         f = _position_at(shape, dim * i)
         s = _position_at(shape, dim * (i + 1))
-        lane_rot = math.degrees(math.atan2(s[0] - f[0], f[1] - s[1]))
-        hlp = math.radians(abs(lane_rot - 180.0))
-        a = math.radians(angle)
-        mid = 0.5 * (f + s)
-        if angle == 0:
-            pos = s
-        elif 0 <= angle <= 90:
-            k = 0.5 * width * (1 - math.cos(a))
-            pos = mid + np.array([-k * math.cos(hlp), k * math.sin(hlp)])
-        elif 90 < angle <= 180:
-            k = 0.5 * width * (1 + math.cos(a))
-            pos = mid + np.array([-k * math.cos(hlp), k * math.sin(hlp)])
-        elif 180 < angle <= 270 or 270 < angle < 360:
-            k = 0.5 * width * ((1 + math.cos(a)) if angle <= 270 else (1 - math.cos(a)))
-            ang = a - hlp
-            pos = mid + np.array([-length * math.sin(ang) - k * math.cos(hlp),
-                                  length * math.cos(ang) + k * math.sin(hlp)])
-        else:
-            pos = mid
-        out.append(_bay(aid, i, lane.getID(), float(pos[0]), float(pos[1]), lane_rot + angle,  # type: ignore[attr-defined]
-                        width, length))
+        lane_h = math.atan2(s[1] - f[1], s[0] - f[0])
+        mid = _position_at(shape, dim * (i + 0.5))
+        right = np.array([math.sin(lane_h), -math.cos(lane_h)])
+        h = lane_h - a
+        centre = mid + push * right
+        front = centre + 0.5 * length * np.array([math.cos(h), math.sin(h)])
+        if angle == 0.0:
+            front = s  # SUMO special-cases angle 0: the front bumper sits at the lot's end
+        # _bay takes SUMO's space rotation (internal heading + 90°)
+        out.append(_bay(aid, i, lane.getID(), float(front[0]), float(front[1]),  # type: ignore[attr-defined]
+                        math.degrees(h) + 90.0, width, length))
     return out
 
 
