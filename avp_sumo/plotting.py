@@ -54,39 +54,93 @@ def draw_obstacles(ax: plt.Axes, boxes: Iterable[tuple[float, float, float, floa
                              alpha=alpha, zorder=2))
 
 
+def _draw_roads(ax: plt.Axes, graph: object, lane_width: float) -> None:
+    """Road surface in data units (each arc's lane band, lane width wide), centrelines, crossing areas."""
+    half = 0.5 * lane_width
+    for n, jn in enumerate(graph.junctions):  # type: ignore[attr-defined]
+        if len(jn.area) >= 3:
+            ax.add_patch(Polygon(jn.area, closed=True, fill=False, ec="0.55", lw=0.6, ls=":", zorder=1,
+                                 label="crossing area" if n == 0 else None))
+    for a in graph.arcs:  # type: ignore[attr-defined]
+        p = graph.arc_path(a.j, a.k)  # type: ignore[attr-defined]
+        nx, ny = -np.sin(p.heading), np.cos(p.heading)
+        band = np.vstack([np.column_stack([p.x + half * nx, p.y + half * ny]),
+                          np.column_stack([p.x - half * nx, p.y - half * ny])[::-1]])
+        ax.add_patch(Polygon(band, closed=True, fc="0.86", ec="none", zorder=0))
+    for a in graph.arcs:  # type: ignore[attr-defined]
+        p = graph.arc_path(a.j, a.k)  # type: ignore[attr-defined]
+        ax.plot(p.x, p.y, color="0.6", lw=0.5, ls=(0, (3, 3)), zorder=1)
+
+
 def plot_plan(msg: V2IMessage, plan: object, file: str | os.PathLike[str], graph: object,
               blocked: Iterable[tuple[int, int]] = (), jams: Sequence[tuple[float, float]] = ()) -> None:
-    """Fig. 2 style: waypoints, the node route (left) and the geometric path (right)."""
-    fig, axes = plt.subplots(1, 2, figsize=(14, 6), sharex=True, sharey=True)
-    wp = np.array([[w.x, w.y] for w in msg.waypoints])
+    """Fig. 2 style: left the waypoint map and the Dijkstra route, right the geometric path.
+
+    Both panels show the road surface the graph implies (lane bands of the
+    lane width and junction boxes), the assigned bays (the chosen one in
+    green, numbered in the message's order) and jams (red X). Left: waypoints
+    with their heading, mandatory-stop and 4-way nodes, the node route and
+    blocked arcs (red). Right: the path, forward blue / reverse purple, with
+    the drop-off and the bay's access node.
+    """
+    wp = np.array([[w.x, w.y, w.heading] for w in msg.waypoints])
     stop = np.array([w.stop for w in msg.waypoints])
+    four = np.zeros(len(wp), dtype=bool)
+    four[list(msg.four_way)] = True
+    pts = [wp[:, :2]] + [rectangle_corners(b.x, b.y, b.heading, b.length, b.width) for b in msg.bays]
+    if len(jams):
+        pts.append(np.asarray(jams, dtype=float).reshape(-1, 2))
+    allp = np.vstack(pts)
+    pad = 2.0 * msg.lane_width
+    lo, hi = allp.min(axis=0) - pad, allp.max(axis=0) + pad
+    aspect = (hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-6)
+    panel_w = 8.0
+    fig, axes = plt.subplots(1, 2, figsize=(2 * panel_w, panel_w * aspect + 1.1), sharex=True, sharey=True)
+    chosen = plan.bay.id  # type: ignore[attr-defined]
     for ax in axes:
-        _draw_lanes(ax, graph, msg.lane_width)
+        _draw_roads(ax, graph, msg.lane_width)
         for i, b in enumerate(msg.bays):
-            _draw_bay(ax, b, "tab:green" if b.id == plan.bay.id else "tab:olive", str(i + 1))  # type: ignore[attr-defined]
+            colour = "tab:green" if b.id == chosen else "tab:olive"
+            c = rectangle_corners(b.x, b.y, b.heading, b.length, b.width)
+            ax.add_patch(Polygon(c, closed=True, fc=colour, alpha=0.35 if b.id == chosen else 0.15, ec=colour,
+                                 lw=1.5, zorder=3))
+            ax.annotate(str(i + 1), (b.x, b.y), ha="center", va="center", fontsize=8, color="black", zorder=4)
         for x, y in jams:
-            ax.plot(x, y, "X", color="red", ms=12, zorder=6)
+            ax.plot(x, y, "X", color="red", mec="darkred", ms=12, zorder=7)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_facecolor("white")
     ax = axes[0]
-    ax.scatter(wp[:, 0], wp[:, 1], s=6, c="0.3", zorder=4, label="waypoints")
+    arrow = 0.9 * msg.lane_width
+    ax.quiver(wp[:, 0], wp[:, 1], arrow * np.cos(wp[:, 2]), arrow * np.sin(wp[:, 2]), angles="xy",
+              scale_units="xy", scale=1.0, width=0.0022, color="0.25", zorder=4)
+    ax.scatter(wp[:, 0], wp[:, 1], s=7, c="0.25", zorder=4, label="waypoint (heading)")
+    ax.scatter(wp[four, 0], wp[four, 1], s=28, facecolors="none", edgecolors="tab:orange", lw=0.9, zorder=4,
+               label="4-way node")
     ax.scatter(wp[stop, 0], wp[stop, 1], s=30, marker="s", c="red", zorder=5, label="mandatory stop")
-    route = np.array([[msg.waypoints[i].x, msg.waypoints[i].y] for i in plan.route_nodes])  # type: ignore[attr-defined]
-    ax.plot(route[:, 0], route[:, 1], "o-", color="tab:blue", ms=3, lw=1.2, zorder=5, label="Dijkstra route")
-    for j, k in blocked:
+    for n, (j, k) in enumerate(blocked):
         a, b = msg.waypoints[j], msg.waypoints[k]
-        ax.plot([a.x, b.x], [a.y, b.y], color="red", lw=3, zorder=5)
-    ax.legend(loc="upper right", fontsize=7)
-    ax.set_title("waypoints and optimal route")
+        ax.plot([a.x, b.x], [a.y, b.y], color="red", lw=3, zorder=5, label="blocked arc" if n == 0 else None)
+    route = np.array([[msg.waypoints[i].x, msg.waypoints[i].y] for i in plan.route_nodes])  # type: ignore[attr-defined]
+    ax.plot(route[:, 0], route[:, 1], "o-", color="tab:blue", ms=4, lw=1.6, zorder=6, label="Dijkstra route")
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=5, fontsize=7, frameon=False)
+    ax.set_title(f"waypoints ({len(wp)}) and optimal route ({len(plan.route_nodes)} nodes, "  # type: ignore[attr-defined]
+                 f"cost {plan.cost:.1f})", fontsize=10)  # type: ignore[attr-defined]
+    ax.set_ylabel("y [m]")
     ax = axes[1]
     p = plan.path  # type: ignore[attr-defined]
     fwd = p.direction > 0
-    ax.plot(np.where(fwd, p.x, np.nan), np.where(fwd, p.y, np.nan), color="tab:blue", lw=1.5, zorder=5)
-    ax.plot(np.where(~fwd, p.x, np.nan), np.where(~fwd, p.y, np.nan), color="tab:purple", lw=1.5, zorder=5)
-    ax.plot(p.x[0], p.y[0], "o", color="black", zorder=6)
-    ax.set_title(f"geometric path to bay {plan.bay.id} ({p.length:.1f} m)")  # type: ignore[attr-defined]
-    for a in axes:
-        a.set_xlabel("x [m]")
-    axes[0].set_ylabel("y [m]")
+    ax.plot(np.where(fwd, p.x, np.nan), np.where(fwd, p.y, np.nan), color="tab:blue", lw=2.0, zorder=6,
+            label="path (forward)")
+    if (~fwd).any():
+        ax.plot(np.where(~fwd, p.x, np.nan), np.where(~fwd, p.y, np.nan), color="tab:purple", lw=2.0, zorder=6,
+                label="path (reverse)")
+    ax.plot(p.x[0], p.y[0], "o", color="black", ms=7, zorder=7, label="start (drop-off)")
+    ax.plot(p.x[-1], p.y[-1], "D", color="tab:green", mec="black", ms=6, zorder=7, label="bay access node")
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=4, fontsize=7, frameon=False)
+    ax.set_title(f"geometric path to bay {chosen} ({p.length:.1f} m)", fontsize=10)
     fig.tight_layout()
     fig.savefig(file, dpi=130)
     plt.close(fig)
