@@ -39,6 +39,8 @@ from avp_sumo.planning.reeds_shepp import reeds_shepp_all
 REVERSE_FACTOR = 2.0  # a metre driven backwards costs this many forward metres
 CUSP_COST = 5.0  # m-equivalent per change of direction
 OFF_GRAPH_FACTOR = 1.5  # a manoeuvre off the lane graph costs more than the same length along lanes
+CONNECTION_RADIUS_FACTOR = 1.2  # connection manoeuvres turn on this multiple of r_min
+CONNECTION_LEAD = 4.0  # m of straight driving between a connection manoeuvre and a turn of the route
 
 
 class GlobalPlanner:
@@ -182,17 +184,27 @@ class GlobalPlanner:
         # 2. a Dubins or Reeds–Shepp manoeuvre onto any node nearby (off-graph metres cost more)
         d = np.hypot(self.graph.xy[:, 0] - pose.x, self.graph.xy[:, 1] - pose.y)
         cand_nodes = np.nonzero(reachable & (d <= radius))[0]
-        r = self.vehicle.r_min
+        # manoeuvre arcs wider than r_min leave the MPC steering margin to correct the pose error
+        # it has after a stop at a cusp (on an r_min arc it can only fall further behind)
+        r = CONNECTION_RADIUS_FACTOR * self.vehicle.r_min
         for m in cand_nodes[np.argsort(d[cand_nodes])]:
             goal = self.msg.waypoints[int(m)].pose
-            for curve in self._connection_curves(pose, goal, r):
-                if curve.length > radius:
+            # a manoeuvre never ends right where a turn begins: from a standstill just short of an
+            # r_min arc the car cannot take up the arc's curvature in time (it stalled there);
+            # it ends CONNECTION_LEAD metres before such a node and drives straight onto it
+            nxt = int(pred_all[best_row[m]][m])
+            lead = CONNECTION_LEAD if nxt >= 0 and self.graph.arc(int(m), nxt).kind != "straight" else 0.0
+            start_goal = Pose(*goal.to_world(-lead, 0.0), goal.theta) if lead > 0.0 else goal
+            for curve in self._connection_curves(pose, start_goal, r):
+                if curve.length + lead > radius:
                     continue
-                man = OFF_GRAPH_FACTOR * self._manoeuvre_cost(curve)
+                man = OFF_GRAPH_FACTOR * self._manoeuvre_cost(curve) + lead
                 total = man + float(to_go[m])
                 if best is not None and total >= best[0]:
                     continue
                 path = curve.sample(self.cfg.path_spacing)
+                if lead > 0.0:
+                    path = Path.concatenate([path, _straight(start_goal, lead, self.cfg.path_spacing)])
                 if not self._connection_ok(path, avoid_xy):
                     continue
                 best = (total, int(m), path)
@@ -243,6 +255,14 @@ class GlobalPlanner:
             if np.any(np.hypot(path.x - avoid_xy[0], path.y - avoid_xy[1]) < reach):
                 return False
         return True
+
+
+def _straight(start: Pose, length: float, spacing: float) -> Path:
+    """A forward straight of ``length`` m from ``start``, sampled every ``spacing`` m or closer."""
+    n = max(2, int(math.ceil(length / spacing)) + 1)
+    s = np.linspace(0.0, length, n)
+    c, si = math.cos(start.theta), math.sin(start.theta)
+    return Path(start.x + c * s, start.y + si * s, np.full(n, start.theta), np.zeros(n), np.ones(n), s)
 
 
 def _walk(pred: np.ndarray, start: int, goal: int) -> list[int]:
