@@ -19,10 +19,12 @@ Waypoint map. For every lane of every normal edge that passenger cars may use:
 Flags. ``stop`` is set on a lane-end node whose outgoing links are stop or
 all-way-stop links (link state ``s``/``w``), or whose junction carries
 ``<param key="avp.stop" value="true"/>`` (``"false"`` clears it).
-``perimeter`` is set on the nodes of edges whose two junctions lie on the
-boundary of the convex hull of all junctions except dead ends (the outer
-ring of the lot). The 4-way list holds the lane-start/-end nodes at junctions
-with 4 incoming and 4 outgoing normal edges.
+``perimeter`` is set on the nodes of edges that run along the boundary of
+the convex hull of the junctions (both junctions and the edge's midpoint on
+it), after pruning spurs (junctions with at most one neighbour, such as the
+entry road's far end, whatever its SUMO junction type): the outer ring.
+The 4-way list holds the lane-start/-end nodes at junctions with 4 incoming
+and 4 outgoing normal edges.
 
 Bays. Explicit ``<space x y angle width length/>``: SUMO places a parked car's
 front bumper at (x, y) with compass angle (180 − angle) mod 360, i.e. internal
@@ -379,31 +381,57 @@ class _LaneGraph:
                     nxt = outs[0].getToLane().getID() if outs else ""
                     via = nxt if nxt.startswith(":") else ""
                 self.succ[lid].append((to, via_len))
-        self.perimeter_nodes = self._perimeter_junctions(net)
+        self.perimeter_nodes, self._hull = self._perimeter_junctions(self.lanes.values())
 
     @staticmethod
-    def _perimeter_junctions(net: object) -> set[str]:
+    def _perimeter_junctions(lanes: Iterable[object]) -> tuple[set[str], list[tuple[np.ndarray, np.ndarray]]]:
+        """Junctions on the outer ring: on the convex hull of the road graph's core.
+
+        The core drops spurs: junctions with at most one neighbouring junction
+        (the entry road's far end, whatever its SUMO type), repeatedly.
+        """
         from scipy.spatial import ConvexHull
 
-        nodes = [n for n in net.getNodes() if n.getType() not in ("dead_end", "internal")]  # type: ignore[attr-defined]
-        if len(nodes) < 3:
-            return {n.getID() for n in nodes}
-        pts = np.array([n.getCoord()[:2] for n in nodes], dtype=float)
+        nbrs: dict[str, set[str]] = {}
+        coords: dict[str, tuple[float, float]] = {}
+        for ln in lanes:
+            e = ln.getEdge()  # type: ignore[attr-defined]
+            a, b = e.getFromNode(), e.getToNode()
+            if a.getID() == b.getID():
+                continue
+            for n, m in ((a, b), (b, a)):
+                nbrs.setdefault(n.getID(), set()).add(m.getID())
+                coords[n.getID()] = tuple(n.getCoord()[:2])
+        changed = True
+        while changed:
+            changed = False
+            for nid in [k for k, v in nbrs.items() if len(v) <= 1]:
+                for m in nbrs.pop(nid):
+                    if m in nbrs:
+                        nbrs[m].discard(nid)
+                changed = True
+        ids = sorted(nbrs)
+        if len(ids) < 3:
+            return set(ids), []
+        pts = np.array([coords[i] for i in ids], dtype=float)
         try:
             hull = ConvexHull(pts)
-        except Exception:
-            return {n.getID() for n in nodes}
-        out = set()
+        except Exception:  # collinear core: everything is "outer"
+            return set(ids), []
         hv = pts[hull.vertices]
         segs = list(zip(hv, np.roll(hv, -1, axis=0), strict=True))
-        for n, p in zip(nodes, pts, strict=True):
-            for a, b in segs:
-                ab = b - a
-                t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)
-                if np.hypot(*(a + t * ab - p)) < 0.5:
-                    out.add(n.getID())
-                    break
-        return out
+        out = {nid for nid, p in zip(ids, pts, strict=True) if _on_segments(p, segs)}
+        return out, segs
+
+    def on_perimeter(self, edge: object) -> bool:
+        """True if the edge runs along the outer ring: both junctions and its midpoint on the hull."""
+        a, b = edge.getFromNode(), edge.getToNode()  # type: ignore[attr-defined]
+        if a.getID() not in self.perimeter_nodes or b.getID() not in self.perimeter_nodes:
+            return False
+        if not self._hull:
+            return True
+        mid = 0.5 * (np.asarray(a.getCoord()[:2], dtype=float) + np.asarray(b.getCoord()[:2], dtype=float))
+        return _on_segments(mid, self._hull)
 
     def driving_distances(self, lane: str, pos: float) -> dict[str, float]:
         """Driving distance (m) from lane position ``pos`` to the *start* of every reachable lane."""
@@ -422,6 +450,16 @@ class _LaneGraph:
                 if to not in dist:
                     heapq.heappush(heap, (d + ll + vl, to))
         return dist
+
+
+def _on_segments(p: np.ndarray, segs: list[tuple[np.ndarray, np.ndarray]], tol: float = 0.5) -> bool:
+    """True if point p (m) lies within tol of one of the segments."""
+    for a, b in segs:
+        ab = b - a
+        t = np.clip(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-12), 0.0, 1.0)
+        if float(np.hypot(*(a + t * ab - p))) < tol:
+            return True
+    return False
 
 
 def _lane_pose_at(shape: np.ndarray, s: float) -> tuple[float, float, float]:
@@ -492,7 +530,7 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
         ln = lane_graph.lanes[lid]
         edge = ln.getEdge()  # type: ignore[attr-defined]
         fn, tn = edge.getFromNode(), edge.getToNode()
-        perim = fn.getID() in lane_graph.perimeter_nodes and tn.getID() in lane_graph.perimeter_nodes
+        perim = lane_graph.on_perimeter(edge)
         stop = _lane_stop_flag(ln, tn)
         # merge points closer than 5 cm (a bay exactly at a lane end shares the node)
         pts = sorted(per_lane[lid], key=lambda p: (p[0], p[4] != "start"))
@@ -534,6 +572,20 @@ def _lane_stop_flag(lane: object, node: object) -> bool:
 
 
 # ----------------------------------------------------------------------------- the message
+def _nose_in_heading(b: BayInfo, access: Waypoint) -> float:
+    """Bay heading for the message: pointing from the aisle into the bay (the V2I contract).
+
+    SUMO's heading is the way its parked car faces; for a roadsideCapacity area
+    with angle in (180°, 360°) the car faces the aisle (reversed in), so the bay
+    orientation is flipped. Parallel bays (within 45° of the lane) keep SUMO's heading.
+    """
+    along = math.cos(b.heading - access.heading)
+    outward = (b.x - access.x) * math.cos(b.heading) + (b.y - access.y) * math.sin(b.heading)
+    if abs(along) < math.cos(math.radians(45.0)) and outward < 0.0:
+        return (b.heading + 2.0 * math.pi) % (2.0 * math.pi) - math.pi
+    return b.heading
+
+
 def occupied_at(sc: Scenario, t: float) -> set[str]:
     """Bays occupied at time ``t`` according to the route files (static estimate).
 
@@ -659,7 +711,8 @@ def build_message(sc: Scenario, vehicle_id: str, occupied: set[str] | None = Non
             continue
         if b.id not in mb.access:
             raise ScenarioError(f"bay {b.id} lies on lane {b.lane!r} that passenger cars may not use")
-        out_bays.append(Bay(b.id, b.x, b.y, b.heading, b.width, b.length, mb.access[b.id]))
+        out_bays.append(Bay(b.id, b.x, b.y, _nose_in_heading(b, mb.waypoints[mb.access[b.id]]), b.width,
+                            b.length, mb.access[b.id]))
     lane_widths = [ln.getWidth() for ln in lg.lanes.values()]  # type: ignore[attr-defined]
     return V2IMessage(
         vehicle_id=vehicle_id,

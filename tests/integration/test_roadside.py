@@ -25,7 +25,7 @@ import pytest
 
 from avp_sumo.frames import sumo_angle_to_heading
 from avp_sumo.infrastructure.lotgen import sumo_binary
-from avp_sumo.infrastructure.netreader import load_files
+from avp_sumo.infrastructure.netreader import build_message, load_files
 from avp_sumo.infrastructure.v2i import heading_difference
 
 CAP = 3
@@ -159,3 +159,28 @@ def test_roadside_bay_rectangles_touch_the_lane_edge(parked):
                 px, py = b.x + dl * c - dw * s, b.y + dl * s + dw * c
                 offs.append((px - x0) * rx + (py - y0) * ry)
         assert min(offs) == pytest.approx(0.5 * lane.getWidth(), abs=1e-6), b.id
+
+
+def test_message_bays_point_into_the_bay(parked, tmp_path):
+    """In the V2I message a bay's heading points from the aisle into the bay, also for angle 270."""
+    sc, _ = parked
+    d = Path(sc.net_file).parent
+    rou = tmp_path / "ego.rou.xml"
+    rou.write_text('<routes><vehicle id="ego" depart="0"><param key="avp" value="true"/>'
+                   '<param key="avp.bays" value="pa_E_90:1 pa_E_270:1 pa_N_270:0 pa_E_0:2"/>'
+                   '<route edges="E"/></vehicle></routes>')
+    sc2 = load_files(d / "rs.net.xml", [d / "rs.add.xml"], [rou])
+    msg = build_message(sc2, "ego")
+    lane_h = {"E": 0.0, "N": 0.5 * math.pi}
+    for b in msg.bays:
+        info = sc2.bays[b.id]
+        assert (b.x, b.y, b.width, b.length) == pytest.approx((info.x, info.y, info.width, info.length))
+        w = msg.waypoints[b.access_node]
+        assert w.heading == pytest.approx(lane_h[b.id[3]])
+        if b.id.startswith("pa_E_0"):
+            assert b.heading == pytest.approx(info.heading)  # parallel: SUMO's heading
+        else:
+            # perpendicular, right of the lane: heading = lane heading - 90 deg, whichever way SUMO's car faces
+            assert abs(heading_difference(b.heading, w.heading - 0.5 * math.pi)) < 1e-9, b.id
+        assert (b.x - w.x) * math.cos(w.heading) + (b.y - w.y) * math.sin(w.heading) == pytest.approx(0.0, abs=1e-9)
+    assert msg.bay("pa_E_270:1").heading != pytest.approx(sc2.bays["pa_E_270:1"].heading)
