@@ -85,6 +85,9 @@ def build_parser() -> argparse.ArgumentParser:
     from avp_sumo.sumo import runner
 
     runner.register_cli(sub)
+    from avp_sumo.experiments import sweep
+
+    sweep.register_cli(sub)
     return p
 
 

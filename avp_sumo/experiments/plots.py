@@ -1,0 +1,90 @@
+"""Figures of a sweep against the background arrival rate (one curve per occupancy, per mode).
+
+``success_rate.png`` (with the 95 % Wilson interval), ``time_to_park.png`` (median, the
+p95 as a thin line), ``replans.png`` (mean replans of the AVP and mean stops of both modes),
+``density.png`` (the three panels side by side, the README figure).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+STYLE = {"avp": ("-", "o", "AVP (ours)"), "sumo": ("--", "s", "SUMO driver")}
+
+
+def _series(summary: Sequence[dict[str, Any]], mode: str, occ: float, key: str) -> tuple[list[float], list[float]]:
+    pts = sorted((r["arrivals"], r[key]) for r in summary if r["mode"] == mode and r["occupancy"] == occ)
+    return [p[0] for p in pts], [p[1] for p in pts]
+
+
+def _panel(ax: Any, summary: Sequence[dict[str, Any]], what: str) -> None:
+    import matplotlib.pyplot as plt
+
+    occs = sorted({r["occupancy"] for r in summary})
+    modes = [m for m in STYLE if any(r["mode"] == m for r in summary)]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, occ in enumerate(occs):
+        c = colors[i % len(colors)]
+        for m in modes:
+            ls, mk, name = STYLE[m]
+            label = f"{name}, occupancy {occ:g}"
+            if what == "success":
+                x, y = _series(summary, m, occ, "success_rate")
+                _, lo = _series(summary, m, occ, "success_lo")
+                _, hi = _series(summary, m, occ, "success_hi")
+                err = [[max(0.0, a - b) if not math.isnan(a) else 0.0 for a, b in zip(y, lo, strict=True)],
+                       [max(0.0, b - a) if not math.isnan(a) else 0.0 for a, b in zip(y, hi, strict=True)]]
+                ax.errorbar(x, y, yerr=err, ls=ls, marker=mk, color=c, capsize=3, label=label)
+            elif what == "time":
+                x, y = _series(summary, m, occ, "time_to_park_median")
+                _, p95 = _series(summary, m, occ, "time_to_park_p95")
+                ax.plot(x, y, ls=ls, marker=mk, color=c, label=label)
+                ax.plot(x, p95, ls=ls, color=c, lw=0.7, alpha=0.6)
+            else:
+                x, y = _series(summary, m, occ, "stops_mean")
+                ax.plot(x, y, ls=ls, marker=mk, color=c, alpha=0.5, label=f"stops, {label}")
+                if m == "avp":
+                    x, y = _series(summary, m, occ, "replans_mean")
+                    ax.plot(x, y, ls=":", marker="^", color=c, label=f"replans, {label}")
+    ax.set_xlabel("background arrivals (vehicles/h)")
+    ax.grid(True, alpha=0.3)
+    if what == "success":
+        ax.set_ylabel("success rate (parked, no collision)")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_title("Success rate (95 % Wilson interval)")
+    elif what == "time":
+        ax.set_ylabel("time to park (s)")
+        ax.set_title("Time to park: median (thin: p95)")
+    else:
+        ax.set_ylabel("count per vehicle (mean)")
+        ax.set_title("Replans (AVP) and stops")
+    ax.legend(fontsize=7)
+
+
+def plot_sweep(summary: Sequence[dict[str, Any]], out_dir: str | Path) -> list[Path]:
+    """Write the sweep figures into ``out_dir``; returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    paths = []
+    for what, name in (("success", "success_rate.png"), ("time", "time_to_park.png"), ("replans", "replans.png")):
+        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        _panel(ax, summary, what)
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+        paths.append(out / name)
+    fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
+    for ax, what in zip(axes, ("success", "time", "replans"), strict=True):
+        _panel(ax, summary, what)
+    fig.tight_layout()
+    fig.savefig(out / "density.png", dpi=100)
+    plt.close(fig)
+    paths.append(out / "density.png")
+    return paths

@@ -1,0 +1,260 @@
+"""One point of a traffic-density sweep, in its own process: ``python -m avp_sumo.experiments.runone``.
+
+Reads a task (JSON, see :class:`avp_sumo.experiments.sweep.Task`) on stdin, and for one
+(arrivals, occupancy, seed):
+
+1. regenerates the scenario's lot with that demand (``lotgen.make_lot`` with the scenario's
+   ``NAME.params.json``; occupancy, arrival rate and seed replaced, arrivals generated over the
+   whole run) and K AVP vehicles, each assigned one free bay drawn with the seed, departing
+   ``warmup`` s later than in the scenario (so that they meet the background traffic);
+2. ``mode = "sumo"``: the same files with the AVP vehicles untagged (type ``car``) on the
+   shortest route to their bay's parkingArea with ``<stop parkingArea=… parking="true">``,
+   driven by SUMO's own model (the ``sumo`` binary, same safety options as the co-simulation);
+   time to park = start of that stop − departure (SUMO's stop-output);
+3. ``mode = "avp"``: :func:`avp_sumo.sumo.runner.run_scenario` (libsumo, this process is fresh).
+
+Writes ``RUN_DIR/result.json`` (atomically): ``{"key", "rows": [one row per mode × AVP]}``.
+Every failure of one mode becomes rows with ``status = "error"`` and the message; the process
+exits 0 unless it dies. Units: s, m, km/h as in the run summary.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import random
+import shutil
+import subprocess
+import sys
+import time
+import traceback
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+#: test hook: comma-separated task keys whose process aborts (a real crash, to test the recording)
+CRASH_ENV = "AVP_SUMO_SWEEP_CRASH"
+STOP_SPEED = 0.1  # m/s: below this a vehicle is standing (SUMO's halting threshold)
+DEPART_FIRST = 5.0  # s: first AVP departure when the scenario names fewer AVPs than asked for
+DEPART_GAP = 15.0  # s between further AVP departures
+
+
+def _atomic_json(path: Path, obj: object) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(obj, indent=1, default=_json_default), encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _json_default(o: object) -> object:
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return str(o)
+
+
+def _one_line(exc: BaseException) -> str:
+    msg = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {msg[-1] if msg else ''}".strip()
+
+
+# -- the lot ------------------------------------------------------------------------------------
+def build_lot(task: dict[str, Any], lot_dir: Path) -> tuple[Any, list[Any]]:
+    """Regenerate the scenario's lot for this task; returns (LotFiles, AVP specs)."""
+    from avp_sumo.errors import ScenarioError
+    from avp_sumo.infrastructure import lotgen
+
+    src = lotgen.load_lot_params(task["scenario"])
+    params = replace(src.params, arrivals_per_hour=float(task["arrivals"]), occupancy=float(task["occupancy"]),
+                     seed=int(task["seed"]), duration=float(task["end_time"]))
+    layout = lotgen.lot_layout(params)
+    free = [sp for a in layout.areas for sp in a.spaces[a.occupied:]]
+    k = int(task["n_avp"])
+    if len(free) < k:
+        raise ScenarioError(f"occupancy {params.occupancy:g} leaves {len(free)} free bays for {k} AVP vehicles")
+    rng = random.Random(int(task["seed"]) * 7919 + 11)  # bay choice: same seed, same bays
+    bays = rng.sample(free, k)
+    specs = []
+    for i in range(k):
+        depart = float(task.get("warmup", 0.0)) + (src.avp[i].depart if i < len(src.avp)
+                                                   else DEPART_FIRST + DEPART_GAP * i)
+        vid = src.avp[i].id if i < len(src.avp) else f"ego{i + 1}"
+        specs.append(lotgen.AvpSpec(vid, depart, (bays[i].bay_id,)))
+    files = lotgen.make_lot(params, lot_dir, src.name, avp=specs, scripted=src.scripted)
+    return files, specs
+
+
+def sumo_baseline_files(files: Any, specs: list[Any]) -> Path:
+    """Write ``NAME.sumo.rou.xml`` / ``NAME.sumo.sumocfg``: the AVPs as plain SUMO cars to their bay's area."""
+    from avp_sumo.infrastructure.lotgen import PARKED_STOP_DURATION, shortest_route
+
+    tree = ET.parse(files.rou)
+    root = tree.getroot()
+    by_id = {s.id: s for s in specs}
+    for v in root.findall("vehicle"):
+        spec = by_id.get(v.get("id", ""))
+        if spec is None:
+            continue
+        area = spec.bays[0].rpartition(":")[0]
+        start = v.find("route").get("edges").split()[0]  # type: ignore[union-attr]
+        edges = shortest_route(files.net, start, area[len("pa_"):])
+        for child in list(v):
+            v.remove(child)
+        v.set("type", "car")
+        ET.SubElement(v, "route", edges=" ".join(edges))
+        ET.SubElement(v, "stop", parkingArea=area, duration=f"{PARKED_STOP_DURATION:g}", parking="true")
+    ET.indent(tree, "    ")
+    rou = files.rou.with_name(files.rou.name.replace(".rou.xml", ".sumo.rou.xml"))
+    tree.write(rou, encoding="UTF-8", xml_declaration=True)
+    cfg = ET.parse(files.sumocfg)
+    cfg.getroot().find("input/route-files").set("value", rou.name)  # type: ignore[union-attr]
+    out = files.sumocfg.with_name(files.sumocfg.name.replace(".sumocfg", ".sumo.sumocfg"))
+    cfg.write(out, encoding="UTF-8", xml_declaration=True)
+    return out
+
+
+# -- the two modes ------------------------------------------------------------------------------
+def _base_row(task: dict[str, Any], mode: str) -> dict[str, Any]:
+    return {"key": task["key"], "mode": mode, "arrivals": float(task["arrivals"]),
+            "occupancy": float(task["occupancy"]), "seed": int(task["seed"])}
+
+
+def run_sumo_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path) -> list[dict[str, Any]]:
+    """SUMO's own driver model; one row per AVP vehicle."""
+    from avp_sumo.sumo.bridge import SAFE_OPTIONS, merge_options, sumo_binary
+
+    out.mkdir(parents=True, exist_ok=True)
+    stops, trips, coll = out / "stops.xml", out / "tripinfo.xml", out / "collisions.xml"
+    forced = {**SAFE_OPTIONS, "--seed": str(int(task["seed"])), "--end": f"{float(task['end_time']):g}",
+              "--stop-output": str(stops), "--stop-output.write-unfinished": "true",
+              "--tripinfo-output": str(trips), "--tripinfo-output.write-unfinished": "true",
+              "--collision-output": str(coll), "--no-warnings": "true"}
+    cmd = [sumo_binary(False), "-c", str(sumocfg), *merge_options([], forced)]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=float(task["timeout"]))
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        tail = (proc.stderr or proc.stdout).strip().splitlines()
+        raise RuntimeError(f"sumo exited with {proc.returncode}: {tail[-1] if tail else ''}")
+    ids = {s.id for s in specs}
+    stop_at: dict[str, dict[str, str]] = {}
+    for el in ET.parse(stops).getroot().iter("stopinfo"):
+        if el.get("id") in ids and el.get("parking") in ("1", "true") and el.get("parkingArea"):
+            stop_at.setdefault(el.get("id", ""), el.attrib)
+    trip = {el.get("id"): el.attrib for el in ET.parse(trips).getroot().iter("tripinfo") if el.get("id") in ids}
+    n_coll = dict.fromkeys(ids, 0)
+    if coll.is_file():
+        for el in ET.parse(coll).getroot().iter("collision"):
+            for who in (el.get("collider"), el.get("victim")):
+                if who in n_coll:
+                    n_coll[who] += 1
+    rows = []
+    end = float(task["end_time"])
+    for s in specs:
+        area = s.bays[0].rpartition(":")[0]
+        st, tr = stop_at.get(s.id), trip.get(s.id, {})
+        depart = float(tr.get("depart", -1))
+        started = float(st["started"]) if st is not None else -1.0
+        parked = st is not None and st.get("parkingArea") == area and started >= 0.0 and depart >= 0.0
+        rows.append({**_base_row(task, "sumo"), "status": "ok", "error": None, "sim_time_s": end,
+                     "wall_time_s": round(wall, 3), "real_time_factor": round(end / wall, 1) if wall > 0 else None,
+                     "complete": parked, "id": s.id, "assigned_bays": list(s.bays), "first_bay": s.bays[0],
+                     "parked": parked, "parked_in": area if parked else None, "bay": area if parked else None,
+                     "time_to_park_s": round(started - depart, 2) if parked else None,
+                     "distance_m": float(tr["routeLength"]) if "routeLength" in tr else None,
+                     "replans": 0, "stops": int(tr["waitingCount"]) if "waitingCount" in tr else None,
+                     "collisions": n_coll[s.id], "stuck": not parked})
+    return rows
+
+
+def count_stops(v: list[float], threshold: float = STOP_SPEED) -> int:
+    """Standstill episodes (|v| < threshold, m/s) the vehicle later drove on from (the final halt does not count)."""
+    n, moving, standing = 0, False, False
+    for x in v:
+        if abs(x) >= threshold:
+            if standing:
+                n += 1
+            moving, standing = True, False
+        elif moving:
+            standing = True
+    return n
+
+
+def _stops_from_telemetry(path: Path) -> int | None:
+    if not path.is_file():
+        return None
+    with path.open(newline="", encoding="utf-8") as f:
+        return count_stops([float(r["v"]) for r in csv.DictReader(f)])
+
+
+def run_avp_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path) -> list[dict[str, Any]]:
+    """The co-simulation with our AVP stack; one row per AVP vehicle."""
+    from avp_sumo.config import SimConfig, load_config
+    from avp_sumo.sumo.runner import run_scenario
+
+    cfg = load_config(task.get("config"))
+    cfg = replace(cfg, sim=SimConfig(step_length=cfg.sim.step_length, seed=int(task["seed"]),
+                                     end_time=float(task["end_time"])))
+    s = run_scenario(sumocfg, out, cfg, plots=False)
+    status = "ok" if not s.get("error") else "error"
+    top = {k: s.get(k) for k in ("sim_time_s", "wall_time_s", "real_time_factor", "complete")}
+    got = {a["id"]: a for a in s.get("avp", [])}  # type: ignore[union-attr]
+    rows = []
+    for spec in specs:
+        a = dict(got.get(spec.id, {"id": spec.id, "parked": False}))
+        if "status" in a:
+            a["avp_status"] = a.pop("status")
+        if "error" in a:  # rejected by the orchestrator (e.g. no route): measured, not a crash
+            a["avp_error"] = a.pop("error")
+        a.setdefault("assigned_bays", list(spec.bays))
+        a.setdefault("first_bay", spec.bays[0])
+        a["stops"] = _stops_from_telemetry(out / spec.id / "telemetry.csv")
+        a["stuck"] = not a.get("parked", False)
+        rows.append({**_base_row(task, "avp"), "status": status, "error": s.get("error"), **top, **a})
+    return rows
+
+
+def error_rows(task: dict[str, Any], mode: str, message: str, ids: list[str] | None = None) -> list[dict[str, Any]]:
+    """Rows recording a failed run (one per AVP id, or one with id None if the ids are unknown)."""
+    return [{**_base_row(task, mode), "status": "error", "error": message, "id": vid, "parked": False}
+            for vid in (ids or [None])]
+
+
+def run_task(task: dict[str, Any]) -> dict[str, Any]:
+    """Both modes of one task; never raises (failures become error rows)."""
+    run_dir = Path(task["run_dir"])
+    if run_dir.exists():  # leftovers of an interrupted attempt
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True)
+    modes = list(task["modes"])
+    rows: list[dict[str, Any]] = []
+    try:
+        files, specs = build_lot(task, run_dir / "lot")
+    except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
+        msg = f"lot generation failed: {_one_line(exc)}"
+        return {"key": task["key"], "rows": [r for m in modes for r in error_rows(task, m, msg)]}
+    ids = [s.id for s in specs]
+    if task["key"] in os.environ.get(CRASH_ENV, "").split(","):
+        os.abort()  # test hook: die like a crashing SUMO would
+    for mode in modes:
+        try:
+            if mode == "sumo":
+                rows += run_sumo_mode(task, sumo_baseline_files(files, specs), specs, run_dir / "sumo")
+            else:
+                rows += run_avp_mode(task, files.sumocfg, specs, run_dir / "avp")
+        except Exception as exc:  # noqa: BLE001
+            traceback.print_exc(file=sys.stderr)
+            rows += error_rows(task, mode, _one_line(exc), ids)
+    return {"key": task["key"], "rows": rows}
+
+
+def main() -> int:
+    task = json.loads(sys.stdin.read())
+    result = run_task(task)
+    _atomic_json(Path(task["run_dir"]) / "result.json", result)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
