@@ -43,16 +43,17 @@ def _write_json(path: Path, obj: object) -> None:
 
 def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | None, config: AvpConfig,
                  gui: bool = False, fcd: bool = False, progress: bool = False,
-                 plots: bool = True) -> dict[str, object]:
+                 plots: bool = True, conn: Any = None) -> dict[str, object]:
     """Run ``sumocfg`` to the end (all AVPs parked or rejected, or ``config.sim.end_time``).
 
     Returns the summary dict (also written to ``out/summary.json`` when ``out`` is given).
+    ``conn``: the TraCI-like connection to use (default: libsumo, or traci with ``gui``).
     """
     scenario = load_scenario(sumocfg)
     out_dir = Path(out) if out is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-    conn = connection(gui)
+    conn = connection(gui) if conn is None else conn
     seed = config.sim.seed
     bridge.start(conn, sumocfg, gui=gui, seed=seed,
                  fcd_file=str(out_dir / "fcd.xml") if (fcd and out_dir is not None) else None)
