@@ -266,7 +266,9 @@ def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool]:
     try:
         fj = ca.Function(f.name() + "_jit", f.sx_in(), f.call(f.sx_in()),
                          {"cse": True, "jit": True, "compiler": "shell",
-                          "jit_options": {"flags": flags.split(), "verbose": False}})
+                          # temporaries in a private directory, never in the user's working directory
+                          "jit_options": {"flags": flags.split(), "verbose": False,
+                                          "directory": tempfile.mkdtemp(prefix="avp_sumo_jit_") + os.sep}})
         return fj, True
     except Exception:  # noqa: BLE001 - no compiler: the interpreted function is still correct
         return f, False
