@@ -37,6 +37,7 @@ from typing import Literal
 
 import numpy as np
 from scipy.sparse import csr_matrix
+from scipy.spatial import cKDTree
 
 from avp_sumo.config import VehicleConfig
 from avp_sumo.geometry import Pose
@@ -79,15 +80,23 @@ def turn_curve(a: Pose, b: Pose, r_min: float) -> CurvePath:
     so it never invades the opposite lane. Other geometries fall back to the
     shortest Dubins curve with radius r_min.
     """
+    sas = _straight_arc_straight(a, b, r_min)
+    if sas is None:
+        return dubins_shortest(a, b, r_min)
+    segs, r = sas
+    return CurvePath(start=a, segments=segs, radius=r, word=f"S{segs[1].kind}S")
+
+
+def _straight_arc_straight(a: Pose, b: Pose, r_min: float) -> tuple[tuple[Segment, Segment, Segment], float] | None:
+    """Segments and radius of the S-arc-S turn from ``a`` to ``b``, or None when it does not apply."""
     u, v = a.to_local(b.x, b.y)
     dth = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
     if abs(abs(dth) - math.pi / 2) < math.radians(3.0) and u > 0 and v * dth > 0:
         r = min(u, abs(v))
         if r >= r_min - 1e-9:
             kind = "L" if dth > 0 else "R"
-            segs = (Segment("S", u - r, 1), Segment(kind, r * abs(dth), 1), Segment("S", abs(v) - r, 1))
-            return CurvePath(start=a, segments=segs, radius=r, word=f"S{kind}S")
-    return dubins_shortest(a, b, r_min)
+            return (Segment("S", u - r, 1), Segment(kind, r * abs(dth), 1), Segment("S", abs(v) - r, 1)), r
+    return None
 
 
 def straight_path(a: Pose, b: Pose, spacing: float, direction: int = 1) -> Path:
@@ -97,6 +106,19 @@ def straight_path(a: Pose, b: Pose, spacing: float, direction: int = 1) -> Path:
     t = np.linspace(0.0, 1.0, n)
     return Path(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), np.full(n, a.theta), np.zeros(n),
                 np.full(n, float(direction)), t * d)
+
+
+def _sas_length(ax: float, ay: float, ath: float, bx: float, by: float, bth: float, r_min: float) -> float | None:
+    """Length (m) of :func:`_straight_arc_straight` from pose a to pose b without building it (same floats)."""
+    dx, dy = bx - ax, by - ay
+    c, s = math.cos(ath), math.sin(ath)
+    u, v = c * dx + s * dy, -s * dx + c * dy
+    dth = (bth - ath + math.pi) % (2 * math.pi) - math.pi
+    if abs(abs(dth) - math.pi / 2) < math.radians(3.0) and u > 0 and v * dth > 0:
+        r = min(u, abs(v))
+        if r >= r_min - 1e-9:
+            return math.fsum((u - r, r * abs(dth), abs(v) - r))
+    return None
 
 
 class WaypointGraph:
@@ -123,51 +145,113 @@ class WaypointGraph:
 
     # -- construction ------------------------------------------------------------------
     def _build(self) -> None:
+        """Arcs from candidate pairs, not one dense n × n matrix (same criterion, same floats).
+
+        Same-orientation pairs come in dense blocks of heading bins at least
+        ``heading_tol`` wide (a pair within the tolerance lies in the same or an
+        adjacent bin); turn pairs from a k-d tree query within ``max_turn_span``.
+        Each pair's u, v, heading difference and distance use the criterion's
+        formulas, and ties break towards the lower node id.
+        """
         cfg = self.cfg
         n = self.n
         if n == 0:
             return
         tol = math.radians(cfg.heading_tol_deg)
         c, s = np.cos(self.heading), np.sin(self.heading)
-        dx = self.xy[None, :, 0] - self.xy[:, None, 0]  # [j, k]
-        dy = self.xy[None, :, 1] - self.xy[:, None, 1]
-        u = c[:, None] * dx + s[:, None] * dy  # x_k in j's frame
-        v = -s[:, None] * dx + c[:, None] * dy  # y_k in j's frame
-        dth = (self.heading[None, :] - self.heading[:, None] + np.pi) % (2 * np.pi) - np.pi
-        same = np.abs(dth) < tol
-        on_line = same & (np.abs(v) <= cfg.lane_tol)
-        ahead = u > 1e-6
-        line_ahead = on_line & ahead
-        # nearest same-line node ahead of each j (condition 2 along the lane line)
-        big = np.where(line_ahead, u, np.inf)
-        nearest = np.argmin(big, axis=1)
-        nearest_u = big[np.arange(n), nearest]
-        dist = np.hypot(dx, dy)
+        # -- straight arcs: nearest same-orientation node ahead on j's lane line ---------------
+        nearest = np.zeros(n, dtype=np.int64)
+        nearest_u = np.full(n, np.inf)
+        x, y, h = self.xy[:, 0], self.xy[:, 1], self.heading
+        for m, nbr in self._heading_blocks(tol):
+            # dense block rows m x columns nbr (ascending ids: argmin breaks ties to the lower id)
+            dx = x[None, nbr] - x[m, None]
+            dy = y[None, nbr] - y[m, None]
+            cm, sm = c[m, None], s[m, None]
+            u = cm * dx + sm * dy
+            v = -sm * dx + cm * dy
+            dth = (h[None, nbr] - h[m, None] + np.pi) % (2 * np.pi) - np.pi
+            big = np.where((np.abs(dth) < tol) & (np.abs(v) <= cfg.lane_tol) & (u > 1e-6), u, np.inf)
+            col = np.argmin(big, axis=1)
+            nearest[m] = nbr[col]
+            nearest_u[m] = big[np.arange(len(m)), col]
+        # -- turn arcs: the nearest junction exit of each sense, before j's next line node ---------
         has_turn = np.zeros(n, dtype=bool)
         turn_arcs: list[tuple[int, int, ArcKind]] = []
-        for sense, kind in ((1.0, "left"), (-1.0, "right")):
-            cand = (np.abs(dth - sense * np.pi / 2) < tol) & ahead & (sense * v > cfg.lane_tol) \
-                & (dist <= cfg.max_turn_span)
-            # blocked if a node with j's orientation on j's line lies between j and k
-            cand &= u < nearest_u[:, None] - 1e-6
-            dm = np.where(cand, dist, np.inf)
-            best = np.argmin(dm, axis=1)
-            for j in np.nonzero(np.isfinite(dm[np.arange(n), best]))[0]:
-                turn_arcs.append((int(j), int(best[j]), kind))  # type: ignore[arg-type]
-                has_turn[j] = True
-        for j in np.nonzero(np.isfinite(nearest_u))[0]:
-            k = int(nearest[j])
-            self._add_arc(int(j), k, "straight", float(nearest_u[j]), crossing=bool(has_turn[j]))
+        J, K = self._pairs_within(cfg.max_turn_span)
+        if len(J):
+            u, v, dth = self._local(J, K, c, s)
+            dist = np.hypot(self.xy[K, 0] - self.xy[J, 0], self.xy[K, 1] - self.xy[J, 1])
+            base = (u > 1e-6) & (dist <= cfg.max_turn_span) & (u < nearest_u[J] - 1e-6)
+            for sense, kind in ((1.0, "left"), (-1.0, "right")):
+                cand = base & (np.abs(dth - sense * np.pi / 2) < tol) & (sense * v > cfg.lane_tol)
+                Jc, Kc, dc = J[cand], K[cand], dist[cand]
+                if not len(Jc):
+                    continue
+                order = np.lexsort((Kc, dc, Jc))
+                Js = Jc[order]
+                first = order[np.r_[True, Js[1:] != Js[:-1]]]
+                for j, k in zip(Jc[first].tolist(), Kc[first].tolist(), strict=True):
+                    turn_arcs.append((j, k, kind))  # type: ignore[arg-type]
+                    has_turn[j] = True
+        for j in np.nonzero(np.isfinite(nearest_u))[0].tolist():
+            self._add_arc(j, int(nearest[j]), "straight", float(nearest_u[j]), crossing=bool(has_turn[j]))
         for j, k, kind in turn_arcs:
             self._add_arc(j, k, kind, None, crossing=True)
 
+    def _local(self, J: np.ndarray, K: np.ndarray, c: np.ndarray, s: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x_k, y_k) in j's frame (m) and heading of k minus heading of j wrapped to [-pi, pi) per pair."""
+        dx = self.xy[K, 0] - self.xy[J, 0]
+        dy = self.xy[K, 1] - self.xy[J, 1]
+        cj, sj = c[J], s[J]
+        u = cj * dx + sj * dy
+        v = -sj * dx + cj * dy
+        dth = (self.heading[K] - self.heading[J] + np.pi) % (2 * np.pi) - np.pi
+        return u, v, dth
+
+    def _heading_blocks(self, tol: float) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(rows, columns) id blocks covering every pair (j, k) whose headings may differ by < ``tol``.
+
+        Headings fall into bins at least ``tol`` wide, so such a pair lies in the same
+        or an adjacent bin (circularly). Ids ascend in both arrays.
+        """
+        n = self.n
+        nb = int(2 * np.pi / (tol * (1.0 + 1e-6)))
+        everyone = np.arange(n)
+        if nb < 3:
+            return [(everyone, everyone)]
+        width = 2 * np.pi / nb  # > tol
+        b = np.minimum((np.mod(self.heading, 2 * np.pi) / width).astype(np.int64), nb - 1)
+        members = [np.nonzero(b == i)[0] for i in range(nb)]
+        out = []
+        for i in range(nb):
+            if len(members[i]):
+                nbr = np.sort(np.concatenate([members[(i - 1) % nb], members[i], members[(i + 1) % nb]]))
+                out.append((members[i], nbr))
+        return out
+
+    def _pairs_within(self, r: float) -> tuple[np.ndarray, np.ndarray]:
+        """All ordered pairs (j, k), j != k, at most r apart (a slight superset; callers filter exactly)."""
+        pairs = cKDTree(self.xy).query_pairs(r * (1.0 + 1e-9) + 1e-9, output_type="ndarray")
+        if not len(pairs):
+            e = np.zeros(0, dtype=np.int64)
+            return e, e
+        J = np.concatenate([pairs[:, 0], pairs[:, 1]]).astype(np.int64)
+        K = np.concatenate([pairs[:, 1], pairs[:, 0]]).astype(np.int64)
+        return J, K
+
     def _add_arc(self, j: int, k: int, kind: ArcKind, length: float | None, crossing: bool) -> None:
+        curve: CurvePath | None = None
         if kind == "straight":
-            curve = None
             assert length is not None
         else:
-            curve = turn_curve(self.msg.waypoints[j].pose, self.msg.waypoints[k].pose, self.r_min)
-            length = curve.length
+            # the S-arc-S turn's length is the sum of its segments; the curve is built when first sampled
+            wa, wb = self.msg.waypoints[j], self.msg.waypoints[k]
+            length = _sas_length(wa.x, wa.y, wa.heading, wb.x, wb.y, wb.heading, self.r_min)
+            if length is None:
+                curve = dubins_shortest(wa.pose, wb.pose, self.r_min)
+                length = curve.length
         left_penalty = 1.0 if kind == "left" and not (self.perimeter[j] and self.perimeter[k]) else 0.0
         w = self.cfg.k1 * length + self.cfg.k2 * left_penalty
         self.arc_index[(j, k)] = len(self.arcs)
@@ -228,8 +312,13 @@ class WaypointGraph:
         p = self._paths.get(key)
         if p is None:
             a, b = self.msg.waypoints[j].pose, self.msg.waypoints[k].pose
-            curve = self._curves[key]
-            p = straight_path(a, b, self.cfg.path_spacing) if curve is None else curve.sample(self.cfg.path_spacing)
+            if self.arcs[self.arc_index[key]].kind == "straight":
+                p = straight_path(a, b, self.cfg.path_spacing)
+            else:
+                curve = self._curves[key]
+                if curve is None:
+                    curve = self._curves[key] = turn_curve(a, b, self.r_min)
+                p = curve.sample(self.cfg.path_spacing)
             self._paths[key] = p
         return p
 
@@ -264,21 +353,21 @@ def _grown_hull(pts: np.ndarray, grow: float) -> np.ndarray:
 
 def _convex_hull(p: np.ndarray) -> np.ndarray:
     """Andrew's monotone chain; returns the hull counter-clockwise."""
-    pts = sorted(set(map(tuple, np.round(p, 9))))
+    pts = sorted(set(map(tuple, np.round(p, 9).tolist())))  # python floats: fast, same arithmetic
     if len(pts) <= 2:
         return np.array(pts, dtype=float)
 
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
+    # monotone chain with the cross product (a - o) x (b - o) inlined (hot loop)
     lower: list[tuple[float, float]] = []
     for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
+        while len(lower) >= 2 and ((lower[-1][0] - lower[-2][0]) * (q[1] - lower[-2][1])
+                                   - (lower[-1][1] - lower[-2][1]) * (q[0] - lower[-2][0])) <= 0:
             lower.pop()
         lower.append(q)
     upper: list[tuple[float, float]] = []
     for q in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
+        while len(upper) >= 2 and ((upper[-1][0] - upper[-2][0]) * (q[1] - upper[-2][1])
+                                   - (upper[-1][1] - upper[-2][1]) * (q[0] - upper[-2][0])) <= 0:
             upper.pop()
         upper.append(q)
     return np.array(lower[:-1] + upper[:-1], dtype=float)
