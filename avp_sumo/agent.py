@@ -70,6 +70,7 @@ class AvpAgent:
         self._failed_at: tuple[float, float, float] | None = None  # time, jam x, y of the last failure
         self.last_mode = Mode.NOMINAL
         self.last_decision = None
+        self.last_clearance = float("inf")  # m to the nearest other footprint (set by the orchestrator)
 
     @property
     def bay_id(self) -> str:
@@ -135,7 +136,7 @@ class AvpAgent:
         self.metrics.record(t + self.cfg.mpc.ts, new.x, new.y, new.theta, new.v, res_c.a,
                             new.delta, res_c.w_delta, self.state.a, dec.mode.value, dec.precedence_type,
                             self.plan.bay.id, dec.v_des, self.behaviour.s_ego, float(lat),
-                            self.metrics.min_clearance, res_c.solve_time_s * 1e3, res_c.fallback)
+                            self.last_clearance, res_c.solve_time_s * 1e3, res_c.fallback)
         self.modes_time[dec.mode.value] += 1
         self.last_mode = dec.mode
         self.state = new

@@ -64,7 +64,6 @@ class AgentMetrics:
                     self.violation_notes.append(f"t={t:.1f}s {what}")
         if fallback:
             self.fallbacks += 1
-        self.min_clearance = min(self.min_clearance, clearance)
         self.mpc_ms.append(mpc_ms)
         self.rows.append((round(t, 3), x, y, heading, v, a, steer, steer_rate, jerk, mode,
                           "" if precedence is None else precedence, target_bay, v_des, s, lateral_error,

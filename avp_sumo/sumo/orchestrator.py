@@ -73,7 +73,6 @@ class Orchestrator:
         self.cost = TickCost()
         self._spaces = {bid: (b.front_x, b.front_y) for bid, b in scenario.bays.items()}
         self._last_tick: float | None = None
-        self._claimed: set[str] = set()
         dt = self.bridge.step_length()
         self.ts = self.cfg.mpc.ts
         if abs(dt - self.ts) > STEP_EPS and abs((self.ts / dt) - round(self.ts / dt)) > 1e-6:
@@ -132,7 +131,9 @@ class Orchestrator:
             ag.cost.clear()
 
     def _adopt(self, vid: str) -> None:
-        occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | self._claimed
+        # bays other AVPs are heading to or stand in count as taken (their current targets)
+        claimed = {ag.plan.bay.id for ag in self.agents.values()}
+        occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed
         try:
             msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
             agent = AvpAgent(msg, self.cfg, t0=self.bridge.time())
@@ -141,8 +142,6 @@ class Orchestrator:
             self.emit("avp_rejected", vehicle=vid, reason=str(exc))
             return
         self.agents[vid] = agent
-        # other AVPs must not be handed the bay this one is heading to
-        self._claimed.add(agent.plan.bay.id)
         self.bridge.take_over(vid)
         self.emit("avp_taken_over", vehicle=vid, assigned_bays=[b.id for b in msg.bays], bay=agent.plan.bay.id)
 
@@ -170,6 +169,7 @@ class Orchestrator:
             near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0) & (ids != vid))[0]
             if len(near) == 0:
                 ag.metrics.contact([])
+                ag.last_clearance = float("inf")
                 continue
             d = clearances(footprint(s.x, s.y, s.theta, self.cfg.vehicle), world.x[near], world.y[near],
                            world.heading[near], world.length[near], world.width[near])
@@ -178,7 +178,8 @@ class Orchestrator:
             ag.metrics.contact(hit)
             if ag.metrics.collisions > before:
                 self.emit("collision", vehicle=vid, others=hit)
-            ag.metrics.min_clearance = min(ag.metrics.min_clearance, float(d.min()))
+            ag.last_clearance = float(d.min())
+            ag.metrics.min_clearance = min(ag.metrics.min_clearance, ag.last_clearance)
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:
