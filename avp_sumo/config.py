@@ -25,6 +25,7 @@ from avp_sumo.configtools import check_range, from_mapping
 from avp_sumo.control.config import MpcConfig
 from avp_sumo.errors import ConfigError
 from avp_sumo.planning.config import PlannerConfig
+from avp_sumo.planning.parking_config import ParkingConfig
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,7 @@ class AvpConfig:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     behaviour: BehaviourConfig = field(default_factory=BehaviourConfig)
     sim: SimConfig = field(default_factory=SimConfig)
+    parking: ParkingConfig = field(default_factory=ParkingConfig)
 
 
 def load_config(path: str | Path | None) -> AvpConfig:

@@ -1,0 +1,98 @@
+"""Parking Planner configuration (the manoeuvre from the proximity pose into the bay, and out again).
+
+Kept apart from :mod:`avp_sumo.planning.parking` so that :mod:`avp_sumo.config` can hold it
+without importing the planner.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from avp_sumo.configtools import check_range
+from avp_sumo.control.config import ModeWeights
+
+
+def _parking_weights() -> ModeWeights:
+    # like Table II's Stop column (target-pose terms on) with a stiffer heading term: the
+    # manoeuvre's end is a pose, not only a position
+    return ModeWeights(W_L=10.0, W_ACC=0.0, Q1=20.0, Q2=20.0, Q3=30.0, Q4=2.0, Q5=6.0, R1=1.0, R2=2.0)
+
+
+@dataclass(frozen=True)
+class ParkingConfig:
+    """Parameters of the Parking Planner and of the MPC's parking mode.
+
+    Lengths in m, speeds in m/s. ``mode``: ``"auto"`` (cheapest of forward-in and
+    reverse-in), ``"forward"`` or ``"reverse"``; ``max_cusps``: most direction
+    changes a manoeuvre may have; ``margin``: safety margin added around the
+    ego footprint for every collision check; ``radius_factor``: the planning
+    turning radius is ``radius_factor · r_min`` (slack for the steering-rate
+    limit of the tracking MPC); ``aisle_width``: free width in front of the bay
+    row up to the aisle's far side, used when the caller gives none.
+    """
+
+    mode: str = "auto"
+    max_cusps: int = 4
+    margin: float = 0.2
+    wall_margin: float = 0.1  # m; margin to the bay's back line and the aisle's far side
+    radius_factor: float = 1.05
+    aisle_width: float = 6.4
+    spacing: float = 0.1  # m between collision-check (and path) samples
+    final_straight: tuple[float, ...] = (2.0, 1.5, 1.0, 0.5, 0.0)  # m, final straight into the bay tried
+    preferred_straight: float = 1.5  # m; shorter final straights cost extra (tracking settles on them)
+    cusp_cost: float = 3.0  # m of path a direction change is worth
+    reverse_cost: float = 1.0  # factor on reverse length (1 = no penalty)
+    # hybrid A* over Reeds–Shepp primitives (when no direct curve is free)
+    search_step: float = 1.0  # m, primitive length
+    search_xy_res: float = 0.5  # m, grid of visited states
+    search_heading_res_deg: float = 10.0
+    search_max_expansions: int = 4000
+    search_heuristic_weight: float = 2.5  # weighted A* (1 = plain A*)
+    search_shot_every: int = 4  # try an analytic Reeds–Shepp shot every n expansions
+    search_extent: float = 14.0  # m, search region half size around start and goal
+    # tracking (MPC parking mode)
+    v_park: float = 0.6  # m/s, parking speed
+    a_stop: float = 0.4  # m/s², braking profile towards a cusp / the goal
+    switch_distance: float = 0.25  # m; a segment is done within this of its end, standing still
+    v_stopped: float = 0.05  # m/s
+    presteer_tol_deg: float = 3.0  # steer at standstill until this close to the segment's steering
+    lane_width: float = 4.0  # m passed to the MPC's lane potential while parking
+    weights: ModeWeights = field(default_factory=_parking_weights)
+    # final-pose tolerances relative to the bay's centre line (issue: parking)
+    tol_lateral: float = 0.2
+    tol_longitudinal: float = 0.3
+    tol_heading_deg: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("auto", "forward", "reverse"):
+            from avp_sumo.errors import ConfigError
+            raise ConfigError(f"ParkingConfig.mode must be 'auto', 'forward' or 'reverse', got {self.mode!r}")
+        check_range(self, "max_cusps", 0, 20)
+        check_range(self, "margin", 0.0, 2.0)
+        check_range(self, "wall_margin", 0.0, 2.0)
+        check_range(self, "radius_factor", 1.0, 3.0)
+        check_range(self, "aisle_width", 2.0, 50.0)
+        check_range(self, "spacing", 0.01, 0.5)
+        check_range(self, "preferred_straight", 0.0, 10.0)
+        check_range(self, "cusp_cost", 0.0, 1e3)
+        check_range(self, "reverse_cost", 1.0, 10.0)
+        check_range(self, "search_step", 0.1, 5.0)
+        check_range(self, "search_xy_res", 0.05, 5.0)
+        check_range(self, "search_heading_res_deg", 1.0, 45.0)
+        check_range(self, "search_max_expansions", 0, 10**6)
+        check_range(self, "search_heuristic_weight", 1.0, 10.0)
+        check_range(self, "search_shot_every", 1, 1000)
+        check_range(self, "search_extent", 2.0, 200.0)
+        check_range(self, "v_park", 0.05, 3.0)
+        check_range(self, "a_stop", 0.05, 3.0)
+        check_range(self, "switch_distance", 0.01, 2.0)
+        check_range(self, "v_stopped", 0.001, 1.0)
+        check_range(self, "presteer_tol_deg", 0.1, 45.0)
+        check_range(self, "lane_width", 1.0, 10.0)
+        check_range(self, "tol_lateral", 0.01, 2.0)
+        check_range(self, "tol_longitudinal", 0.01, 2.0)
+        check_range(self, "tol_heading_deg", 0.1, 45.0)
+        for d in self.final_straight:
+            if not 0.0 <= d <= 10.0:
+                from avp_sumo.errors import ConfigError
+                raise ConfigError(f"ParkingConfig.final_straight entries must be in [0, 10] m, got {d!r}")
