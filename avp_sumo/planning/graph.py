@@ -26,7 +26,8 @@ for a left turn unless both ends lie on the external perimeter, else 0.
 Junction crossings (used by the behavioural logic) are the turn arcs and the
 straight arcs leaving a node that also has turn arcs; the nodes they join are
 clustered into junctions, and each junction's crossing area is the convex hull
-of its nodes grown by half a lane width.
+of its nodes and of its turn curves (for an S-arc-S turn: the corner of its two
+lane lines) grown by half a lane width.
 """
 
 from __future__ import annotations
@@ -283,9 +284,26 @@ class WaypointGraph:
         junctions: list[Junction] = []
         node_junction: dict[int, int] = {}
         half = 0.5 * self.msg.lane_width
-        for members in groups.values():
+        # the turns' geometry belongs to the crossing area too: an S-arc-S turn lies in the triangle
+        # (entry, corner of the two lane lines, exit), so the corner is added; other turn curves
+        # (Dubins fallback) add their samples. At 4-way and T junctions the corners lie inside the
+        # nodes' hull already; at L corners the hull of the two nodes alone would cut the turn off.
+        extra: dict[int, list[np.ndarray]] = {}
+        for a in self.arcs:
+            if a.kind == "straight":
+                continue
+            wa, wb = self.msg.waypoints[a.j], self.msg.waypoints[a.k]
+            curve = self._curves.get((a.j, a.k))
+            if curve is None:
+                ub, _ = wa.pose.to_local(wb.x, wb.y)
+                pts_a = np.array([wa.pose.to_world(ub, 0.0)])
+            else:
+                smp = curve.sample(max(self.cfg.path_spacing, 0.5))
+                pts_a = np.column_stack([smp.x, smp.y])
+            extra.setdefault(find(a.j), []).append(pts_a)
+        for root, members in groups.items():
             members = sorted(set(members))
-            pts = self.xy[members]
+            pts = np.vstack([self.xy[members], *extra.get(root, [])])
             area = _grown_hull(pts, half)
             for i in members:
                 node_junction[i] = len(junctions)
