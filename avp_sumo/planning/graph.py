@@ -365,6 +365,9 @@ class WaypointGraph:
 def _grown_hull(pts: np.ndarray, grow: float) -> np.ndarray:
     """Convex hull of points, each grown into a square of half-side ``grow`` (CCW polygon)."""
     offs = np.array([[grow, grow], [-grow, grow], [-grow, -grow], [grow, -grow]])
+    # only the points' hull vertices can contribute vertices to the grown hull (Minkowski sum)
+    if len(pts) > 3:
+        pts = _convex_hull(pts)
     cloud = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 2)
     return _convex_hull(cloud)
 
