@@ -288,22 +288,26 @@ class WaypointGraph:
         # (entry, corner of the two lane lines, exit), so the corner is added; other turn curves
         # (Dubins fallback) add their samples. At 4-way and T junctions the corners lie inside the
         # nodes' hull already; at L corners the hull of the two nodes alone would cut the turn off.
-        extra: dict[int, list[np.ndarray]] = {}
+        extra: dict[int, list[tuple[float, float]]] = {}
+        wps = self.msg.waypoints
         for a in self.arcs:
             if a.kind == "straight":
                 continue
-            wa, wb = self.msg.waypoints[a.j], self.msg.waypoints[a.k]
+            wa, wb = wps[a.j], wps[a.k]
             curve = self._curves.get((a.j, a.k))
             if curve is None:
-                ub, _ = wa.pose.to_local(wb.x, wb.y)
-                pts_a = np.array([wa.pose.to_world(ub, 0.0)])
+                # Pose.to_local / to_world inlined (same floats)
+                c, s = math.cos(wa.heading), math.sin(wa.heading)
+                ub = c * (wb.x - wa.x) + s * (wb.y - wa.y)
+                pts_a = [(wa.x + c * ub - s * 0.0, wa.y + s * ub + c * 0.0)]
             else:
                 smp = curve.sample(max(self.cfg.path_spacing, 0.5))
-                pts_a = np.column_stack([smp.x, smp.y])
-            extra.setdefault(find(a.j), []).append(pts_a)
+                pts_a = list(zip(smp.x.tolist(), smp.y.tolist(), strict=True))
+            extra.setdefault(find(a.j), []).extend(pts_a)
         for root, members in groups.items():
             members = sorted(set(members))
-            pts = np.vstack([self.xy[members], *extra.get(root, [])])
+            more = extra.get(root)
+            pts = np.vstack([self.xy[members], np.array(more)]) if more else self.xy[members]
             area = _grown_hull(pts, half)
             for i in members:
                 node_junction[i] = len(junctions)
