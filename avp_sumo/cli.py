@@ -7,11 +7,22 @@ prints one line ``avp-sumo: error: …`` on stderr and exits with status 2.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
+import math
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from avp_sumo.errors import AvpError, ConfigError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors: ``avp-sumo: error: <command>: <message>``, status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        sub = self.prog.split(" ", 1)[1] if " " in self.prog else ""
+        self.exit(2, f"avp-sumo: error: {sub + ': ' if sub else ''}{message} (see {self.prog} --help)\n")
 
 
 def _parse_xy(text: str) -> tuple[float, float]:
@@ -19,7 +30,26 @@ def _parse_xy(text: str) -> tuple[float, float]:
         x, y = (float(t) for t in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected X,Y in metres, got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(f"expected finite X,Y in metres, got {text!r}")
     return x, y
+
+
+def _cmd_make_lot(args: argparse.Namespace) -> int:
+    """lotgen's make-lot, with its error line in the CLI's format."""
+    import contextlib
+    import io
+
+    from avp_sumo.infrastructure import lotgen
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        rc = lotgen.run_cli(args)
+    for line in err.getvalue().splitlines():
+        if line.startswith("make-lot: error: "):
+            line = "avp-sumo: error: make-lot: " + line[len("make-lot: error: "):]
+        print(line, file=sys.stderr)
+    return rc
 
 
 def cmd_v2i(args: argparse.Namespace) -> int:
@@ -61,8 +91,24 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="avp-sumo", description="Ego-based automated valet parking in SUMO")
+# subcommands whose modules import libsumo and the MPC stack (~0.5 s): imported only when used
+_LAZY_COMMANDS = {
+    "run": ("avp_sumo.sumo.runner", "run a scenario with AVP vehicles (headless by default)"),
+    "sweep": ("avp_sumo.experiments.sweep", "traffic-density sweep: arrivals x occupancy x seeds, AVP vs SUMO"),
+}
+
+
+def _command_of(argv: Sequence[str] | None) -> str | None:
+    """The subcommand named in argv (first non-option word), or None."""
+    for a in argv or ():
+        if not a.startswith("-"):
+            return a
+    return None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The CLI parser; with ``argv``, only the chosen heavy subcommand's module is imported."""
+    p = _Parser(prog="avp-sumo", description="Ego-based automated valet parking in SUMO")
     sub = p.add_subparsers(dest="command", required=True)
 
     v = sub.add_parser("v2i", help="print the V2I drop-off message of an AVP vehicle as JSON")
@@ -81,29 +127,38 @@ def build_parser() -> argparse.ArgumentParser:
 
     from avp_sumo.infrastructure import lotgen
 
-    lotgen.register_cli(sub)
-    from avp_sumo.sumo import runner
-
-    runner.register_cli(sub)
-    from avp_sumo.experiments import sweep
-
-    sweep.register_cli(sub)
+    lotgen.register_cli(sub).set_defaults(func=_cmd_make_lot)
+    wanted = _command_of(argv)
+    for name, (module, help_) in _LAZY_COMMANDS.items():
+        if argv is None or wanted is None or wanted == name:
+            importlib.import_module(module).register_cli(sub)
+        else:  # keeps the command in the choices; its module is not imported
+            sub.add_parser(name, help=help_, add_help=False)
     return p
 
 
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except (AvpError, ConfigError) as exc:
-        print(f"avp-sumo: error: {exc}", file=sys.stderr)
+        print(f"avp-sumo: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. an output directory that cannot be written
+        if isinstance(exc, BrokenPipeError):
+            return 0
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"avp-sumo: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("avp-sumo: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
 
 
 if __name__ == "__main__":

@@ -144,6 +144,8 @@ def load_config(path: str | Path | None) -> AvpConfig:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"configuration file not found: {p}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"configuration file {p} is not UTF-8 text") from None
     except OSError as exc:
         raise ConfigError(f"cannot read configuration file {p}: {exc.strerror}") from None
     try:

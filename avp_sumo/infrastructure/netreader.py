@@ -123,6 +123,8 @@ def _read_xml(path: Path, what: str) -> ET.Element:
         return ET.parse(path).getroot()
     except ET.ParseError as exc:
         raise ScenarioError(f"malformed XML in {path}: {exc}") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
 
 
 def _cfg_files(root: ET.Element, key: str, base: Path) -> tuple[Path, ...]:
@@ -159,7 +161,9 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
     net_file = Path(net_file)
     adds = tuple(Path(p) for p in additional_files)
     routes = tuple(Path(p) for p in route_files)
-    _read_xml(net_file, "net file")  # clear errors for missing / malformed files
+    root = _read_xml(net_file, "net file")  # clear errors for missing / malformed files
+    if root.tag != "net":
+        raise ScenarioError(f"{net_file} is not a SUMO network (root element <{root.tag}>)")
     try:
         net = sumolib.net.readNet(str(net_file), withInternal=True, withPedestrianConnections=False)
     except Exception as exc:  # sumolib raises assorted errors on broken nets
@@ -186,7 +190,7 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
             if r.get("id"):
                 named_routes[r.get("id", "")] = r.get("edges", "").split()
         for v in root.iter("vehicle"):
-            info = _vehicle_info(v, vtypes, named_routes, rf)
+            info = _vehicle_info(v, vtypes, named_routes, rf, net, areas)
             vehicles[info.id] = info
     sc = Scenario(sumocfg or net_file, net_file, adds, routes, net, bays, areas, vehicles, vtypes)
     return sc
@@ -309,8 +313,10 @@ def _move_right(shape: np.ndarray, d: float) -> np.ndarray:
 
 
 def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[str, list[str]],
-                  rf: Path) -> VehicleInfo:
+                  rf: Path, net: object, areas: dict[str, tuple[BayInfo, ...]]) -> VehicleInfo:
     vid = v.get("id", "")
+    if not vid:
+        raise ScenarioError(f"{rf}: a vehicle has no id")
     vtype = v.get("type", "DEFAULT_VEHTYPE")
     params = {p.get("key", ""): p.get("value", "") for p in v.findall("param")}
     tparams = vtypes.get(vtype, {})
@@ -329,16 +335,26 @@ def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[
         edges = [v.get("from", "")]
     if not edges:
         raise ScenarioError(f"{rf}: vehicle {vid!r} has no route")
+    for e in edges:
+        if not net.hasEdge(e):  # type: ignore[attr-defined]
+            raise UnknownIdError(f"{rf}: vehicle {vid!r} has unknown edge {e!r} in its route")
     dl = v.get("departLane", "0")
     dp = v.get("departPos")
+    for st in v.iter("stop"):
+        pa = st.get("parkingArea")
+        if pa is not None and pa not in areas:
+            raise UnknownIdError(f"{rf}: vehicle {vid!r} stops at unknown parkingArea {pa!r}")
     stop = v.find("stop")
     area = stop.get("parkingArea") if stop is not None else None
     until: float | None = None
     if stop is not None:
-        if stop.get("until"):
-            until = float(stop.get("until", "0"))
-        elif stop.get("duration"):
-            until = depart + float(stop.get("duration", "0"))
+        try:
+            if stop.get("until"):
+                until = float(stop.get("until", "0"))
+            elif stop.get("duration"):
+                until = depart + float(stop.get("duration", "0"))
+        except ValueError:
+            raise ScenarioError(f"{rf}: vehicle {vid!r} has a stop with a non-numeric until/duration") from None
     return VehicleInfo(vid, vtype, depart, edges[0], int(dl) if dl.isdigit() else 0,
                        float(dp) if dp is not None and _is_number(dp) else None, params, is_avp, area, until)
 
