@@ -50,7 +50,9 @@ State outputs (v_des, target):
 * Path re-computation: until a new Plan arrives v_des = 0, target = the current
   pose and ``replan_request`` is set; then v_des = v_reverse on backward samples
   of the connection (v_connect forward), 0 within ``connection_end_distance`` of
-  ``plan.connection_s``, target = the connection's end pose.
+  the end of the current direction run (the next cusp, or ``plan.connection_s``),
+  target = that run's end pose; stopped there at an inner cusp, the ego is
+  localised on the next run.
 
 Usage (one instance per vehicle)::
 
@@ -367,6 +369,8 @@ class BehaviourLogic:
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         self._localise(ego)
+        if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received:
+            self._pass_cusp(ego)
         self._v_now = ego.v
         self._update_junctions()
         perception = self.sensor_model.perceive(ego, world)
@@ -593,19 +597,43 @@ class BehaviourLogic:
                 v_des = 0.0
                 target = path_pose_at(path, self.s_ego)
             else:
-                cs = self.plan.connection_s
-                i = self.path_index
-                backward = path.direction[min(i, len(path) - 1)] < 0
+                i = min(self.path_index, len(path) - 1)
+                backward = path.direction[i] < 0
                 v_des = cfg.v_reverse if backward else cfg.v_connect
-                if cs - self.s_ego <= cfg.connection_end_distance:
+                # the end of the current direction run: the next cusp or the connection's end
+                _, s_end = self._run_end(i)
+                if s_end - self.s_ego <= cfg.connection_end_distance:
                     v_des = 0.0
-                target = path_pose_at(path, cs)
+                target = path_pose_at(path, s_end)
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
                         self._mpc_hint())
 
+    def _run_end(self, i: int) -> tuple[int, float]:
+        """Last sample index and arc length (capped at the connection's end) of the direction run at ``i``."""
+        path = self.plan.path
+        d = path.direction
+        k = np.nonzero(d[i:] != d[i])[0]
+        j = i + int(k[0]) - 1 if k.size else len(path) - 1
+        return j, min(float(path.s[j]), self.plan.connection_s)
+
+    def _pass_cusp(self, ego: VehicleState) -> None:
+        """Stopped at a cusp inside the connection manoeuvre: localise on the next run from now on.
+
+        (Without this the car kept the first run's direction: on a connection that starts with
+        0.8 m forward and then reverses it drove on past the cusp and never reversed.)
+        """
+        i = min(self.path_index, len(self.plan.path) - 1)
+        j, s_end = self._run_end(i)
+        cs = self.plan.connection_s
+        if s_end < cs - 1e-6 and abs(ego.v) < self.cfg.v_stopped \
+                and s_end - self.s_ego <= self.cfg.connection_end_distance + 0.5:
+            self._floor_index = min(j + 1, len(self.plan.path) - 1)
+            self.path_index = self._floor_index
+            self.s_ego = float(self.plan.path.s[self.path_index])
+
     def _mpc_hint(self) -> int | None:
-        if self._floor_index <= 0 or self.mode is Mode.PATH_RECOMPUTATION:
+        if self._floor_index <= 0 or (self.mode is Mode.PATH_RECOMPUTATION and not self._plan_received):
             return None
         return min(max(self.path_index, self._floor_index + 4), len(self.plan.path) - 1)
 

@@ -40,6 +40,7 @@ REVERSE_FACTOR = 2.0  # a metre driven backwards costs this many forward metres
 CUSP_COST = 5.0  # m-equivalent per change of direction
 OFF_GRAPH_FACTOR = 1.5  # a manoeuvre off the lane graph costs more than the same length along lanes
 CONNECTION_RADIUS_FACTOR = 1.2  # connection manoeuvres turn on this multiple of r_min
+MIN_RUN = 2.0  # m; shortest stretch between cusps of a manoeuvre (a 0.8 m nudge was never driven cleanly)
 CONNECTION_LEAD = 4.0  # m of straight driving between a connection manoeuvre and a turn of the route
 
 
@@ -196,7 +197,7 @@ class GlobalPlanner:
             lead = CONNECTION_LEAD if nxt >= 0 and self.graph.arc(int(m), nxt).kind != "straight" else 0.0
             start_goal = Pose(*goal.to_world(-lead, 0.0), goal.theta) if lead > 0.0 else goal
             for curve in self._connection_curves(pose, start_goal, r):
-                if curve.length + lead > radius:
+                if curve.length + lead > radius or _shortest_run(curve) < MIN_RUN:
                     continue
                 man = OFF_GRAPH_FACTOR * self._manoeuvre_cost(curve) + lead
                 total = man + float(to_go[m])
@@ -255,6 +256,20 @@ class GlobalPlanner:
             if np.any(np.hypot(path.x - avoid_xy[0], path.y - avoid_xy[1]) < reach):
                 return False
         return True
+
+
+def _shortest_run(curve: CurvePath) -> float:
+    """Length (m) of the shortest stretch driven in one direction, when the curve has a cusp; else inf."""
+    runs: list[float] = []
+    last = 0
+    for seg in curve.segments:
+        if seg.length <= 1e-9:
+            continue
+        if seg.direction != last:
+            runs.append(0.0)
+            last = seg.direction
+        runs[-1] += seg.length
+    return min(runs) if len(runs) > 1 else math.inf
 
 
 def _straight(start: Pose, length: float, spacing: float) -> Path:
