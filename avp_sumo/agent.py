@@ -6,11 +6,22 @@ MPC. Each :meth:`AvpAgent.step` takes the world snapshot at time t and
 advances the vehicle's model state by Ts; the orchestrator then writes that
 state to SUMO.
 
-"Parked" (issue: co-simulation) means stopped at the chosen bay's proximity
-pose on the aisle within 0.3 m and 5°. The final manoeuvre into the bay
-belongs to the Parking Planner, which the paper leaves out of scope; until it
-exists the vehicle is then placed in the bay instantly, as SUMO itself parks
-its cars, and ``parked_in`` says ``"proximity"``.
+Stopped at the chosen bay's proximity pose on the aisle (within 0.3 m and 5°)
+the vehicle enters the *parking* phase: the Parking Planner
+(:mod:`avp_sumo.planning.parking`) plans the manoeuvre into the bay against the
+parked cars around it and the MPC tracks it in the parking mode; at its end
+``parked_in`` is ``"bay"``. With ``ParkingConfig.enabled = False`` (or when no
+manoeuvre exists into any assigned bay) the old behaviour remains: placed in
+the bay instantly, as SUMO parks its cars, ``parked_in = "proximity"``. When
+the manoeuvre into a bay fails, that bay is dropped and the Global Planner
+connects to the next assigned one (event ``parking_failed``).
+
+Summon (:meth:`AvpAgent.request_pickup`, or the vehicle param
+``avp.pickup_at``): the parked vehicle leaves its bay (the reverse of a
+parking manoeuvre, to the bay's proximity pose), the Global Planner routes it
+from there to the pick-up node (:attr:`AvpAgent.pickup_node`) with the normal
+behavioural logic (jams, precedence, re-planning) and it stops there
+(``picked_up``).
 """
 
 from __future__ import annotations
@@ -19,15 +30,27 @@ import math
 import time as _time
 from collections import Counter
 
+import numpy as np
+
 from avp_sumo.behaviour.fsm import BehaviourLogic, Mode
 from avp_sumo.config import AvpConfig
-from avp_sumo.control.interface import VehicleState
+from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
 from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller
 from avp_sumo.geometry import Pose, wrap_angle
-from avp_sumo.infrastructure.v2i import V2IMessage
-from avp_sumo.metrics import AgentMetrics
+from avp_sumo.infrastructure.v2i import Bay, V2IMessage
+from avp_sumo.metrics import AgentMetrics, clearances, footprint
 from avp_sumo.planning.global_planner import GlobalPlanner
+from avp_sumo.planning.parking import (
+    ParkingFailure,
+    ParkingManoeuvre,
+    ParkingScene,
+    ParkingTracker,
+    bay_pose_error,
+    footprints_hit,
+    plan_parking,
+    plan_unpark,
+)
 from avp_sumo.planning.plan import Plan, Unreachable
 from avp_sumo.world import WorldSnapshot
 
@@ -70,6 +93,23 @@ class AvpAgent:
         self._failed_at: tuple[float, float, float] | None = None  # time, jam x, y of the last failure
         self.last_mode = Mode.NOMINAL
         self.last_decision = None
+        # parking / summon (see the module docstring)
+        self.phase = "driving"  # driving | parking | parked | unparking | to_pickup | picked_up
+        self.tracker: ParkingTracker | None = None
+        self.manoeuvre: ParkingManoeuvre | None = None
+        self.parking_failures: list[dict[str, object]] = []
+        self.park_error: tuple[float, float, float] | None = None
+        self._man_steps = 0
+        self._man_t0 = 0.0
+        self.pickup_at: float | None = None  # requested pick-up time (s of simulation time)
+        self.pickup_requested_t: float | None = None
+        self.picked_up = False
+        self.time_picked_up: float | None = None
+        self.left_bay: str | None = None  # set when the vehicle has left its bay (the infrastructure is told)
+        self.left_notified = False
+        self._parked_bay: Bay | None = None
+        self._pickup_node = -1
+        self._held = 0.0
         self.last_clearance = float("inf")  # m to the nearest other footprint (set by the orchestrator)
 
     @property
@@ -85,7 +125,11 @@ class AvpAgent:
     def step(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
         """Sense, decide, (re)plan, control and integrate over Ts; returns events."""
         events: list[dict[str, object]] = []
+        if self.phase in ("parking", "unparking"):
+            return self._step_manoeuvre(t, world)
         if self.parked:
+            if self.pickup_at is not None and t + 1e-9 >= self.pickup_at and self.phase == "parked":
+                return self._start_summon(t, world)
             return events
         c0 = _time.perf_counter()
         dec = self.behaviour.step(t, self.state, world)
@@ -142,9 +186,15 @@ class AvpAgent:
         self.state = new
         self._tick("model", c3)
         if self._at_proximity():
-            self._park(t + self.cfg.mpc.ts)
-            events.append({"event": "parked", "bay": self.plan.bay.id, "parked_in": self.parked_in,
-                           "time_to_park_s": round(self.time_parked - self.t0, 2)})  # type: ignore[operator]
+            t1 = t + self.cfg.mpc.ts
+            if self.phase == "to_pickup":
+                events += self._arrive_pickup(t1)
+            elif self.cfg.parking.enabled:
+                events += self._begin_parking(t1, world)
+            else:
+                self._park(t1)
+                events.append({"event": "parked", "bay": self.plan.bay.id, "parked_in": self.parked_in,
+                               "time_to_park_s": round(self.time_parked - self.t0, 2)})  # type: ignore[operator]
         return events
 
     def _at_proximity(self) -> bool:
@@ -153,16 +203,304 @@ class AvpAgent:
         return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
                 and abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL and abs(s.v) <= PARK_SPEED_TOL)
 
-    def _park(self, t: float) -> None:
+    def _park(self, t: float, in_bay: bool = False) -> None:
         self.parked = True
-        self.done = True
-        self.parked_in = "proximity"
+        self.done = self.pickup_at is None
+        self.phase = "parked"
         self.time_parked = t
         self.status = "parked"
         b = self.plan.bay
+        self._parked_bay = b
+        if in_bay:
+            self.parked_in = "bay"
+            s = self.state
+            self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
+            return
+        self.parked_in = "proximity"
         # instant placement in the bay (as SUMO parks): rear axle so the footprint centre is the bay centre
         rc = self.cfg.vehicle.rear_to_centre
         self.state = VehicleState(b.x - rc * math.cos(b.heading), b.y - rc * math.sin(b.heading), b.heading)
+
+    # -- parking phase ----------------------------------------------------------------------
+    def parking_scene(self, bay: Bay, world: WorldSnapshot) -> ParkingScene:
+        """The bay's surroundings: parked cars within ``scene_radius`` of the bay centre; the aisle
+        from the bay line across both lanes (the access node lies on the near lane's centre line)."""
+        pc = self.cfg.parking
+        acc = self.msg.waypoints[bay.access_node]
+        ex = bay.x - 0.5 * bay.length * math.cos(bay.heading)
+        ey = bay.y - 0.5 * bay.length * math.sin(bay.heading)
+        d_lane = abs((ex - acc.x) * math.cos(bay.heading) + (ey - acc.y) * math.sin(bay.heading))
+        aisle = d_lane + 1.5 * self.msg.lane_width
+        obs = []
+        for i in range(len(world)):
+            if not world.parked[i] and abs(world.speed[i]) > pc.v_stopped:
+                continue
+            if math.hypot(world.x[i] - bay.x, world.y[i] - bay.y) > pc.scene_radius:
+                continue
+            obs.append(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]),
+                                float(world.length[i]), float(world.width[i])))
+        return ParkingScene(bay, aisle, tuple(obs))
+
+    def _begin_parking(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
+        """At the proximity pose: plan the manoeuvre into the bay; on failure try the next bay."""
+        bay = self.plan.bay
+        scene = self.parking_scene(bay, world)
+        start = Pose(self.state.x, self.state.y, self.state.theta)
+        m = plan_parking(start, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
+        if isinstance(m, ParkingFailure):
+            return self._parking_failed(t, bay, m.reason, start)
+        self.manoeuvre = m
+        self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
+        self.phase = "parking"
+        self.status = "parking"
+        self._man_steps = 0
+        self._man_t0 = t
+        self.controller.reset()
+        return [{"event": "parking_manoeuvre", "bay": bay.id, "direction": m.direction, "method": m.method,
+                 "cusps": m.cusps, "length_m": round(m.curve.length, 2), "word": m.curve.word,
+                 "plan_ms": round(m.plan_time_s * 1e3, 2), "neighbours": len(scene.obstacles)}]
+
+    def _parking_failed(self, t: float, bay: Bay, reason: str, pose: Pose) -> list[dict[str, object]]:
+        self.parking_failures.append({"t": round(t, 2), "bay": bay.id, "reason": reason})
+        ev: dict[str, object] = {"event": "parking_failed", "bay": bay.id, "reason": reason}
+        self.planner.excluded_bays.add(bay.id)
+        res = self.planner.connect(pose)
+        if isinstance(res, Unreachable):
+            # no other bay: stop here (placed in the bay as before, reported as such)
+            ev["next_bay"] = None
+            self._park(t)
+            return [ev, {"event": "parked", "bay": self.plan.bay.id, "parked_in": self.parked_in,
+                         "time_to_park_s": round(t - self.t0, 2)}]
+        self.plan = res
+        self.behaviour.set_plan(res, t)
+        self.route_dirty = True
+        self.metrics.replans += 1
+        self.controller.reset()
+        ev["next_bay"] = res.bay.id
+        return [ev]
+
+    def _moving_too_close(self, world: WorldSnapshot) -> bool:
+        """A moving vehicle within ``hold_clearance`` of the ego: the manoeuvre waits."""
+        pc = self.cfg.parking
+        s = self.state
+        mv = np.nonzero((np.abs(world.speed) > pc.v_stopped) & ~world.parked
+                        & (np.abs(world.x - s.x) < 12.0) & (np.abs(world.y - s.y) < 12.0))[0]
+        if len(mv) == 0:
+            return False
+        d = clearances(footprint(s.x, s.y, s.theta, self.cfg.vehicle), world.x[mv], world.y[mv],
+                       world.heading[mv], world.length[mv], world.width[mv])
+        return bool(d.min() < pc.hold_clearance)
+
+    def _path_blocked(self, world: WorldSnapshot) -> bool:
+        """Another vehicle (one that arrived after planning, e.g. stopped in the aisle) stands on the
+        next ``block_lookahead`` m of the current manoeuvre segment."""
+        tr = self.tracker
+        assert tr is not None
+        pc = self.cfg.parking
+        seg = tr.segment
+        i0 = tr._hint or 0
+        i1 = min(len(seg), i0 + 1 + int(pc.block_lookahead / pc.spacing))
+        s = self.state
+        near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0))[0]
+        if len(near) == 0:
+            return False
+        obs = tuple(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]), float(world.length[i]),
+                             float(world.width[i])) for i in near)
+        step = max(1, int(0.3 / pc.spacing))
+        return bool(footprints_hit(seg.x[i0:i1:step], seg.y[i0:i1:step], seg.heading[i0:i1:step], obs,
+                                   self.cfg.vehicle, pc.block_margin).any())
+
+    def _replan_manoeuvre(self, t: float, world: WorldSnapshot) -> dict[str, object] | None:
+        """Held too long by a blocker: plan the manoeuvre again from here around everything standing."""
+        bay = self.plan.bay
+        scene = self.parking_scene(bay, world)
+        here = Pose(self.state.x, self.state.y, self.state.theta)
+        m = plan_parking(here, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
+        if isinstance(m, ParkingFailure):
+            return {"event": "parking_held", "bay": bay.id, "reason": m.reason}
+        self.manoeuvre = m
+        self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
+        self.controller.reset()
+        return {"event": "parking_replanned", "bay": bay.id, "direction": m.direction, "cusps": m.cusps,
+                "length_m": round(m.curve.length, 2), "plan_ms": round(m.plan_time_s * 1e3, 2)}
+
+    def _step_manoeuvre(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
+        """One MPC step of the parking (into the bay) or unparking (out of it) manoeuvre."""
+        tr = self.tracker
+        assert tr is not None
+        pc = self.cfg.parking
+        c0 = _time.perf_counter()
+        ref = tr.reference(self.state)
+        events: list[dict[str, object]] = []
+        if tr.done:
+            return self._end_manoeuvre(t)
+        if tr.switched:
+            self.controller.reset()
+        blocked = self._moving_too_close(world) or self._path_blocked(world)
+        if blocked:
+            ref = MpcReference(path=ref.path, weights=ref.weights, v_des=0.0, lane_width=ref.lane_width,
+                               target=None, path_index=ref.path_index)
+            self._held += self.cfg.mpc.ts
+            if (self.phase == "parking" and self._held >= pc.replan_after and abs(self.state.v) <= pc.v_stopped):
+                self._held = 0.0
+                ev = self._replan_manoeuvre(t, world)
+                if ev is not None:
+                    return [ev]
+        else:
+            self._held = 0.0
+        c1 = self._tick("plan", c0)
+        res_c = self.controller.step(self.state, ref)
+        c2 = self._tick("mpc", c1)
+        new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
+        new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
+        p = ref.path
+        i = p.project(new.x, new.y, ref.path_index)
+        lat = -(new.x - p.x[i]) * math.sin(p.heading[i]) + (new.y - p.y[i]) * math.cos(p.heading[i])
+        self.metrics.record(t + self.cfg.mpc.ts, new.x, new.y, new.theta, new.v, res_c.a, new.delta,
+                            res_c.w_delta, self.state.a, self.phase, None, self.plan.bay.id, ref.v_des,
+                            float(p.s[i]), float(lat), self.metrics.min_clearance, res_c.solve_time_s * 1e3,
+                            res_c.fallback)
+        self.modes_time[self.phase] += 1
+        self.state = new
+        self._tick("model", c2)
+        self._man_steps += 1
+        if self._man_steps * self.cfg.mpc.ts > pc.max_manoeuvre_time:
+            events += self._manoeuvre_timeout(t + self.cfg.mpc.ts)
+        return events
+
+    def _manoeuvre_timeout(self, t: float) -> list[dict[str, object]]:
+        reason = f"manoeuvre not completed within {self.cfg.parking.max_manoeuvre_time:g} s"
+        self.tracker = None
+        if self.phase == "parking":
+            # stop where it is: report, and count it as parked at the proximity (not in the bay)
+            self.phase = "driving"
+            self.parking_failures.append({"t": round(t, 2), "bay": self.plan.bay.id, "reason": reason})
+            self.parked = True
+            self.done = self.pickup_at is None
+            self.parked_in = "manoeuvre_timeout"
+            self.time_parked = t
+            self.status = "parked"
+            self.phase = "parked"
+            self._parked_bay = self.plan.bay
+            return [{"event": "parking_failed", "bay": self.plan.bay.id, "reason": reason, "next_bay": None}]
+        self.phase = "parked"
+        self.status = "summon_failed"
+        self.done = True
+        return [{"event": "summon_failed", "bay": self.plan.bay.id, "reason": reason}]
+
+    def _end_manoeuvre(self, t: float) -> list[dict[str, object]]:
+        self.tracker = None
+        s = self.state
+        self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
+        if self.phase == "parking":
+            b = self.plan.bay
+            self.park_error = bay_pose_error(s.x, s.y, s.theta, b, self.cfg.vehicle)
+            self._park(t, in_bay=True)
+            lat, lon, dh = self.park_error
+            return [{"event": "parked", "bay": b.id, "parked_in": self.parked_in,
+                     "time_to_park_s": round(t - self.t0, 2), "manoeuvre_s": round(t - self._man_t0, 2),
+                     "lateral_m": round(lat, 3), "longitudinal_m": round(lon, 3),
+                     "heading_deg": round(math.degrees(dh), 2)}]
+        # out of the bay, on the aisle: drive to the pick-up point
+        self.phase = "to_pickup"
+        self.status = "to_pickup"
+        self.behaviour.set_plan(self.plan, t)
+        self.controller.reset()
+        return [{"event": "left_bay", "bay": self.left_bay}]
+
+    # -- summon -------------------------------------------------------------------------
+    def request_pickup(self, t: float) -> None:
+        """Summon the vehicle at time ``t`` (s): it leaves its bay once parked (or right away)."""
+        self.pickup_at = t if self.pickup_at is None else min(self.pickup_at, t)
+        if self.parked and self.phase == "parked":
+            self.done = False
+
+    @property
+    def pickup_node(self) -> int:
+        """The waypoint where the vehicle is handed back.
+
+        The V2I message's ``pickup_node`` when it has one; else the node nearest to the drop-off
+        that can be reached from the bay's access node (the drop-off itself when reachable; on a
+        lot whose entry lane leads only inwards that is the exit lane beside it).
+        """
+        if self.msg.pickup_node >= 0:
+            return self.msg.pickup_node
+        from scipy.sparse.csgraph import dijkstra
+
+        b = self._parked_bay or self.plan.bay
+        dist = dijkstra(self.planner.graph.csr(self.planner.blocked), directed=True, indices=b.access_node)
+        d = self.msg.drop_off
+        best, best_d = -1, math.inf
+        for w in self.msg.waypoints:
+            if not math.isfinite(dist[w.id]) or w.id == b.access_node:
+                continue
+            e = math.hypot(w.x - d.x, w.y - d.y)
+            if e < best_d - 1e-9:
+                best, best_d = w.id, e
+        return best
+
+    def _start_summon(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
+        """Leave the bay: plan the way out (to the proximity pose) and the route to the pick-up."""
+        self.pickup_requested_t = t
+        bay = self._parked_bay or self.plan.bay
+        pk = self._pickup_node = self.pickup_node
+        ev0: dict[str, object] = {"event": "summon", "bay": bay.id, "pickup_node": pk}
+        w = self.msg.waypoints
+        fail = None
+        if pk < 0:
+            fail = "no pick-up node reachable from the bay"
+        else:
+            pkw = w[pk]
+            target = Bay("pickup", pkw.x, pkw.y, pkw.heading, self.msg.bay_width, self.msg.bay_length, pk)
+            route = self.planner.plan(start_node=bay.access_node, bays=(target,))
+            if isinstance(route, Unreachable):
+                fail = route.reason
+        if fail is not None:
+            self.status = "summon_failed"
+            self.done = True
+            return [ev0, {"event": "summon_failed", "bay": bay.id, "reason": fail}]
+        assert isinstance(route, Plan)
+        here = Pose(self.state.x, self.state.y, self.state.theta)
+        if self.parked_in == "bay":
+            scene = self.parking_scene(bay, world)
+            m = plan_unpark(here, w[bay.access_node].pose, scene, self.cfg.vehicle, self.cfg.parking)
+            if isinstance(m, ParkingFailure):
+                self.status = "summon_failed"
+                self.done = True
+                return [ev0, {"event": "summon_failed", "bay": bay.id, "reason": m.reason}]
+            self.manoeuvre = m
+            self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
+            self.phase = "unparking"
+            ev0.update({"direction": m.direction, "cusps": m.cusps, "length_m": round(m.curve.length, 2),
+                        "plan_ms": round(m.plan_time_s * 1e3, 2)})
+        else:
+            # placed in the bay instantly: leave it the same way, to the proximity pose
+            a = w[bay.access_node]
+            self.state = VehicleState(a.x, a.y, a.heading)
+            self.phase = "to_pickup"
+        self.status = "unparking" if self.phase == "unparking" else "to_pickup"
+        self.parked = False
+        self.done = False
+        self.left_bay = bay.id
+        self.plan = route
+        self.behaviour.set_plan(route, t)
+        self.route_dirty = True
+        self._man_steps = 0
+        self._man_t0 = t
+        self.controller.reset()
+        return [ev0]
+
+    def _arrive_pickup(self, t: float) -> list[dict[str, object]]:
+        self.picked_up = True
+        self.time_picked_up = t
+        self.phase = "picked_up"
+        self.status = "picked_up"
+        self.done = True
+        self.parked = False
+        s = self.state
+        self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
+        req = self.pickup_requested_t if self.pickup_requested_t is not None else t
+        return [{"event": "picked_up", "node": self._pickup_node, "time_to_pickup_s": round(t - req, 2)}]
 
     # -- results ----------------------------------------------------------------------------
     def summary(self) -> dict[str, object]:
@@ -174,15 +512,31 @@ class AvpAgent:
             "id": self.id,
             "assigned_bays": [b.id for b in self.msg.bays],
             "first_bay": self.first_bay,
-            "parked": self.parked,
+            "parked": self.time_parked is not None,
             "parked_in": self.parked_in or None,
-            "bay": self.plan.bay.id if self.parked else None,
+            "bay": (self._parked_bay.id if self._parked_bay is not None else None) if self.parked or self.picked_up
+            else None,
             "target_bay": self.plan.bay.id,
             "status": self.status,
             "time_to_park_s": None if self.time_parked is None else round(self.time_parked - self.t0, 2),
             "replans": self.metrics.replans,
+            "parking": None if self.manoeuvre is None and not self.parking_failures else {
+                "failures": self.parking_failures,
+                "pose_error": None if self.park_error is None else {
+                    "lateral_m": round(self.park_error[0], 3), "longitudinal_m": round(self.park_error[1], 3),
+                    "heading_deg": round(math.degrees(self.park_error[2]), 2)},
+            },
+            "picked_up": self.picked_up,
+            "time_to_pickup_s": (None if self.time_picked_up is None or self.pickup_requested_t is None
+                                 else round(self.time_picked_up - self.pickup_requested_t, 2)),
             "jams": [[round(x, 2), round(y, 2)] for x, y in self.jams],
             "modes_visited": visited,
             "transitions": tr,
             **m,
         }
+
+
+def bay_mode(msg: V2IMessage, bay: Bay, cfg: AvpConfig) -> str:
+    """Forward-in, reverse-in or automatic for ``bay``: the bay's own ``avp.parking`` choice when the
+    message carries one (``Bay.parking``), else ``ParkingConfig.mode``."""
+    return bay.parking if bay.parking in ("forward", "reverse", "auto") else cfg.parking.mode

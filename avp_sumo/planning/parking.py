@@ -51,7 +51,7 @@ from avp_sumo.planning.path import Path
 from avp_sumo.planning.reeds_shepp import reeds_shepp_all
 
 __all__ = ["ParkingFailure", "ParkingManoeuvre", "ParkingScene", "ParkingTracker", "bay_goal",
-           "bay_pose_error", "plan_parking", "plan_unpark", "proximity_pose"]
+           "bay_pose_error", "footprints_hit", "plan_parking", "plan_unpark", "proximity_pose"]
 
 Direction = Literal["forward", "reverse"]
 
@@ -213,6 +213,18 @@ class _Checker:
             d = np.hypot(self.ox - cx, self.oy - cy)
             return f"a parked car at ({self.ox[int(np.argmin(d))]:.1f}, {self.oy[int(np.argmin(d))]:.1f})"
         return "nothing"
+
+
+def footprints_hit(x: np.ndarray, y: np.ndarray, th: np.ndarray, obstacles: tuple[Obstacle, ...],
+                   vehicle: VehicleConfig, margin: float) -> np.ndarray:
+    """Bool per rear-axle pose: the footprint inflated by ``margin`` (m) touches one of ``obstacles``
+    (no walls). For checks at run time, e.g. the rest of a manoeuvre against cars that arrived."""
+    if not obstacles:
+        return np.zeros(len(x), dtype=bool)
+    b = Bay("", 0.0, 0.0, 0.0, 1.0, 1e6, 0)
+    chk = _Checker(ParkingScene(b, 1e6, obstacles), vehicle, margin, 0.0)
+    chk.u_lo, chk.u_hi = -math.inf, math.inf
+    return chk.hits(np.asarray(x, dtype=float), np.asarray(y, dtype=float), np.asarray(th, dtype=float))
 
 
 # ------------------------------------------------------------------------------------------ curves

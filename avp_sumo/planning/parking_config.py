@@ -31,6 +31,7 @@ class ParkingConfig:
     row up to the aisle's far side, used when the caller gives none.
     """
 
+    enabled: bool = True  # False: the vehicle is placed in the bay at the proximity pose (no manoeuvre)
     mode: str = "auto"
     max_cusps: int = 4
     margin: float = 0.2
@@ -58,6 +59,12 @@ class ParkingConfig:
     presteer_tol_deg: float = 3.0  # steer at standstill until this close to the segment's steering
     lane_width: float = 4.0  # m passed to the MPC's lane potential while parking
     weights: ModeWeights = field(default_factory=_parking_weights)
+    scene_radius: float = 12.0  # m; parked cars this close to the bay centre are the planner's obstacles
+    hold_clearance: float = 1.0  # m; the manoeuvre waits while a moving vehicle is closer than this
+    block_lookahead: float = 3.0  # m of the current segment checked against newly arrived vehicles
+    block_margin: float = 0.15  # m; margin of that check
+    replan_after: float = 3.0  # s held by a blocker before the manoeuvre is planned again from there
+    max_manoeuvre_time: float = 180.0  # s; a manoeuvre not done by then is abandoned (reported)
     # final-pose tolerances relative to the bay's centre line (issue: parking)
     tol_lateral: float = 0.2
     tol_longitudinal: float = 0.3
@@ -89,6 +96,12 @@ class ParkingConfig:
         check_range(self, "v_stopped", 0.001, 1.0)
         check_range(self, "presteer_tol_deg", 0.1, 45.0)
         check_range(self, "lane_width", 1.0, 10.0)
+        check_range(self, "scene_radius", 1.0, 100.0)
+        check_range(self, "hold_clearance", 0.0, 10.0)
+        check_range(self, "max_manoeuvre_time", 1.0, 3600.0)
+        check_range(self, "block_lookahead", 0.0, 20.0)
+        check_range(self, "block_margin", 0.0, 2.0)
+        check_range(self, "replan_after", 0.5, 600.0)
         check_range(self, "tol_lateral", 0.01, 2.0)
         check_range(self, "tol_longitudinal", 0.01, 2.0)
         check_range(self, "tol_heading_deg", 0.1, 45.0)

@@ -336,6 +336,17 @@ class SumoBridge:
             pass
 
 
+    def notify_left(self, vid: str, bay_id: str) -> None:
+        """Tell the infrastructure (SUMO params) that ``vid`` has left ``bay_id`` (summoned)."""
+        area, _, idx = bay_id.rpartition(":")
+        self.conn.vehicle.setParameter(vid, "avp.parked", "")
+        self.conn.vehicle.setParameter(vid, "avp.left", bay_id)
+        try:
+            self.conn.parkingarea.setParameter(area, f"avp.space.{idx}", "")
+        except Exception:  # older SUMO: parkingarea params not writable
+            pass
+
+
 def occupied_spaces(front_xy: np.ndarray, spaces: dict[str, tuple[float, float]], tol: float = 0.5) -> set[str]:
     """Bay ids whose SUMO space position (front bumper) has a parked car within ``tol`` m."""
     if len(front_xy) == 0 or not spaces:

@@ -141,6 +141,12 @@ class Orchestrator:
             self.failed[vid] = str(exc)
             self.emit("avp_rejected", vehicle=vid, reason=str(exc))
             return
+        pickup = self.scenario.vehicles[vid].params.get("avp.pickup_at") if vid in self.scenario.vehicles else None
+        if pickup:
+            try:
+                agent.request_pickup(float(pickup))
+            except ValueError:
+                self.emit("avp_warning", vehicle=vid, reason=f"avp.pickup_at {pickup!r} is not a time in s")
         self.agents[vid] = agent
         self.bridge.take_over(vid)
         self.emit("avp_taken_over", vehicle=vid, assigned_bays=[b.id for b in msg.bays], bay=agent.plan.bay.id)
@@ -158,6 +164,9 @@ class Orchestrator:
             if ag.parked and not ag.notified:
                 self.bridge.notify_parked(vid, ag.bay_id, ag.parked_in)
                 ag.notified = True
+            if ag.left_bay is not None and not ag.left_notified:
+                self.bridge.notify_left(vid, ag.left_bay)
+                ag.left_notified = True
 
     def _safety(self, world: Any) -> None:
         if not self.agents or len(world) == 0:

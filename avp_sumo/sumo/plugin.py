@@ -64,6 +64,17 @@ class AvpHandle:
         done = {v for v, a in self.agents.items() if a.done} | set(self.orchestrator.failed)
         return bool(ids) and ids <= done
 
+    def request_pickup(self, vehicle_id: str, at: float | None = None) -> None:
+        """Summon ``vehicle_id`` at simulation time ``at`` (s; default now): it leaves its bay
+        (once parked) and drives to the pick-up point. Raises KeyError for an unknown AVP id."""
+        t = float(self.conn.simulation.getTime()) if at is None else float(at)
+        self.orchestrator.agents[vehicle_id].request_pickup(t)
+
+    def all_picked_up(self) -> bool:
+        """True once every summoned AVP has reached its pick-up point (and there was one)."""
+        asked = [a for a in self.agents.values() if a.pickup_at is not None]
+        return bool(asked) and all(a.picked_up or a.status == "summon_failed" for a in asked)
+
     @property
     def events(self) -> list[dict[str, object]]:
         return self.orchestrator.events
