@@ -55,8 +55,6 @@ class Bay:
     ``width`` across, ``length`` along ``heading`` (m). ``access_node`` is the
     id of the waypoint on the adjacent aisle lane from which the bay is entered
     (the parking proximity point). ``id`` is ``"parkingAreaId:spaceIndex"``.
-    ``parking``: how to enter it, ``"forward"``, ``"reverse"`` or ``"auto"``; ``""`` (default)
-    leaves the choice to the vehicle's ParkingConfig.mode.
     """
 
     id: str
@@ -66,7 +64,6 @@ class Bay:
     width: float
     length: float
     access_node: int
-    parking: str = ""
 
     @property
     def pose(self) -> Pose:
@@ -85,20 +82,33 @@ class V2IMessage:
     four_way: tuple[int, ...]  # ids of waypoints that belong to 4-way intersections
     bays: tuple[Bay, ...]  # the assigned bays, in the infrastructure's order
     drop_off_node: int  # the waypoint where the vehicle is handed over
-    pickup_node: int = -1  # the waypoint where it is handed back when summoned; -1: the vehicle chooses
 
     def __post_init__(self) -> None:
         n = len(self.waypoints)
+        for name in ("lane_width", "bay_width", "bay_length"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ScenarioError(f"V2I message: {name} must be a positive number (m), got {v!r}")
         for i, w in enumerate(self.waypoints):
             if w.id != i:
                 raise ScenarioError(f"V2I message: waypoint at index {i} has id {w.id}")
+            if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (w.x, w.y, w.heading)):
+                raise ScenarioError(f"V2I message: waypoint {i} has a non-finite position or heading")
+        for i in self.four_way:
+            if not 0 <= i < n:
+                raise ScenarioError(f"V2I message: 4-way list names unknown waypoint {i}")
+        seen: set[str] = set()
         for b in self.bays:
             if not 0 <= b.access_node < n:
                 raise ScenarioError(f"V2I message: bay {b.id} names unknown access node {b.access_node}")
+            if b.id in seen:
+                raise ScenarioError(f"V2I message: bay {b.id} is listed twice")
+            seen.add(b.id)
+            if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (b.x, b.y, b.heading)) \
+                    or not (b.width > 0 and b.length > 0):
+                raise ScenarioError(f"V2I message: bay {b.id} has a non-finite pose or a non-positive size")
         if not 0 <= self.drop_off_node < n:
             raise ScenarioError(f"V2I message: unknown drop-off node {self.drop_off_node}")
-        if not -1 <= self.pickup_node < n:
-            raise ScenarioError(f"V2I message: unknown pick-up node {self.pickup_node}")
         if not self.bays:
             raise ScenarioError(f"V2I message for vehicle {self.vehicle_id!r} has no assigned bay")
 
@@ -131,11 +141,10 @@ class V2IMessage:
                 lane_width=float(d["lane_width"]),
                 bay_width=float(d["bay_width"]),
                 bay_length=float(d["bay_length"]),
-                waypoints=tuple(Waypoint(**w) for w in d["waypoints"]),
-                four_way=tuple(int(i) for i in d["four_way"]),
-                bays=tuple(Bay(**b) for b in d["bays"]),
+                waypoints=tuple(_waypoint(w) for w in d["waypoints"]),
+                four_way=tuple(_int(i, "four_way") for i in d["four_way"]),
+                bays=tuple(_bay(b) for b in d["bays"]),
                 drop_off_node=int(d["drop_off_node"]),
-                pickup_node=int(d.get("pickup_node", -1)),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ScenarioError(f"malformed V2I message: {exc}") from None
@@ -146,6 +155,45 @@ class V2IMessage:
             return V2IMessage.from_dict(json.loads(text))
         except json.JSONDecodeError as exc:
             raise ScenarioError(f"malformed V2I message JSON: {exc}") from None
+
+
+def _int(v: Any, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError(f"{what} must be an integer, got {v!r}")
+    return v
+
+
+def _float(v: Any, what: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"{what} must be a number, got {v!r}")
+    return float(v)
+
+
+def _flag(v: Any, what: str) -> bool:
+    if not isinstance(v, bool):
+        raise ValueError(f"{what} must be true or false, got {v!r}")
+    return v
+
+
+def _waypoint(w: dict[str, Any]) -> Waypoint:
+    w = dict(w)  # unknown keys fail in the constructor (TypeError)
+    w["id"] = _int(w["id"], "waypoint id")
+    for k in ("x", "y", "heading"):
+        w[k] = _float(w[k], f"waypoint {k}")
+    for k in ("stop", "perimeter"):
+        if k in w:
+            w[k] = _flag(w[k], f"waypoint {k}")
+    return Waypoint(**w)
+
+
+def _bay(b: dict[str, Any]) -> Bay:
+    b = dict(b)
+    if not isinstance(b["id"], str):
+        raise ValueError(f"bay id must be a string, got {b['id']!r}")
+    for k in ("x", "y", "heading", "width", "length"):
+        b[k] = _float(b[k], f"bay {k}")
+    b["access_node"] = _int(b["access_node"], "bay access_node")
+    return Bay(**b)
 
 
 def heading_difference(a: float, b: float) -> float:
