@@ -170,8 +170,11 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
         raise ScenarioError(f"cannot read net {net_file}: {exc}") from None
     bays: dict[str, BayInfo] = {}
     areas: dict[str, tuple[BayInfo, ...]] = {}
+    vtypes: dict[str, dict[str, str]] = {}
     for add in adds:
         root = _read_xml(add, "additional file")
+        for vt in root.iter("vType"):  # SUMO also takes vTypes from additional files
+            vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
         for pa in root.iter("parkingArea"):
             for b in _area_bays(net, pa, add):
                 bays[b.id] = b
@@ -179,7 +182,6 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
             areas[aid] = tuple(b for b in bays.values() if b.area == aid)
     if not areas or not bays:
         raise ScenarioError(f"scenario {sumocfg or net_file} has no parkingArea with bays")
-    vtypes: dict[str, dict[str, str]] = {}
     vehicles: dict[str, VehicleInfo] = {}
     named_routes: dict[str, list[str]] = {}
     for rf in routes:
@@ -189,7 +191,9 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
         for r in root.iter("route"):
             if r.get("id"):
                 named_routes[r.get("id", "")] = r.get("edges", "").split()
-        for v in root.iter("vehicle"):
+        for v in root:
+            if v.tag not in ("vehicle", "trip"):
+                continue
             info = _vehicle_info(v, vtypes, named_routes, rf, net, areas)
             vehicles[info.id] = info
     sc = Scenario(sumocfg or net_file, net_file, adds, routes, net, bays, areas, vehicles, vtypes)
@@ -212,6 +216,7 @@ def _area_bays(net: object, pa: ET.Element, add: Path) -> list[BayInfo]:
         start = float(pa.get("startPos", "0") or 0)
         end = float(pa.get("endPos", str(lane.getLength())) or lane.getLength())
         capacity = int(pa.get("roadsideCapacity", "0") or 0)
+        on_road = (pa.get("onRoad", "false") or "false").lower() in ("true", "1", "yes", "on", "x")
     except ValueError as exc:
         raise ScenarioError(f"{add}: parkingArea {aid!r} has a non-numeric attribute ({exc})") from None
     if start < 0:
@@ -223,7 +228,7 @@ def _area_bays(net: object, pa: ET.Element, add: Path) -> list[BayInfo]:
     out: list[BayInfo] = []
     default_len = length if length > 0 else ((end - start) / capacity if capacity > 0 else 7.5)
     if capacity > 0:
-        out.extend(_roadside_bays(aid, lane, start, end, capacity, width, default_len, angle))
+        out.extend(_roadside_bays(aid, lane, start, end, capacity, width, default_len, angle, on_road))
     for el in pa.iter("space"):
         try:
             sx, sy = float(el.get("x", "nan")), float(el.get("y", "nan"))
@@ -247,7 +252,7 @@ def _bay(aid: str, idx: int, lane: str, fx: float, fy: float, rotation_deg: floa
 
 
 def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: int, width: float,
-                   length: float, angle: float) -> list[BayInfo]:
+                   length: float, angle: float, on_road: bool = False) -> list[BayInfo]:
     """Lots of a ``roadsideCapacity`` area as SUMO 1.28 lays them out (right-hand traffic).
 
     Measured against libsumo (tests/integration/test_roadside.py): the area's lane
@@ -258,13 +263,16 @@ def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: i
     touches the lane's right edge, i.e. its centre lies
     ``length/2·|sin a| + width/2·|cos a| − width/2`` right of ``m``. The front bumper
     (SUMO's reported position) is ``length/2`` ahead of that centre, except for
-    ``angle == 0`` where SUMO puts it at the lot's downstream end.
+    ``angle == 0`` where SUMO puts it at the lot's downstream end. ``onRoad``
+    areas: the car stops on the lane centreline, front at the lot's end, facing
+    the lane direction (whatever ``angle``).
     """
     shape = np.asarray(lane.getShape(), dtype=float)  # type: ignore[attr-defined]
     # lane positions → shape positions (SUMO's interpolateLanePosToGeometryPos)
     geom = float(_cumlen(shape)[-1]) / (lane.getLength() or 1.0)  # type: ignore[attr-defined]
     shape = _subpart(shape, start * geom, end * geom)
-    shape = _move_right(shape, 0.5 * lane.getWidth() + 0.5 * width)  # type: ignore[attr-defined]
+    if not on_road:
+        shape = _move_right(shape, 0.5 * lane.getWidth() + 0.5 * width)  # type: ignore[attr-defined]
     dim = (end - start) / capacity * geom
     a = math.radians(angle)
     push = 0.5 * length * abs(math.sin(a)) + 0.5 * width * abs(math.cos(a)) - 0.5 * width
@@ -278,8 +286,10 @@ def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: i
         h = lane_h - a
         centre = mid + push * right
         front = centre + 0.5 * length * np.array([math.cos(h), math.sin(h)])
-        if angle == 0.0:
+        if angle == 0.0 or on_road:
             front = s  # SUMO special-cases angle 0: the front bumper sits at the lot's end
+        if on_road:
+            h = lane_h
         # _bay takes SUMO's space rotation (internal heading + 90°)
         out.append(_bay(aid, i, lane.getID(), float(front[0]), float(front[1]),  # type: ignore[attr-defined]
                         math.degrees(h) + 90.0, width, length))

@@ -1,8 +1,8 @@
 """roadsideCapacity parkingAreas: netreader's bay poses against where SUMO 1.28 really parks cars.
 
-A small net (eastbound, northbound and a diagonal lane, plus a long approach
-lane) gets ``roadsideCapacity`` areas at several angles and sizes, as SUMO's
-generateParkingAreas.py writes them. Cars are parked with libsumo (in a fresh
+A small net (eastbound, northbound and a diagonal lane, a lane for on-road
+parking, plus a long approach lane) gets ``roadsideCapacity`` areas at several
+angles and sizes, as SUMO's generateParkingAreas.py writes them. Cars are parked with libsumo (in a fresh
 spawned process: one libsumo simulation per process) and each car's reported
 front bumper and compass angle is compared with the ``BayInfo`` of the space
 index it took.
@@ -35,6 +35,8 @@ AREAS: list[tuple[str, float, str]] = [
     ("N_0", 0.0, 'width="2.5" length="5"'), ("N_0", 90.0, 'width="2.5" length="5"'),
     ("N_0", 270.0, 'width="2.5" length="5"'),
     ("D_0", 45.0, ""), ("D_0", 180.0, 'width="2.2" length="9"'), ("D_0", 300.0, 'length="4"'),
+    # on-road parking (generateParkingAreas.py --on-road): cars stop on the lane whatever the angle
+    ("R_0", 0.0, 'onRoad="true"'), ("R_0", 90.0, 'onRoad="true" length="4"'),
 ]
 SPANS = ((3.0, 31.0), (35.0, 63.0), (67.0, 97.0))
 APPROACH = "pa_L_90"  # on the long lane L: cars drive in from its start
@@ -45,12 +47,14 @@ def _write_net(d: Path) -> None:
         '<nodes><node id="a" x="0" y="0"/><node id="b" x="100" y="0"/>'
         '<node id="c" x="200" y="0"/><node id="d" x="200" y="100"/>'
         '<node id="e" x="300" y="0"/><node id="f" x="380" y="60"/>'
-        '<node id="g" x="0" y="-100"/><node id="h" x="250" y="-100"/></nodes>')
+        '<node id="g" x="0" y="-100"/><node id="h" x="250" y="-100"/>'
+        '<node id="i" x="0" y="-200"/><node id="j" x="100" y="-200"/></nodes>')
     (d / "rs.edg.xml").write_text(
         '<edges><edge id="E" from="a" to="b" numLanes="1" width="3.2"/>'
         '<edge id="N" from="c" to="d" numLanes="1" width="3.2"/>'
         '<edge id="D" from="e" to="f" numLanes="1" width="3.2"/>'
-        '<edge id="L" from="g" to="h" numLanes="1" width="3.2"/></edges>')
+        '<edge id="L" from="g" to="h" numLanes="1" width="3.2"/>'
+        '<edge id="R" from="i" to="j" numLanes="1" width="3.2"/></edges>')
     res = subprocess.run([sumo_binary("netconvert"), "-n", str(d / "rs.nod.xml"), "-e", str(d / "rs.edg.xml"),
                           "-o", str(d / "rs.net.xml"), "--offset.disable-normalization", "--no-turnarounds"],
                          capture_output=True, text=True)
@@ -152,6 +156,10 @@ def test_roadside_bay_rectangles_touch_the_lane_edge(parked):
         (x0, y0), (x1, y1) = lane.getShape()[0], lane.getShape()[-1]
         h = math.atan2(y1 - y0, x1 - x0)
         rx, ry = math.sin(h), -math.cos(h)  # right normal
+        if b.area.startswith("pa_R_"):  # on-road: on the centreline, lane heading
+            assert (b.x - x0) * rx + (b.y - y0) * ry == pytest.approx(0.0, abs=1e-6)
+            assert b.heading == pytest.approx(h)
+            continue
         c, s = math.cos(b.heading), math.sin(b.heading)
         offs = []
         for dl in (-0.5 * b.length, 0.5 * b.length):

@@ -294,3 +294,24 @@ def test_cli_make_lot_writes_a_lot_sumo_loads(tmp_path):
     # 3 aisles x 2 blocks: bays on 1 + 2 + 1 aisle sides per block, 4 bays per side
     assert len(sc.bays) == 4 * 2 * 4
     assert sc.avp_ids == []  # make-lot writes no AVP vehicles (the API's make_lot(avp=...) does)
+
+
+def test_avp_tag_from_vtype_in_additional_file_and_trips(tmp_path):
+    """AVP tag on a vType defined in an additional file; a <trip> vehicle; a vehicle param overrides its vType."""
+    d = PAPER_CFG.parent
+    (tmp_path / "types.add.xml").write_text('<additional><vType id="valet"><param key="avp" value="true"/></vType>'
+                                            '</additional>')
+    (tmp_path / "t.rou.xml").write_text(
+        '<routes><trip id="t1" type="valet" depart="3" from="entry_n1_0" to="n1_0_entry"/>'
+        '<vehicle id="v2" type="valet" depart="4"><param key="avp" value="false"/>'
+        '<route edges="entry_n1_0"/></vehicle>'
+        '<vehicle id="v3" depart="6"><param key="avp" value="true"/><route edges="entry_n1_0"/></vehicle></routes>')
+    (tmp_path / "t.sumocfg").write_text(
+        f'<configuration><input><net-file value="{d / "paper_lot.net.xml"}"/>'
+        f'<additional-files value="types.add.xml,{d / "paper_lot.add.xml"}"/>'
+        f'<route-files value="{d / "paper_lot.rou.xml"} t.rou.xml"/></input></configuration>')
+    sc = load_scenario(tmp_path / "t.sumocfg")
+    assert "t1" in sc.avp_ids and "v3" in sc.avp_ids and "v2" not in sc.avp_ids
+    msg = build_message(sc, "t1")
+    assert len(msg.bays) == 3
+    assert msg.waypoints[msg.drop_off_node].x < -10.0  # on the entry road
