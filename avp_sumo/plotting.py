@@ -120,9 +120,9 @@ def plot_plan(msg: V2IMessage, plan: object, file: str | os.PathLike[str], graph
     ax.scatter(wp[four, 0], wp[four, 1], s=28, facecolors="none", edgecolors="tab:orange", lw=0.9, zorder=4,
                label="4-way node")
     ax.scatter(wp[stop, 0], wp[stop, 1], s=30, marker="s", c="red", zorder=5, label="mandatory stop")
-    for n, (j, k) in enumerate(blocked):
-        a, b = msg.waypoints[j], msg.waypoints[k]
-        ax.plot([a.x, b.x], [a.y, b.y], color="red", lw=3, zorder=5, label="blocked arc" if n == 0 else None)
+    for n, (j, k) in enumerate(sorted(blocked)):
+        bp = graph.arc_path(j, k)  # type: ignore[attr-defined]
+        ax.plot(bp.x, bp.y, color="red", lw=3, zorder=5, label="blocked arc" if n == 0 else None)
     route = np.array([[msg.waypoints[i].x, msg.waypoints[i].y] for i in plan.route_nodes])  # type: ignore[attr-defined]
     ax.plot(route[:, 0], route[:, 1], "o-", color="tab:blue", ms=4, lw=1.6, zorder=6, label="Dijkstra route")
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=5, fontsize=7, frameon=False)
