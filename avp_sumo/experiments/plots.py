@@ -15,9 +15,10 @@ from typing import Any
 STYLE = {"avp": ("-", "o", "AVP (ours)"), "sumo": ("--", "s", "SUMO driver")}
 
 
-def _series(summary: Sequence[dict[str, Any]], mode: str, occ: float, key: str) -> tuple[list[float], list[float]]:
+def _series(summary: Sequence[dict[str, Any]], mode: str, occ: float, key: str, dx: float = 0.0
+            ) -> tuple[list[float], list[float]]:
     pts = sorted((r["arrivals"], r[key]) for r in summary if r["mode"] == mode and r["occupancy"] == occ)
-    return [p[0] for p in pts], [p[1] for p in pts]
+    return [p[0] + dx for p in pts], [p[1] for p in pts]
 
 
 def _panel(ax: Any, summary: Sequence[dict[str, Any]], what: str) -> None:
@@ -26,28 +27,33 @@ def _panel(ax: Any, summary: Sequence[dict[str, Any]], what: str) -> None:
     occs = sorted({r["occupancy"] for r in summary})
     modes = [m for m in STYLE if any(r["mode"] == m for r in summary)]
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    xs = [r["arrivals"] for r in summary]
+    span = (max(xs) - min(xs)) or 1.0
+    n_curves = len(occs) * len(modes)
     for i, occ in enumerate(occs):
         c = colors[i % len(colors)]
-        for m in modes:
+        for j, m in enumerate(modes):
             ls, mk, name = STYLE[m]
             label = f"{name}, occupancy {occ:g}"
+            # dodge the curves sideways a little so that equal values stay visible
+            dx = (i * len(modes) + j - 0.5 * (n_curves - 1)) * 0.006 * span
             if what == "success":
-                x, y = _series(summary, m, occ, "success_rate")
-                _, lo = _series(summary, m, occ, "success_lo")
-                _, hi = _series(summary, m, occ, "success_hi")
+                x, y = _series(summary, m, occ, "success_rate", dx)
+                _, lo = _series(summary, m, occ, "success_lo", dx)
+                _, hi = _series(summary, m, occ, "success_hi", dx)
                 err = [[max(0.0, a - b) if not math.isnan(a) else 0.0 for a, b in zip(y, lo, strict=True)],
                        [max(0.0, b - a) if not math.isnan(a) else 0.0 for a, b in zip(y, hi, strict=True)]]
                 ax.errorbar(x, y, yerr=err, ls=ls, marker=mk, color=c, capsize=3, label=label)
             elif what == "time":
-                x, y = _series(summary, m, occ, "time_to_park_median")
-                _, p95 = _series(summary, m, occ, "time_to_park_p95")
+                x, y = _series(summary, m, occ, "time_to_park_median", dx)
+                _, p95 = _series(summary, m, occ, "time_to_park_p95", dx)
                 ax.plot(x, y, ls=ls, marker=mk, color=c, label=label)
                 ax.plot(x, p95, ls=ls, color=c, lw=0.7, alpha=0.6)
             else:
-                x, y = _series(summary, m, occ, "stops_mean")
+                x, y = _series(summary, m, occ, "stops_mean", dx)
                 ax.plot(x, y, ls=ls, marker=mk, color=c, alpha=0.5, label=f"stops, {label}")
                 if m == "avp":
-                    x, y = _series(summary, m, occ, "replans_mean")
+                    x, y = _series(summary, m, occ, "replans_mean", dx)
                     ax.plot(x, y, ls=":", marker="^", color=c, label=f"replans, {label}")
     ax.set_xlabel("background arrivals (vehicles/h)")
     ax.grid(True, alpha=0.3)
