@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import subprocess
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +38,7 @@ import pytest
 import sumolib
 
 from avp_sumo.config import VehicleConfig
-from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot
+from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot, sumo_binary
 from avp_sumo.infrastructure.netreader import build_message, load_scenario
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.global_planner import GlobalPlanner
@@ -54,6 +55,25 @@ GENERATED = {
     "wide_lanes_4x2": LotParams(aisles=4, cross_aisles=2, aisle_length=45.0, bays_per_side=8, lane_width=3.5,
                                 occupancy=0.3, seed=5, entry_row=2),
 }
+# a plain netgenerate grid (netconvert's default junction geometry, radius 4 m): lanes end 7.2 m from
+# interior junction centres and 3.2 m from corners, so right turns leave 5.6 m (corners 1.6 m) < r_min
+NETGEN = "netgenerate_grid"
+NETGEN_ADD = """<additional>
+    <parkingArea id="pa1" lane="A1B1_0" startPos="5" endPos="30" roadsideCapacity="5"/>
+    <parkingArea id="pa2" lane="C1C2_0" startPos="5" endPos="30" roadsideCapacity="4"/>
+</additional>
+"""
+NETGEN_ROU = """<routes>
+    <vType id="avp" length="4.5" width="1.8"><param key="avp" value="true"/></vType>
+    <vehicle id="ego1" type="avp" depart="1" departSpeed="0"><route edges="A0B0"/>
+        <param key="avp.bays" value="pa1:2 pa2:1 pa2:3"/></vehicle>
+</routes>
+"""
+NETGEN_CFG = """<configuration><input><net-file value="ng.net.xml"/><route-files value="ng.rou.xml"/>
+    <additional-files value="ng.add.xml"/></input></configuration>
+"""
+TIGHT = pytest.mark.xfail(strict=True, reason="known limitation: where SUMO's junction leaves less than r_min "
+                          "for a turn, turn_curve falls back to a Dubins loop (40-46 m instead of ~9 m, off the lanes)")
 ROUTE_TOL_ROUNDING = 0.011  # m per lane / internal lane: net.xml writes lengths and shapes to 0.01 m
 PER_TURN_TOL = 0.5  # m: |our turn − SUMO's internal lane| (measured 0.26 right, 0.40 left)
 
@@ -67,10 +87,21 @@ def scenarios(tmp_path_factory) -> dict[str, tuple[Path, str]]:
     for name, params in GENERATED.items():
         files = make_lot(params, tmp_path_factory.mktemp(name), name, avp=[AvpSpec("ego1", 1.0)])
         out[name] = (files.sumocfg, "ego1")
+    d = tmp_path_factory.mktemp(NETGEN)
+    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "50",
+                    "--default.lanenumber", "1", "--default.junctions.radius", "4",
+                    "--no-turnarounds.except-deadend", "true", "-o", str(d / "ng.net.xml")],
+                   check=True, capture_output=True, timeout=60)
+    (d / "ng.add.xml").write_text(NETGEN_ADD)
+    (d / "ng.rou.xml").write_text(NETGEN_ROU)
+    (d / "ng.sumocfg").write_text(NETGEN_CFG)
+    out[NETGEN] = (d / "ng.sumocfg", "ego1")
     return out
 
 
 ALL = [c.parent.name for c in NETWORK_CFGS] + list(GENERATED)
+WITH_NETGEN = [*ALL, NETGEN]
+ALL_TIGHT_XFAIL = [*ALL, pytest.param(NETGEN, marks=TIGHT)]
 
 
 # ----------------------------------------------------------------------------- mapping by geometry
@@ -154,7 +185,7 @@ SUMO_KIND = {"s": "straight", "r": "right", "R": "right", "l": "left", "L": "lef
 
 
 # ----------------------------------------------------------------------------- 1. connectivity
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", WITH_NETGEN)
 def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
     cfg, vid = scenarios[name]
     nc = net_check(cfg, vid)
@@ -192,7 +223,7 @@ def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
     assert n_conn > 0 and sum(1 for k in actual.values() if k != "straight") > 0
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", ALL_TIGHT_XFAIL)
 def test_turn_lengths_against_sumo_internal_lanes(scenarios, name: str) -> None:
     """Each junction turn: our curve vs SUMO's internal lane, within the convex-curve bound."""
     cfg, vid = scenarios[name]
@@ -224,8 +255,6 @@ def test_turn_lengths_against_sumo_internal_lanes(scenarios, name: str) -> None:
 def _sumo_routes(net_file: str, queries: list[tuple[str, str]]) -> list[tuple[tuple[str, ...], float]]:
     """Run in a fresh spawned process: SUMO's router for each (from edge, to edge)."""
     import libsumo
-
-    from avp_sumo.infrastructure.lotgen import sumo_binary
 
     libsumo.start([sumo_binary("sumo"), "-n", net_file, "--no-step-log", "true", "--weights.minor-penalty", "0"])
     try:
@@ -261,7 +290,7 @@ def our_length_along(nc: NetCheck, edges: tuple[str, ...], start: int, goal: int
     return length, diff
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", ALL_TIGHT_XFAIL)
 def test_route_lengths_match_sumo_router(scenarios, name: str) -> None:
     """Drop-off -> each assigned bay: our route length vs SUMO's router, start/end positions adjusted.
 
