@@ -107,6 +107,7 @@ def run(repeats: int, aisles: int, cross: int, bays_per_side: int) -> dict[str, 
         out[k] = _stats(v)
     out["thread_cpu"] = {k: _stats(v) for k, v in cpu.items()}
     out["meets_target"] = out["total"]["median_ms"] < TARGET_MS  # type: ignore[index]
+    out["meets_target_cpu"] = out["thread_cpu"]["total"]["median_ms"] < TARGET_MS  # type: ignore[index]
     return out
 
 
@@ -134,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
         if c:
             line += f"   (thread CPU: median {c['median_ms']:.2f}, p99 {c['p99_ms']:.2f} ms)"
         print(line)
-    print(f"target total < {TARGET_MS:.0f} ms: {'met' if r['meets_target'] else 'MISSED'}")
+    print(f"target total < {TARGET_MS:.0f} ms: wall clock {'met' if r['meets_target'] else 'MISSED'}, "
+          f"thread CPU {'met' if r['meets_target_cpu'] else 'MISSED'}")
     return 0
 
 
