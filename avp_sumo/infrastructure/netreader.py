@@ -176,6 +176,8 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
         for vt in root.iter("vType"):  # SUMO also takes vTypes from additional files
             vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
         for pa in root.iter("parkingArea"):
+            if pa.get("id", "") in areas:
+                raise ScenarioError(f"{add}: parkingArea id {pa.get('id')!r} is defined twice")
             for b in _area_bays(net, pa, add):
                 bays[b.id] = b
             aid = pa.get("id", "")
@@ -195,6 +197,8 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
             if v.tag not in ("vehicle", "trip"):
                 continue
             info = _vehicle_info(v, vtypes, named_routes, rf, net, areas)
+            if info.id in vehicles:
+                raise ScenarioError(f"{rf}: vehicle id {info.id!r} is defined twice")
             vehicles[info.id] = info
     sc = Scenario(sumocfg or net_file, net_file, adds, routes, net, bays, areas, vehicles, vtypes)
     return sc
@@ -219,10 +223,18 @@ def _area_bays(net: object, pa: ET.Element, add: Path) -> list[BayInfo]:
         on_road = (pa.get("onRoad", "false") or "false").lower() in ("true", "1", "yes", "on", "x")
     except ValueError as exc:
         raise ScenarioError(f"{add}: parkingArea {aid!r} has a non-numeric attribute ({exc})") from None
+    lane_len = lane.getLength()  # type: ignore[attr-defined]
     if start < 0:
-        start += lane.getLength()
+        start += lane_len
     if end < 0:
-        end += lane.getLength()
+        end += lane_len
+    if (pa.get("friendlyPos", "false") or "false").lower() in ("true", "1", "yes", "on", "x"):
+        start, end = max(start, 0.0), min(end, lane_len)
+    if not (0.0 <= start < end <= lane_len + 1e-3):  # SUMO refuses such an area ("Invalid position")
+        raise ScenarioError(f"{add}: parkingArea {aid!r} has invalid startPos/endPos {start:g}/{end:g} "
+                            f"on lane {lane_id!r} of length {lane_len:g} m")
+    if capacity < 0 or width < 0 or length < 0:
+        raise ScenarioError(f"{add}: parkingArea {aid!r} has a negative roadsideCapacity, width or length")
     if width == 0:
         width = 3.2  # SUMO_const_laneWidth
     out: list[BayInfo] = []

@@ -98,6 +98,14 @@ def files(tmp_path_factory) -> Path:
                                  '<route edges="entry_n1_0 bogus n1_0_n1_1'))
     _cfg(d, "unkstop", rou=_edit(d / ROU, d / "unkstop.rou.xml", '<stop parkingArea="pa_n0_1_n0_0"',
                                  '<stop parkingArea="pa_nowhere"'))
+    _cfg(d, "badpos", add=_edit(d / ADD, d / "badpos.add.xml", 'startPos="2.2" endPos="22.2"',
+                                'startPos="22.2" endPos="2.2"'))
+    _cfg(d, "beyond", add=_edit(d / ADD, d / "beyond.add.xml", 'endPos="22.2"', 'endPos="500"'))
+    text = (d / ADD).read_text()
+    first = text[text.index("<parkingArea"):text.index("</parkingArea>") + len("</parkingArea>")]
+    (d / "dup.add.xml").write_text(text.replace("</additional>", first + "</additional>"))
+    _cfg(d, "dupadd", add="dup.add.xml")
+    _cfg(d, "dupveh", rou=_edit(d / ROU, d / "dupveh.rou.xml", '<vehicle id="ego2"', '<vehicle id="ego1"'))
     (d / "mal.toml").write_text("[vehicle]\nwheelbase = \n")
     (d / "unk.toml").write_text("[vehicle]\nwheelbas = 2.7\n")
     (d / "range.toml").write_text("[vehicle]\nwheelbase = 200.0\n")
@@ -122,6 +130,12 @@ CASES: list[tuple[str, list[str], list[str]]] = [
      ["unklane.add.xml", "pa_n0_1_n0_0", "nolane_0"]),
     ("non-numeric parkingArea attribute", ["v2i", "nonnum.sumocfg", "--vehicle", "ego1"],
      ["nonnum.add.xml", "pa_n0_1_n0_0", "non-numeric"]),
+    ("parkingArea startPos > endPos", ["v2i", "badpos.sumocfg", "--vehicle", "ego1"],
+     ["badpos.add.xml", "invalid startPos/endPos", "22.2/2.2"]),
+    ("parkingArea beyond its lane", ["v2i", "beyond.sumocfg", "--vehicle", "ego1"],
+     ["beyond.add.xml", "invalid startPos/endPos", "500"]),
+    ("duplicate parkingArea", ["v2i", "dupadd.sumocfg", "--vehicle", "ego1"], ["dup.add.xml", "defined twice"]),
+    ("duplicate vehicle", ["v2i", "dupveh.sumocfg", "--vehicle", "ego1"], ["dupveh.rou.xml", "'ego1'", "twice"]),
     ("space index out of range", ["v2i", "idx.sumocfg", "--vehicle", "ego1"], ["ego1", "60", "pa_n0_1_n0_0", "0..7"]),
     ("avp.bays unknown area", ["v2i", "unkarea.sumocfg", "--vehicle", "ego1"], ["ego1", "pa_zzz"]),
     ("avp.bays entry without index", ["v2i", "badentry.sumocfg", "--vehicle", "ego1"],
@@ -235,6 +249,9 @@ API_CASES: list[tuple[str, str, type[Exception]]] = [
     ("badadd.sumocfg", "ego1", ScenarioError),
     ("unklane.sumocfg", "ego1", UnknownIdError),
     ("idx.sumocfg", "ego1", UnknownIdError),
+    ("badpos.sumocfg", "ego1", ScenarioError),
+    ("dupadd.sumocfg", "ego1", ScenarioError),
+    ("dupveh.sumocfg", "ego1", ScenarioError),
     ("unkarea.sumocfg", "ego1", UnknownIdError),
     ("nopa.sumocfg", "ego1", ScenarioError),
     ("full.sumocfg", "ego", NoFreeBayError),
