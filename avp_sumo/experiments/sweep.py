@@ -281,6 +281,7 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], workers: int = 1, sc
     if retry_errors:
         records = {k: v for k, v in records.items() if all(r.get("status") == "ok" for r in v["rows"])}
     todo = [t for t in tasks if t["key"] not in records]
+    write_outputs(out_dir, records, plots=False)  # runs.csv exists (maybe empty) from the start
     bar = Progress(len(tasks), len(tasks) - len(todo), stream) if progress else None
     if todo:
         ex, close = make_executor(workers, scheduler)
