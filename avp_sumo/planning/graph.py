@@ -26,8 +26,8 @@ for a left turn unless both ends lie on the external perimeter, else 0.
 Junction crossings (used by the behavioural logic) are the turn arcs and the
 straight arcs leaving a node that also has turn arcs; the nodes they join are
 clustered into junctions, and each junction's crossing area is the convex hull
-of its nodes and of its turn curves (for an S-arc-S turn: the corner of its two
-lane lines) grown by half a lane width.
+of its nodes grown by half a lane width, extended where needed (L corners,
+Dubins fallbacks) so that it contains the junction's turn paths.
 """
 
 from __future__ import annotations
@@ -284,30 +284,34 @@ class WaypointGraph:
         junctions: list[Junction] = []
         node_junction: dict[int, int] = {}
         half = 0.5 * self.msg.lane_width
-        # the turns' geometry belongs to the crossing area too: an S-arc-S turn lies in the triangle
-        # (entry, corner of the two lane lines, exit), so the corner is added; other turn curves
-        # (Dubins fallback) add their samples. At 4-way and T junctions the corners lie inside the
-        # nodes' hull already; at L corners the hull of the two nodes alone would cut the turn off.
-        extra: dict[int, list[tuple[float, float]]] = {}
-        wps = self.msg.waypoints
+        # a junction's crossing area must contain its turns. An S-arc-S turn lies in the triangle
+        # (entry, corner of the two lane lines, exit); where that corner lies inside the nodes' hull
+        # (4-way and T junctions) the hull already contains the turn. Elsewhere (L corners, where
+        # the hull of the two nodes would cut the turn off, and Dubins fallbacks) the turn's
+        # samples join the hull: the area covers the turn's lane band, not the whole corner.
+        turns: dict[int, list[Arc]] = {}
         for a in self.arcs:
-            if a.kind == "straight":
-                continue
-            wa, wb = wps[a.j], wps[a.k]
-            curve = self._curves.get((a.j, a.k))
-            if curve is None:
-                # Pose.to_local / to_world inlined (same floats)
-                c, s = math.cos(wa.heading), math.sin(wa.heading)
-                ub = c * (wb.x - wa.x) + s * (wb.y - wa.y)
-                pts_a = [(wa.x + c * ub - s * 0.0, wa.y + s * ub + c * 0.0)]
-            else:
-                smp = curve.sample(max(self.cfg.path_spacing, 0.5))
-                pts_a = list(zip(smp.x.tolist(), smp.y.tolist(), strict=True))
-            extra.setdefault(find(a.j), []).extend(pts_a)
+            if a.kind != "straight":
+                turns.setdefault(find(a.j), []).append(a)
+        wps = self.msg.waypoints
         for root, members in groups.items():
             members = sorted(set(members))
-            more = extra.get(root)
-            pts = np.vstack([self.xy[members], np.array(more)]) if more else self.xy[members]
+            pts = self.xy[members]
+            hull = _convex_hull(pts) if len(members) >= 3 else None
+            more: list[np.ndarray] = []
+            for a in turns.get(root, ()):
+                wa, wb = wps[a.j], wps[a.k]
+                if self._curves.get((a.j, a.k)) is None and hull is not None and len(hull) >= 3:
+                    # Pose.to_local / to_world inlined
+                    c, s = math.cos(wa.heading), math.sin(wa.heading)
+                    ub = c * (wb.x - wa.x) + s * (wb.y - wa.y)
+                    if _in_convex(hull, wa.x + c * ub, wa.y + s * ub):
+                        continue
+                    # not inside: fall through to the samples
+                smp = self.arc_path(a.j, a.k)
+                more.append(np.column_stack([smp.x, smp.y]))
+            if more:
+                pts = np.vstack([pts, *more])
             area = _grown_hull(pts, half)
             for i in members:
                 node_junction[i] = len(junctions)
@@ -364,6 +368,15 @@ class WaypointGraph:
         """(M, 2) points sampled along every arc: the drivable lane centrelines."""
         pts = [np.column_stack([self.arc_path(a.j, a.k).x, self.arc_path(a.j, a.k).y]) for a in self.arcs]
         return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+def _in_convex(hull: np.ndarray, x: float, y: float, eps: float = 1e-9) -> bool:
+    """Whether (x, y) lies inside or on the counter-clockwise convex polygon ``hull``."""
+    h = hull.tolist()
+    for (x0, y0), (x1, y1) in zip(h, h[1:] + h[:1], strict=True):
+        if (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0) < -eps:
+            return False
+    return True
 
 
 def _grown_hull(pts: np.ndarray, grow: float) -> np.ndarray:
