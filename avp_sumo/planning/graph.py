@@ -312,7 +312,9 @@ class WaypointGraph:
                 more.append(np.column_stack([smp.x, smp.y]))
             if more:
                 pts = np.vstack([pts, *more])
-            area = _grown_hull(pts, half)
+            # without extra points, reuse the nodes' hull (what _grown_hull computes first anyway)
+            area = _grown_hull(hull, half, hulled=True) if not more and hull is not None and len(members) > 3 \
+                else _grown_hull(pts, half)
             for i in members:
                 node_junction[i] = len(junctions)
             junctions.append(Junction(tuple(members), area, any(i in four for i in members)))
@@ -379,11 +381,14 @@ def _in_convex(hull: np.ndarray, x: float, y: float, eps: float = 1e-9) -> bool:
     return True
 
 
-def _grown_hull(pts: np.ndarray, grow: float) -> np.ndarray:
-    """Convex hull of points, each grown into a square of half-side ``grow`` (CCW polygon)."""
+def _grown_hull(pts: np.ndarray, grow: float, hulled: bool = False) -> np.ndarray:
+    """Convex hull of points, each grown into a square of half-side ``grow`` (CCW polygon).
+
+    ``hulled``: ``pts`` is already ``_convex_hull`` of the points.
+    """
     offs = np.array([[grow, grow], [-grow, grow], [-grow, -grow], [grow, -grow]])
     # only the points' hull vertices can contribute vertices to the grown hull (Minkowski sum)
-    if len(pts) > 3:
+    if len(pts) > 3 and not hulled:
         pts = _convex_hull(pts)
     cloud = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 2)
     return _convex_hull(cloud)
