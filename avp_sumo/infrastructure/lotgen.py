@@ -741,11 +741,35 @@ def right_turn_clearances(net_file: str | Path) -> list[tuple[str, str, float, f
 
 
 # -- the paper's lot ------------------------------------------------------------------------------
+# The scenario of section VI (Fig. 4-7). Background demand is not in the fixed trips of make_lot
+# (arrivals_per_hour = 0) but in PAPER_BG_FILE as SUMO flows with exponentially distributed
+# headways and imperfect drivers (sigma, speedFactor): SUMO draws them from its --seed, so
+# ``avp-sumo run --seed N`` runs background-traffic variant N of the same committed scenario.
 PAPER_PARAMS = LotParams(aisles=4, cross_aisles=4, aisle_length=40.0, bays_per_side=8, occupancy=0.75,
-                         seed=6, stop_junctions=("n1_1",), arrivals_per_hour=60.0, duration=300.0,
+                         seed=6, stop_junctions=("n1_1",), arrivals_per_hour=0.0, duration=300.0,
                          park_time_min=60.0, park_time_max=150.0, entry_row=1)
 # ego1's three bays: after a right turn on the bottom aisle, a middle aisle, the uppermost aisle
 PAPER_EGO1_AREAS = ("pa_n0_1_n0_0", "pa_n2_1_n2_2", "pa_n3_1_n3_2")
+# the other AVPs, in order of entry: (id, depart s, bay). ego2 follows ego1 to the mandatory stop
+# n1_1 (ACC), turns left there (precedence type 1) and left again at n2_1 (type 2); ego3 turns left
+# at n1_0 (type 2), reaches the top aisle ahead of ego1 (ego1 follows it) and parks at its far end;
+# ego4 comes to n1_1 while ego1's connection manoeuvre is in it, goes straight and turns right twice
+PAPER_OTHER_AVPS = (("ego2", 20.0, "pa_n2_1_n2_0:7"), ("ego3", 40.0, "pa_n3_2_n3_3:3"),
+                    ("ego4", 55.0, "pa_n0_2_n0_1:7"))
+# standing vehicles (id, edge, stop position = front bumper along the lane, m). Jam 1: both lanes of
+# the bottom aisle between the turn and bay 1, behind the parked cars of pa_n0_1_n0_0 as seen from
+# the cross-aisle; jam 2: a group on the aisle of bay 2, in plain view from the cross-aisle.
+PAPER_JAMS = (("jam1_w", "n0_1_n0_0", 12.45), ("jam1_e", "n0_0_n0_1", 16.45),
+              ("jam2_a", "n2_1_n2_2", 7.7), ("jam2_b", "n2_1_n2_2", 13.2), ("jam2_c", "n2_2_n2_1", 19.2))
+PAPER_BG_FILE = "paper_lot.bg.rou.xml"
+PAPER_BG_AREAS = 4  # parkingAreas that receive background flows
+PAPER_BG_PER_AREA = 2  # cars per flow (never more than the area's free, unreserved spaces)
+PAPER_BG_MEAN_HEADWAY = 40.0  # s, mean of the exponential headways of each flow
+# s, window of the flow begins: after ego1's backward-turn connection has left the mandatory-stop
+# junction n1_1 (about t = 90 s). A SUMO car that enters a junction while an AVP reverses through it
+# stops in its way and the two block each other for good (seen with begins from 0 s; see
+# docs/paper_scenario.md, open points)
+PAPER_BG_BEGIN = (75.0, 150.0)
 
 
 def _middle_free_bay(layout: LotLayout, area_id: str) -> str:
@@ -757,12 +781,91 @@ def _middle_free_bay(layout: LotLayout, area_id: str) -> str:
     return min(free, key=lambda s: (abs(s.slot - mid), s.slot)).bay_id
 
 
+def _route_avoiding(net, a: str, b: str, avoid: set[str]) -> tuple[list[str], float] | None:
+    """Shortest edge route (by length) from edge ``a`` to edge ``b`` using no edge in ``avoid``."""
+    import heapq
+
+    if a in avoid or b in avoid:
+        return None
+    dist, prev = {a: 0.0}, {}
+    heap = [(0.0, a)]
+    while heap:
+        d, e = heapq.heappop(heap)
+        if e == b:
+            out = [b]
+            while out[-1] != a:
+                out.append(prev[out[-1]])
+            return out[::-1], d
+        if d > dist.get(e, math.inf):
+            continue
+        for nxt in net.getEdge(e).getOutgoing():
+            nid = nxt.getID()
+            nd = d + nxt.getLength()
+            if nid not in avoid and nd < dist.get(nid, math.inf):
+                dist[nid], prev[nid] = nd, e
+                heapq.heappush(heap, (nd, nid))
+    return None
+
+
+def _write_paper_background(p: LotParams, layout: LotLayout, net, reserved: dict[str, int],
+                            avoid: set[str], path: Path) -> None:
+    """SUMO flows of background cars: arrive at the drop-off, park, leave; never through ``avoid``."""
+    rng = random.Random(p.seed * 7919 + 3)
+    cands = []
+    for a in layout.areas:
+        cap = reserved.get(a.id, len(a.spaces)) - a.occupied
+        if cap <= 0:
+            continue
+        r_in = _route_avoiding(net, p.entry_in_edge, a.edge, avoid)
+        r_out = _route_avoiding(net, a.edge, p.entry_out_edge, avoid)
+        if r_in and r_out:
+            cands.append((a.id, min(cap, PAPER_BG_PER_AREA), r_in[0] + r_out[0][1:]))
+    root = ET.Element("routes")
+    ET.SubElement(root, "vType", id="bg", length=_fmt(CAR_LENGTH), width=_fmt(CAR_WIDTH), minGap=_fmt(CAR_MIN_GAP),
+                  maxSpeed=_fmt(p.speed), accel="1.0", decel="2.5", sigma="0.5", speedFactor="normc(1,0.1,0.8,1.2)")
+    flows = []
+    for aid, n, edges in rng.sample(cands, min(PAPER_BG_AREAS, len(cands))):
+        begin = round(rng.uniform(*PAPER_BG_BEGIN), 1)
+        park = round(rng.uniform(p.park_time_min, p.park_time_max), 1)
+        flows.append((begin, aid, n, edges, park))
+    for begin, aid, n, edges, park in sorted(flows):
+        f = ET.SubElement(root, "flow", id=f"bg_{aid[3:]}", type="bg", begin=_fmt(begin),
+                          period=f"exp({_fmt(1.0 / PAPER_BG_MEAN_HEADWAY)})", number=str(n))
+        ET.SubElement(f, "route", edges=" ".join(edges))
+        ET.SubElement(f, "stop", parkingArea=aid, duration=_fmt(park), parking="true")
+    _write_xml(root, path)
+
+
 def make_paper_lot(out_dir: str | Path) -> LotFiles:
-    """The lot of the paper's simulation (section VI, in the spirit of Fig. 4): ``paper_lot.*``."""
+    """The lot and scenario of the paper's simulation (section VI, Fig. 4-7): ``paper_lot.*``.
+
+    ego1 gets three bays (the Global Planner picks the bottom-aisle one, blocked by jam 1 behind
+    parked cars; then the middle-aisle one, blocked by jam 2; it parks in the uppermost one);
+    ego2..ego4 enter after it; the background cars are SUMO flows in ``PAPER_BG_FILE``.
+    """
+    import sumolib
+
     layout = lot_layout(PAPER_PARAMS)
     ego1 = tuple(_middle_free_bay(layout, aid) for aid in PAPER_EGO1_AREAS)
-    avp = [AvpSpec("ego1", 5.0, ego1), AvpSpec("ego2", 20.0), AvpSpec("ego3", 35.0)]
-    return make_lot(PAPER_PARAMS, out_dir, "paper_lot", avp)
+    avp = [AvpSpec("ego1", 5.0, ego1)] + [AvpSpec(v, t, (bay,)) for v, t, bay in PAPER_OTHER_AVPS]
+    jams = [ScriptedSpec(vid, 0.0, (edge,), depart_pos=round(pos - 0.2, 3), stop_lane=f"{edge}_0", stop_pos=pos)
+            for vid, edge, pos in PAPER_JAMS]
+    files = make_lot(PAPER_PARAMS, out_dir, "paper_lot", avp, jams)
+    net = sumolib.net.readNet(str(files.net))
+    reserved: dict[str, int] = {}
+    for spec in avp:
+        for bay in spec.bays or ():
+            aid, _, idx = bay.rpartition(":")
+            reserved[aid] = min(reserved.get(aid, int(idx)), int(idx))
+    bg = files.sumocfg.with_name(PAPER_BG_FILE)
+    # background cars keep off the jammed lanes (they would queue there for good) and off the lanes of
+    # the AVPs' bays (a SUMO car does not see an AVP that leaves its lane to manoeuvre into a bay)
+    avoid = {e for _, e, _ in PAPER_JAMS} | {layout.area(r).edge for r in reserved}
+    _write_paper_background(PAPER_PARAMS, layout, net, reserved, avoid, bg)
+    conf = ET.parse(files.sumocfg).getroot()
+    conf.find("input/route-files").set("value", f"{files.rou.name},{bg.name}")  # type: ignore[union-attr]
+    _write_xml(conf, files.sumocfg)
+    return files
 
 
 # -- CLI ------------------------------------------------------------------------------------------

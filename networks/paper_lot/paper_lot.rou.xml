@@ -436,42 +436,40 @@
         <route edges="n3_2_n3_3" />
         <stop parkingArea="pa_n3_2_n3_3" duration="1000000" parking="true" />
     </vehicle>
+    <vehicle id="jam1_w" type="car" depart="0" departPos="12.25">
+        <route edges="n0_1_n0_0" />
+        <stop lane="n0_1_n0_0_0" endPos="12.45" duration="1000000" />
+    </vehicle>
+    <vehicle id="jam1_e" type="car" depart="0" departPos="16.25">
+        <route edges="n0_0_n0_1" />
+        <stop lane="n0_0_n0_1_0" endPos="16.45" duration="1000000" />
+    </vehicle>
+    <vehicle id="jam2_a" type="car" depart="0" departPos="7.5">
+        <route edges="n2_1_n2_2" />
+        <stop lane="n2_1_n2_2_0" endPos="7.7" duration="1000000" />
+    </vehicle>
+    <vehicle id="jam2_b" type="car" depart="0" departPos="13">
+        <route edges="n2_1_n2_2" />
+        <stop lane="n2_1_n2_2_0" endPos="13.2" duration="1000000" />
+    </vehicle>
+    <vehicle id="jam2_c" type="car" depart="0" departPos="19">
+        <route edges="n2_2_n2_1" />
+        <stop lane="n2_2_n2_1_0" endPos="19.2" duration="1000000" />
+    </vehicle>
     <vehicle id="ego1" type="avp" depart="5" departSpeed="0">
         <route edges="entry_n1_0" />
         <param key="avp.bays" value="pa_n0_1_n0_0:6 pa_n2_1_n2_2:6 pa_n3_1_n3_2:5" />
     </vehicle>
     <vehicle id="ego2" type="avp" depart="20" departSpeed="0">
         <route edges="entry_n1_0" />
+        <param key="avp.bays" value="pa_n2_1_n2_0:7" />
     </vehicle>
-    <vehicle id="ego3" type="avp" depart="35" departSpeed="0">
+    <vehicle id="ego3" type="avp" depart="40" departSpeed="0">
         <route edges="entry_n1_0" />
+        <param key="avp.bays" value="pa_n3_2_n3_3:3" />
     </vehicle>
-    <vehicle id="bg0" type="car" depart="54.289">
-        <route edges="entry_n1_0 n1_0_n1_1 n1_1_n0_1 n0_1_n0_0 n0_0_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n1_0_n1_1" duration="118.787" parking="true" />
-    </vehicle>
-    <vehicle id="bg1" type="car" depart="67.554">
-        <route edges="entry_n1_0 n1_0_n1_1 n1_1_n1_2 n1_2_n0_2 n0_2_n0_1 n0_1_n0_0 n0_0_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n1_1_n1_2" duration="60.538" parking="true" />
-    </vehicle>
-    <vehicle id="bg2" type="car" depart="113.539">
-        <route edges="entry_n1_0 n1_0_n1_1 n1_1_n0_1 n0_1_n0_0 n0_0_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n1_0_n1_1" duration="61.333" parking="true" />
-    </vehicle>
-    <vehicle id="bg3" type="car" depart="122.874">
-        <route edges="entry_n1_0 n1_0_n1_1 n1_1_n1_2 n1_2_n0_2 n0_2_n0_1 n0_1_n0_0 n0_0_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n0_2_n0_1" duration="109.194" parking="true" />
-    </vehicle>
-    <vehicle id="bg4" type="car" depart="156.712">
-        <route edges="entry_n1_0 n1_0_n1_1 n1_1_n1_2 n1_2_n1_3 n1_3_n0_3 n0_3_n0_2 n0_2_n0_1 n0_1_n0_0 n0_0_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n1_2_n1_3" duration="119.765" parking="true" />
-    </vehicle>
-    <vehicle id="bg5" type="car" depart="203.4">
-        <route edges="entry_n1_0 n1_0_n0_0 n0_0_n0_1 n0_1_n0_2 n0_2_n1_2 n1_2_n1_1 n1_1_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n1_2_n1_1" duration="131.301" parking="true" />
-    </vehicle>
-    <vehicle id="bg6" type="car" depart="244.289">
-        <route edges="entry_n1_0 n1_0_n2_0 n2_0_n2_1 n2_1_n1_1 n1_1_n1_0 n1_0_entry" />
-        <stop parkingArea="pa_n2_0_n2_1" duration="123.297" parking="true" />
+    <vehicle id="ego4" type="avp" depart="55" departSpeed="0">
+        <route edges="entry_n1_0" />
+        <param key="avp.bays" value="pa_n0_2_n0_1:7" />
     </vehicle>
 </routes>

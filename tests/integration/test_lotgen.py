@@ -212,9 +212,13 @@ def test_paper_lot_structure():
         assert int(idx) >= area.occupied  # free
         rows.add(area.row)
     assert len(bays) == 3 and len(rows) == 3 and {a.split(":")[0] for a in bays} == set(PAPER_EGO1_AREAS)
-    assert not any(p.key == "avp.bays" for v in ("ego2", "ego3") for p in (vehicles[v].param or []))
-    assert float(vehicles["ego2"].depart) > 5.0 and float(vehicles["ego3"].depart) > 5.0
-    assert sum(1 for v in vehicles if v.startswith("bg")) >= 3
+    # the other AVPs enter after ego1, one bay each (the paper scenario, docs/paper_scenario.md)
+    others = [v for v in vehicles if v.startswith("ego") and v != "ego1"]
+    assert len(others) >= 2 and all(float(vehicles[v].depart) > 5.0 for v in others)
+    assert all(len({p.key: p.value for p in vehicles[v].param}["avp.bays"].split()) == 1 for v in others)
+    # background demand: SUMO flows in a second route file (random headways from SUMO's --seed)
+    flows = list(sumolib.xml.parse(str(PAPER_DIR / "paper_lot.bg.rou.xml"), "flow"))
+    assert sum(int(f.number) for f in flows) >= 3 and all(f.period.startswith("exp(") for f in flows)
 
 
 def test_paper_background_cars_park_leave_and_keep_ego_bays_free(sumo):
