@@ -49,8 +49,8 @@ State outputs (v_des, target):
   area and the opposite lane have been clear for ``crossing_clear_time``.
 * Path re-computation: until a new Plan arrives v_des = 0, target = the current
   pose and ``replan_request`` is set; then v_des = v_reverse on backward samples
-  of the connection (v_connect forward), 0 within ``connection_end_distance`` of
-  the end of the current direction run (the next cusp, or ``plan.connection_s``),
+  of the connection (v_connect forward), braking (``b_comf``) to 0 at the end of
+  the current direction run (the next cusp, or ``plan.connection_s``),
   target = that run's end pose; stopped there at an inner cusp, the ego is
   localised on the next run.
 
@@ -256,6 +256,8 @@ def _g8_connection_tracked(bl: BehaviourLogic, c: _Ctx) -> str | None:
         return "connection manoeuvre tracked"
     return None
 
+
+CUSP_TOL = 0.15  # m before a cusp / the connection end where v_des becomes 0 in path re-computation
 
 N, A, S, P, R = Mode.NOMINAL, Mode.ACC, Mode.STOP, Mode.PRECEDENCE, Mode.PATH_RECOMPUTATION
 
@@ -600,10 +602,15 @@ class BehaviourLogic:
                 i = min(self.path_index, len(path) - 1)
                 backward = path.direction[i] < 0
                 v_des = cfg.v_reverse if backward else cfg.v_connect
-                # the end of the current direction run: the next cusp or the connection's end
+                # the end of the current direction run: the next cusp or the connection's end, on a
+                # braking profile that stops the car at it (stopped short of a cusp, it started the next
+                # run off its path and the MPC stalled there)
                 _, s_end = self._run_end(i)
-                if s_end - self.s_ego <= cfg.connection_end_distance:
+                rem = s_end - self.s_ego - abs(c.ego.v) * cfg.step_preview
+                if rem <= CUSP_TOL:
                     v_des = 0.0
+                else:
+                    v_des = math.copysign(min(abs(v_des), math.sqrt(2.0 * cfg.b_comf * rem)), v_des)
                 target = path_pose_at(path, s_end)
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
@@ -626,8 +633,7 @@ class BehaviourLogic:
         i = min(self.path_index, len(self.plan.path) - 1)
         j, s_end = self._run_end(i)
         cs = self.plan.connection_s
-        if s_end < cs - 1e-6 and abs(ego.v) < self.cfg.v_stopped \
-                and s_end - self.s_ego <= self.cfg.connection_end_distance + 0.5:
+        if s_end < cs - 1e-6 and abs(ego.v) < self.cfg.v_stopped and s_end - self.s_ego <= CUSP_TOL + 0.5:
             self._floor_index = min(j + 1, len(self.plan.path) - 1)
             self.path_index = self._floor_index
             self.s_ego = float(self.plan.path.s[self.path_index])
