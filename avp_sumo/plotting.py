@@ -206,10 +206,17 @@ def plot_map(msg: V2IMessage, graph: object, file: str | os.PathLike[str],
             ax.annotate(vid, (x[-1], y[-1]), fontsize=8, zorder=7, xytext=(3, 3), textcoords="offset points")
         for k, b in enumerate(assigned.get(vid, [])):
             _draw_bay(ax, b, "tab:green", f"{vid}:{k + 1}")
-        for jx, jy in jams.get(vid, []):
+        for k, (jx, jy) in enumerate(jams.get(vid, [])):
             ax.plot(jx, jy, "X", color="red", ms=13, zorder=8)
+            # which AVP detected it, in order (the paper's "jam 1", "jam 2" of Fig. 5-6)
+            ax.annotate(f"{vid} jam {k + 1}", (jx, jy), fontsize=8, color="darkred", zorder=8,
+                        xytext=(6, -10), textcoords="offset points")
     handles = [plt.Line2D([0], [0], color=c, lw=3) for c in MODE_COLOURS.values()]
-    ax.legend(handles, list(MODE_COLOURS), loc="upper right", fontsize=8)
+    labels = list(MODE_COLOURS)
+    handles += [plt.Line2D([0], [0], marker="X", color="red", lw=0, ms=9),
+                plt.Line2D([0], [0], marker="s", mfc="none", mec="tab:green", lw=0, ms=9)]
+    labels += ["jam (detected position)", "assigned bay (vehicle:k)"]
+    ax.legend(handles, labels, loc="upper right", fontsize=8)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
