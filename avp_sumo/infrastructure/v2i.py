@@ -55,6 +55,8 @@ class Bay:
     ``width`` across, ``length`` along ``heading`` (m). ``access_node`` is the
     id of the waypoint on the adjacent aisle lane from which the bay is entered
     (the parking proximity point). ``id`` is ``"parkingAreaId:spaceIndex"``.
+    ``parking``: how to enter it, ``"forward"``, ``"reverse"`` or ``"auto"``; ``""`` (default)
+    leaves the choice to the vehicle's ParkingConfig.mode.
     """
 
     id: str
@@ -64,6 +66,7 @@ class Bay:
     width: float
     length: float
     access_node: int
+    parking: str = ""
 
     @property
     def pose(self) -> Pose:
@@ -82,6 +85,7 @@ class V2IMessage:
     four_way: tuple[int, ...]  # ids of waypoints that belong to 4-way intersections
     bays: tuple[Bay, ...]  # the assigned bays, in the infrastructure's order
     drop_off_node: int  # the waypoint where the vehicle is handed over
+    pickup_node: int = -1  # the waypoint where it is handed back when summoned; -1: the vehicle chooses
 
     def __post_init__(self) -> None:
         n = len(self.waypoints)
@@ -109,6 +113,8 @@ class V2IMessage:
                 raise ScenarioError(f"V2I message: bay {b.id} has a non-finite pose or a non-positive size")
         if not 0 <= self.drop_off_node < n:
             raise ScenarioError(f"V2I message: unknown drop-off node {self.drop_off_node}")
+        if not -1 <= self.pickup_node < n:
+            raise ScenarioError(f"V2I message: unknown pick-up node {self.pickup_node}")
         if not self.bays:
             raise ScenarioError(f"V2I message for vehicle {self.vehicle_id!r} has no assigned bay")
 
@@ -145,6 +151,7 @@ class V2IMessage:
                 four_way=tuple(_int(i, "four_way") for i in d["four_way"]),
                 bays=tuple(_bay(b) for b in d["bays"]),
                 drop_off_node=int(d["drop_off_node"]),
+                pickup_node=int(d.get("pickup_node", -1)),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ScenarioError(f"malformed V2I message: {exc}") from None
