@@ -94,8 +94,8 @@ def files(tmp_path_factory) -> Path:
     _cfg(d, "nopa", add="empty.add.xml")
     _cfg(d, "noadd", add=None)
     _cfg(d, "full", *(lambda a, r: ("paper_lot.net.xml", a, r))(*_no_free_bay_files(d)))
-    _cfg(d, "unkedge", rou=_edit(d / ROU, d / "unkedge.rou.xml", '<route edges="entry_n1_0 n1_0_n1_1',
-                                 '<route edges="entry_n1_0 bogus n1_0_n1_1'))
+    _cfg(d, "unkedge", rou=_edit(d / ROU, d / "unkedge.rou.xml", '<route edges="entry_n1_0" />',
+                                 '<route edges="entry_n1_0 bogus" />'))
     _cfg(d, "unkstop", rou=_edit(d / ROU, d / "unkstop.rou.xml", '<stop parkingArea="pa_n0_1_n0_0"',
                                  '<stop parkingArea="pa_nowhere"'))
     _cfg(d, "badpos", add=_edit(d / ADD, d / "badpos.add.xml", 'startPos="2.2" endPos="22.2"',
@@ -147,7 +147,7 @@ CASES: list[tuple[str, list[str], list[str]]] = [
     ("no additional files", ["v2i", "noadd.sumocfg", "--vehicle", "ego1"], ["noadd.sumocfg", "no parkingArea"]),
     ("AVP with no free bay", ["v2i", "full.sumocfg", "--vehicle", "ego"], ["'ego'", "no free bay"]),
     ("unknown vehicle", ["v2i", "good.sumocfg", "--vehicle", "nobody"], ["'nobody'", "ego1"]),
-    ("non-AVP vehicle", ["v2i", "good.sumocfg", "--vehicle", "bg0"], ["'bg0'", "not AVP"]),
+    ("non-AVP vehicle", ["v2i", "good.sumocfg", "--vehicle", "p_pa_n0_1_n0_0_0"], ["'p_pa_n0_1_n0_0_0'", "not AVP"]),
     ("route with unknown edge", ["v2i", "unkedge.sumocfg", "--vehicle", "ego1"], ["unkedge.rou.xml", "'bogus'"]),
     ("stop at unknown parkingArea", ["v2i", "unkstop.sumocfg", "--vehicle", "ego1"],
      ["unkstop.rou.xml", "pa_nowhere"]),
@@ -271,8 +271,8 @@ def test_api_raises_specific_type(files, cfg, vid, exc):
 
 def test_api_non_avp_vehicle(files):
     sc = load_scenario(files / "good.sumocfg")
-    with pytest.raises(ScenarioError, match="'bg0' is not AVP-tagged"):
-        build_message(sc, "bg0")
+    with pytest.raises(ScenarioError, match="'p_pa_n0_1_n0_0_0' is not AVP-tagged"):
+        build_message(sc, "p_pa_n0_1_n0_0_0")
 
 
 @pytest.mark.parametrize(("name", "match"), [("mal.toml", "malformed TOML"), ("unk.toml", "vehicle.wheelbas"),

@@ -230,6 +230,14 @@ def _driving_distance(sc, vid: str, bay_id: str) -> float:
 
 
 def test_paper_ego2_gets_the_three_nearest_free_bays(paper):
+    # the paper scenario names ego2's bay; without avp.bays the infrastructure assigns three
+    import copy
+    import dataclasses
+
+    v = paper.vehicles["ego2"]
+    paper = copy.copy(paper)
+    paper.vehicles = {**paper.vehicles,
+                      "ego2": dataclasses.replace(v, params={k: x for k, x in v.params.items() if k != "avp.bays"})}
     occ = occupied_at(paper, paper.vehicles["ego2"].depart)
     got = assign_bays(paper, "ego2")
     assert len(got) == 3 and len({b.id for b in got}) == 3
