@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -37,13 +38,18 @@ def _spec(args: argparse.Namespace, n: int) -> SweepSpec:
 def _one(args: argparse.Namespace, workers: int, scheduler: str | None, label: str) -> float:
     spec = _spec(args, args.runs)
     with tempfile.TemporaryDirectory() as d:
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         res = run_sweep(spec, d, workers=workers, scheduler=scheduler, progress=False, plots=False)
         wall = time.perf_counter() - t0
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     rate = 60.0 * res.total / wall
-    sims = sum(1 for r in res.rows if r["mode"] == "avp") / max(1, args.avp)
-    print(f"{label:>10s}: {res.total} runs ({int(sims)} AVP + {res.total} SUMO simulations) in {wall:6.1f} s "
-          f"= {rate:5.1f} runs/min, {res.errors} error rows; 200 runs would take {200 / rate:4.1f} min", flush=True)
+    # CPU of the run processes (reaped children; not counted for Dask workers): load-independent cost
+    cpu = (ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime) / res.total
+    cpu_s = f", {cpu:4.2f} CPU s/run" if scheduler is None else ""
+    print(f"{label:>10s}: {res.total} runs (AVP + SUMO simulation each) in {wall:6.1f} s = {rate:5.1f} runs/min"
+          f"{cpu_s}, {res.errors} error rows; 200 runs would take {200 / rate:4.1f} min "
+          f"(load average now {os.getloadavg()[0]:.1f})", flush=True)
     return rate
 
 
