@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import time as _time
 from collections import Counter
+from dataclasses import replace
 
 import numpy as np
 
@@ -110,6 +111,10 @@ class AvpAgent:
         self._parked_bay: Bay | None = None
         self._pickup_node = -1
         self._held = 0.0
+        self._summon_retry_t = -math.inf
+        self.handed_over = False  # removed from SUMO after the pick-up (the orchestrator does it)
+        self._held_events = 0
+        self._summon_waits = 0
         self.last_clearance = float("inf")  # m to the nearest other footprint (set by the orchestrator)
 
     @property
@@ -128,7 +133,8 @@ class AvpAgent:
         if self.phase in ("parking", "unparking"):
             return self._step_manoeuvre(t, world)
         if self.parked:
-            if self.pickup_at is not None and t + 1e-9 >= self.pickup_at and self.phase == "parked":
+            if (self.pickup_at is not None and t + 1e-9 >= max(self.pickup_at, self._summon_retry_t)
+                    and self.phase == "parked" and self.status != "summon_failed"):
                 return self._start_summon(t, world)
             return events
         c0 = _time.perf_counter()
@@ -148,6 +154,10 @@ class AvpAgent:
                 and math.hypot(req.x_jam - self._failed_at[1], req.y_jam - self._failed_at[2]) < 3.0
             res = Unreachable("re-planning failed here moments ago") if recent else self.planner.replan(pose,
                                                                                                       req.jam_xy)
+            if isinstance(res, Unreachable) and self.phase == "to_pickup" and "pickup" in self.planner.excluded_bays:
+                # summon: a jam at the pick-up point does not cancel the pick-up, route there around it
+                self.planner.excluded_bays.discard("pickup")
+                res = self.planner.connect(pose, req.jam_xy)
             if isinstance(res, Unreachable):
                 # nowhere else to go: forget the block, keep the current route and wait in it (the
                 # FSM leaves path re-computation by transition 8 with no connection; if the
@@ -232,10 +242,14 @@ class AvpAgent:
         d_lane = abs((ex - acc.x) * math.cos(bay.heading) + (ey - acc.y) * math.sin(bay.heading))
         aisle = d_lane + 1.5 * self.msg.lane_width
         obs = []
+        c, s = math.cos(bay.heading), math.sin(bay.heading)
         for i in range(len(world)):
-            if not world.parked[i] and abs(world.speed[i]) > pc.v_stopped:
-                continue
             if math.hypot(world.x[i] - bay.x, world.y[i] - bay.y) > pc.scene_radius:
+                continue
+            # cars in bays (SUMO's parked ones, and stopped ones standing in the bay row, e.g.
+            # other AVPs); a car standing in the aisle is transient: the run-time check waits for it
+            u = (world.x[i] - ex) * c + (world.y[i] - ey) * s
+            if not world.parked[i] and (abs(world.speed[i]) > pc.v_stopped or u < 0.0):
                 continue
             obs.append(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]),
                                 float(world.length[i]), float(world.width[i])))
@@ -244,7 +258,12 @@ class AvpAgent:
     def _begin_parking(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
         """At the proximity pose: plan the manoeuvre into the bay; on failure try the next bay."""
         bay = self.plan.bay
-        scene = self.parking_scene(bay, world)
+        base = self.parking_scene(bay, world)
+        # cars standing on the aisle right now (e.g. one queued behind us) are obstacles of this plan
+        extra = tuple(o for o in self._standing_near(world, exclude=base.obstacles)
+                      if abs(world.speed[int(np.argmin(np.hypot(world.x - o.x, world.y - o.y)))])
+                      <= self.cfg.parking.v_stopped)
+        scene = ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance)
         start = Pose(self.state.x, self.state.y, self.state.theta)
         m = plan_parking(start, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
         if isinstance(m, ParkingFailure):
@@ -279,9 +298,19 @@ class AvpAgent:
         ev["next_bay"] = res.bay.id
         return [ev]
 
-    def _moving_too_close(self, world: WorldSnapshot) -> bool:
-        """A moving vehicle within ``hold_clearance`` of the ego: the manoeuvre waits."""
+    def _standing_near(self, world: WorldSnapshot, exclude: tuple[Obstacle, ...] = ()) -> tuple[Obstacle, ...]:
+        """Every other vehicle within 15 m as an obstacle (minus those at the positions of ``exclude``)."""
+        s = self.state
+        ex = {(round(o.x, 2), round(o.y, 2)) for o in exclude}
+        near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0))[0]
+        return tuple(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]), float(world.length[i]),
+                              float(world.width[i])) for i in near
+                     if (round(float(world.x[i]), 2), round(float(world.y[i]), 2)) not in ex)
+
+    def _moving_too_close(self, world: WorldSnapshot, clearance: float | None = None) -> bool:
+        """A moving vehicle within ``hold_clearance`` (or ``clearance``) m of the ego: the manoeuvre waits."""
         pc = self.cfg.parking
+        lim = pc.hold_clearance if clearance is None else clearance
         s = self.state
         mv = np.nonzero((np.abs(world.speed) > pc.v_stopped) & ~world.parked
                         & (np.abs(world.x - s.x) < 12.0) & (np.abs(world.y - s.y) < 12.0))[0]
@@ -289,7 +318,7 @@ class AvpAgent:
             return False
         d = clearances(footprint(s.x, s.y, s.theta, self.cfg.vehicle), world.x[mv], world.y[mv],
                        world.heading[mv], world.length[mv], world.width[mv])
-        return bool(d.min() < pc.hold_clearance)
+        return bool(d.min() < lim)
 
     def _path_blocked(self, world: WorldSnapshot) -> bool:
         """Another vehicle (one that arrived after planning, e.g. stopped in the aisle) stands on the
@@ -300,12 +329,9 @@ class AvpAgent:
         seg = tr.segment
         i0 = tr._hint or 0
         i1 = min(len(seg), i0 + 1 + int(pc.block_lookahead / pc.spacing))
-        s = self.state
-        near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0))[0]
-        if len(near) == 0:
+        obs = self._standing_near(world)
+        if not obs:
             return False
-        obs = tuple(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]), float(world.length[i]),
-                             float(world.width[i])) for i in near)
         step = max(1, int(0.3 / pc.spacing))
         return bool(footprints_hit(seg.x[i0:i1:step], seg.y[i0:i1:step], seg.heading[i0:i1:step], obs,
                                    self.cfg.vehicle, pc.block_margin).any())
@@ -313,11 +339,27 @@ class AvpAgent:
     def _replan_manoeuvre(self, t: float, world: WorldSnapshot) -> dict[str, object] | None:
         """Held too long by a blocker: plan the manoeuvre again from here around everything standing."""
         bay = self.plan.bay
-        scene = self.parking_scene(bay, world)
+        base = self.parking_scene(bay, world)
+        # this time around everything that stands, in the aisle too (the blocker)
+        extra = self._standing_near(world, exclude=base.obstacles)
+        extra = tuple(o for o in extra if abs(world.speed[int(np.argmin(np.hypot(world.x - o.x, world.y - o.y)))])
+                      <= self.cfg.parking.v_stopped)
+        scene = ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance)
         here = Pose(self.state.x, self.state.y, self.state.theta)
-        m = plan_parking(here, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
+        # with the run-time margin: the blocker stands close, and the neighbours' exact boxes are known
+        pc = replace(self.cfg.parking, margin=min(self.cfg.parking.margin, self.cfg.parking.block_margin),
+                     max_cusps=self.cfg.parking.max_cusps + 2)
+        m = plan_parking(here, scene, self.cfg.vehicle, pc, bay_mode(self.msg, bay, self.cfg))
+        if isinstance(m, ParkingFailure) and extra:
+            # no way around the blocker with the margins: a way that merely does not touch it (margin
+            # 0.02 m) is taken too; the car behind waits for us, so waiting alone would not end
+            m2 = plan_parking(here, base, self.cfg.vehicle, pc, bay_mode(self.msg, bay, self.cfg))
+            if isinstance(m2, ParkingManoeuvre) and not footprints_hit(
+                    m2.path.x, m2.path.y, m2.path.heading, extra, self.cfg.vehicle, 0.02).any():
+                m = m2
         if isinstance(m, ParkingFailure):
-            return {"event": "parking_held", "bay": bay.id, "reason": m.reason}
+            self._held_events += 1
+            return {"event": "parking_held", "bay": bay.id, "reason": m.reason} if self._held_events == 1 else None
         self.manoeuvre = m
         self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
         self.controller.reset()
@@ -439,44 +481,80 @@ class AvpAgent:
                 best, best_d = w.id, e
         return best
 
+    def _summon_wait(self, t: float, ev0: dict[str, object], reason: str) -> list[dict[str, object]]:
+        """The way out is blocked now: try again in ``summon_retry`` s (give up after ``summon_patience``)."""
+        pc = self.cfg.parking
+        if t - (self.pickup_at or t) >= pc.summon_patience:
+            self.status = "summon_failed"
+            self.done = True
+            return [ev0, {"event": "summon_failed", "bay": ev0.get("bay"), "reason": reason}]
+        self._summon_retry_t = t + pc.summon_retry
+        self._summon_waits += 1
+        if self._summon_waits == 1:
+            return [{**ev0, "event": "summon_wait", "reason": reason}]
+        return []
+
     def _start_summon(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
-        """Leave the bay: plan the way out (to the proximity pose) and the route to the pick-up."""
-        self.pickup_requested_t = t
+        """Leave the bay: plan the way out (to the proximity pose) and the route to the pick-up.
+
+        The Global Planner's bay list becomes the pick-up point (a pseudo bay whose access node is
+        the pick-up node), so that its re-planning after a jam leads there too.
+        """
+        if self.pickup_requested_t is None:
+            self.pickup_requested_t = t
         bay = self._parked_bay or self.plan.bay
         pk = self._pickup_node = self.pickup_node
         ev0: dict[str, object] = {"event": "summon", "bay": bay.id, "pickup_node": pk}
         w = self.msg.waypoints
-        fail = None
         if pk < 0:
-            fail = "no pick-up node reachable from the bay"
-        else:
-            pkw = w[pk]
-            target = Bay("pickup", pkw.x, pkw.y, pkw.heading, self.msg.bay_width, self.msg.bay_length, pk)
-            route = self.planner.plan(start_node=bay.access_node, bays=(target,))
-            if isinstance(route, Unreachable):
-                fail = route.reason
-        if fail is not None:
             self.status = "summon_failed"
             self.done = True
-            return [ev0, {"event": "summon_failed", "bay": bay.id, "reason": fail}]
-        assert isinstance(route, Plan)
+            return [ev0, {"event": "summon_failed", "bay": bay.id, "reason": "no pick-up node reachable from the bay"}]
+        pkw = w[pk]
+        target = Bay("pickup", pkw.x, pkw.y, pkw.heading, self.msg.bay_width, self.msg.bay_length, pk)
         here = Pose(self.state.x, self.state.y, self.state.theta)
+        m: ParkingManoeuvre | ParkingFailure | None = None
         if self.parked_in == "bay":
             scene = self.parking_scene(bay, world)
             m = plan_unpark(here, w[bay.access_node].pose, scene, self.cfg.vehicle, self.cfg.parking)
             if isinstance(m, ParkingFailure):
-                self.status = "summon_failed"
-                self.done = True
-                return [ev0, {"event": "summon_failed", "bay": bay.id, "reason": m.reason}]
+                return self._summon_wait(t, ev0, m.reason)
+            # start only when nothing moves close by and nothing stands on the way out
+            obs = self._standing_near(world, exclude=scene.obstacles)
+            if self._moving_too_close(world, self.cfg.parking.summon_clearance) or footprints_hit(
+                    m.path.x[::3], m.path.y[::3], m.path.heading[::3], obs, self.cfg.vehicle,
+                    self.cfg.parking.block_margin).any():
+                return self._summon_wait(t, ev0, "the way out is blocked by a vehicle on the aisle")
+            start_node: int | None = bay.access_node
+        else:
+            start_node = None
+        self.planner.msg = replace(self.msg, bays=(target,))
+        self.planner.excluded_bays.clear()
+        if start_node is not None:
+            route = self.planner.plan(start_node=start_node)
+        elif self.parked_in == "proximity":
+            # placed in the bay instantly (no manoeuvre): leave it the same way, to the proximity pose
+            a = w[bay.access_node]
+            self.state = VehicleState(a.x, a.y, a.heading)
+            route = self.planner.plan(start_node=bay.access_node)
+        else:
+            # an abandoned manoeuvre left the car between bay and aisle: no collision-checked way
+            # from an arbitrary pose back onto the route exists yet (reported, not guessed)
+            self.planner.msg = self.msg
+            self.status = "summon_failed"
+            self.done = True
+            return [ev0, {"event": "summon_failed", "bay": bay.id,
+                          "reason": "the vehicle stands where an abandoned parking manoeuvre left it"}]
+        if isinstance(route, Unreachable):
+            self.planner.msg = self.msg
+            return self._summon_wait(t, ev0, route.reason)
+        if isinstance(m, ParkingManoeuvre):
             self.manoeuvre = m
             self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
             self.phase = "unparking"
             ev0.update({"direction": m.direction, "cusps": m.cusps, "length_m": round(m.curve.length, 2),
                         "plan_ms": round(m.plan_time_s * 1e3, 2)})
         else:
-            # placed in the bay instantly: leave it the same way, to the proximity pose
-            a = w[bay.access_node]
-            self.state = VehicleState(a.x, a.y, a.heading)
             self.phase = "to_pickup"
         self.status = "unparking" if self.phase == "unparking" else "to_pickup"
         self.parked = False
@@ -487,6 +565,7 @@ class AvpAgent:
         self.route_dirty = True
         self._man_steps = 0
         self._man_t0 = t
+        self._held = 0.0
         self.controller.reset()
         return [ev0]
 

@@ -36,7 +36,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -545,24 +545,31 @@ def plan_parking(start: Pose, scene: ParkingScene, vehicle: VehicleConfig, cfg: 
             continue
         goals.append(tg)
     # direct curves first, for every allowed direction; search only if none is free
+    # in "auto" mode forward-in is preferred by cfg.forward_bonus m of cost: it is searched even
+    # when a direct reverse-in curve exists, and it wins unless it is that much dearer
     found: list[tuple[float, _Goal, tuple[Segment, ...], str, int]] = []
     for tg in goals:
         r = _direct(start, tg, chk, radius, cfg, cfg.max_cusps)
         if r is not None:
             found.append((r[0], tg, r[1], "reeds_shepp", 0))
-    if not found:
-        for tg in goals:
-            r2 = _search_from_bay(start, tg, chk, radius, cfg)
-            if r2 is None:
-                r2 = _search(start, tg, chk, radius, cfg)
-            if r2 is not None:
-                found.append((r2[0], tg, r2[1], "search", r2[2]))
-            else:
-                reasons.append(f"no {tg.direction}-in manoeuvre with <= {cfg.max_cusps} direction changes "
-                               f"(Reeds-Shepp and {cfg.search_max_expansions}-node search)")
+    have = {f[1].direction for f in found}
+    for tg in goals:
+        if tg.direction in have:
+            continue
+        if found and not (mode == "auto" and tg.direction == "forward" and cfg.forward_bonus > 0.0):
+            continue
+        r2 = _search_from_bay(start, tg, chk, radius, cfg)
+        if r2 is None:
+            r2 = _search(start, tg, chk, radius, cfg)
+        if r2 is not None:
+            found.append((r2[0], tg, r2[1], "search", r2[2]))
+        else:
+            reasons.append(f"no {tg.direction}-in manoeuvre with <= {cfg.max_cusps} direction changes "
+                           f"(Reeds-Shepp and {cfg.search_max_expansions}-node search)")
     if not found:
         return ParkingFailure(bid, f"bay {bid}: " + "; ".join(reasons), time.perf_counter() - t0)
-    found.sort(key=lambda t: t[0])
+    bonus = cfg.forward_bonus if mode == "auto" else 0.0
+    found.sort(key=lambda t: t[0] - (bonus if t[1].direction == "forward" else 0.0))
     cost, tg, segs, method, nexp = found[0]
     curve = _curve(wstart, list(fr.segments(tuple(segs))), radius)
     path = curve.sample(cfg.spacing)
@@ -620,6 +627,7 @@ class ParkingTracker:
         self.switched = False
         self.presteering = True
         self._hint: int | None = None
+        self._far = replace(self.cfg.weights, Q1=0.0, Q2=0.0, Q3=0.0)
 
     @property
     def segment(self) -> Path:
@@ -666,5 +674,15 @@ class ParkingTracker:
                                     target=None, path_index=self._hint)
         d = float(p.direction[-1])
         v = min(cfg.v_park, math.sqrt(2.0 * cfg.a_stop * max(rem, 0.0)))
-        return MpcReference(path=p, weights=cfg.weights, v_des=d * v, lane_width=cfg.lane_width,
-                            target=(end.x, end.y, end.theta), path_index=self._hint)
+        # the target-pose terms only near the segment's end: far away, a heading error to the end
+        # pose is reduced fastest by driving faster along the arc (it sped up to 2.5 m/s)
+        # (target None holds the current pose when Q1..Q3 are on: the far weights switch them off);
+        # within target_distance they fade in linearly (switched on at once they pulled to 0.9 m/s)
+        if rem < cfg.target_distance:
+            f = 1.0 - max(rem, 0.0) / cfg.target_distance
+            w = cfg.weights
+            wts = replace(w, Q1=f * w.Q1, Q2=f * w.Q2, Q3=f * w.Q3)
+            return MpcReference(path=p, weights=wts, v_des=d * v, lane_width=cfg.lane_width,
+                                target=(end.x, end.y, end.theta), path_index=self._hint)
+        return MpcReference(path=p, weights=self._far, v_des=d * v, lane_width=cfg.lane_width,
+                            target=None, path_index=self._hint)

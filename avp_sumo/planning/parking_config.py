@@ -15,7 +15,7 @@ from avp_sumo.control.config import ModeWeights
 def _parking_weights() -> ModeWeights:
     # like Table II's Stop column (target-pose terms on) with a stiffer heading term: the
     # manoeuvre's end is a pose, not only a position
-    return ModeWeights(W_L=10.0, W_ACC=0.0, Q1=20.0, Q2=20.0, Q3=30.0, Q4=2.0, Q5=6.0, R1=1.0, R2=2.0)
+    return ModeWeights(W_L=10.0, W_ACC=0.0, Q1=20.0, Q2=20.0, Q3=30.0, Q4=8.0, Q5=6.0, R1=1.0, R2=2.0)
 
 
 @dataclass(frozen=True)
@@ -33,6 +33,10 @@ class ParkingConfig:
 
     enabled: bool = True  # False: the vehicle is placed in the bay at the proximity pose (no manoeuvre)
     mode: str = "auto"
+    # "auto" prefers forward-in by this many m of cost. Why: SUMO's reference point is the front
+    # bumper; reverse-in leaves it 0.25 m inside the bay line, which SUMO maps onto the aisle lane
+    # (background cars then queue behind the parked car); nose-in it is 4.75 m deep, off the lane.
+    forward_bonus: float = 15.0
     max_cusps: int = 4
     margin: float = 0.2
     wall_margin: float = 0.1  # m; margin to the bay's back line and the aisle's far side
@@ -54,6 +58,7 @@ class ParkingConfig:
     # tracking (MPC parking mode)
     v_park: float = 0.6  # m/s, parking speed
     a_stop: float = 0.4  # m/s², braking profile towards a cusp / the goal
+    target_distance: float = 2.0  # m; the target-pose terms act within this of a segment's end
     switch_distance: float = 0.25  # m; a segment is done within this of its end, standing still
     v_stopped: float = 0.05  # m/s
     presteer_tol_deg: float = 3.0  # steer at standstill until this close to the segment's steering
@@ -61,9 +66,12 @@ class ParkingConfig:
     weights: ModeWeights = field(default_factory=_parking_weights)
     scene_radius: float = 12.0  # m; parked cars this close to the bay centre are the planner's obstacles
     hold_clearance: float = 1.0  # m; the manoeuvre waits while a moving vehicle is closer than this
-    block_lookahead: float = 3.0  # m of the current segment checked against newly arrived vehicles
-    block_margin: float = 0.15  # m; margin of that check
+    block_lookahead: float = 2.0  # m of the current segment checked against newly arrived vehicles
+    block_margin: float = 0.1  # m; margin of that check
     replan_after: float = 3.0  # s held by a blocker before the manoeuvre is planned again from there
+    summon_clearance: float = 4.0  # m; the way out starts only with no moving vehicle closer than this
+    summon_retry: float = 2.0  # s between attempts to plan the way out when it is blocked
+    summon_patience: float = 300.0  # s after the pick-up time before a blocked summon is given up
     max_manoeuvre_time: float = 180.0  # s; a manoeuvre not done by then is abandoned (reported)
     # final-pose tolerances relative to the bay's centre line (issue: parking)
     tol_lateral: float = 0.2
@@ -75,6 +83,7 @@ class ParkingConfig:
             from avp_sumo.errors import ConfigError
             raise ConfigError(f"ParkingConfig.mode must be 'auto', 'forward' or 'reverse', got {self.mode!r}")
         check_range(self, "max_cusps", 0, 20)
+        check_range(self, "forward_bonus", 0.0, 1e3)
         check_range(self, "margin", 0.0, 2.0)
         check_range(self, "wall_margin", 0.0, 2.0)
         check_range(self, "radius_factor", 1.0, 3.0)
@@ -93,12 +102,16 @@ class ParkingConfig:
         check_range(self, "v_park", 0.05, 3.0)
         check_range(self, "a_stop", 0.05, 3.0)
         check_range(self, "switch_distance", 0.01, 2.0)
+        check_range(self, "target_distance", 0.0, 50.0)
         check_range(self, "v_stopped", 0.001, 1.0)
         check_range(self, "presteer_tol_deg", 0.1, 45.0)
         check_range(self, "lane_width", 1.0, 10.0)
         check_range(self, "scene_radius", 1.0, 100.0)
         check_range(self, "hold_clearance", 0.0, 10.0)
         check_range(self, "max_manoeuvre_time", 1.0, 3600.0)
+        check_range(self, "summon_retry", 0.1, 600.0)
+        check_range(self, "summon_clearance", 0.0, 50.0)
+        check_range(self, "summon_patience", 0.0, 1e6)
         check_range(self, "block_lookahead", 0.0, 20.0)
         check_range(self, "block_margin", 0.0, 2.0)
         check_range(self, "replan_after", 0.5, 600.0)

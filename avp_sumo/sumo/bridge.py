@@ -336,6 +336,17 @@ class SumoBridge:
             pass
 
 
+    def remove(self, vid: str) -> None:
+        """Take ``vid`` out of the simulation (an AVP handed back to its driver at the pick-up)."""
+        self._controlled.discard(vid)
+        self._tracked.pop(vid, None)
+        self._routes.pop(vid, None)
+        try:
+            self.conn.vehicle.unsubscribe(vid)  # a subscription of a removed vehicle fails the next step
+            self.conn.vehicle.remove(vid)
+        except Exception:  # already gone
+            pass
+
     def notify_left(self, vid: str, bay_id: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` has left ``bay_id`` (summoned)."""
         area, _, idx = bay_id.rpartition(":")

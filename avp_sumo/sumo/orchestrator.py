@@ -154,6 +154,12 @@ class Orchestrator:
     def _reposition_all(self) -> None:
         for vid in sorted(self.agents):
             ag = self.agents[vid]
+            if ag.picked_up:
+                # handed back to its driver at the pick-up point: it leaves the simulation
+                if not ag.handed_over:
+                    self.bridge.remove(vid)
+                    ag.handed_over = True
+                continue
             self.bridge.reposition(vid, ag.state)
             if ag.route_dirty:
                 p = ag.plan.path
@@ -174,6 +180,8 @@ class Orchestrator:
         ids = np.array(world.ids)
         for vid in sorted(self.agents):
             ag = self.agents[vid]
+            if ag.picked_up:
+                continue
             s = ag.state
             near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0) & (ids != vid))[0]
             if len(near) == 0:

@@ -132,15 +132,18 @@ def test_into_bay_between_two_parked_cars(aisle: float, rot: float, left: bool, 
 
 
 @pytest.mark.parametrize("aisle", [6.0, 7.0])
-def test_auto_takes_the_cheaper_direction(aisle: float) -> None:
+def test_auto_prefers_forward_in_by_the_bonus(aisle: float) -> None:
     scene, start = make_scene(aisle)
     ms = {d: plan_parking(start, scene, VEH, CFG, d) for d in ("forward", "reverse", "auto")}
-    assert all(isinstance(m, ParkingManoeuvre) for m in ms.values())
-    auto = ms["auto"]
-    assert isinstance(auto, ParkingManoeuvre)
-    assert auto.cost <= min(m.cost for m in ms.values() if isinstance(m, ParkingManoeuvre)) + 1e-9 or \
-        auto.method == "reeds_shepp"  # a direct curve is preferred to any searched one
+    f, r, auto = ms["forward"], ms["reverse"], ms["auto"]
+    assert isinstance(f, ParkingManoeuvre) and isinstance(r, ParkingManoeuvre) and isinstance(auto, ParkingManoeuvre)
+    want = "forward" if f.cost - CFG.forward_bonus <= r.cost else "reverse"
+    assert auto.direction == want
     assert_collision_free(auto, scene)
+    # without the bonus the cheaper one is taken
+    plain = plan_parking(start, scene, VEH, ParkingConfig(forward_bonus=0.0), "auto")
+    assert isinstance(plain, ParkingManoeuvre)
+    assert plain.cost <= min(f.cost, r.cost) + 1e-9
 
 
 def test_search_is_used_when_no_direct_curve_is_free() -> None:
@@ -242,6 +245,7 @@ def _track(m: ParkingManoeuvre, scene: ParkingScene, controller, cfg: ParkingCon
         assert st.v * tr.segment.direction[-1] >= -1e-6
         assert abs(st.delta) <= VEH.max_steer + 1e-6
         assert VEH.v_min - 1e-6 <= st.v <= VEH.v_max + 1e-6
+        assert abs(st.v) <= cfg.v_park + 0.3, f"step {steps}: {st.v:.2f} m/s, parking speed {cfg.v_park}"
     return st, tr, steps
 
 
