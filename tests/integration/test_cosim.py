@@ -123,7 +123,7 @@ def _follow_gaps(sumocfg: str) -> tuple[list[dict], list[float]]:
     try:
         h = attach(libsumo, cfg(), load_scenario(sumocfg))
         gaps = []
-        while libsumo.simulation.getTime() < 120 and not h.all_parked():
+        while libsumo.simulation.getTime() < 240 and not h.all_parked():
             libsumo.simulationStep()
             ids = libsumo.vehicle.getIDList()
             if "a1" in ids and "follower" in ids and "a1" in h.agents and not h.agents["a1"].parked:
