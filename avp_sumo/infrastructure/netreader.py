@@ -415,9 +415,9 @@ class _LaneGraph:
                     vl = net.getLane(via)  # type: ignore[attr-defined]
                     via_len += vl.getLength()
                     outs = vl.getOutgoing()
-                    # internal lanes can chain (":n_8_0 -> :n_13_0") before the target lane
-                    nxt = outs[0].getToLane().getID() if outs else ""
-                    via = nxt if nxt.startswith(":") else ""
+                    # internal lanes can chain (":n_8_0 -> :n_13_0") before the target lane: sumolib
+                    # lists the internal lane's connection to the target with the next internal lane as via
+                    via = outs[0].getViaLaneID() if outs else ""
                 self.succ[lid].append((to, via_len))
         self.perimeter_nodes, self._hull = self._perimeter_junctions(self.lanes.values())
 
