@@ -363,6 +363,7 @@ class AvpAgent:
         self.manoeuvre = m
         self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
         self.controller.reset()
+        self._held_events = 0
         return {"event": "parking_replanned", "bay": bay.id, "direction": m.direction, "cusps": m.cusps,
                 "length_m": round(m.curve.length, 2), "plan_ms": round(m.plan_time_s * 1e3, 2)}
 
@@ -383,7 +384,11 @@ class AvpAgent:
             ref = MpcReference(path=ref.path, weights=ref.weights, v_des=0.0, lane_width=ref.lane_width,
                                target=None, path_index=ref.path_index)
             self._held += self.cfg.mpc.ts
-            if (self.phase == "parking" and self._held >= pc.replan_after and abs(self.state.v) <= pc.v_stopped):
+            # a re-plan may need the full search (up to ~1 s): failed ones back off exponentially and
+            # stop after max_replans, so a car blocked for good costs a bounded amount of planning
+            wait = pc.replan_after * (2.0 ** min(self._held_events, 10))
+            if (self.phase == "parking" and self._held >= wait and abs(self.state.v) <= pc.v_stopped
+                    and self._held_events < pc.max_replans):
                 self._held = 0.0
                 ev = self._replan_manoeuvre(t, world)
                 if ev is not None:
