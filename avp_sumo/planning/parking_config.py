@@ -31,7 +31,9 @@ class ParkingConfig:
     row up to the aisle's far side, used when the caller gives none.
     """
 
-    enabled: bool = True  # False: the vehicle is placed in the bay at the proximity pose (no manoeuvre)
+    # opt-in: with several AVPs in dense traffic the manoeuvre (which bypasses the FSM) still blocks
+    # and touches other vehicles; False: placed in the bay at the proximity pose, as SUMO parks
+    enabled: bool = False
     mode: str = "auto"
     # "auto" prefers forward-in by this many m of cost. Why: SUMO's reference point is the front
     # bumper; reverse-in leaves it 0.25 m inside the bay line, which SUMO maps onto the aisle lane

@@ -49,7 +49,7 @@ def test_paper_lot_every_avp_parks_cleanly(tmp_path: Path) -> None:
     assert_clean(s)
     assert {a["id"] for a in s["avp"]} >= {"ego1", "ego2", "ego3"}
     for a in s["avp"]:
-        assert a["parked_in"] == "bay" and a["bay"] in a["assigned_bays"]
+        assert a["parked_in"] == "proximity" and a["bay"] in a["assigned_bays"]
         assert -7.0 - 1e-6 <= a["min_speed_kmh"] and a["max_speed_kmh"] <= 15.0 + 1e-6
         assert a["max_abs_steer_deg"] <= 24.5 + 1e-6
         rows = telemetry(tmp_path, a["id"])

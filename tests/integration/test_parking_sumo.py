@@ -51,7 +51,7 @@ def assert_parked_in_bay(a: dict) -> None:
 def test_generated_lot_park_in_bay_and_summon(tmp_path: Path) -> None:
     files = make_lot(SMALL, tmp_path / "lot", avp=[AvpSpec("a1", 1.0), AvpSpec("a2", 12.0)])
     with_pickups(Path(files.rou), {"a1": 90.0, "a2": 120.0})
-    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=500.0))
+    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=500.0), parking=ParkingConfig(enabled=True))
     s = run_isolated(files.sumocfg, tmp_path / "out", cfg, plots=False)
     assert s["complete"] and s["error"] is None, s.get("error")
     ev = events(tmp_path / "out")
@@ -75,7 +75,8 @@ def test_generated_lot_park_in_bay_and_summon(tmp_path: Path) -> None:
 
 def test_paper_lot_reverse_in(tmp_path: Path) -> None:
     # the default "auto" prefers forward-in (see ParkingConfig.forward_bonus): reverse-in explicitly
-    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=400.0), parking=ParkingConfig(mode="reverse"))
+    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=400.0),
+                  parking=ParkingConfig(enabled=True, mode="reverse"))
     s = run_isolated(PAPER / "paper_lot.sumocfg", tmp_path / "out", cfg, plots=False)
     assert s["complete"], s.get("error")
     assert len(s["avp"]) >= 3
@@ -95,7 +96,7 @@ def test_paper_lot_park_in_bay_and_summon(tmp_path: Path) -> None:
     ids = re.findall(r'<vehicle id="(ego\d+)"', (d / "paper_lot.rou.xml").read_text())
     assert len(ids) >= 3
     with_pickups(d / "paper_lot.rou.xml", dict.fromkeys(ids, 250.0))
-    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=700.0))
+    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=700.0), parking=ParkingConfig(enabled=True))
     s = run_isolated(d / "paper_lot.sumocfg", tmp_path / "out", cfg, plots=False)
     assert s["complete"] and s["error"] is None, s.get("error")
     assert {a["id"] for a in s["avp"]} == set(ids)
