@@ -61,6 +61,24 @@ SAFE_OPTIONS: dict[str, str] = {
 }
 
 
+def connection(gui: bool) -> Any:
+    """libsumo for headless runs, traci for sumo-gui (LIBSUMO_AS_TRACI makes traci libsumo)."""
+    if gui:
+        import traci
+
+        return traci
+    import libsumo
+
+    return libsumo
+
+
+def step_listener_base() -> type:
+    """TraCI's StepListener class (for connections that do not carry one, e.g. a traci.Connection)."""
+    import traci
+
+    return traci.StepListener
+
+
 def sumo_binary(gui: bool = False) -> str:
     """Path of ``sumo`` (or ``sumo-gui``) from the eclipse-sumo wheel, else from PATH."""
     name = "sumo-gui" if gui else "sumo"

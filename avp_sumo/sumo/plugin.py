@@ -26,6 +26,7 @@ from typing import Any
 
 from avp_sumo.config import AvpConfig
 from avp_sumo.infrastructure.netreader import Scenario, load_files, load_scenario
+from avp_sumo.sumo.bridge import step_listener_base
 from avp_sumo.sumo.orchestrator import Orchestrator
 
 
@@ -101,7 +102,7 @@ def attach(conn: Any, config: AvpConfig | None = None, scenario: Scenario | None
     orch = Orchestrator(conn, scenario or _scenario_of(conn), config)
     lid = None
     if register:
-        base = conn.StepListener if hasattr(conn, "StepListener") else _traci_listener_base()
+        base = conn.StepListener if hasattr(conn, "StepListener") else step_listener_base()
 
         class _Listener(base):  # type: ignore[misc, valid-type]
             def step(self, t: float = 0.0) -> bool:
@@ -110,9 +111,3 @@ def attach(conn: Any, config: AvpConfig | None = None, scenario: Scenario | None
 
         lid = conn.addStepListener(_Listener())
     return AvpHandle(conn, orch, lid)
-
-
-def _traci_listener_base() -> type:
-    import traci
-
-    return traci.StepListener

@@ -24,17 +24,6 @@ from avp_sumo.sumo import bridge
 from avp_sumo.sumo.orchestrator import Orchestrator
 
 
-def connection(gui: bool) -> Any:
-    """libsumo for headless runs, traci for sumo-gui (LIBSUMO_AS_TRACI makes traci libsumo)."""
-    if gui:
-        import traci
-
-        return traci
-    import libsumo
-
-    return libsumo
-
-
 def _write_json(path: Path, obj: object) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(obj, indent=2), encoding="utf-8")
@@ -53,7 +42,7 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     out_dir = Path(out) if out is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-    conn = connection(gui) if conn is None else conn
+    conn = bridge.connection(gui) if conn is None else conn
     seed = config.sim.seed
     bridge.start(conn, sumocfg, gui=gui, seed=seed,
                  fcd_file=str(out_dir / "fcd.xml") if (fcd and out_dir is not None) else None)
