@@ -146,6 +146,11 @@ def _write_outputs(out: Path, orch: Orchestrator, world: Any, config: AvpConfig,
                     continue
                 others.append((float(world.x[i]), float(world.y[i]), float(world.heading[i]),
                                float(world.length[i]), float(world.width[i]), bool(world.parked[i])))
+        # the AVPs where they ended (in their bays once parked)
+        for ag in orch.agents.values():
+            st, v = ag.state, config.vehicle
+            others.append((st.x + v.rear_to_centre * math.cos(st.theta), st.y + v.rear_to_centre * math.sin(st.theta),
+                           st.theta, v.length, v.width, True))
         plot_map(first.msg, first.planner.graph, out / "map.png", others, tracks,
                  {v: list(a.msg.bays) for v, a in orch.agents.items()},
                  {v: a.jams for v, a in orch.agents.items()})
