@@ -149,7 +149,6 @@ class AvpAgent:
             self._replan_t = req.t
             self.jams.append(req.jam_xy)
             pose = Pose(self.state.x, self.state.y, self.state.theta)
-            saved = (set(self.planner.blocked), set(self.planner.excluded_bays))
             recent = self._failed_at is not None and t - self._failed_at[0] < self.cfg.behaviour.replan_retry_time \
                 and math.hypot(req.x_jam - self._failed_at[1], req.y_jam - self._failed_at[2]) < 3.0
             res = Unreachable("re-planning failed here moments ago") if recent else self.planner.replan(pose,
@@ -159,10 +158,9 @@ class AvpAgent:
                 self.planner.excluded_bays.discard("pickup")
                 res = self.planner.connect(pose, req.jam_xy)
             if isinstance(res, Unreachable):
-                # nowhere else to go: forget the block, keep the current route and wait in it (the
-                # FSM leaves path re-computation by transition 8 with no connection; if the
-                # obstacle stays, the jam is detected again and re-planning is retried)
-                self.planner.blocked, self.planner.excluded_bays = saved
+                # nowhere else to go (the planner has undone its block): keep the current route and
+                # wait in it (the FSM leaves path re-computation by transition 8 with no connection;
+                # if the obstacle stays, the jam is detected again and re-planning is retried)
                 if not recent:
                     self._failed_at = (t, req.x_jam, req.y_jam)
                     events.append({"event": "replan_failed", "reason": res.reason, "jam": list(req.jam_xy)})

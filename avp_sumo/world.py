@@ -43,12 +43,22 @@ class WorldSnapshot:
     def __len__(self) -> int:
         return len(self.ids)
 
+    def index(self, vehicle_id: str) -> int | None:
+        """Position of ``vehicle_id`` in the arrays, or None (dict built once per snapshot)."""
+        idx = self.__dict__.get("_index")
+        if idx is None:
+            idx = {vid: i for i, vid in enumerate(self.ids)}
+            object.__setattr__(self, "_index", idx)
+        return idx.get(vehicle_id)
+
     def without(self, vehicle_id: str) -> WorldSnapshot:
-        """The snapshot minus one vehicle (the ego itself)."""
-        if vehicle_id not in self.ids:
+        """The snapshot minus one vehicle (the ego itself); called per AVP every tick."""
+        i = self.index(vehicle_id)
+        if i is None:
             return self
-        keep = np.array([i != vehicle_id for i in self.ids])
-        return WorldSnapshot(self.t, tuple(i for i in self.ids if i != vehicle_id),
+        keep = np.ones(len(self.ids), dtype=bool)
+        keep[i] = False
+        return WorldSnapshot(self.t, self.ids[:i] + self.ids[i + 1:],
                              self.x[keep], self.y[keep], self.heading[keep], self.length[keep],
                              self.width[keep], self.speed[keep], self.parked[keep])
 

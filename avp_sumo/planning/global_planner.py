@@ -144,15 +144,21 @@ class GlobalPlanner:
         node within ``connection_max_length`` from which a remaining bay is
         reachable; the cost is the manoeuvre (reverse metres and cusps
         penalised) plus the eq.-(1) cost to go. A bay whose access node is at
-        the jam is no longer a candidate.
+        the jam is no longer a candidate. When nothing is reachable the
+        blocks are undone (the vehicle keeps its route and waits) and
+        :class:`Unreachable` is returned.
         """
+        saved = (set(self.blocked), set(self.excluded_bays))
         blocked = self.block_near(*jam_xy)
         if blocked is not None:
             # a bay whose access node is the blocked arc's head sits at the jam: drop it
             for b in self.msg.bays:
                 if b.access_node == blocked[1] and _dist(self.msg.waypoints[b.access_node], jam_xy) < 8.0:
                     self.excluded_bays.add(b.id)
-        return self.connect(pose, jam_xy)
+        res = self.connect(pose, jam_xy)
+        if isinstance(res, Unreachable):
+            self.blocked, self.excluded_bays = saved
+        return res
 
     def connect(self, pose: Pose, avoid_xy: tuple[float, float] | None = None) -> Plan | Unreachable:
         """Best (connection manoeuvre + route) from an arbitrary pose to the remaining bays."""
