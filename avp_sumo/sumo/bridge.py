@@ -49,6 +49,7 @@ VAR_STOPSTATE = 0xB5
 VAR_ROAD_ID = 0x50
 _SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LENGTH, VAR_WIDTH, VAR_STOPSTATE)
 _PARKING_BIT = 2  # getStopState bit 1: parking
+MATCH_THRESHOLD_M = 20.0  # moveToXY lane-search radius (m)
 
 #: options the co-simulation needs; the scenario may set others but not these
 SAFE_OPTIONS: dict[str, str] = {
@@ -149,6 +150,7 @@ class SumoBridge:
         self._tracked: dict[str, _Tracked] = {}
         self._routes: dict[str, tuple[str, ...]] = {}
         self._edge_cache: dict[tuple[int, int], str] = {}
+        self._succ_cache: dict[str, frozenset[str]] = {}
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
@@ -280,7 +282,9 @@ class SumoBridge:
         """Place ``vid`` at the model state (rear axle → front bumper) and report its speed."""
         xf, yf = rear_axle_to_front_bumper(state.x, state.y, state.theta, self.rear_to_front)
         veh = self.conn.vehicle
-        veh.moveToXY(vid, "", -1, xf, yf, heading_to_sumo_angle(state.theta), 2)
+        # matchThreshold bounds SUMO's lane search: 100 m (default) costs ~0.06 ms a call on the
+        # paper lot, 20 m ~0.006 ms with the same mapping (a lane is matched only within ~2.45 m)
+        veh.moveToXY(vid, "", -1, xf, yf, heading_to_sumo_angle(state.theta), 2, MATCH_THRESHOLD_M)
         # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
         veh.setSpeed(vid, abs(state.v))
 
@@ -332,16 +336,28 @@ class SumoBridge:
             rest = tuple(planned_edges[i:])
         if self._routes.get(vid) == rest:
             return
+        # remembered whatever happens: a request SUMO refused is not sent again every step
+        self._routes[vid] = rest
+        if not all(n in self._successors(e) for e, n in zip(rest, rest[1:], strict=False)):
+            # the plan leaves the net (e.g. reversing through a junction): keep only the current edge
+            rest = (cur,)
         try:
             veh.setRoute(vid, list(rest))
         except Exception:
-            # a non-contiguous edge sequence (the plan leaves the net): keep only the current edge
-            rest = (cur,)
+            pass
+
+    def _successors(self, edge: str) -> frozenset[str]:
+        """Normal edges reachable from ``edge`` through one junction (SUMO's lane links, cached)."""
+        out = self._succ_cache.get(edge)
+        if out is None:
+            found: set[str] = set()
             try:
-                veh.setRoute(vid, [cur])
-            except Exception:
-                return
-        self._routes[vid] = rest
+                for i in range(int(self.conn.edge.getLaneNumber(edge))):
+                    found.update(str(lk[0]).rpartition("_")[0] for lk in self.conn.lane.getLinks(f"{edge}_{i}"))
+            except Exception:  # unknown edge: nothing follows it
+                pass
+            out = self._succ_cache[edge] = frozenset(found)
+        return out
 
     def notify_parked(self, vid: str, bay_id: str, how: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` reached ``bay_id``."""
