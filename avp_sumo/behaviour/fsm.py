@@ -574,6 +574,8 @@ class BehaviourLogic:
             v_des = self._base_speed()
             if det.long_range_obstacle is not None and v_des > 0:
                 v_des = min(v_des, cfg.v_obstacle)
+            if v_des > 0:
+                v_des = min(v_des, self._free_speed(det))
             nb = self._near_bay(weights)
             if nb is not None:
                 weights, v_des, target = nb
@@ -611,10 +613,25 @@ class BehaviourLogic:
                     v_des = 0.0
                 else:
                     v_des = math.copysign(min(abs(v_des), math.sqrt(2.0 * cfg.b_comf * rem)), v_des)
+                if v_des > 0:
+                    v_des = min(v_des, self._free_speed(det))
                 target = path_pose_at(path, s_end)
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
                         self._mpc_hint())
+
+    def _free_speed(self, det: Detections) -> float:
+        """Highest speed (m/s) from which the car still stops ``stop_standoff`` m behind what is on its path.
+
+        v = sqrt(v_obj² + 2·b_comf·(gap − standoff)) over the objects ahead on the path. Why: after a
+        failed re-plan (transition 8) Nominal drove off at cruise speed towards a standing queue 2 m
+        ahead; the jerk limit then left the MPC no stop short of it and it drove through.
+        """
+        v = math.inf
+        for o in det.on_path:
+            vo = max(0.0, o.v_along)
+            v = min(v, math.sqrt(vo * vo + 2.0 * self.cfg.b_comf * max(0.0, o.gap - self.cfg.stop_standoff)))
+        return v
 
     def _run_end(self, i: int) -> tuple[int, float]:
         """Last sample index and arc length (capped at the connection's end) of the direction run at ``i``."""

@@ -35,9 +35,9 @@ class ParkingConfig:
     # and touches other vehicles; False: placed in the bay at the proximity pose, as SUMO parks
     enabled: bool = False
     mode: str = "auto"
-    # "auto" prefers forward-in by this many m of cost. Why: SUMO's reference point is the front
-    # bumper; reverse-in leaves it 0.25 m inside the bay line, which SUMO maps onto the aisle lane
-    # (background cars then queue behind the parked car); nose-in it is 4.75 m deep, off the lane.
+    # "auto" prefers forward-in by this many m of cost (0: the cheaper manoeuvre wins; reverse-in
+    # usually needs one cusp where forward-in needs three). A car reversed in has its front bumper
+    # (SUMO's reference) 0.25 m inside the bay line; the bridge keeps parked vehicles off the net.
     forward_bonus: float = 15.0
     max_cusps: int = 4
     margin: float = 0.2
@@ -58,7 +58,7 @@ class ParkingConfig:
     search_shot_every: int = 4  # try an analytic Reeds–Shepp shot every n expansions
     search_extent: float = 14.0  # m, search region half size around start and goal
     # tracking (MPC parking mode)
-    v_park: float = 0.6  # m/s, parking speed
+    v_park: float = 1.0  # m/s, parking speed
     a_stop: float = 0.4  # m/s², braking profile towards a cusp / the goal
     target_distance: float = 2.0  # m; the target-pose terms act within this of a segment's end
     switch_distance: float = 0.25  # m; a segment is done within this of its end, standing still

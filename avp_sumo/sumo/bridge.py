@@ -50,6 +50,7 @@ VAR_ROAD_ID = 0x50
 _SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LENGTH, VAR_WIDTH, VAR_STOPSTATE)
 _PARKING_BIT = 2  # getStopState bit 1: parking
 MATCH_THRESHOLD_M = 20.0  # moveToXY lane-search radius (m)
+PARKED_MATCH_THRESHOLD_M = 0.5  # m; a vehicle in a bay (≥ 1.6 m from any lane centre) stays off-net
 
 #: options the co-simulation needs; the scenario may set others but not these
 SAFE_OPTIONS: dict[str, str] = {
@@ -278,13 +279,19 @@ class SumoBridge:
         veh.setLaneChangeMode(vid, 0)
         veh.setParameter(vid, "avp.controlled", "true")
 
-    def reposition(self, vid: str, state: VehicleState) -> None:
-        """Place ``vid`` at the model state (rear axle → front bumper) and report its speed."""
+    def reposition(self, vid: str, state: VehicleState, in_bay: bool = False) -> None:
+        """Place ``vid`` at the model state (rear axle → front bumper) and report its speed.
+
+        ``in_bay``: the vehicle stands in a bay; it is kept off the net (SUMO maps a front bumper
+        within ~2.45 m of a lane centre onto the lane, and a car reversed into a bay has its bumper
+        0.25 m inside the bay line: background cars queued behind it).
+        """
         xf, yf = rear_axle_to_front_bumper(state.x, state.y, state.theta, self.rear_to_front)
         veh = self.conn.vehicle
         # matchThreshold bounds SUMO's lane search: 100 m (default) costs ~0.06 ms a call on the
         # paper lot, 20 m ~0.006 ms with the same mapping (a lane is matched only within ~2.45 m)
-        veh.moveToXY(vid, "", -1, xf, yf, heading_to_sumo_angle(state.theta), 2, MATCH_THRESHOLD_M)
+        veh.moveToXY(vid, "", -1, xf, yf, heading_to_sumo_angle(state.theta), 2,
+                     PARKED_MATCH_THRESHOLD_M if in_bay else MATCH_THRESHOLD_M)
         # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
         veh.setSpeed(vid, abs(state.v))
 

@@ -160,7 +160,7 @@ class Orchestrator:
                     self.bridge.remove(vid)
                     ag.handed_over = True
                 continue
-            self.bridge.reposition(vid, ag.state)
+            self.bridge.reposition(vid, ag.state, in_bay=ag.parked and ag.parked_in in ("bay", "proximity"))
             if ag.route_dirty:
                 p = ag.plan.path
                 ag.sumo_edges = self.bridge.edges_along(p.x[:: 8], p.y[:: 8])

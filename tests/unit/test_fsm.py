@@ -406,3 +406,26 @@ def test_left_turn_yield_survives_sensor_noise_and_dropout() -> None:
     assert oncoming.state(t1)[0] < -sc.half, "not released while the oncoming car had yet to pass"
     assert 5 not in numbers(bl)
     assert tr.states[-1].y > 10.0
+
+
+def test_nominal_speed_is_bounded_by_the_free_distance_to_what_stands_ahead() -> None:
+    """v_des in Nominal/ACC/connection runs lets the car stop stop_standoff m short of what is on its
+    path (after transition 8 it once drove off at cruise speed towards a queue 2 m ahead and through it)."""
+    from avp_sumo.behaviour.detections import Detections, PathObject
+
+    cfg = BehaviourConfig()
+    bl = BehaviourLogic(cfg, SensorConfig(), VEH, W)
+
+    def obj(gap: float, v: float) -> PathObject:
+        return PathObject(0, "o", gap, gap, gap + 4.5, 0.0, v, abs(v), 0.0, 0.0, True, 0.0, 0.0)
+
+    assert bl._free_speed(Detections(0.0, 0.0, 0)) == math.inf
+    standing = bl._free_speed(Detections(0.0, 0.0, 0, on_path=(obj(2.3, 0.0),)))
+    assert standing == pytest.approx(math.sqrt(2.0 * cfg.b_comf * 0.3))
+    assert bl._free_speed(Detections(0.0, 0.0, 0, on_path=(obj(1.0, 0.0),))) == 0.0
+    # a leader driving away allows its own speed; an oncoming one counts as standing
+    assert bl._free_speed(Detections(0.0, 0.0, 0, on_path=(obj(2.0, 3.0),))) == pytest.approx(3.0)
+    assert bl._free_speed(Detections(0.0, 0.0, 0, on_path=(obj(2.0, -3.0),))) == 0.0
+    # the tightest object decides
+    two = (obj(30.0, 0.0), obj(2.3, 0.0))
+    assert bl._free_speed(Detections(0.0, 0.0, 0, on_path=two)) == pytest.approx(standing)

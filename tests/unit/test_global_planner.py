@@ -128,3 +128,21 @@ def test_unreachable_is_a_typed_result() -> None:
         gp.blocked.add((a.j, a.k))
     res = gp.plan()
     assert isinstance(res, Unreachable) and "reachable" in res.reason
+
+
+def test_connect_starts_at_the_pose_not_on_an_arc_beside_it() -> None:
+    """A pose 1.5 m beside a route (on the same heading) gets a manoeuvre from where it is: a plan
+    that keeps "following" an arc starting 1.5 m away was never started on by the MPC."""
+    gp, _ = planner()
+    plan = gp.plan()
+    assert isinstance(plan, Plan)
+    p = plan.path
+    k = int(np.searchsorted(p.s, 0.5 * plan.length))
+    while abs(p.curvature[k]) > 1e-9:  # a straight stretch
+        k += 10
+    side = Pose(*Pose(float(p.x[k]), float(p.y[k]), float(p.heading[k])).to_world(0.0, 1.5), float(p.heading[k]))
+    on = Pose(*Pose(float(p.x[k]), float(p.y[k]), float(p.heading[k])).to_world(0.0, 0.2), float(p.heading[k]))
+    for pose, tol in ((side, 1e-6), (on, 0.2 + 1e-6)):
+        new = gp.connect(pose)
+        assert isinstance(new, Plan)
+        assert math.hypot(new.path.x[0] - pose.x, new.path.y[0] - pose.y) <= tol
