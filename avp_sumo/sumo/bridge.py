@@ -152,6 +152,8 @@ class SumoBridge:
         self._routes: dict[str, tuple[str, ...]] = {}
         self._edge_cache: dict[tuple[int, int], str] = {}
         self._succ_cache: dict[str, frozenset[str]] = {}
+        # parkingArea of the next stop of each SUMO-driven vehicle that has one (not yet parked there)
+        self.heading_to: dict[str, str] = {}
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
@@ -183,22 +185,57 @@ class SumoBridge:
         for vid in departed:
             veh.subscribe(vid, _SUBSCRIBED)
             self._tracked[vid] = _Tracked(float(veh.getLength(vid)), float(veh.getWidth(vid)))
+            self._note_next_stop(vid)
         for vid in sim.getParkingEndingVehiclesIDList():
+            self._note_next_stop(vid)
             if self._parked.pop(vid, None) is not None:
                 self._static = None
                 veh.subscribe(vid, _SUBSCRIBED)
         for vid in sim.getParkingStartingVehiclesIDList():
+            self.heading_to.pop(vid, None)
             if vid in self._tracked and vid not in self._controlled:
                 xf, yf = veh.getPosition(vid)
                 self._parked[vid] = (float(xf), float(yf), float(veh.getAngle(vid)))
                 self._static = None
                 veh.unsubscribe(vid)
         for vid in sim.getArrivedIDList():
+            self.heading_to.pop(vid, None)
             self._tracked.pop(vid, None)
             self._routes.pop(vid, None)
             if self._parked.pop(vid, None) is not None:
                 self._static = None
         return departed
+
+    def _note_next_stop(self, vid: str) -> None:
+        """Remember the parkingArea of ``vid``'s next stop (for the space reservations)."""
+        try:
+            stops = self.conn.vehicle.getStops(vid, 1)
+        except Exception:
+            return
+        for st in stops:
+            pa = str(getattr(st, "stoppingPlaceID", "") or "")
+            if pa:
+                self.heading_to[vid] = pa
+                return
+        self.heading_to.pop(vid, None)
+
+    def parked_front_positions_in(self, area: str) -> np.ndarray:
+        """(N, 2) front bumpers of the SUMO cars parked in ``area`` now."""
+        try:
+            ids = self.conn.parkingarea.getVehicleIDs(area)
+        except Exception:
+            return np.zeros((0, 2))
+        pts = [self._parked[v][:2] for v in ids if v in self._parked]
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def reroute_parking(self, vid: str, area: str) -> bool:
+        """Send SUMO car ``vid`` to park in ``area`` instead of its next parkingArea; False if SUMO refuses."""
+        try:
+            self.conn.vehicle.rerouteParkingArea(vid, area)
+        except Exception:
+            return False
+        self.heading_to[vid] = area
+        return True
 
     def is_avp(self, vid: str) -> bool:
         """AVP-tagged: ``avp=true`` on the vehicle or on its vType."""

@@ -21,6 +21,7 @@ drive this class.
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -96,6 +97,8 @@ class Orchestrator:
         for vid in departed:
             if self.bridge.is_avp(vid):
                 self._adopt(vid)
+        if self.agents and self._steps % self.act_every == 0:
+            self._guard_reservations()
         t1 = _time.perf_counter()
         c.membership += t1 - t0
         self._steps += 1
@@ -150,6 +153,61 @@ class Orchestrator:
         self.agents[vid] = agent
         self.bridge.take_over(vid)
         self.emit("avp_taken_over", vehicle=vid, assigned_bays=[b.id for b in msg.bays], bay=agent.plan.bay.id)
+
+    def reserved_bays(self) -> set[str]:
+        """Bays AVPs are heading to or stand in (released once the vehicle has left it)."""
+        return {ag.plan.bay.id for ag in self.agents.values() if ag.left_bay is None and not ag.picked_up}
+
+    def _guard_reservations(self) -> None:
+        """Keep SUMO's cars out of the AVPs' bays.
+
+        SUMO 1.28 cannot reserve a space: an arriving car takes the lowest free index of its
+        parkingArea, and an AVP's bay (driven to, or stood in, under remote control) counts as free.
+        Whenever that lowest free space is an AVP's, every SUMO car still heading to the area is
+        sent to the nearest area with a free space that nobody reserved (``rerouteParkingArea``).
+        """
+        reserved = self.reserved_bays()
+        if not reserved or not self.bridge.heading_to:
+            return
+        areas = {self.scenario.bays[b].area for b in reserved if b in self.scenario.bays}
+        for area in sorted(areas):
+            cars = sorted(v for v, a in self.bridge.heading_to.items() if a == area and v not in self.agents)
+            if not cars:
+                continue
+            nxt = self._lowest_free(area)
+            if nxt is None or nxt not in reserved:
+                continue
+            for vid in cars:
+                alt = self._alternative_area(area, reserved)
+                if alt is not None and self.bridge.reroute_parking(vid, alt):
+                    self.emit("background_rerouted", vehicle=vid, area=area, to=alt, reserved_bay=nxt)
+                else:
+                    self.emit("reservation_at_risk", vehicle=vid, area=area, reserved_bay=nxt)
+                    self.bridge.heading_to.pop(vid, None)  # reported once; SUMO may give it the bay
+
+    def _lowest_free(self, area: str) -> str | None:
+        """The bay SUMO gives the next car arriving at ``area`` (its lowest free space), or None."""
+        occ = occupied_spaces(self.bridge.parked_front_positions_in(area),
+                              {b.id: (b.front_x, b.front_y) for b in self.scenario.areas.get(area, ())})
+        for b in sorted(self.scenario.areas.get(area, ()), key=lambda b: b.index):
+            if b.id not in occ:
+                return b.id
+        return None
+
+    def _alternative_area(self, area: str, reserved: set[str]) -> str | None:
+        """The nearest other parkingArea whose next free space is not reserved."""
+        here = self.scenario.areas.get(area, ())
+        if not here:
+            return None
+        x0, y0 = here[0].x, here[0].y
+        areas = self.scenario.areas
+        order = sorted((a for a in areas if a != area and areas[a]),
+                       key=lambda a: (math.hypot(areas[a][0].x - x0, areas[a][0].y - y0), a))
+        for a in order:
+            nxt = self._lowest_free(a)
+            if nxt is not None and nxt not in reserved:
+                return a
+        return None
 
     def _reposition_all(self) -> None:
         for vid in sorted(self.agents):
