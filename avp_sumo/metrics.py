@@ -21,6 +21,12 @@ TELEMETRY_COLUMNS = ("t", "x", "y", "heading", "v", "a", "steer", "steer_rate", 
 
 # numerical slack when checking constraint (3) on the applied controls
 _TOL = 1e-6
+# footprint corners (hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw) as signs, and each corner's successor
+_LOC_X = np.array([1.0, -1.0, -1.0, 1.0])[:, None]
+_LOC_Y = np.array([1.0, 1.0, -1.0, -1.0])[:, None]
+# clearances(): circumscribed circles this far apart (m) are separated whatever the round-off
+_SAT_MARGIN = 0.01
+_NEXT = np.array([1, 2, 3, 0])
 
 
 @dataclass
@@ -124,49 +130,61 @@ def footprint(x: float, y: float, theta: float, vehicle: VehicleConfig) -> np.nd
 
 def clearances(ego: np.ndarray, cx: np.ndarray, cy: np.ndarray, heading: np.ndarray, length: np.ndarray,
                width: np.ndarray) -> np.ndarray:
-    """Distance (m) between the ego polygon and each other footprint; 0 where they overlap.
+    """Distance (m) between the ego polygon ``ego`` (4, 2) and each of N other footprints; 0 where they overlap.
 
-    Vectorised over the N others: minimum of vertex-to-edge distances both
-    ways, with a separating-axis test for overlap.
+    Others: centres (cx, cy) (m), headings (rad), lengths and widths (m), arrays
+    of length N. Vectorised over the N others: minimum of vertex-to-edge
+    distances both ways, with a separating-axis test for overlap (only for the
+    others whose circumscribed circle comes near the ego's). Corners are (4, N)
+    x and y arrays (N last, so numpy loops run over the others) with a fixed
+    next-vertex index; the arithmetic is the straightforward one, term by term.
     """
     n = len(cx)
     if n == 0:
         return np.zeros(0)
     c, s = np.cos(heading), np.sin(heading)
-    hl, hw = 0.5 * length, 0.5 * width
-    loc = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
-    ox = cx[:, None] + c[:, None] * (loc[None, :, 0] * hl[:, None]) - s[:, None] * (loc[None, :, 1] * hw[:, None])
-    oy = cy[:, None] + s[:, None] * (loc[None, :, 0] * hl[:, None]) + c[:, None] * (loc[None, :, 1] * hw[:, None])
-    others = np.stack([ox, oy], axis=2)  # (N, 4, 2)
-    ego_b = np.broadcast_to(ego, (n, 4, 2))
-    d1 = _vertex_edge(ego_b, others)
-    d2 = _vertex_edge(others, ego_b)
-    dist = np.minimum(d1, d2)
-    overlap = _sat_overlap(ego_b, others)
-    dist[overlap] = 0.0
+    u = _LOC_X * (0.5 * length)
+    v = _LOC_Y * (0.5 * width)
+    ox = cx + c * u - s * v  # (4, N) corners of the others
+    oy = cy + s * u + c * v
+    ex, ey = ego[:, 0:1], ego[:, 1:2]  # (4, 1)
+    oex, oey = ox[_NEXT] - ox, oy[_NEXT] - oy  # edges of the others
+    eex, eey = ex[_NEXT] - ex, ey[_NEXT] - ey  # edges of the ego
+    d2 = np.minimum(_vertex_edge(ex, ey, ox, oy, oex, oey), _vertex_edge(ox, oy, ex, ey, eex, eey))
+    dist = np.sqrt(d2)  # sqrt is monotonic: sqrt(min) == min(sqrt)
+    # broad phase: circumscribed circles apart by a margin far above round-off cannot overlap
+    ecx, ecy = ex.mean(), ey.mean()
+    r_ego = math.sqrt(float(((ex - ecx) ** 2 + (ey - ecy) ** 2).max()))
+    near = np.flatnonzero(np.hypot(cx - ecx, cy - ecy) <= r_ego + 0.5 * np.hypot(length, width) + _SAT_MARGIN)
+    if near.size:
+        hit = _sat_overlap(ex, ey, ox[:, near], oy[:, near], -eey, eex, -oey[:, near], oex[:, near])
+        dist[near[hit]] = 0.0
     return dist
 
 
-def _vertex_edge(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    a = poly
-    b = np.roll(poly, -1, axis=1)
-    ab = b - a  # (N, 4, 2)
-    p = pts[:, :, None, :]  # (N, 4 pts, 1, 2)
-    ap = p - a[:, None, :, :]
-    denom = np.maximum((ab ** 2).sum(axis=2), 1e-12)[:, None, :]
-    t = np.clip((ap * ab[:, None, :, :]).sum(axis=3) / denom, 0.0, 1.0)
-    q = a[:, None, :, :] + t[..., None] * ab[:, None, :, :]
-    d = np.sqrt(((p - q) ** 2).sum(axis=3))
-    return d.min(axis=(1, 2))
+def _vertex_edge(px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray, abx: np.ndarray,
+                 aby: np.ndarray) -> np.ndarray:
+    """Squared distance from the nearest of the 4 points (px, py) to the nearest of the 4 edges a→a+ab.
+
+    Arrays are (4, N) or (4, 1) (broadcast); returns (N,).
+    """
+    denom = np.maximum(abx * abx + aby * aby, 1e-12)
+    apx = px[:, None] - ax  # (4 points, 4 edges, N)
+    apy = py[:, None] - ay
+    t = np.minimum(np.maximum((apx * abx + apy * aby) / denom, 0.0), 1.0)  # == np.clip, cheaper call
+    dx = px[:, None] - (ax + t * abx)
+    dy = py[:, None] - (ay + t * aby)
+    return (dx * dx + dy * dy).min(axis=(0, 1))
 
 
-def _sat_overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    res = np.ones(a.shape[0], dtype=bool)
-    for poly in (a, b):
-        e = np.roll(poly, -1, axis=1) - poly
-        normals = np.stack([-e[:, :, 1], e[:, :, 0]], axis=2)  # (N, 4, 2)
-        pa = np.einsum("nkd,njd->nkj", a, normals)  # (N, 4 corners, 4 axes)
-        pb = np.einsum("nkd,njd->nkj", b, normals)
-        sep = (pa.max(axis=1) < pb.min(axis=1)) | (pb.max(axis=1) < pa.min(axis=1))
-        res &= ~sep.any(axis=1)
-    return res
+def _sat_overlap(ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray, anx: np.ndarray, any_: np.ndarray,
+                 bnx: np.ndarray, bny: np.ndarray) -> np.ndarray:
+    """Separating-axis overlap test of quadrilaterals a and b: corners (4, ·), edge normals (4, ·); returns (N,)."""
+    sep = None
+    for nx, ny in ((anx, any_), (bnx, bny)):
+        pa = ax[:, None] * nx + ay[:, None] * ny  # (4 corners, 4 axes, ·)
+        pb = bx[:, None] * nx + by[:, None] * ny
+        s = ((pa.max(axis=0) < pb.min(axis=0)) | (pb.max(axis=0) < pa.min(axis=0))).any(axis=0)
+        sep = s if sep is None else sep | s
+    assert sep is not None
+    return ~sep

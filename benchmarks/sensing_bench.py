@@ -1,11 +1,17 @@
-"""Per-step cost of the sensor model and the detections (and a whole BehaviourLogic.step).
+"""Per-step cost of the sensor model, the detections, the safety clearances (and a BehaviourLogic.step).
 
 A parking lot of horizontal two-lane aisles (lane 3.2 m) every 16 m with nose-in bays
 (2.5 m) on both sides; N vehicles: 85 % parked in random bays, 15 % driving along
 the aisles. The ego drives along the middle aisle. Prints median and p99 per step (ms)
-for N = 50 and 200.
+for N = 50 and 200 of: ``SensorModel.perceive``; perceive + ``Detector.detect``;
+``metrics.clearances`` of the ego footprint against the vehicles in a ±15 m box (the
+orchestrator's per-tick safety check); ``BehaviourLogic.step``. Each call is repeated
+``--repeat`` times per step and the fastest run counts, which keeps the figures
+stable on a busy machine (the calls are deterministic; sensing uses no noise here).
 
-    /work/venv/bin/python benchmarks/sensing_bench.py [--steps 400]
+    /work/venv/bin/python benchmarks/sensing_bench.py [--steps 400] [--repeat 3]
+
+Run it with ``PYTHONPATH`` pointing at another checkout to compare versions.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -24,6 +31,7 @@ from avp_sumo.behaviour.testworld import LANE, make_plan, straight
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control.config import WeightTable
 from avp_sumo.control.interface import VehicleState
+from avp_sumo.metrics import clearances, footprint
 from avp_sumo.world import WorldSnapshot
 
 LOT_X = 120.0
@@ -60,9 +68,20 @@ def stats(ts: list[float]) -> str:
     return f"median {np.median(a):.3f} ms  p99 {np.percentile(a, 99):.3f} ms"
 
 
+def fastest(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
+    """Smallest wall time (s) of ``repeat`` calls of ``fn``, and its (last) result."""
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--repeat", type=int, default=3, help="calls per step; the fastest counts")
     args = ap.parse_args()
     veh = VehicleConfig()
     bcfg = BehaviourConfig()
@@ -74,27 +93,37 @@ def main() -> None:
         det = Detector(bcfg, veh)
         logic = BehaviourLogic(bcfg, SensorConfig(), veh, WeightTable())
         logic.set_plan(plan, 0.0)
-        t_sense, t_both, t_logic, seen = [], [], [], []
+        t_sense, t_det, t_both, t_clear, t_logic, seen, near_n = [], [], [], [], [], [], []
         for k in range(args.steps):
             w = worlds[k % len(worlds)]
             ego_x = 5.0 + (k % 160) * 0.5
             ego = VehicleState(ego_x, -0.5 * LANE, 0.0, 2.0)
             i = plan.path.project(ego.x, ego.y)
-            t0 = time.perf_counter()
-            p = sensors.perceive(ego, w)
-            t1 = time.perf_counter()
-            det.detect(0.5 * k, ego, p, plan.path, float(plan.path.s[i]), i)
-            t2 = time.perf_counter()
+            s_i = float(plan.path.s[i])
+            dt_s, p = fastest(lambda w=w, ego=ego, m=sensors: m.perceive(ego, w), args.repeat)
+            dt_d, _ = fastest(lambda p=p, ego=ego, k=k, i=i, s_i=s_i, d=det:
+                              d.detect(0.5 * k, ego, p, plan.path, s_i, i), args.repeat)
+            near = np.nonzero((np.abs(w.x - ego.x) < 15.0) & (np.abs(w.y - ego.y) < 15.0))[0]
+            dt_c, _ = fastest(lambda w=w, ego=ego, near=near: clearances(
+                footprint(ego.x, ego.y, ego.theta, veh), w.x[near], w.y[near], w.heading[near], w.length[near],
+                w.width[near]), args.repeat)
             logic._need_global_projection = True  # the ego jumps around in this benchmark
+            t2 = time.perf_counter()
             logic.step(0.5 * k, ego, w)
             t3 = time.perf_counter()
-            t_sense.append(t1 - t0)
-            t_both.append(t2 - t0)
+            t_sense.append(dt_s)
+            t_det.append(dt_d)
+            t_both.append(dt_s + dt_d)
+            t_clear.append(dt_c)
             t_logic.append(t3 - t2)
             seen.append(len(p))
-        print(f"N = {n:3d} vehicles (visible: median {int(np.median(seen))}, max {max(seen)})")
+            near_n.append(near.size)
+        print(f"N = {n:3d} vehicles (visible: median {int(np.median(seen))}, max {max(seen)}; "
+              f"in the ±15 m box: median {int(np.median(near_n))})")
         print(f"  sensing               {stats(t_sense)}")
+        print(f"  detections            {stats(t_det)}")
         print(f"  sensing + detections  {stats(t_both)}")
+        print(f"  clearances            {stats(t_clear)}")
         print(f"  BehaviourLogic.step   {stats(t_logic)}")
 
 

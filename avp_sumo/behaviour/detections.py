@@ -46,6 +46,7 @@ tracker); tracks unseen for ``track_timeout`` are dropped.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -173,6 +174,7 @@ class PathFrame:
         self.x = path.x[idx]
         self.y = path.y[idx]
         self.s = path.s[idx]
+        self._s_list: list[float] = self.s.tolist()  # for bisect: cheaper than np.searchsorted on a scalar
         dx, dy = np.diff(self.x), np.diff(self.y)
         ln = np.hypot(dx, dy)
         ok = ln > 1e-9
@@ -187,44 +189,86 @@ class PathFrame:
         Returns arc length s, signed lateral offset d (left of the travel
         direction +), and the unit travel direction (tx, ty) at the projection.
         """
-        lo = max(int(np.searchsorted(self.s, s_lo, side="right")) - 1, 0)
-        hi = min(int(np.searchsorted(self.s, s_hi, side="left")) + 1, len(self.s) - 1)
+        if s_lo == s_lo and s_hi == s_hi:  # not NaN: bisect == np.searchsorted, and cheaper on a scalar
+            lo = max(bisect.bisect_right(self._s_list, s_lo) - 1, 0)
+            hi = min(bisect.bisect_left(self._s_list, s_hi) + 1, len(self.s) - 1)
+        else:
+            lo = max(int(np.searchsorted(self.s, s_lo, side="right")) - 1, 0)
+            hi = min(int(np.searchsorted(self.s, s_hi, side="left")) + 1, len(self.s) - 1)
         if hi <= lo:
             hi = min(lo + 1, len(self.s) - 1)
             lo = hi - 1
         ax, ay = self.x[lo:hi], self.y[lo:hi]
         ux, uy, ln = self.ux[lo:hi], self.uy[lo:hi], self.len[lo:hi]
         shape = np.shape(px)
-        qx = np.ravel(px)[:, None] - ax[None, :]
-        qy = np.ravel(py)[:, None] - ay[None, :]
-        t = np.clip(qx * ux + qy * uy, 0.0, ln)
+        qx = np.ravel(px)[:, None] - ax
+        qy = np.ravel(py)[:, None] - ay
+        t = np.minimum(np.maximum(qx * ux + qy * uy, 0.0), ln)  # == np.clip(·, 0, ln), a cheaper call
         ex = qx - t * ux
         ey = qy - t * uy
         j = np.argmin(ex * ex + ey * ey, axis=1)
-        r = np.arange(len(j))
-        cross = ux[j] * qy[r, j] - uy[j] * qx[r, j]
-        dist = np.hypot(ex[r, j], ey[r, j])
+        f = j + np.arange(0, j.size * ux.size, ux.size)  # flat index of (row, j[row])
+        uxj, uyj = ux[j], uy[j]
+        cross = uxj * qy.ravel()[f] - uyj * qx.ravel()[f]
+        dist = np.hypot(ex.ravel()[f], ey.ravel()[f])
         d = np.where(cross >= 0.0, dist, -dist)
-        s = self.s[lo:hi][j] + t[r, j]
-        return s.reshape(shape), d.reshape(shape), ux[j].reshape(shape), uy[j].reshape(shape)
+        s = self.s[lo:hi][j] + t.ravel()[f]
+        return s.reshape(shape), d.reshape(shape), uxj.reshape(shape), uyj.reshape(shape)
 
 
 def points_in_polygon(px: np.ndarray, py: np.ndarray, poly: np.ndarray, margin: float = 0.0) -> np.ndarray:
-    """Which points lie inside polygon ``poly`` (k, 2) or within ``margin`` (m) of its edges."""
-    px = np.ravel(px)[:, None]
-    py = np.ravel(py)[:, None]
-    x0, y0 = poly[:, 0][None, :], poly[:, 1][None, :]
-    x1, y1 = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        crosses = ((y0 > py) != (y1 > py)) & (px < (x1 - x0) * (py - y0) / (y1 - y0) + x0)
-    inside = (np.count_nonzero(crosses, axis=1) % 2) == 1
-    if margin > 0.0:
-        ex, ey = x1 - x0, y1 - y0
-        l2 = np.maximum(ex * ex + ey * ey, 1e-12)
-        t = np.clip(((px - x0) * ex + (py - y0) * ey) / l2, 0.0, 1.0)
-        dx, dy = px - (x0 + t * ex), py - (y0 + t * ey)
-        inside |= np.min(dx * dx + dy * dy, axis=1) <= margin * margin
-    return inside
+    """Which points lie inside polygon ``poly`` (k, 2) or within ``margin`` (m) of its edges.
+
+    Returns a flat boolean array (one entry per point of ``px``, ``py``, any shape).
+    """
+    return Polygon(poly).contains(px, py, margin)
+
+
+class Polygon:
+    """A polygon (k, 2) (m) prepared for :meth:`contains`: edge arrays and bounding box built once."""
+
+    def __init__(self, poly: np.ndarray) -> None:
+        poly = np.asarray(poly, dtype=float)
+        self.poly = poly
+        x0, y0 = poly[:, 0], poly[:, 1]
+        nxt = np.arange(1, len(poly) + 1) % len(poly)  # next vertex (closing edge included)
+        x1, y1 = x0[nxt], y0[nxt]
+        self.x0, self.y0 = x0[None, :], y0[None, :]
+        self.y1 = y1[None, :]
+        self.ex, self.ey = (x1 - x0)[None, :], (y1 - y0)[None, :]
+        self.l2 = np.maximum(self.ex * self.ex + self.ey * self.ey, 1e-12)
+        self.box = (float(x0.min()), float(x0.max()), float(y0.min()), float(y0.max()))
+
+    def contains(self, px: np.ndarray, py: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Which points lie inside the polygon or within ``margin`` (m) of its edges (flat boolean array).
+
+        Points outside the bounding box grown by ``margin`` (plus 1 mm, far above round-off)
+        are neither inside (no edge straddles them on the correct side, an even count) nor
+        within the margin; only the others get the even–odd and the edge-distance tests.
+        """
+        px = np.ravel(px)
+        py = np.ravel(py)
+        out = np.zeros(px.size, dtype=bool)
+        if px.size == 0:
+            return out
+        g = max(margin, 0.0) + 1e-3
+        xmin, xmax, ymin, ymax = self.box
+        cand = np.flatnonzero((px >= xmin - g) & (px <= xmax + g) & (py >= ymin - g) & (py <= ymax + g))
+        if cand.size == 0:
+            return out
+        qx = px[cand][:, None]
+        qy = py[cand][:, None]
+        x0, y0, ex, ey = self.x0, self.y0, self.ex, self.ey
+        dy0 = qy - y0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crosses = ((y0 > qy) != (self.y1 > qy)) & (qx < ex * dy0 / ey + x0)
+        inside = (crosses.view(np.uint8).sum(axis=1, dtype=np.int64) % 2) == 1
+        if margin > 0.0:
+            t = np.minimum(np.maximum(((qx - x0) * ex + dy0 * ey) / self.l2, 0.0), 1.0)  # == np.clip
+            dx, dy = qx - (x0 + t * ex), qy - (y0 + t * ey)
+            inside |= np.min(dx * dx + dy * dy, axis=1) <= margin * margin
+        out[cand] = inside
+        return out
 
 
 # ----------------------------------------------------------------------------------------------
@@ -251,6 +295,7 @@ class Detector:
         self.lane_width = cfg.lane_width if lane_width is None else lane_width
         self._tracks: dict[str, _Track] = {}
         self._frame: PathFrame | None = None
+        self._polygons: dict[int, tuple[np.ndarray, Polygon]] = {}
 
     def reset(self) -> None:
         """Forget all tracks."""
@@ -263,20 +308,22 @@ class Detector:
 
     def _update_tracks(self, t: float, p: Perception) -> dict[str, _Track]:
         cfg = self.cfg
-        moving = np.abs(p.speed) >= cfg.v_still
-        for k, oid in enumerate(p.ids):
-            tr = self._tracks.get(oid)
-            if tr is None or t - tr.last_seen > cfg.track_timeout:
+        moving = (np.abs(p.speed) >= cfg.v_still).tolist()
+        tracks = self._tracks
+        timeout = cfg.track_timeout
+        for oid, mv in zip(p.ids, moving, strict=True):
+            tr = tracks.get(oid)
+            if tr is None or t - tr.last_seen > timeout:
                 tr = _Track(t, t, t, False)
-                self._tracks[oid] = tr
+                tracks[oid] = tr
             tr.last_seen = t
-            if moving[k]:
+            if mv:
                 tr.last_moving = t
                 tr.was_moving = True
-        stale = [oid for oid, tr in self._tracks.items() if t - tr.last_seen > cfg.track_timeout]
+        stale = [oid for oid, tr in tracks.items() if t - tr.last_seen > timeout]
         for oid in stale:
-            del self._tracks[oid]
-        return self._tracks
+            del tracks[oid]
+        return tracks
 
     def detect(self, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
                path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
@@ -363,8 +410,8 @@ class Detector:
         if junction is not None and 0 <= junction < len(junctions):
             jc = junctions[junction]
             if jc.area is not None and len(jc.area) >= 3:
-                area = np.asarray(jc.area, dtype=float)
-                inside = points_in_polygon(px, py, area, cfg.crossing_margin)
+                area = self._polygon(jc.area)
+                inside = area.contains(px, py, cfg.crossing_margin)
                 inside = inside.reshape(px.shape).any(axis=1)
                 inside |= self._entering(ego, p, area)
                 inside &= ~p.parked  # cars standing in bays next to the junction never block it
@@ -396,7 +443,18 @@ class Detector:
         return JamDetection(float(np.mean([o.x for o in objs])), float(np.mean([o.y for o in objs])),
                             first.gap, tuple(o.id for o in objs), both)
 
-    def _entering(self, ego: VehicleState, p: Perception, area: np.ndarray) -> np.ndarray:
+    def _polygon(self, area: np.ndarray) -> Polygon:
+        """The prepared :class:`Polygon` of a junction area, cached while the same unchanged array comes back."""
+        hit = self._polygons.get(id(area))
+        if hit is not None and hit[0] is area and np.array_equal(hit[1].poly, area):
+            return hit[1]
+        poly = Polygon(np.array(area, dtype=float))  # own copy: the check above sees in-place edits
+        if len(self._polygons) > 64:
+            self._polygons.clear()
+        self._polygons[id(area)] = (area, poly)
+        return poly
+
+    def _entering(self, ego: VehicleState, p: Perception, area: Polygon) -> np.ndarray:
         """Moving objects whose front enters the (inflated) area within ``crossing_lookahead`` s."""
         cfg = self.cfg
         out = np.zeros(len(p), dtype=bool)
@@ -415,7 +473,7 @@ class Detector:
         vx, vy = p.speed[cand] * hc, p.speed[cand] * hs
         qx = fx[:, None] + vx[:, None] * taus[None, :]
         qy = fy[:, None] + vy[:, None] * taus[None, :]
-        hit = points_in_polygon(qx, qy, area, cfg.crossing_margin).reshape(qx.shape).any(axis=1)
+        hit = area.contains(qx, qy, cfg.crossing_margin).reshape(qx.shape).any(axis=1)
         out[cand[hit]] = True
         return out
 

@@ -46,6 +46,16 @@ _SAMPLE_UNIT = np.array([[0.0, 0.0], [1, 1], [-1, 1], [-1, -1], [1, -1],
 _SHRINK = 0.97
 _N_BINS = 720  # bearing buckets of the occlusion pre-filter (0.5°)
 N_SAMPLES = len(_SAMPLE_UNIT)
+_HALF_SHRINK = 0.5 * _SHRINK
+_SAMPLE_U = _SAMPLE_UNIT[None, :, 0]
+_SAMPLE_V = _SAMPLE_UNIT[None, :, 1]
+# corners (hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw) as sign columns (multiplying by ±1 is exact)
+_CORNER_U = np.array([1.0, -1.0, -1.0, 1.0])[:, None]
+_CORNER_V = np.array([1.0, 1.0, -1.0, -1.0])[:, None]
+_MIN_MAX = np.array([0, 3])
+_FULL_SPAN = np.array([-np.pi, np.pi])[:, None]
+_TWO_PI = 2.0 * np.pi
+_ONES = np.ones(N_SAMPLES, dtype=np.uint8)
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,9 +127,15 @@ class Perception:
 def footprint_samples(x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: np.ndarray,
                       width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The nine sample points (N, 9) x and y of N footprints (centre, corners, edge midpoints)."""
-    c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
-    u = _SAMPLE_UNIT[None, :, 0] * (0.5 * _SHRINK * length)[:, None]
-    v = _SAMPLE_UNIT[None, :, 1] * (0.5 * _SHRINK * width)[:, None]
+    return _samples(x, y, np.cos(heading), np.sin(heading), length, width)
+
+
+def _samples(x: np.ndarray, y: np.ndarray, c: np.ndarray, s: np.ndarray, length: np.ndarray,
+             width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`footprint_samples` given ``c``, ``s`` = cos, sin of the headings."""
+    c, s = c[:, None], s[:, None]
+    u = _SAMPLE_U * (_HALF_SHRINK * length)[:, None]
+    v = _SAMPLE_V * (_HALF_SHRINK * width)[:, None]
     return x[:, None] + c * u - s * v, y[:, None] + s * u + c * v
 
 
@@ -159,64 +175,84 @@ def points_occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, cx: np.nd
     bearing and the rectangle starts nearer than the point; only those pairs
     get the exact Liang–Barsky test of :func:`segments_blocked`.
     """
+    return _occluded(px, py, owner, None, cx, cy, ch, hl, hw, None, 1)
+
+
+def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarray | None, cx: np.ndarray,
+              cy: np.ndarray, ch: np.ndarray, hl: np.ndarray, hw: np.ndarray, rgrp: np.ndarray | None,
+              ngroups: int, c: np.ndarray | None = None, s: np.ndarray | None = None) -> np.ndarray:
+    """:func:`points_occluded` for several independent scenes at once.
+
+    Point k only meets the rectangles with ``rgrp == pgrp[k]`` (both None: one
+    scene). Every point/rectangle quantity is computed element-wise exactly as
+    in the one-scene case, so the result equals one call per scene; the scenes
+    share the numpy call overhead. ``c``, ``s``: cos and sin of ``ch`` when the
+    caller has them already. At most 45 scenes (bins are int16).
+    """
     k = px.size
+    out = np.zeros(k, dtype=bool)
+    m = cx.size
+    if k == 0 or m == 0:
+        return out
     rc = np.hypot(cx, cy)
     bc = np.arctan2(cy, cx)
-    c, s = np.cos(ch), np.sin(ch)
+    if c is None or s is None:
+        c, s = np.cos(ch), np.sin(ch)
     # angular half-spans of the rectangles around their centre bearings (corner bearings)
-    ux = np.stack([hl, -hl, -hl, hl])
-    uy = np.stack([hw, hw, -hw, -hw])
+    ux = _CORNER_U * hl
+    uy = _CORNER_V * hw
     qx = cx + c * ux - s * uy
     qy = cy + s * ux + c * uy
-    d = wrap_angles(np.arctan2(qy, qx) - bc)  # (4, M)
-    lo, hi = d.min(axis=0), d.max(axis=0)
-    inside = rc <= np.hypot(hl, hw)  # origin (nearly) inside: test everything exactly
-    lo = np.where(inside, -np.pi, lo)
-    hi = np.where(inside, np.pi, hi)
-    r_near = np.maximum(rc - np.hypot(hl, hw), 0.0)
+    d = (np.arctan2(qy, qx) - bc + np.pi) % _TWO_PI - np.pi  # wrap_angles, (4, M)
+    d.sort(axis=0)
+    lohi = d[_MIN_MAX]  # rows: min, max over the corners
+    circ = np.hypot(hl, hw)
+    inside = rc <= circ  # origin (nearly) inside: test everything exactly
+    lohi = np.where(inside, _FULL_SPAN, lohi)
+    r_near = np.maximum(rc - circ, 0.0)
     pr = np.hypot(px, py)
     pb = np.arctan2(py, px)
-    # bucket the bearings: each rectangle is listed in every bin its span touches, so a
-    # point meets only the rectangles of its own bin (pairs ~ K·few instead of K·M)
+    # bearing buckets (0.5°): a rectangle covers the bins b_lo .. b_lo + span - 1 (mod nb) that its
+    # angular span touches; a point meets only the rectangles covering its own bin (pairs ~ K·few
+    # instead of K·M), then only those that start nearer than it and are not its owner
     nb = _N_BINS
     scale = nb / (2.0 * np.pi)
     pbin = np.minimum(((pb + np.pi) * scale).astype(np.int64), nb - 1)
-    b_lo = np.floor((bc + lo + np.pi) * scale).astype(np.int64)
-    b_hi = np.floor((bc + hi + np.pi) * scale).astype(np.int64)
-    span = np.minimum(b_hi - b_lo + 1, nb)
-    total = int(span.sum())
-    occ = np.repeat(np.arange(cx.size), span)
-    first = np.cumsum(span) - span
-    bins = (np.repeat(b_lo, span) + (np.arange(total) - np.repeat(first, span))) % nb
-    order = np.argsort(bins, kind="stable")
-    occ_sorted = occ[order]
-    counts = np.bincount(bins, minlength=nb)
-    starts = np.cumsum(counts) - counts
-    pc = counts[pbin]
-    npairs = int(pc.sum())
-    out = np.zeros(k, dtype=bool)
-    if npairs == 0:
-        return out
-    ki = np.repeat(np.arange(k), pc)
-    offs = np.arange(npairs) - np.repeat(np.cumsum(pc) - pc, pc)
-    mj = occ_sorted[np.repeat(starts[pbin], pc) + offs]
+    b = np.floor((bc + lohi + np.pi) * scale).astype(np.int64)
+    span = np.minimum(b[1] - b[0] + 1, nb)
+    lo = b[0] % nb
+    end = lo + span
+    rect = None
+    wrap = np.flatnonzero(end > nb)
+    if wrap.size:  # an interval across ±π: split it in two, [lo, nb) and [0, end - nb)
+        lo = np.concatenate([lo, np.zeros(wrap.size, dtype=np.int64)])
+        span = np.concatenate([np.minimum(end, nb) - lo[:m], end[wrap] - nb])
+        rect = np.concatenate([np.arange(m), wrap])
+    # scene g owns the bins [g·nb, (g+1)·nb); intervals no longer wrap, so membership is one
+    # unsigned comparison in a dense (intervals, points) table of small integers
+    if pgrp is not None and rgrp is not None and ngroups > 1:
+        pbin = pbin + pgrp * nb
+        lo = lo + (rgrp * nb if rect is None else (rgrp * nb)[rect])
+    member = (pbin.astype(np.int16) - lo.astype(np.int16)[:, None]).view(np.uint16) < span.astype(np.uint16)[:, None]
+    mj, ki = np.divmod(np.flatnonzero(member), k)
+    if rect is not None:
+        mj = rect[mj]
     keep = (mj != owner[ki]) & (pr[ki] > r_near[mj])
     ki, mj = ki[keep], mj[keep]
     if ki.size == 0:
         return out
+    # exact Liang–Barsky test per pair (see segments_blocked); per-rectangle terms first
+    ox = -(c * cx + s * cy)
+    oy = s * cx - c * cy
     cj, sj = c[mj], s[mj]
-    ox = -(cj * cx[mj] + sj * cy[mj])
-    oy = sj * cx[mj] - cj * cy[mj]
-    dx = cj * px[ki] + sj * py[ki]
-    dy = -sj * px[ki] + cj * py[ki]
-    a, b = hl[mj], hw[mj]
+    pxk, pyk = px[ki], py[ki]
     with np.errstate(divide="ignore", invalid="ignore"):
-        ix = 1.0 / dx
-        iy = 1.0 / dy
-        t1 = (-a - ox) * ix
-        t2 = (a - ox) * ix
-        t3 = (-b - oy) * iy
-        t4 = (b - oy) * iy
+        ix = 1.0 / (cj * pxk + sj * pyk)
+        iy = 1.0 / ((-s)[mj] * pxk + cj * pyk)
+        t1 = (-hl - ox)[mj] * ix
+        t2 = (hl - ox)[mj] * ix
+        t3 = (-hw - oy)[mj] * iy
+        t4 = (hw - oy)[mj] * iy
         tlo = np.maximum(np.maximum(np.minimum(t1, t2), np.minimum(t3, t4)), 0.0)
         thi = np.minimum(np.minimum(np.maximum(t1, t2), np.maximum(t3, t4)), 1.0)
         hit = tlo < thi
@@ -253,6 +289,26 @@ class SensorModel:
         self._groups = [(max(sen.origin for sen in g), g) for g in (front_s, round_s) if g]
         self._reach = max(abs(sen.origin - vehicle.rear_to_centre) + sen.range for sen in self.sensors)
         self.rng = np.random.default_rng(cfg.seed)
+        # Everything below is the per-step work of all sensors and groups at once, laid out as
+        # rows (one per sensor, in group order) so that each numpy call serves every sensor.
+        order = [(gi, origin, sen) for gi, (origin, g) in enumerate(self._groups) for sen in g]
+        apexes = sorted({sen.origin for _, _, sen in order})
+        offsets = sorted({origin - sen.origin for _, origin, sen in order})
+        self._apex_col = np.array(apexes)[:, None]  # (A, 1) distinct sensor apexes
+        self._s_apex = np.array([apexes.index(sen.origin) for _, _, sen in order])
+        self._range_col = np.array([sen.range for _, _, sen in order])[:, None]
+        self._fov_col = np.array([sen.half_fov for _, _, sen in order])[:, None]
+        self._group_starts = np.array([i for i, (gi, _, _) in enumerate(order) if i == 0 or order[i - 1][0] != gi])
+        self._group_origin = np.array([origin for origin, _ in self._groups])
+        # apex offsets of the points (traced from the group origin), per sensor; an all-round
+        # sensor has no field-of-view test (|bearing| <= inf always holds, like no test)
+        self._off_col = np.array(offsets)[:, None, None]
+        self._s_off = np.array([offsets.index(origin - sen.origin) for _, origin, sen in order])
+        self._s_group = np.array([gi for gi, _, _ in order])[:, None, None]
+        self._s_range = np.array([sen.range for _, _, sen in order])[:, None, None]
+        self._s_fov = np.array([sen.half_fov if sen.half_fov < math.pi else math.inf
+                                for _, _, sen in order])[:, None, None]
+        self._s_bits = np.array([sen.bit for _, _, sen in order], dtype=np.uint8)
 
     @property
     def max_range(self) -> float:
@@ -276,67 +332,64 @@ class SensorModel:
         u = cth * dxw + sth * dyw
         v = -sth * dxw + cth * dyw
         h = world.heading - ego.theta
-        rad = 0.5 * np.hypot(world.length, world.width)
-        self_like = np.hypot(u - self.vehicle.rear_to_centre, v) < 0.5 * np.minimum(self.vehicle.width, world.width)
-
-        mask = np.zeros(n, dtype=np.uint8)
-        pre = np.nonzero((np.hypot(u - self.vehicle.rear_to_centre, v) - rad < self._reach) & ~self_like)[0]
+        length, width = world.length, world.width
+        rad = 0.5 * np.hypot(length, width)
+        dist_c = np.hypot(u - self.vehicle.rear_to_centre, v)
+        self_like = dist_c < 0.5 * np.minimum(self.vehicle.width, width)
+        pre = np.nonzero((dist_c - rad < self._reach) & ~self_like)[0]
         if pre.size == 0:
             return Perception.empty(world.t, ego)
-        u, v, h, rad = u[pre], v[pre], h[pre], rad[pre]
-        length, width = world.length[pre], world.width[pre]
-        for origin, sens in self._groups:
-            cand = np.zeros(pre.size, dtype=bool)
-            polar: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-            for sen in sens:
-                if sen.origin not in polar:
-                    uo = u - sen.origin
-                    r = np.hypot(uo, v)
-                    # conservative: the circumscribed circle meets the sector
-                    half_angle = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
-                    polar[sen.origin] = (r, np.abs(np.arctan2(v, uo)) - half_angle, r <= rad)
-                r, off, inside = polar[sen.origin]
-                cand |= (r - rad < sen.range) & ((off <= sen.half_fov) | inside)
-            ci = np.nonzero(cand)[0]
-            if ci.size == 0:
-                continue
-            cu, cv, chh = u[ci] - origin, v[ci], h[ci]
-            px, py = footprint_samples(cu, cv, chh, length[ci], width[ci])  # (C, 9), origin-relative
-            cover = []
-            ppolar: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-            for sen in sens:
-                if sen.origin not in ppolar:
-                    qx = px + (origin - sen.origin)
-                    ppolar[sen.origin] = (np.hypot(qx, py), np.abs(np.arctan2(py, qx)))
-                pr, pb = ppolar[sen.origin]
-                cov = pr < sen.range
-                if sen.half_fov < math.pi:
-                    cov &= pb <= sen.half_fov
-                cover.append((sen, cov))
-            need = cover[0][1].copy()
-            for _, cov in cover[1:]:
-                need |= cov
-            los = need
-            if self.cfg.occlusion and ci.size > 1:
-                kk = np.nonzero(need.ravel())[0]
-                if kk.size:
-                    flat = need.ravel().copy()
-                    flat[kk] = ~points_occluded(px.ravel()[kk], py.ravel()[kk], kk // N_SAMPLES,
-                                                cu, cv, chh, 0.5 * length[ci], 0.5 * width[ci])
-                    los = flat.reshape(px.shape)
-            for sen, cov in cover:
-                seen = np.count_nonzero(cov & los, axis=1) >= self.cfg.min_visible_points
-                mask[pre[ci[seen]]] |= sen.bit
-
-        idx = np.nonzero(mask)[0]
+        if pre.size < n:
+            u, v, h, rad = u[pre], v[pre], h[pre], rad[pre]
+            length, width = length[pre], width[pre]
+        # candidates per sensor: the circumscribed circle meets the sector (conservative);
+        # rows of the polar arrays are the distinct apexes
+        uo = u - self._apex_col
+        r = np.hypot(uo, v)
+        half_angle = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
+        off = np.abs(np.arctan2(v, uo)) - half_angle
+        sa = self._s_apex
+        cand = ((r - rad)[sa] < self._range_col) & ((off[sa] <= self._fov_col) | (r <= rad)[sa])
+        cand = np.logical_or.reduceat(cand, self._group_starts, axis=0)  # (groups, n)
+        gi, oi = np.nonzero(cand)  # candidate rows, grouped, each group in snapshot order
+        if oi.size == 0:
+            return Perception.empty(world.t, ego)
+        cu, cv, chh = u[oi] - self._group_origin[gi], v[oi], h[oi]
+        cl, cw = length[oi], width[oi]
+        cc, sc = np.cos(chh), np.sin(chh)
+        px, py = _samples(cu, cv, cc, sc, cl, cw)  # (C, 9), relative to the group origin
+        # coverage (S, C, 9) of the sample points by each sensor (only its own group's rows)
+        qx = px + self._off_col
+        pr = np.hypot(qx, py)[self._s_off]
+        pb = np.abs(np.arctan2(py, qx))[self._s_off]
+        cover = (pr < self._s_range) & (pb <= self._s_fov) & (gi[:, None] == self._s_group)
+        need = cover.any(axis=0)
+        if self.cfg.occlusion:
+            kk = np.flatnonzero(need)
+            if kk.size:
+                own = kk // N_SAMPLES
+                hidden = _occluded(px.ravel()[kk], py.ravel()[kk], own, gi[own], cu, cv, chh, 0.5 * cl, 0.5 * cw,
+                                   gi, len(self._groups), cc, sc)
+                if hidden.any():
+                    vis = need.ravel().copy()
+                    vis[kk[hidden]] = False
+                    cover &= vis.reshape(need.shape)
+        seen = (cover.view(np.uint8) @ _ONES) >= self.cfg.min_visible_points  # (S, C) visible points
+        bits = self._s_bits @ seen.view(np.uint8)  # distinct bits: sum == or
+        mask = np.zeros(pre.size, dtype=np.uint8)
+        np.bitwise_or.at(mask, oi, bits)
+        nz = np.nonzero(mask)[0]
+        idx = pre[nz]
+        mask = mask[nz]
         if self.cfg.dropout > 0.0 and idx.size:
-            idx = idx[self.rng.random(idx.size) >= self.cfg.dropout]
+            keep = self.rng.random(idx.size) >= self.cfg.dropout
+            idx, mask = idx[keep], mask[keep]
         if idx.size == 0:
             return Perception.empty(world.t, ego)
-        x = world.x[idx].copy()
-        y = world.y[idx].copy()
-        hd = world.heading[idx].copy()
-        sp = world.speed[idx].copy()
+        x = world.x[idx]  # fancy indexing copies
+        y = world.y[idx]
+        hd = world.heading[idx]
+        sp = world.speed[idx]
         if self.cfg.noise_std > 0.0:
             x += self.rng.normal(0.0, self.cfg.noise_std, idx.size)
             y += self.rng.normal(0.0, self.cfg.noise_std, idx.size)
@@ -344,9 +397,9 @@ class SensorModel:
             hd = wrap_angles(hd + self.rng.normal(0.0, math.radians(self.cfg.heading_noise_std_deg), idx.size))
         if self.cfg.speed_noise_std > 0.0:
             sp += self.rng.normal(0.0, self.cfg.speed_noise_std, idx.size)
-        ids = tuple(world.ids[i] for i in idx)
-        return Perception(world.t, ego, idx, ids, x, y, hd, world.length[idx].copy(), world.width[idx].copy(),
-                          sp, world.parked[idx].copy(), mask[idx])
+        ids = world.ids
+        return Perception(world.t, ego, idx, tuple([ids[i] for i in idx.tolist()]), x, y, hd, world.length[idx],
+                          world.width[idx], sp, world.parked[idx], mask)
 
 
 def _half_fov(fov_deg: float) -> float:
