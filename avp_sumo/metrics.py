@@ -153,8 +153,9 @@ def clearances(ego: np.ndarray, cx: np.ndarray, cy: np.ndarray, heading: np.ndar
     d2 = np.minimum(_vertex_edge(ex, ey, ox, oy, oex, oey), _vertex_edge(ox, oy, ex, ey, eex, eey))
     dist = np.sqrt(d2)  # sqrt is monotonic: sqrt(min) == min(sqrt)
     # broad phase: circumscribed circles apart by a margin far above round-off cannot overlap
-    ecx, ecy = ex.mean(), ey.mean()
-    r_ego = math.sqrt(float(((ex - ecx) ** 2 + (ey - ecy) ** 2).max()))
+    corners = ego.tolist()  # four (x, y): plain floats are cheaper than numpy on 4 numbers
+    ecx, ecy = sum(q[0] for q in corners) / 4.0, sum(q[1] for q in corners) / 4.0
+    r_ego = max(math.hypot(q[0] - ecx, q[1] - ecy) for q in corners)
     near = np.flatnonzero(np.hypot(cx - ecx, cy - ecy) <= r_ego + 0.5 * np.hypot(length, width) + _SAT_MARGIN)
     if near.size:
         hit = _sat_overlap(ex, ey, ox[:, near], oy[:, near], -eey, eex, -oey[:, near], oex[:, near])

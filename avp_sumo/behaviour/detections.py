@@ -344,7 +344,13 @@ class Detector:
         half = 0.5 * self.lane_width + cfg.path_margin
         s_front = s_ego + self.vehicle.rear_to_front_bumper
         frame = self.frame_for(path)
-        px, py = footprint_samples(p.x, p.y, p.heading, p.length, p.width)  # (n, 9)
+        jc = junctions[junction] if junction is not None and 0 <= junction < len(junctions) else None
+        scan_area = jc is not None and jc.area is not None and len(jc.area) >= 3
+        # sample points (n, 9) of every object only when the crossing area is scanned; else only
+        # those of the objects near the corridor are needed (row by row the same numbers)
+        px = py = None
+        if scan_area:
+            px, py = footprint_samples(p.x, p.y, p.heading, p.length, p.width)
         # pre-select objects near the path window by their centres (cheap), then project all points
         s_c, d_c, tx_c, ty_c = frame.frenet(p.x, p.y, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
         rad = 0.5 * np.hypot(p.length, p.width)
@@ -358,8 +364,11 @@ class Detector:
         smax_all = s_c + rad
         sel = np.nonzero(near)[0]
         if sel.size:
-            sp, dp, _, _ = frame.frenet(px[sel], py[sel], s_ego - self.vehicle.rear_overhang,
-                                        s_front + cfg.path_horizon)
+            if px is None or py is None:
+                qx, qy = footprint_samples(p.x[sel], p.y[sel], p.heading[sel], p.length[sel], p.width[sel])
+            else:
+                qx, qy = px[sel], py[sel]
+            sp, dp, _, _ = frame.frenet(qx, qy, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
             dmin, dmax = dp.min(axis=1), dp.max(axis=1)
             smin, smax = sp.min(axis=1), sp.max(axis=1)
             in_corr_all[sel] = (dmin < half) & (dmax > -half) & (smax > s_front) \
@@ -407,9 +416,8 @@ class Detector:
 
         crossing: tuple[str, ...] = ()
         oncoming: tuple[str, ...] = ()
-        if junction is not None and 0 <= junction < len(junctions):
-            jc = junctions[junction]
-            if jc.area is not None and len(jc.area) >= 3:
+        if jc is not None:
+            if scan_area and px is not None and py is not None:
                 area = self._polygon(jc.area)
                 inside = area.contains(px, py, cfg.crossing_margin)
                 inside = inside.reshape(px.shape).any(axis=1)

@@ -217,23 +217,24 @@ def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarra
     # instead of K·M), then only those that start nearer than it and are not its owner
     nb = _N_BINS
     scale = nb / (2.0 * np.pi)
-    pbin = np.minimum(((pb + np.pi) * scale).astype(np.int64), nb - 1)
-    b = np.floor((bc + lohi + np.pi) * scale).astype(np.int64)
+    # bin numbers are small: int16 holds them (and the scene offsets) exactly
+    pbin = np.minimum(((pb + np.pi) * scale).astype(np.int16), nb - 1)
+    b = np.floor((bc + lohi + np.pi) * scale).astype(np.int16)
     span = np.minimum(b[1] - b[0] + 1, nb)
     lo = b[0] % nb
     end = lo + span
     rect = None
     wrap = np.flatnonzero(end > nb)
     if wrap.size:  # an interval across ±π: split it in two, [lo, nb) and [0, end - nb)
-        lo = np.concatenate([lo, np.zeros(wrap.size, dtype=np.int64)])
+        lo = np.concatenate([lo, np.zeros(wrap.size, dtype=np.int16)])
         span = np.concatenate([np.minimum(end, nb) - lo[:m], end[wrap] - nb])
         rect = np.concatenate([np.arange(m), wrap])
     # scene g owns the bins [g·nb, (g+1)·nb); intervals no longer wrap, so membership is one
     # unsigned comparison in a dense (intervals, points) table of small integers
     if pgrp is not None and rgrp is not None and ngroups > 1:
-        pbin = pbin + pgrp * nb
-        lo = lo + (rgrp * nb if rect is None else (rgrp * nb)[rect])
-    member = (pbin.astype(np.int16) - lo.astype(np.int16)[:, None]).view(np.uint16) < span.astype(np.uint16)[:, None]
+        pbin = pbin + (pgrp * nb).astype(np.int16)
+        lo = lo + (rgrp * nb if rect is None else (rgrp * nb)[rect]).astype(np.int16)
+    member = (pbin - lo[:, None]).view(np.uint16) < span.view(np.uint16)[:, None]
     mj, ki = np.divmod(np.flatnonzero(member), k)
     if rect is not None:
         mj = rect[mj]
@@ -292,10 +293,8 @@ class SensorModel:
         # Everything below is the per-step work of all sensors and groups at once, laid out as
         # rows (one per sensor, in group order) so that each numpy call serves every sensor.
         order = [(gi, origin, sen) for gi, (origin, g) in enumerate(self._groups) for sen in g]
-        apexes = sorted({sen.origin for _, _, sen in order})
         offsets = sorted({origin - sen.origin for _, origin, sen in order})
-        self._apex_col = np.array(apexes)[:, None]  # (A, 1) distinct sensor apexes
-        self._s_apex = np.array([apexes.index(sen.origin) for _, _, sen in order])
+        self._apex_col = np.array([sen.origin for _, _, sen in order])[:, None]  # (S, 1) sensor apexes
         self._range_col = np.array([sen.range for _, _, sen in order])[:, None]
         self._fov_col = np.array([sen.half_fov for _, _, sen in order])[:, None]
         self._group_starts = np.array([i for i, (gi, _, _) in enumerate(order) if i == 0 or order[i - 1][0] != gi])
@@ -342,14 +341,12 @@ class SensorModel:
         if pre.size < n:
             u, v, h, rad = u[pre], v[pre], h[pre], rad[pre]
             length, width = length[pre], width[pre]
-        # candidates per sensor: the circumscribed circle meets the sector (conservative);
-        # rows of the polar arrays are the distinct apexes
+        # candidates per sensor (one row each): the circumscribed circle meets the sector (conservative)
         uo = u - self._apex_col
         r = np.hypot(uo, v)
         half_angle = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
         off = np.abs(np.arctan2(v, uo)) - half_angle
-        sa = self._s_apex
-        cand = ((r - rad)[sa] < self._range_col) & ((off[sa] <= self._fov_col) | (r <= rad)[sa])
+        cand = (r - rad < self._range_col) & ((off <= self._fov_col) | (r <= rad))
         cand = np.logical_or.reduceat(cand, self._group_starts, axis=0)  # (groups, n)
         gi, oi = np.nonzero(cand)  # candidate rows, grouped, each group in snapshot order
         if oi.size == 0:
