@@ -18,13 +18,23 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from avp_sumo.behaviour.config import SensorConfig
-from avp_sumo.behaviour.detections import PathFrame, Polygon, points_in_polygon
+from avp_sumo.behaviour.detections import (
+    Detections,
+    Detector,
+    PathFrame,
+    PathObject,
+    Polygon,
+    _Track,
+    points_in_polygon,
+)
 from avp_sumo.behaviour.sensing import Perception, SensorModel, footprint_samples, points_occluded
 from avp_sumo.behaviour.testworld import arc, chain, straight
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angles
 from avp_sumo.metrics import clearances, footprint
+from avp_sumo.planning.path import Path
+from avp_sumo.planning.plan import JunctionCrossing
 from avp_sumo.world import WorldSnapshot
 
 VEH = VehicleConfig()
@@ -272,6 +282,148 @@ def _ref_sat_overlap(a, b):
     return res
 
 
+# the earlier Detector.detect (and the two helpers it changed), as functions of the detector
+
+
+def ref_update_tracks(self: Detector, t: float, p: Perception) -> dict[str, _Track]:
+    cfg = self.cfg
+    moving = np.abs(p.speed) >= cfg.v_still
+    for k, oid in enumerate(p.ids):
+        tr = self._tracks.get(oid)
+        if tr is None or t - tr.last_seen > cfg.track_timeout:
+            tr = _Track(t, t, t, False)
+            self._tracks[oid] = tr
+        tr.last_seen = t
+        if moving[k]:
+            tr.last_moving = t
+            tr.was_moving = True
+    stale = [oid for oid, tr in self._tracks.items() if t - tr.last_seen > cfg.track_timeout]
+    for oid in stale:
+        del self._tracks[oid]
+    return self._tracks
+
+
+def ref_detect(self: Detector, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
+           path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
+           leader_limit_s: float | None = None) -> Detections:
+    """All detections at time ``t`` (s).
+
+    ``s_ego``/``path_index``: the ego's rear-axle arc length on ``path`` and
+    nearest sample; ``junction``: index into ``junctions`` to scan (crossing
+    area, and the opposite lane when it is a left turn); ``leader_limit_s``: arc
+    length beyond which an object no longer counts as the leading vehicle.
+    """
+    cfg = self.cfg
+    tracks = ref_update_tracks(self, t, perception)
+    n = len(perception)
+    if n == 0:
+        return Detections(t, s_ego, path_index, junction=junction, perception=perception)
+    p = perception
+    half = 0.5 * self.lane_width + cfg.path_margin
+    s_front = s_ego + self.vehicle.rear_to_front_bumper
+    frame = self.frame_for(path)
+    px, py = ref_footprint_samples(p.x, p.y, p.heading, p.length, p.width)  # (n, 9)
+    # pre-select objects near the path window by their centres (cheap), then project all points
+    s_c, d_c, tx_c, ty_c = ref_frenet(frame, p.x, p.y, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
+    rad = 0.5 * np.hypot(p.length, p.width)
+    ahead = s_c + rad > s_front
+    # footprint points are projected only for objects that can reach the corridor; the
+    # opposite lane is decided on the centre alone
+    near = ahead & (np.abs(d_c) < half + rad)
+    opp_c = ahead & (d_c >= 0.5 * self.lane_width) & (d_c <= 1.5 * self.lane_width)
+    in_corr_all = np.zeros(n, dtype=bool)
+    smin_all = s_c - rad
+    smax_all = s_c + rad
+    sel = np.nonzero(near)[0]
+    if sel.size:
+        sp, dp, _, _ = ref_frenet(frame, px[sel], py[sel], s_ego - self.vehicle.rear_overhang,
+                                    s_front + cfg.path_horizon)
+        dmin, dmax = dp.min(axis=1), dp.max(axis=1)
+        smin, smax = sp.min(axis=1), sp.max(axis=1)
+        in_corr_all[sel] = (dmin < half) & (dmax > -half) & (smax > s_front) \
+            & (smin < s_front + cfg.path_horizon)
+        smin_all[sel], smax_all[sel] = smin, smax
+    opp_c &= ~in_corr_all
+    on_path: list[PathObject] = []
+    opposite: list[PathObject] = []
+    keep = np.nonzero(in_corr_all | opp_c)[0]
+    if keep.size:
+        herr = wrap_angles(p.heading[keep] - np.arctan2(ty_c[keep], tx_c[keep]))
+        v_al = p.speed[keep] * np.cos(herr)
+        for j, k in enumerate(keep):
+            tr = tracks[p.ids[k]]
+            po = PathObject(int(k), p.ids[k], max(0.0, float(smin_all[k] - s_front)), float(smin_all[k]),
+                            float(smax_all[k]), float(d_c[k]), float(v_al[j]), float(p.speed[k]),
+                            float(herr[j]), t - tr.last_moving, tr.was_moving, float(p.x[k]), float(p.y[k]))
+            (on_path if in_corr_all[k] else opposite).append(po)
+    on_path.sort(key=lambda o: o.gap)
+    opposite.sort(key=lambda o: o.gap)
+
+    leader = parking = close = long_obs = None
+    if on_path:
+        first = on_path[0]
+        standing = abs(first.speed) < cfg.v_still
+        aligned = abs(first.heading_error) <= math.radians(cfg.leader_heading_tol_deg)
+        misaligned = (abs(first.heading_error) > math.radians(cfg.parking_heading_deg)
+                      or abs(first.lateral) > cfg.parking_lateral)
+        before_limit = leader_limit_s is None or first.s_far <= leader_limit_s
+        if (first.was_moving and misaligned and abs(first.speed) < cfg.v_parking
+                and first.gap <= cfg.parking_range):
+            parking = first
+        elif first.was_moving and aligned and first.gap <= cfg.acc_range and before_limit:
+            leader = first
+        moving_away = aligned and first.v_along > cfg.v_still
+        if leader is None and parking is None and first.gap < cfg.close_range and not moving_away:
+            close = first
+        elif leader is not None and standing and first.gap < cfg.leader_min_gap:
+            close = first
+        for o in on_path:
+            if not o.was_moving and abs(o.speed) < cfg.v_still and o.gap <= cfg.long_range:
+                long_obs = o
+                break
+    jam = self._jam(on_path, opposite)
+
+    crossing: tuple[str, ...] = ()
+    oncoming: tuple[str, ...] = ()
+    if junction is not None and 0 <= junction < len(junctions):
+        jc = junctions[junction]
+        if jc.area is not None and len(jc.area) >= 3:
+            area = np.asarray(jc.area, dtype=float)
+            inside = ref_points_in_polygon(px, py, area, cfg.crossing_margin)
+            inside = inside.reshape(px.shape).any(axis=1)
+            inside |= ref_entering(self, ego, p, area)
+            inside &= ~p.parked  # cars standing in bays next to the junction never block it
+            crossing = tuple(p.ids[k] for k in np.nonzero(inside)[0])
+        if jc.turn == "left":
+            oncoming = self._oncoming(p, path, jc, set(crossing))
+    return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
+                      jam, junction, crossing, oncoming, perception)
+
+
+def ref_entering(self: Detector, ego: VehicleState, p: Perception, area: np.ndarray) -> np.ndarray:
+    """Moving objects whose front enters the (inflated) area within ``crossing_lookahead`` s."""
+    cfg = self.cfg
+    out = np.zeros(len(p), dtype=bool)
+    if cfg.crossing_lookahead <= 0.0:
+        return out
+    c, s = math.cos(ego.theta), math.sin(ego.theta)
+    behind = (c * (p.x - ego.x) + s * (p.y - ego.y) < 0.0) & (np.cos(p.heading - ego.theta) > 0.7)
+    cand = np.nonzero((np.abs(p.speed) >= cfg.v_still) & ~behind)[0]
+    if cand.size == 0:
+        return out
+    taus = np.arange(0.5, cfg.crossing_lookahead + 1e-9, 0.5)
+    hc, hs = np.cos(p.heading[cand]), np.sin(p.heading[cand])
+    sgn = np.sign(p.speed[cand])
+    fx = p.x[cand] + sgn * hc * 0.5 * p.length[cand]
+    fy = p.y[cand] + sgn * hs * 0.5 * p.length[cand]
+    vx, vy = p.speed[cand] * hc, p.speed[cand] * hs
+    qx = fx[:, None] + vx[:, None] * taus[None, :]
+    qy = fy[:, None] + vy[:, None] * taus[None, :]
+    hit = ref_points_in_polygon(qx, qy, area, cfg.crossing_margin).reshape(qx.shape).any(axis=1)
+    out[cand[hit]] = True
+    return out
+
+
 # ----------------------------------------------------------------------------------------------
 # random worlds
 
@@ -449,3 +601,47 @@ def test_clearances_match_the_reference(seed, n, grid) -> None:
     assert got.shape == want.shape and np.array_equal(got, want)
     if n:
         assert np.all(got >= 0.0)
+
+
+# ----------------------------------------------------------------------------------------------
+# closed loop: the whole behavioural logic with the fast code and with the references
+
+
+def _decision_key(d) -> tuple:
+    det = d.detections
+    p = det.perception
+    seen = () if p is None else (p.ids, p.sensors.tolist(), p.x.tolist(), p.y.tolist())
+    return (d.t, d.mode, d.v_des, d.target, d.leader, repr(d.obstacles), d.replan_request is None, seen,
+            det.on_path, det.opposite_lane, det.leader, det.parking_leader, det.close_obstacle,
+            det.long_range_obstacle, det.jam, det.junction, det.crossing, det.oncoming)
+
+
+def _junction_run(turn: str) -> list[tuple]:
+    from avp_sumo.behaviour.config import BehaviourConfig
+    from avp_sumo.behaviour.fsm import BehaviourLogic
+    from avp_sumo.behaviour.testworld import LANE, Mover, Parked, TestWorld, junction_scenario, run
+    from avp_sumo.control.config import WeightTable
+
+    sc = junction_scenario(turn, stop=True)  # type: ignore[arg-type]
+    actors = [Mover("O", np.array([[50.0, 0.5 * LANE], [-80.0, 0.5 * LANE]]), 2.5),  # oncoming
+              Mover("C", np.array([[-0.5 * LANE, 45.0], [-0.5 * LANE, -60.0]]), 2.5),  # crossing
+              Mover("L", np.array([[-30.0, -0.5 * LANE], [60.0, -0.5 * LANE]]), 1.5)]  # leader
+    actors += [Parked(f"P{i}", -35.0 + 2.5 * i, -0.5 * LANE - 4.0, -math.pi / 2) for i in range(12)]
+    actors += [Parked(f"Q{i}", -35.0 + 2.5 * i, 0.5 * LANE + 4.0, math.pi / 2) for i in range(0, 12, 2)]
+    cfg = SensorConfig(noise_std=0.05, dropout=0.05, seed=3)
+    bl = BehaviourLogic(BehaviourConfig(), cfg, VEH, WeightTable())
+    tr = run(bl, TestWorld(actors), sc.plan, VehicleState(-40.0, -0.5 * LANE, 0.0, 2.5), 40.0)
+    return [_decision_key(d) for d in tr.decisions]
+
+
+def test_closed_loop_matches_the_reference(monkeypatch) -> None:
+    for turn in ("left", "straight"):
+        fast = _junction_run(turn)
+        with monkeypatch.context() as mp:
+            mp.setattr(SensorModel, "perceive", lambda self, ego, world: ref_perceive(self, ego, world))
+            mp.setattr(Detector, "detect", ref_detect)
+            ref = _junction_run(turn)
+        assert len(fast) == len(ref) > 20
+        assert any(k[7] for k in fast)  # something was perceived
+        for a, b in zip(fast, ref, strict=True):
+            assert a == b
