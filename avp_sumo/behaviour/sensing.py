@@ -14,8 +14,13 @@ segment/rectangle tests to the few pairs that can intersect.
 
 Everything is vectorised with numpy and works on a
 :class:`~avp_sumo.world.WorldSnapshot` (ground truth, without the ego itself);
-no SUMO import. Typical cost: about 0.5 ms per step with 200 vehicles in
-the snapshot (see ``benchmarks/sensing_bench.py``).
+no SUMO import. The arrays are small (tens to hundreds of entries), so the cost
+is mostly per numpy call: all sensors and both line-of-sight groups are done in
+one pass (one row per sensor; the groups' occlusion scenes share one call in
+disjoint bearing-bin ranges). Typical cost: about 0.2–0.3 ms per step with 200
+vehicles in the snapshot (see ``benchmarks/sensing_bench.py``). The results are
+bit-identical to the straightforward per-group version kept as the reference in
+``tests/unit/test_sensing_reference.py``.
 """
 
 from __future__ import annotations
@@ -56,6 +61,8 @@ _MIN_MAX = np.array([0, 3])
 _FULL_SPAN = np.array([-np.pi, np.pi])[:, None]
 _TWO_PI = 2.0 * np.pi
 _ONES = np.ones(N_SAMPLES, dtype=np.uint8)
+# occlusion pairs: a dense (intervals × points) membership table up to this many cells, else sorting
+_DENSE_PAIRS = 12000
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,8 +241,19 @@ def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarra
     if pgrp is not None and rgrp is not None and ngroups > 1:
         pbin = pbin + (pgrp * nb).astype(np.int16)
         lo = lo + (rgrp * nb if rect is None else (rgrp * nb)[rect]).astype(np.int16)
-    member = (pbin - lo[:, None]).view(np.uint16) < span.view(np.uint16)[:, None]
-    mj, ki = np.divmod(np.flatnonzero(member), k)
+    if k * lo.size <= _DENSE_PAIRS:
+        member = (pbin - lo[:, None]).view(np.uint16) < span.view(np.uint16)[:, None]
+        f = np.flatnonzero(member)
+        mj = f // k
+        ki = f - mj * k
+    else:  # many points and rectangles: sort the points by bin, look the intervals up
+        order = np.argsort(pbin, kind="stable")
+        sb = pbin[order]
+        first = np.searchsorted(sb, lo, side="left")
+        cnt = np.searchsorted(sb, lo + span, side="left") - first
+        cs = np.cumsum(cnt)
+        mj = np.repeat(np.arange(lo.size), cnt)
+        ki = order[np.arange(int(cs[-1])) + np.repeat(first - (cs - cnt), cnt)]
     if rect is not None:
         mj = rect[mj]
     keep = (mj != owner[ki]) & (pr[ki] > r_near[mj])

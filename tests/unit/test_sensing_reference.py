@@ -14,9 +14,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from avp_sumo.behaviour import sensing
 from avp_sumo.behaviour.config import SensorConfig
 from avp_sumo.behaviour.detections import (
     Detections,
@@ -497,8 +499,10 @@ def test_perceive_matches_the_reference(case, ci) -> None:
         assert_same_perception(fast.perceive(ego, world), ref_perceive(ref, ego, world))
 
 
-def test_perceive_matches_the_reference_in_a_dense_lot() -> None:
+@pytest.mark.parametrize("dense", [0, 10**9])
+def test_perceive_matches_the_reference_in_a_dense_lot(dense: int, monkeypatch: pytest.MonkeyPatch) -> None:
     """A fixed parking lot (many occluders, rays along bay edges), the ego at several poses."""
+    monkeypatch.setattr(sensing, "_DENSE_PAIRS", dense)
     xs, ys, hs = [], [], []
     for row in (-5.0, 5.0, 11.0, -11.0, 21.0):
         for i in range(-8, 30):
@@ -546,8 +550,11 @@ def test_points_occluded_matches_the_reference(seed, m, grid) -> None:
     owner = np.repeat(np.arange(m), px.shape[1])
     keep = rng.random(owner.size) < 0.7
     px, py, owner = px.ravel()[keep], py.ravel()[keep], owner[keep]
-    got = points_occluded(px, py, owner, cx, cy, ch, hl, hw)
-    assert np.array_equal(got, ref_points_occluded(px, py, owner, cx, cy, ch, hl, hw))
+    want = ref_points_occluded(px, py, owner, cx, cy, ch, hl, hw)
+    for dense in (0, 10**9):  # both ways of pairing points with rectangles (sorting / dense table)
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(sensing, "_DENSE_PAIRS", dense)
+            assert np.array_equal(points_occluded(px, py, owner, cx, cy, ch, hl, hw), want)
 
 
 @SETTINGS
