@@ -228,16 +228,18 @@ class Polygon:
     """A polygon (k, 2) (m) prepared for :meth:`contains`: edge arrays and bounding box built once."""
 
     def __init__(self, poly: np.ndarray) -> None:
-        poly = np.asarray(poly, dtype=float)
+        poly = np.asarray(poly, dtype=float).reshape(-1, 2)
         self.poly = poly
         x0, y0 = poly[:, 0], poly[:, 1]
-        nxt = np.arange(1, len(poly) + 1) % len(poly)  # next vertex (closing edge included)
+        nxt = np.arange(1, len(poly) + 1) % max(len(poly), 1)  # next vertex (closing edge included)
         x1, y1 = x0[nxt], y0[nxt]
         self.x0, self.y0 = x0[None, :], y0[None, :]
         self.y1 = y1[None, :]
         self.ex, self.ey = (x1 - x0)[None, :], (y1 - y0)[None, :]
         self.l2 = np.maximum(self.ex * self.ex + self.ey * self.ey, 1e-12)
-        self.box = (float(x0.min()), float(x0.max()), float(y0.min()), float(y0.max()))
+        # no vertices: an empty box, nothing is inside
+        self.box = (float(x0.min()), float(x0.max()), float(y0.min()), float(y0.max())) if len(poly) else \
+            (math.inf, -math.inf, math.inf, -math.inf)
 
     def contains(self, px: np.ndarray, py: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Which points lie inside the polygon or within ``margin`` (m) of its edges (flat boolean array).
