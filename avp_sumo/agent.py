@@ -118,6 +118,13 @@ class AvpAgent:
         self.last_clearance = float("inf")  # m to the nearest other footprint (set by the orchestrator)
 
     @property
+    def off_lanes(self) -> bool:
+        """Whether the vehicle may be off its lanes now: a parking/unparking manoeuvre or a
+        connection manoeuvre (path re-computation)."""
+        return self.phase in ("parking", "unparking") or (
+            not self.parked and self.last_mode is Mode.PATH_RECOMPUTATION)
+
+    @property
     def bay_id(self) -> str:
         return self.plan.bay.id
 
@@ -283,11 +290,10 @@ class AvpAgent:
         self.planner.excluded_bays.add(bay.id)
         res = self.planner.connect(pose)
         if isinstance(res, Unreachable):
-            # no other bay: stop here (placed in the bay as before, reported as such)
+            # no other bay: never placed into a bay it could not get into (another car may stand
+            # there); it drives back to the pick-up point and is handed back (reported)
             ev["next_bay"] = None
-            self._park(t)
-            return [ev, {"event": "parked", "bay": self.plan.bay.id, "parked_in": self.parked_in,
-                         "time_to_park_s": round(t - self.t0, 2)}]
+            return [ev, *self._return_to_pickup(t, pose)]
         self.plan = res
         self.behaviour.set_plan(res, t)
         self.route_dirty = True
@@ -314,9 +320,17 @@ class AvpAgent:
                         & (np.abs(world.x - s.x) < 12.0) & (np.abs(world.y - s.y) < 12.0))[0]
         if len(mv) == 0:
             return False
-        d = clearances(footprint(s.x, s.y, s.theta, self.cfg.vehicle), world.x[mv], world.y[mv],
-                       world.heading[mv], world.length[mv], world.width[mv])
-        return bool(d.min() < lim)
+        ego = footprint(s.x, s.y, s.theta, self.cfg.vehicle)
+        d = clearances(ego, world.x[mv], world.y[mv], world.heading[mv], world.length[mv], world.width[mv])
+        if d.min() < lim:
+            return True
+        # where they will be in hold_horizon s at their present speed (a car driving up behind a
+        # reversing AVP was within the 1 m only when it was too late)
+        h = pc.hold_horizon
+        px = world.x[mv] + world.speed[mv] * h * np.cos(world.heading[mv])
+        py = world.y[mv] + world.speed[mv] * h * np.sin(world.heading[mv])
+        d2 = clearances(ego, px, py, world.heading[mv], world.length[mv], world.width[mv])
+        return bool(d2.min() < lim)
 
     def _path_blocked(self, world: WorldSnapshot) -> bool:
         """Another vehicle (one that arrived after planning, e.g. stopped in the aisle) stands on the
@@ -391,6 +405,12 @@ class AvpAgent:
                 ev = self._replan_manoeuvre(t, world)
                 if ev is not None:
                     return [ev]
+            if (self.phase == "parking" and self._held_events >= pc.max_replans and self._held >= pc.abandon_after
+                    and abs(self.state.v) <= pc.v_stopped):
+                # blocked for good (e.g. a queue behind it leaves no room): the next assigned bay
+                ev2 = self._abandon_bay(t)
+                if ev2:
+                    return ev2
         else:
             self._held = 0.0
         c1 = self._tick("plan", c0)
@@ -412,6 +432,57 @@ class AvpAgent:
         if self._man_steps * self.cfg.mpc.ts > pc.max_manoeuvre_time:
             events += self._manoeuvre_timeout(t + self.cfg.mpc.ts)
         return events
+
+    def _return_to_pickup(self, t: float, pose: Pose) -> list[dict[str, object]]:
+        """No bay is left: route from ``pose`` to the pick-up point (else stop where it is)."""
+        pk = self._pickup_node = self.pickup_node
+        w = self.msg.waypoints
+        res: Plan | Unreachable = Unreachable("no pick-up node")
+        if pk >= 0:
+            target = Bay("pickup", w[pk].x, w[pk].y, w[pk].heading, self.msg.bay_width, self.msg.bay_length, pk)
+            self.planner.msg = replace(self.msg, bays=(target,))
+            self.planner.excluded_bays.clear()
+            res = self.planner.connect(pose)
+        if isinstance(res, Unreachable):
+            self.status = "no_bay"
+            self.done = self.pickup_at is None
+            self.tracker = None
+            self.phase = "driving"
+            s = self.state
+            self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
+            return [{"event": "no_bay", "reason": f"no assigned bay left and no way to the pick-up: {res.reason}"}]
+        self.tracker = None
+        self.phase = "to_pickup"
+        self.status = "returning_no_bay"
+        self.pickup_requested_t = t
+        self.plan = res
+        self.behaviour.set_plan(res, t)
+        self.route_dirty = True
+        self.controller.reset()
+        return [{"event": "return_to_pickup", "reason": "no assigned bay left", "pickup_node": pk}]
+
+    def _abandon_bay(self, t: float) -> list[dict[str, object]]:
+        """Give the current bay up mid-manoeuvre and connect to the next assigned one (none: keep waiting)."""
+        bay = self.plan.bay
+        reason = f"manoeuvre blocked for {self._held:.0f} s"
+        self.planner.excluded_bays.add(bay.id)
+        res = self.planner.connect(Pose(self.state.x, self.state.y, self.state.theta))
+        if isinstance(res, Unreachable):
+            self.planner.excluded_bays.discard(bay.id)
+            self._held = 0.0  # ask again after another abandon_after
+            return []
+        self.parking_failures.append({"t": round(t, 2), "bay": bay.id, "reason": reason})
+        self.tracker = None
+        self.phase = "driving"
+        self.status = "driving"
+        self._held = 0.0
+        self._held_events = 0
+        self.plan = res
+        self.behaviour.set_plan(res, t)
+        self.route_dirty = True
+        self.metrics.replans += 1
+        self.controller.reset()
+        return [{"event": "parking_failed", "bay": bay.id, "reason": reason, "next_bay": res.bay.id}]
 
     def _manoeuvre_timeout(self, t: float) -> list[dict[str, object]]:
         reason = f"manoeuvre not completed within {self.cfg.parking.max_manoeuvre_time:g} s"

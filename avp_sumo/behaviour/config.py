@@ -111,6 +111,7 @@ class BehaviourConfig:
     close_range: float = 8.0  # m; gap below which a non-leader on-path object stops the ego
     long_range: float = 60.0  # m; gap up to which a standing obstacle lowers v_des
     stop_standoff: float = 2.0  # m left between the front bumper and an obstacle when stopping
+    parking_standoff: float = 6.0  # m left behind a leader that is parking (room for its manoeuvre)
     parking_heading_deg: float = 15.0  # leader misaligned by more than this is parking
     parking_lateral: float = 0.6  # m; leader centre this far off the path is parking
     parking_range: float = 15.0  # m; gap up to which a parking leader stops the ego
@@ -139,6 +140,8 @@ class BehaviourConfig:
     step_preview: float = 0.5  # s of travel subtracted from remaining distances in approach profiles
     connection_end_distance: float = 1.0  # m before the connection end where v_ref -> 0
     replan_retry_time: float = 5.0  # s after a failed re-plan before the request is repeated
+    stall_time: float = 6.0  # s a connection run may stand still (v_des > 0) before it is re-planned
+    connection_blocked_time: float = 15.0  # s a connection run may be held by what stands on it
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
     mpc_max_obstacles: int = 8
 
@@ -164,6 +167,7 @@ class BehaviourConfig:
         check_range(self, "close_range", 0.0, 100.0)
         check_range(self, "long_range", 0.0, 500.0)
         check_range(self, "stop_standoff", 0.0, 20.0)
+        check_range(self, "parking_standoff", 0.0, 30.0)
         check_range(self, "parking_heading_deg", 1.0, 90.0)
         check_range(self, "parking_lateral", 0.0, 5.0)
         check_range(self, "parking_range", 0.0, 100.0)
@@ -188,6 +192,8 @@ class BehaviourConfig:
         check_range(self, "step_preview", 0.0, 5.0)
         check_range(self, "connection_end_distance", 0.0, 20.0)
         check_range(self, "replan_retry_time", 0.0, 600.0)
+        check_range(self, "stall_time", 0.5, 600.0)
+        check_range(self, "connection_blocked_time", 0.5, 600.0)
         check_range(self, "mpc_obstacle_range", 0.0, 500.0)
         check_range(self, "mpc_max_obstacles", 0, 64)
         if not isinstance(self.jam_both_lanes, bool):

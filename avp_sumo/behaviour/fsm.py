@@ -259,6 +259,8 @@ def _g8_connection_tracked(bl: BehaviourLogic, c: _Ctx) -> str | None:
 
 CUSP_TOL = 0.15  # m before a cusp / the connection end where v_des becomes 0 in path re-computation
 
+STALL_V_DES = 0.3  # m/s; a connection run asking at least this much is expected to move
+
 N, A, S, P, R = Mode.NOMINAL, Mode.ACC, Mode.STOP, Mode.PRECEDENCE, Mode.PATH_RECOMPUTATION
 
 #: The transition table of Fig. 3 / Table I (priority = order within a source state).
@@ -394,6 +396,9 @@ class BehaviourLogic:
 
     # -- internals ------------------------------------------------------------------------------
     def _reset_plan_state(self) -> None:
+        self._stalled = 0.0  # s standing still although v_des asks for motion (connection runs)
+        self._blocked = 0.0  # s a connection run has been held by something standing on it
+        self._last_v_des = 0.0
         self._handled: set[int] = set()
         self._pending: int | None = None
         self._prec_junction: int | None = None
@@ -469,6 +474,31 @@ class BehaviourLogic:
             elif self._stood_at_stop < self.cfg.mandatory_stop_time:
                 self._stood_at_stop = 0.0  # the mandatory stop must be one continuous standstill
         self._was_stopped = abs(ego.v) < self.cfg.v_stopped
+        # a connection run the MPC does not drive (off its path after a cusp, the remaining turn
+        # tighter than the car can follow from there): re-plan from where the car stands
+        if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received and self._request is None \
+                and abs(self._last_v_des) > STALL_V_DES and abs(ego.v) < self.cfg.v_stopped \
+                and self._last_jam is not None:
+            self._stalled += dt
+            if self._stalled >= self.cfg.stall_time:
+                self._stalled = 0.0
+                self._plan_received = False
+                self._request = self._make_request(t, ego, self._last_jam)
+        else:
+            self._stalled = 0.0
+        # a connection run blocked by something standing on it (e.g. cars queued behind a
+        # reversing AVP): after connection_blocked_time that is a jam too, re-plan around it
+        if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received and self._request is None \
+                and det.on_path and self._free_speed(det) < STALL_V_DES and abs(ego.v) < self.cfg.v_stopped:
+            self._blocked += dt
+            if self._blocked >= self.cfg.connection_blocked_time:
+                self._blocked = 0.0
+                o = det.on_path[0]
+                self._last_jam = JamDetection(o.x, o.y, o.gap, (o.id,), False)
+                self._plan_received = False
+                self._request = self._make_request(t, ego, self._last_jam)
+        else:
+            self._blocked = 0.0
         if self.mode is Mode.PATH_RECOMPUTATION and self._request is None and not self._plan_received \
                 and self._replan_failed_at is not None and t - self._replan_failed_at >= self.cfg.replan_retry_time \
                 and self._last_jam is not None:
@@ -613,9 +643,10 @@ class BehaviourLogic:
                     v_des = 0.0
                 else:
                     v_des = math.copysign(min(abs(v_des), math.sqrt(2.0 * cfg.b_comf * rem)), v_des)
-                if v_des > 0:
-                    v_des = min(v_des, self._free_speed(det))
+                # both ways: on a reverse run the detections look along the path too (behind the car)
+                v_des = math.copysign(min(abs(v_des), self._free_speed(det)), v_des)
                 target = path_pose_at(path, s_end)
+        self._last_v_des = float(v_des)
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
                         self._mpc_hint())
@@ -666,11 +697,16 @@ class BehaviourLogic:
         cause_s = None
         if det.jam is not None:
             cause_s = det.jam.gap
-        for o in (det.parking_leader, det.close_obstacle):
-            if o is not None:
-                cause_s = o.gap if cause_s is None else min(cause_s, o.gap)
+        if det.close_obstacle is not None:
+            cause_s = det.close_obstacle.gap if cause_s is None else min(cause_s, det.close_obstacle.gap)
+        if det.jam is not None or det.close_obstacle is not None:
+            cause_s = None if cause_s is None else cause_s - self.cfg.stop_standoff
+        if det.parking_leader is not None:
+            # a car manoeuvring into a bay needs the aisle behind it: wait further back
+            s_p = det.parking_leader.gap - max(self.cfg.stop_standoff, self.cfg.parking_standoff)
+            cause_s = s_p if cause_s is None else min(cause_s, s_p)
         s_brake = self.s_ego + c.ego.v * c.ego.v / (2.0 * self.cfg.b_comf)
-        s_t = s_brake if cause_s is None else min(s_brake, self.s_ego + cause_s - self.cfg.stop_standoff)
+        s_t = s_brake if cause_s is None else min(s_brake, self.s_ego + cause_s)
         if self._stop_target_s is not None:
             s_t = min(s_t, self._stop_target_s)
         s_t = max(s_t, self.s_ego)

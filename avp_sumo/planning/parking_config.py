@@ -68,10 +68,12 @@ class ParkingConfig:
     weights: ModeWeights = field(default_factory=_parking_weights)
     scene_radius: float = 12.0  # m; parked cars this close to the bay centre are the planner's obstacles
     hold_clearance: float = 1.0  # m; the manoeuvre waits while a moving vehicle is closer than this
+    hold_horizon: float = 2.0  # s; ... now or when driven on at its speed for this long
     block_lookahead: float = 2.0  # m of the current segment checked against newly arrived vehicles
     block_margin: float = 0.1  # m; margin of that check
     replan_after: float = 3.0  # s held by a blocker before the manoeuvre is planned again from there
     max_replans: int = 4  # failed re-plans (each waits twice as long as the one before) before it only waits
+    abandon_after: float = 30.0  # s still held after those: the bay is given up for the next assigned one
     summon_clearance: float = 4.0  # m; the way out starts only with no moving vehicle closer than this
     summon_retry: float = 2.0  # s between attempts to plan the way out when it is blocked
     summon_patience: float = 300.0  # s after the pick-up time before a blocked summon is given up
@@ -119,6 +121,8 @@ class ParkingConfig:
         check_range(self, "block_margin", 0.0, 2.0)
         check_range(self, "replan_after", 0.5, 600.0)
         check_range(self, "max_replans", 0, 100)
+        check_range(self, "abandon_after", 0.0, 3600.0)
+        check_range(self, "hold_horizon", 0.0, 30.0)
         check_range(self, "tol_lateral", 0.01, 2.0)
         check_range(self, "tol_longitudinal", 0.01, 2.0)
         check_range(self, "tol_heading_deg", 0.1, 45.0)

@@ -50,6 +50,8 @@ VAR_ROAD_ID = 0x50
 _SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LENGTH, VAR_WIDTH, VAR_STOPSTATE)
 _PARKING_BIT = 2  # getStopState bit 1: parking
 MATCH_THRESHOLD_M = 20.0  # moveToXY lane-search radius (m)
+VISIBLE_LATERAL_M = 0.8  # m; a point this close to a lane centre is surely mapped onto that lane
+BODY_ON_LANE_M = 2.5  # m; a body point this close to a lane centre: the body covers part of the lane
 PARKED_MATCH_THRESHOLD_M = 0.5  # m; a vehicle in a bay (≥ 1.6 m from any lane centre) stays off-net
 
 #: options the co-simulation needs; the scenario may set others but not these
@@ -154,6 +156,9 @@ class SumoBridge:
         self._succ_cache: dict[str, frozenset[str]] = {}
         # parkingArea of the next stop of each SUMO-driven vehicle that has one (not yet parked there)
         self.heading_to: dict[str, str] = {}
+        # true front bumper, compass angle and speed of each controlled vehicle (SUMO may have a
+        # lane point instead while it manoeuvres off its lanes)
+        self._true: dict[str, tuple[float, float, float, float]] = {}
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
@@ -275,11 +280,15 @@ class SumoBridge:
         ln = np.empty(n)
         wd = np.empty(n)
         stopped = np.zeros(n, dtype=bool)
+        true = self._true
         for i, vid in enumerate(mids):
             r = res[vid]
-            xf[i], yf[i] = r[VAR_POSITION]
-            ang[i] = r[VAR_ANGLE]
-            spd[i] = r[VAR_SPEED]
+            if vid in true:
+                xf[i], yf[i], ang[i], spd[i] = true[vid]
+            else:
+                xf[i], yf[i] = r[VAR_POSITION]
+                ang[i] = r[VAR_ANGLE]
+                spd[i] = r[VAR_SPEED]
             ln[i] = r[VAR_LENGTH]
             wd[i] = r[VAR_WIDTH]
             stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
@@ -316,21 +325,81 @@ class SumoBridge:
         veh.setLaneChangeMode(vid, 0)
         veh.setParameter(vid, "avp.controlled", "true")
 
-    def reposition(self, vid: str, state: VehicleState, in_bay: bool = False) -> None:
+    def reposition(self, vid: str, state: VehicleState, in_bay: bool = False, manoeuvring: bool = False) -> None:
         """Place ``vid`` at the model state (rear axle → front bumper) and report its speed.
 
         ``in_bay``: the vehicle stands in a bay; it is kept off the net (SUMO maps a front bumper
         within ~2.45 m of a lane centre onto the lane, and a car reversed into a bay has its bumper
         0.25 m inside the bay line: background cars queued behind it).
+        ``manoeuvring``: off its lanes (parking manoeuvre, connection): while its body still
+        covers a lane SUMO is given a point of that lane (see :meth:`_visible_front`), else
+        followers would drive through it. Our own snapshot keeps the true pose.
         """
         xf, yf = rear_axle_to_front_bumper(state.x, state.y, state.theta, self.rear_to_front)
+        self._true[vid] = (xf, yf, heading_to_sumo_angle(state.theta), abs(state.v))
+        sx, sy, edge, lane = xf, yf, "", -1
+        if manoeuvring and not in_bay:
+            q = self._visible_front(vid, xf, yf, state)
+            if q is not None:
+                sx, sy, edge, lane = q
         veh = self.conn.vehicle
         # matchThreshold bounds SUMO's lane search: 100 m (default) costs ~0.06 ms a call on the
         # paper lot, 20 m ~0.006 ms with the same mapping (a lane is matched only within ~2.45 m)
-        veh.moveToXY(vid, "", -1, xf, yf, heading_to_sumo_angle(state.theta), 2,
+        veh.moveToXY(vid, edge, lane, sx, sy, heading_to_sumo_angle(state.theta), 2,
                      PARKED_MATCH_THRESHOLD_M if in_bay else MATCH_THRESHOLD_M)
         # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
         veh.setSpeed(vid, abs(state.v))
+
+    def _lane_point(self, x: float, y: float) -> tuple[float, float, float, str] | None:
+        """Nearest point (x, y) on a normal lane's centre line, its distance (m) and the lane id."""
+        sim = self.conn.simulation
+        try:
+            e, pos, li = sim.convertRoad(x, y, False, "passenger")
+            lx, ly = sim.convert2D(e, pos, li)
+        except Exception:
+            return None
+        return float(lx), float(ly), math.hypot(x - lx, y - ly), f"{e}_{li}"
+
+    def _visible_front(self, vid: str, xf: float, yf: float,
+                       state: VehicleState) -> tuple[float, float, str, int] | None:
+        """A front-bumper position that SUMO maps onto a lane the body covers, or None (true pose).
+
+        SUMO puts a vehicle on one lane only. Of the lanes under the front bumper, the centre
+        and the rear bumper (a point within ``BODY_ON_LANE_M`` of a lane's centre line), the one
+        with the most traffic on it is chosen (ties: front first): a car reversing across a lane,
+        or leaving one with its rear still in it, is then seen by that lane's traffic. The body
+        point is pulled to ``VISIBLE_LATERAL_M`` of the lane's centre line; None when that is
+        the front bumper mapping by itself, or when no part of the body reaches a lane.
+        """
+        c, s = math.cos(state.theta), math.sin(state.theta)
+        lane_n = self.conn.lane.getLastStepVehicleNumber
+        try:
+            own = str(self.conn.vehicle.getLaneID(vid))  # where SUMO has it now: not counted as traffic
+        except Exception:
+            own = ""
+        best: tuple[int, int, float, float, float, float, float, str] | None = None
+        for k, back in enumerate((0.0, 0.5 * self.rear_to_front, self.rear_to_front + 1.0)):
+            px, py = xf - back * c, yf - back * s
+            q = self._lane_point(px, py)
+            if q is None or q[2] > BODY_ON_LANE_M:
+                continue
+            try:
+                n = int(lane_n(q[3])) - (q[3] == own)
+            except Exception:
+                n = 0
+            key = (n, -k)
+            if best is None or key > (best[0], best[1]):
+                best = (n, -k, q[0], q[1], q[2], px, py, q[3])
+        if best is None:
+            return None
+        _, negk, lx, ly, d, px, py, lane_id = best
+        if negk == 0 and d <= VISIBLE_LATERAL_M:
+            return None
+        k = min(1.0, VISIBLE_LATERAL_M / d) if d > 0 else 1.0
+        # the front bumper goes where SUMO must see the car: the chosen body point, pulled onto the lane
+        edge, _, idx = lane_id.rpartition("_")
+        # the lane as a hint too: SUMO otherwise prefers the lanes of the vehicle's route
+        return lx + k * (px - lx), ly + k * (py - ly), edge, int(idx)
 
     def release(self, vid: str) -> None:
         """Hand ``vid`` back to SUMO's driver (used when our control ends)."""
@@ -417,6 +486,7 @@ class SumoBridge:
     def remove(self, vid: str) -> None:
         """Take ``vid`` out of the simulation (an AVP handed back to its driver at the pick-up)."""
         self._controlled.discard(vid)
+        self._true.pop(vid, None)
         self._tracked.pop(vid, None)
         self._routes.pop(vid, None)
         try:

@@ -134,8 +134,10 @@ class Orchestrator:
             ag.cost.clear()
 
     def _adopt(self, vid: str) -> None:
-        # bays other AVPs are heading to or stand in count as taken (their current targets)
-        claimed = {ag.plan.bay.id for ag in self.agents.values()}
+        # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
+        # bay to one vehicle only (two AVPs re-planned onto the same bay and one was placed onto the other)
+        claimed = {b.id for ag in self.agents.values() if not ag.picked_up and ag.left_bay is None
+                   for b in ag.msg.bays}
         occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed
         try:
             msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
@@ -218,7 +220,8 @@ class Orchestrator:
                     self.bridge.remove(vid)
                     ag.handed_over = True
                 continue
-            self.bridge.reposition(vid, ag.state, in_bay=ag.parked and ag.parked_in in ("bay", "proximity"))
+            self.bridge.reposition(vid, ag.state, in_bay=ag.parked and ag.parked_in in ("bay", "proximity"),
+                                   manoeuvring=ag.off_lanes)
             if ag.route_dirty:
                 p = ag.plan.path
                 ag.sumo_edges = self.bridge.edges_along(p.x[:: 8], p.y[:: 8])
