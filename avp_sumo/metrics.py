@@ -156,7 +156,7 @@ def clearances(ego: np.ndarray, cx: np.ndarray, cy: np.ndarray, heading: np.ndar
     corners = ego.tolist()  # four (x, y): plain floats are cheaper than numpy on 4 numbers
     ecx, ecy = sum(q[0] for q in corners) / 4.0, sum(q[1] for q in corners) / 4.0
     r_ego = max(math.hypot(q[0] - ecx, q[1] - ecy) for q in corners)
-    near = np.flatnonzero(np.hypot(cx - ecx, cy - ecy) <= r_ego + 0.5 * np.hypot(length, width) + _SAT_MARGIN)
+    near = (np.hypot(cx - ecx, cy - ecy) <= r_ego + 0.5 * np.hypot(length, width) + _SAT_MARGIN).nonzero()[0]
     if near.size:
         hit = _sat_overlap(ex, ey, ox[:, near], oy[:, near], -eey, eex, -oey[:, near], oex[:, near])
         dist[near[hit]] = 0.0
@@ -175,7 +175,7 @@ def _vertex_edge(px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray,
     t = np.minimum(np.maximum((apx * abx + apy * aby) / denom, 0.0), 1.0)  # == np.clip, cheaper call
     dx = px[:, None] - (ax + t * abx)
     dy = py[:, None] - (ay + t * aby)
-    return (dx * dx + dy * dy).min(axis=(0, 1))
+    return np.minimum.reduce(dx * dx + dy * dy, axis=(0, 1))
 
 
 def _sat_overlap(ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray, anx: np.ndarray, any_: np.ndarray,
@@ -185,7 +185,8 @@ def _sat_overlap(ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray,
     for nx, ny in ((anx, any_), (bnx, bny)):
         pa = ax[:, None] * nx + ay[:, None] * ny  # (4 corners, 4 axes, ·)
         pb = bx[:, None] * nx + by[:, None] * ny
-        s = ((pa.max(axis=0) < pb.min(axis=0)) | (pb.max(axis=0) < pa.min(axis=0))).any(axis=0)
+        mx, mn = np.maximum.reduce, np.minimum.reduce  # ufunc reductions: no Python wrapper per call
+        s = np.logical_or.reduce((mx(pa, axis=0) < mn(pb, axis=0)) | (mx(pb, axis=0) < mn(pa, axis=0)), axis=0)
         sep = s if sep is None else sep | s
     assert sep is not None
     return ~sep

@@ -206,7 +206,7 @@ class PathFrame:
         t = np.minimum(np.maximum(qx * ux + qy * uy, 0.0), ln)  # == np.clip(·, 0, ln), a cheaper call
         ex = qx - t * ux
         ey = qy - t * uy
-        j = np.argmin(ex * ex + ey * ey, axis=1)
+        j = (ex * ex + ey * ey).argmin(axis=1)
         f = j + np.arange(0, j.size * ux.size, ux.size)  # flat index of (row, j[row])
         uxj, uyj = ux[j], uy[j]
         cross = uxj * qy.ravel()[f] - uyj * qx.ravel()[f]
@@ -255,7 +255,7 @@ class Polygon:
             return out
         g = max(margin, 0.0) + 1e-3
         xmin, xmax, ymin, ymax = self.box
-        cand = np.flatnonzero((px >= xmin - g) & (px <= xmax + g) & (py >= ymin - g) & (py <= ymax + g))
+        cand = ((px >= xmin - g) & (px <= xmax + g) & (py >= ymin - g) & (py <= ymax + g)).nonzero()[0]
         if cand.size == 0:
             return out
         qx = px[cand][:, None]
@@ -268,7 +268,7 @@ class Polygon:
         if margin > 0.0:
             t = np.minimum(np.maximum(((qx - x0) * ex + dy0 * ey) / self.l2, 0.0), 1.0)  # == np.clip
             dx, dy = qx - (x0 + t * ex), qy - (y0 + t * ey)
-            inside |= np.min(dx * dx + dy * dy, axis=1) <= margin * margin
+            inside |= np.minimum.reduce(dx * dx + dy * dy, axis=1) <= margin * margin
         out[cand] = inside
         return out
 
@@ -364,22 +364,23 @@ class Detector:
         in_corr_all = np.zeros(n, dtype=bool)
         smin_all = s_c - rad
         smax_all = s_c + rad
-        sel = np.nonzero(near)[0]
+        sel = near.nonzero()[0]
         if sel.size:
             if px is None or py is None:
                 qx, qy = footprint_samples(p.x[sel], p.y[sel], p.heading[sel], p.length[sel], p.width[sel])
             else:
                 qx, qy = px[sel], py[sel]
             sp, dp, _, _ = frame.frenet(qx, qy, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
-            dmin, dmax = dp.min(axis=1), dp.max(axis=1)
-            smin, smax = sp.min(axis=1), sp.max(axis=1)
+            lo_r, hi_r = np.minimum.reduce, np.maximum.reduce  # no Python wrapper per call
+            dmin, dmax = lo_r(dp, axis=1), hi_r(dp, axis=1)
+            smin, smax = lo_r(sp, axis=1), hi_r(sp, axis=1)
             in_corr_all[sel] = (dmin < half) & (dmax > -half) & (smax > s_front) \
                 & (smin < s_front + cfg.path_horizon)
             smin_all[sel], smax_all[sel] = smin, smax
         opp_c &= ~in_corr_all
         on_path: list[PathObject] = []
         opposite: list[PathObject] = []
-        keep = np.nonzero(in_corr_all | opp_c)[0]
+        keep = (in_corr_all | opp_c).nonzero()[0]
         if keep.size:
             herr = wrap_angles(p.heading[keep] - np.arctan2(ty_c[keep], tx_c[keep]))
             v_al = p.speed[keep] * np.cos(herr)
@@ -422,7 +423,7 @@ class Detector:
             if scan_area and px is not None and py is not None:
                 area = self._polygon(jc.area)
                 inside = area.contains(px, py, cfg.crossing_margin)
-                inside = inside.reshape(px.shape).any(axis=1)
+                inside = np.logical_or.reduce(inside.reshape(px.shape), axis=1)
                 inside |= self._entering(ego, p, area)
                 inside &= ~p.parked  # cars standing in bays next to the junction never block it
                 crossing = tuple(p.ids[k] for k in np.nonzero(inside)[0])
@@ -472,7 +473,7 @@ class Detector:
             return out
         c, s = math.cos(ego.theta), math.sin(ego.theta)
         behind = (c * (p.x - ego.x) + s * (p.y - ego.y) < 0.0) & (np.cos(p.heading - ego.theta) > 0.7)
-        cand = np.nonzero((np.abs(p.speed) >= cfg.v_still) & ~behind)[0]
+        cand = ((np.abs(p.speed) >= cfg.v_still) & ~behind).nonzero()[0]
         if cand.size == 0:
             return out
         taus = np.arange(0.5, cfg.crossing_lookahead + 1e-9, 0.5)
@@ -483,7 +484,7 @@ class Detector:
         vx, vy = p.speed[cand] * hc, p.speed[cand] * hs
         qx = fx[:, None] + vx[:, None] * taus[None, :]
         qy = fy[:, None] + vy[:, None] * taus[None, :]
-        hit = area.contains(qx, qy, cfg.crossing_margin).reshape(qx.shape).any(axis=1)
+        hit = np.logical_or.reduce(area.contains(qx, qy, cfg.crossing_margin).reshape(qx.shape), axis=1)
         out[cand[hit]] = True
         return out
 

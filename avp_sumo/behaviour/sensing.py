@@ -231,7 +231,7 @@ def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarra
     lo = b[0] % nb
     end = lo + span
     rect = None
-    wrap = np.flatnonzero(end > nb)
+    wrap = (end > nb).nonzero()[0]
     if wrap.size:  # an interval across ±π: split it in two, [lo, nb) and [0, end - nb)
         lo = np.concatenate([lo, np.zeros(wrap.size, dtype=np.int16)])
         span = np.concatenate([np.minimum(end, nb) - lo[:m], end[wrap] - nb])
@@ -243,17 +243,17 @@ def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarra
         lo = lo + (rgrp * nb if rect is None else (rgrp * nb)[rect]).astype(np.int16)
     if k * lo.size <= _DENSE_PAIRS:
         member = (pbin - lo[:, None]).view(np.uint16) < span.view(np.uint16)[:, None]
-        f = np.flatnonzero(member)
+        f = member.ravel().nonzero()[0]
         mj = f // k
         ki = f - mj * k
     else:  # many points and rectangles: sort the points by bin, look the intervals up
-        order = np.argsort(pbin, kind="stable")
+        order = pbin.argsort(kind="stable")
         sb = pbin[order]
-        first = np.searchsorted(sb, lo, side="left")
-        cnt = np.searchsorted(sb, lo + span, side="left") - first
-        cs = np.cumsum(cnt)
-        mj = np.repeat(np.arange(lo.size), cnt)
-        ki = order[np.arange(int(cs[-1])) + np.repeat(first - (cs - cnt), cnt)]
+        first = sb.searchsorted(lo, side="left")
+        cnt = sb.searchsorted(lo + span, side="left") - first
+        cs = cnt.cumsum()
+        mj = np.arange(lo.size).repeat(cnt)
+        ki = order[np.arange(int(cs[-1])) + (first - (cs - cnt)).repeat(cnt)]
     if rect is not None:
         mj = rect[mj]
     keep = (mj != owner[ki]) & (pr[ki] > r_near[mj])
@@ -353,7 +353,7 @@ class SensorModel:
         rad = 0.5 * np.hypot(length, width)
         dist_c = np.hypot(u - self.vehicle.rear_to_centre, v)
         self_like = dist_c < 0.5 * np.minimum(self.vehicle.width, width)
-        pre = np.nonzero((dist_c - rad < self._reach) & ~self_like)[0]
+        pre = ((dist_c - rad < self._reach) & ~self_like).nonzero()[0]
         if pre.size == 0:
             return Perception.empty(world.t, ego)
         if pre.size < n:
@@ -366,7 +366,7 @@ class SensorModel:
         off = np.abs(np.arctan2(v, uo)) - half_angle
         cand = (r - rad < self._range_col) & ((off <= self._fov_col) | (r <= rad))
         cand = np.logical_or.reduceat(cand, self._group_starts, axis=0)  # (groups, n)
-        gi, oi = np.nonzero(cand)  # candidate rows, grouped, each group in snapshot order
+        gi, oi = cand.nonzero()  # candidate rows, grouped, each group in snapshot order
         if oi.size == 0:
             return Perception.empty(world.t, ego)
         cu, cv, chh = u[oi] - self._group_origin[gi], v[oi], h[oi]
@@ -378,14 +378,14 @@ class SensorModel:
         pr = np.hypot(qx, py)[self._s_off]
         pb = np.abs(np.arctan2(py, qx))[self._s_off]
         cover = (pr < self._s_range) & (pb <= self._s_fov) & (gi[:, None] == self._s_group)
-        need = cover.any(axis=0)
+        need = np.logical_or.reduce(cover, axis=0)
         if self.cfg.occlusion:
-            kk = np.flatnonzero(need)
+            kk = need.ravel().nonzero()[0]
             if kk.size:
                 own = kk // N_SAMPLES
                 hidden = _occluded(px.ravel()[kk], py.ravel()[kk], own, gi[own], cu, cv, chh, 0.5 * cl, 0.5 * cw,
                                    gi, len(self._groups), cc, sc)
-                if hidden.any():
+                if np.logical_or.reduce(hidden):
                     vis = need.ravel().copy()
                     vis[kk[hidden]] = False
                     cover &= vis.reshape(need.shape)
@@ -393,7 +393,7 @@ class SensorModel:
         bits = self._s_bits @ seen.view(np.uint8)  # distinct bits: sum == or
         mask = np.zeros(pre.size, dtype=np.uint8)
         np.bitwise_or.at(mask, oi, bits)
-        nz = np.nonzero(mask)[0]
+        nz = mask.nonzero()[0]
         idx = pre[nz]
         mask = mask[nz]
         if self.cfg.dropout > 0.0 and idx.size:
