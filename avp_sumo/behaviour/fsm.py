@@ -77,6 +77,7 @@ from avp_sumo.behaviour.detections import (
     Detections,
     Detector,
     JamDetection,
+    PathObject,
     path_pose_at,
     points_in_polygon,
 )
@@ -398,6 +399,7 @@ class BehaviourLogic:
     def _reset_plan_state(self) -> None:
         self._stalled = 0.0  # s standing still although v_des asks for motion (connection runs)
         self._blocked = 0.0  # s a connection run has been held by something standing on it
+        self._blocker: PathObject | None = None
         self._last_v_des = 0.0
         self._handled: set[int] = set()
         self._pending: int | None = None
@@ -488,17 +490,22 @@ class BehaviourLogic:
             self._stalled = 0.0
         # a connection run blocked by something standing on it (e.g. cars queued behind a
         # reversing AVP): after connection_blocked_time that is a jam too, re-plan around it
+        if det.on_path and self._free_speed(det) < STALL_V_DES:
+            self._blocker = det.on_path[0]
         if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received and self._request is None \
-                and det.on_path and self._free_speed(det) < STALL_V_DES and abs(ego.v) < self.cfg.v_stopped:
+                and abs(ego.v) < self.cfg.v_stopped and abs(self._last_v_des) < STALL_V_DES \
+                and self._blocker is not None:
+            # (a step without the blocker in view, sensor dropout, does not restart the count)
             self._blocked += dt
             if self._blocked >= self.cfg.connection_blocked_time:
                 self._blocked = 0.0
-                o = det.on_path[0]
+                o = self._blocker
                 self._last_jam = JamDetection(o.x, o.y, o.gap, (o.id,), False)
                 self._plan_received = False
                 self._request = self._make_request(t, ego, self._last_jam)
-        else:
+        elif abs(ego.v) >= self.cfg.v_stopped:
             self._blocked = 0.0
+            self._blocker = None
         if self.mode is Mode.PATH_RECOMPUTATION and self._request is None and not self._plan_received \
                 and self._replan_failed_at is not None and t - self._replan_failed_at >= self.cfg.replan_retry_time \
                 and self._last_jam is not None:
