@@ -43,6 +43,7 @@ CONNECTION_RADIUS_FACTOR = 1.2  # connection manoeuvres turn on this multiple of
 MIN_RUN = 2.0  # m; shortest stretch between cusps of a manoeuvre (a 0.8 m nudge was never driven cleanly)
 CONNECTION_LEAD = 4.0  # m of straight driving between a connection manoeuvre and a turn of the route
 FOLLOW_ARC_TOL = 0.4  # m; the pose must be this close to an arc to keep following it after a re-plan
+FOLLOW_ARC_HEADING = math.radians(12.0)  # ... and this well aligned (18° off: the MPC stalled on it)
 
 
 class GlobalPlanner:
@@ -183,7 +184,8 @@ class GlobalPlanner:
                 continue
             ap = self.graph.arc_path(arc.j, arc.k)
             i = ap.project(pose.x, pose.y)
-            if abs(((ap.heading[i] - pose.theta + np.pi) % (2 * np.pi)) - np.pi) > np.radians(30) or i >= len(ap) - 1:
+            if abs(((ap.heading[i] - pose.theta + np.pi) % (2 * np.pi)) - np.pi) > FOLLOW_ARC_HEADING \
+                    or i >= len(ap) - 1:
                 continue
             # only an arc the car is really on: a turn arc starting beside it (it had gone straight on
             # into the junction) gave a path 1.5 m off that the MPC never started on

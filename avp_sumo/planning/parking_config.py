@@ -38,7 +38,7 @@ class ParkingConfig:
     # "auto" prefers forward-in by this many m of cost (0: the cheaper manoeuvre wins; reverse-in
     # usually needs one cusp where forward-in needs three). A car reversed in has its front bumper
     # (SUMO's reference) 0.25 m inside the bay line; the bridge keeps parked vehicles off the net.
-    forward_bonus: float = 15.0
+    forward_bonus: float = 0.0
     max_cusps: int = 4
     margin: float = 0.2
     wall_margin: float = 0.1  # m; margin to the bay's back line and the aisle's far side

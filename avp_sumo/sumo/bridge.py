@@ -51,6 +51,7 @@ _SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LENGTH, VAR_WIDTH, VAR_ST
 _PARKING_BIT = 2  # getStopState bit 1: parking
 MATCH_THRESHOLD_M = 20.0  # moveToXY lane-search radius (m)
 VISIBLE_LATERAL_M = 0.8  # m; a point this close to a lane centre is surely mapped onto that lane
+APPROACH_RANGE_M = 30.0  # m; traffic this close and heading for a body point counts for its lane
 BODY_ON_LANE_M = 2.5  # m; a body point this close to a lane centre: the body covers part of the lane
 PARKED_MATCH_THRESHOLD_M = 0.5  # m; a vehicle in a bay (≥ 1.6 m from any lane centre) stays off-net
 
@@ -159,6 +160,7 @@ class SumoBridge:
         # true front bumper, compass angle and speed of each controlled vehicle (SUMO may have a
         # lane point instead while it manoeuvres off its lanes)
         self._true: dict[str, tuple[float, float, float, float]] = {}
+        self._shapes: dict[str, np.ndarray] = {}  # lane centre lines (m), cached
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
@@ -337,69 +339,87 @@ class SumoBridge:
         """
         xf, yf = rear_axle_to_front_bumper(state.x, state.y, state.theta, self.rear_to_front)
         self._true[vid] = (xf, yf, heading_to_sumo_angle(state.theta), abs(state.v))
-        sx, sy, edge, lane = xf, yf, "", -1
+        sx, sy, edge, lane, ang = xf, yf, "", -1, heading_to_sumo_angle(state.theta)
         if manoeuvring and not in_bay:
             q = self._visible_front(vid, xf, yf, state)
             if q is not None:
-                sx, sy, edge, lane = q
+                sx, sy, edge, lane = q[:4]
+                ang = heading_to_sumo_angle(q[4])
         veh = self.conn.vehicle
         # matchThreshold bounds SUMO's lane search: 100 m (default) costs ~0.06 ms a call on the
         # paper lot, 20 m ~0.006 ms with the same mapping (a lane is matched only within ~2.45 m)
-        veh.moveToXY(vid, edge, lane, sx, sy, heading_to_sumo_angle(state.theta), 2,
+        veh.moveToXY(vid, edge, lane, sx, sy, ang, 2,
                      PARKED_MATCH_THRESHOLD_M if in_bay else MATCH_THRESHOLD_M)
         # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
         veh.setSpeed(vid, abs(state.v))
 
-    def _lane_point(self, x: float, y: float) -> tuple[float, float, float, str] | None:
-        """Nearest point (x, y) on a normal lane's centre line, its distance (m) and the lane id."""
-        sim = self.conn.simulation
-        try:
-            e, pos, li = sim.convertRoad(x, y, False, "passenger")
-            lx, ly = sim.convert2D(e, pos, li)
-        except Exception:
+    def _lane_shape(self, lane: str) -> np.ndarray | None:
+        shp = self._shapes.get(lane)
+        if shp is None:
+            try:
+                shp = np.array(self.conn.lane.getShape(lane), dtype=float).reshape(-1, 2)
+            except Exception:
+                shp = np.zeros((0, 2))
+            self._shapes[lane] = shp
+        return shp if len(shp) >= 2 else None
+
+    def _near_on_lane(self, lane: str, x: float, y: float) -> tuple[float, float, float, float] | None:
+        """Nearest point of ``lane``'s centre line to (x, y), its distance (m) and the lane's heading there."""
+        shp = self._lane_shape(lane)
+        if shp is None:
             return None
-        return float(lx), float(ly), math.hypot(x - lx, y - ly), f"{e}_{li}"
+        a, b = shp[:-1], shp[1:]
+        ab = b - a
+        t = np.clip(((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / np.maximum((ab ** 2).sum(1), 1e-12), 0, 1)
+        q = a + t[:, None] * ab
+        d = np.hypot(q[:, 0] - x, q[:, 1] - y)
+        i = int(np.argmin(d))
+        return float(q[i, 0]), float(q[i, 1]), float(d[i]), math.atan2(float(ab[i, 1]), float(ab[i, 0]))
 
     def _visible_front(self, vid: str, xf: float, yf: float,
-                       state: VehicleState) -> tuple[float, float, str, int] | None:
-        """A front-bumper position that SUMO maps onto a lane the body covers, or None (true pose).
+                       state: VehicleState) -> tuple[float, float, str, int, float] | None:
+        """A front-bumper position that puts ``vid`` where SUMO traffic heading for it sees it, or None.
 
-        SUMO puts a vehicle on one lane only. Of the lanes under the front bumper, the centre
-        and the rear bumper (a point within ``BODY_ON_LANE_M`` of a lane's centre line), the one
-        with the most traffic on it is chosen (ties: front first): a car reversing across a lane,
-        or leaving one with its rear still in it, is then seen by that lane's traffic. The body
-        point is pulled to ``VISIBLE_LATERAL_M`` of the lane's centre line; None when that is
-        the front bumper mapping by itself, or when no part of the body reaches a lane.
+        SUMO puts a vehicle on one lane, mapped from its front bumper. For each SUMO-driven
+        vehicle heading for a point of the body (front bumper, centre, rear bumper; within
+        ``APPROACH_RANGE_M`` ahead of it and 2 m of its line of travel), the lanes it is on and
+        will take next (junction lanes included) are candidates; the body point and lane closest
+        together (within ``BODY_ON_LANE_M``) win, the point pulled to ``VISIBLE_LATERAL_M`` of the
+        lane's centre line (a front bumper already that close stays where it is). None (the true
+        pose) when no such traffic exists.
         """
         c, s = math.cos(state.theta), math.sin(state.theta)
-        lane_n = self.conn.lane.getLastStepVehicleNumber
-        try:
-            own = str(self.conn.vehicle.getLaneID(vid))  # where SUMO has it now: not counted as traffic
-        except Exception:
-            own = ""
-        best: tuple[int, int, float, float, float, float, float, str] | None = None
-        for k, back in enumerate((0.0, 0.5 * self.rear_to_front, self.rear_to_front + 1.0)):
-            px, py = xf - back * c, yf - back * s
-            q = self._lane_point(px, py)
-            if q is None or q[2] > BODY_ON_LANE_M:
+        res = self.conn.vehicle.getAllSubscriptionResults()  # cars parked in bays are not subscribed
+        pts = [(xf - back * c, yf - back * s) for back in (0.0, 0.5 * self.rear_to_front, self.rear_to_front + 1.0)]
+        best: tuple[float, float, float, float, float, str, float] | None = None
+        for v, r in res.items():
+            if v in self._controlled:
+                continue
+            (vx, vy), h = r[VAR_POSITION], math.radians(90.0 - r[VAR_ANGLE])
+            hit = [(px, py) for px, py in pts
+                   if 0.0 < (px - vx) * math.cos(h) + (py - vy) * math.sin(h) < APPROACH_RANGE_M
+                   and abs(-(px - vx) * math.sin(h) + (py - vy) * math.cos(h)) < 2.0]
+            if not hit:
                 continue
             try:
-                n = int(lane_n(q[3])) - (q[3] == own)
+                lanes = [str(self.conn.vehicle.getLaneID(v))]
+                for lk in self.conn.vehicle.getNextLinks(v)[:2]:
+                    lanes += [str(lk[4]), str(lk[0])]  # the junction lane, then the lane after it
             except Exception:
-                n = 0
-            key = (n, -k)
-            if best is None or key > (best[0], best[1]):
-                best = (n, -k, q[0], q[1], q[2], px, py, q[3])
+                continue
+            for lane in lanes:
+                for px, py in hit:
+                    q = self._near_on_lane(lane, px, py) if lane else None
+                    if q is not None and q[2] <= BODY_ON_LANE_M and (best is None or q[2] < best[2]):
+                        best = (q[0], q[1], q[2], px, py, lane, q[3])
         if best is None:
             return None
-        _, negk, lx, ly, d, px, py, lane_id = best
-        if negk == 0 and d <= VISIBLE_LATERAL_M:
-            return None
+        lx, ly, d, px, py, lane_id, lane_heading = best
         k = min(1.0, VISIBLE_LATERAL_M / d) if d > 0 else 1.0
-        # the front bumper goes where SUMO must see the car: the chosen body point, pulled onto the lane
         edge, _, idx = lane_id.rpartition("_")
-        # the lane as a hint too: SUMO otherwise prefers the lanes of the vehicle's route
-        return lx + k * (px - lx), ly + k * (py - ly), edge, int(idx)
+        # the lane as a hint and its direction as the angle: otherwise SUMO prefers the lanes of
+        # the vehicle's route, or among overlapping junction lanes the one nearest its heading
+        return lx + k * (px - lx), ly + k * (py - ly), edge, int(idx), lane_heading
 
     def release(self, vid: str) -> None:
         """Hand ``vid`` back to SUMO's driver (used when our control ends)."""
