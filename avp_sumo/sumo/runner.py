@@ -98,7 +98,8 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     avp = orch.summaries() if orch is not None else []
     expected = set(scenario.avp_ids)
     complete = error is None and bool(expected) and all(
-        any(a.get("id") == v and (a.get("parked") or a.get("error")) for a in avp) for v in expected)
+        any(a.get("id") == v and (a.get("parked") or a.get("error") or a.get("picked_up")
+                                  or a.get("status") == "no_bay") for a in avp) for v in expected)
     summary: dict[str, object] = {
         "scenario": str(sumocfg),
         "seed": seed,

@@ -429,3 +429,44 @@ def test_nominal_speed_is_bounded_by_the_free_distance_to_what_stands_ahead() ->
     # the tightest object decides
     two = (obj(30.0, 0.0), obj(2.3, 0.0))
     assert bl._free_speed(Detections(0.0, 0.0, 0, on_path=two)) == pytest.approx(standing)
+
+
+class _StuckInConnection:
+    """Drives like the scripted driver, but does not move on a received connection (an MPC stall)."""
+
+    def __init__(self, bl: BehaviourLogic) -> None:
+        from avp_sumo.behaviour.testworld import ScriptedDriver
+
+        self.bl = bl
+        self.inner = ScriptedDriver(VEH)
+
+    def reset(self, path, state) -> None:
+        self.inner.reset(path, state)
+
+    def advance(self, state: VehicleState, decision: Decision, dt: float) -> VehicleState:
+        if decision.mode is Mode.PATH_RECOMPUTATION and decision.replan_request is None:
+            return VehicleState(state.x, state.y, state.theta, 0.0)
+        return self.inner.advance(state, decision, dt)
+
+
+def _back_and_on(d: Decision, ego: VehicleState):
+    back = straight(ego.x, ego.y, 0.0, 8.0, direction=-1)
+    e = back.end
+    return make_plan(chain([back, straight(e.x, e.y, 0.0, 30.0)]), connection_s=back.length)
+
+
+def test_a_stalled_connection_is_planned_again_from_where_the_car_stands() -> None:
+    cfg = BehaviourConfig(jam_time=1.0, stall_time=4.0)
+    bl = BehaviourLogic(cfg, SensorConfig(), VEH, W)
+    asked: list[float] = []
+
+    def replanner(d: Decision, ego: VehicleState):
+        asked.append(d.t)
+        return _back_and_on(d, ego)
+
+    run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 40.0, driver=_StuckInConnection(bl),
+        replanner=replanner)
+    assert len(asked) >= 3
+    gaps = np.diff(asked)
+    assert np.all(gaps >= cfg.stall_time - 1e-9) and np.all(gaps <= cfg.stall_time + 1.0 + 1e-9), gaps
+    assert bl.mode is Mode.PATH_RECOMPUTATION
