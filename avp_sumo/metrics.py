@@ -163,6 +163,34 @@ def clearances(ego: np.ndarray, cx: np.ndarray, cy: np.ndarray, heading: np.ndar
     return dist
 
 
+def clearances_pairs(ex: np.ndarray, ey: np.ndarray, cx: np.ndarray, cy: np.ndarray, heading: np.ndarray,
+                     length: np.ndarray, width: np.ndarray) -> np.ndarray:
+    """:func:`clearances` for P (ego, other) pairs at once: ego corners ``ex``, ``ey`` (4, P) (m).
+
+    The orchestrator checks every AVP against its neighbours in one call per step; the
+    arithmetic per pair is the same as :func:`clearances`'s.
+    """
+    n = len(cx)
+    if n == 0:
+        return np.zeros(0)
+    c, s = np.cos(heading), np.sin(heading)
+    u = _LOC_X * (0.5 * length)
+    v = _LOC_Y * (0.5 * width)
+    ox = cx + c * u - s * v
+    oy = cy + s * u + c * v
+    oex, oey = ox[_NEXT] - ox, oy[_NEXT] - oy
+    eex, eey = ex[_NEXT] - ex, ey[_NEXT] - ey
+    dist = np.sqrt(np.minimum(_vertex_edge(ex, ey, ox, oy, oex, oey), _vertex_edge(ox, oy, ex, ey, eex, eey)))
+    ecx, ecy = ex.mean(axis=0), ey.mean(axis=0)
+    r_ego = np.hypot(ex - ecx, ey - ecy).max(axis=0)
+    near = (np.hypot(cx - ecx, cy - ecy) <= r_ego + 0.5 * np.hypot(length, width) + _SAT_MARGIN).nonzero()[0]
+    if near.size:
+        hit = _sat_overlap(ex[:, near], ey[:, near], ox[:, near], oy[:, near], -eey[:, near], eex[:, near],
+                           -oey[:, near], oex[:, near])
+        dist[near[hit]] = 0.0
+    return dist
+
+
 def _vertex_edge(px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray, abx: np.ndarray,
                  aby: np.ndarray) -> np.ndarray:
     """Squared distance from the nearest of the 4 points (px, py) to the nearest of the 4 edges a→a+ab.

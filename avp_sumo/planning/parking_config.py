@@ -31,8 +31,9 @@ class ParkingConfig:
     row up to the aisle's far side, used when the caller gives none.
     """
 
-    # opt-in: with several AVPs in dense traffic the manoeuvre (which bypasses the FSM) still blocks
-    # and touches other vehicles; False: placed in the bay at the proximity pose, as SUMO parks
+    # False (default): the paper's method, which ends at the parking proximity pose; the car is then
+    # placed in its bay as SUMO parks its own cars (parked_in = "proximity"). True: the manoeuvre
+    # into the bay is planned and driven (parked_in = "bay"); benchmarks/parking_traffic_bench.py
     enabled: bool = False
     mode: str = "auto"
     # "auto" prefers forward-in by this many m of cost (0: the cheaper manoeuvre wins; reverse-in

@@ -33,7 +33,7 @@ from avp_sumo.agent import AvpAgent
 from avp_sumo.config import AvpConfig
 from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import Scenario, build_message
-from avp_sumo.metrics import clearances, footprint
+from avp_sumo.metrics import clearances_pairs, footprint
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 
 STEP_EPS = 1e-6
@@ -236,27 +236,36 @@ class Orchestrator:
                 ag.left_notified = True
 
     def _safety(self, world: Any) -> None:
+        """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too)."""
         if not self.agents or len(world) == 0:
             return
         ids = np.array(world.ids)
-        for vid in sorted(self.agents):
-            ag = self.agents[vid]
-            if ag.picked_up:
-                continue
-            s = ag.state
-            near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0) & (ids != vid))[0]
-            if len(near) == 0:
+        vids = [v for v in sorted(self.agents) if not self.agents[v].picked_up]
+        if not vids:
+            return
+        ags = [self.agents[v] for v in vids]
+        xs = np.array([ag.state.x for ag in ags])
+        ys = np.array([ag.state.y for ag in ags])
+        near = (np.abs(world.x[None, :] - xs[:, None]) < 15.0) & (np.abs(world.y[None, :] - ys[:, None]) < 15.0) \
+            & (ids[None, :] != np.array(vids)[:, None])
+        ii, jj = near.nonzero()  # row-major: pairs grouped by AVP
+        fp = np.array([footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle) for ag in ags])
+        d = clearances_pairs(fp[ii, :, 0].T, fp[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
+                             world.length[jj], world.width[jj])
+        bounds = np.searchsorted(ii, np.arange(len(ags) + 1))
+        for k, (vid, ag) in enumerate(zip(vids, ags, strict=True)):
+            lo, hi = bounds[k], bounds[k + 1]
+            if lo == hi:
                 ag.metrics.contact([])
                 ag.last_clearance = float("inf")
                 continue
-            d = clearances(footprint(s.x, s.y, s.theta, self.cfg.vehicle), world.x[near], world.y[near],
-                           world.heading[near], world.length[near], world.width[near])
-            hit = [str(ids[i]) for i, di in zip(near, d, strict=True) if di <= 0.0]
+            dk = d[lo:hi]
+            hit = [str(ids[j]) for j, di in zip(jj[lo:hi], dk, strict=True) if di <= 0.0]
             before = ag.metrics.collisions
             ag.metrics.contact(hit)
             if ag.metrics.collisions > before:
                 self.emit("collision", vehicle=vid, others=hit)
-            ag.last_clearance = float(d.min())
+            ag.last_clearance = float(dk.min())
             ag.metrics.min_clearance = min(ag.metrics.min_clearance, ag.last_clearance)
 
     # -- results ---------------------------------------------------------------------------
