@@ -616,6 +616,7 @@ class BehaviourLogic:
             nb = self._near_bay(weights)
             if nb is not None:
                 weights, v_des, target = nb
+                target = path_pose_at(path, min(path.length, self._free_s(det)))
         elif mode is Mode.STOP:
             weights, v_des = self.weights.stop, 0.0
             s_t = self._stop_target(c)
@@ -626,11 +627,12 @@ class BehaviourLogic:
             s_stop = self._stop_s(self._prec_junction)
             rem = max(0.0, s_stop - self.s_ego)
             v_cap = cfg.v_turn if self.precedence_type == 1 else cfg.v_scan
-            v_des = min(v_cap, math.sqrt(2.0 * cfg.b_comf * rem))
+            v_des = min(v_cap, math.sqrt(2.0 * cfg.b_comf * rem), self._free_speed(det))
             s_tar = s_stop
             if cfg.target_lead_time > 0.0:  # a reachable target: no faster than v_cap towards the stop
                 s_tar = min(s_stop, self.s_ego + v_cap * cfg.target_lead_time)
-            target = path_pose_at(path, s_tar)
+            # a target beyond what stands on the path pulled the car into a car queued at the stop
+            target = path_pose_at(path, min(s_tar, self._free_s(det)))
         else:  # path re-computation
             weights = self.weights.jam_retro
             request = self._request
@@ -661,6 +663,8 @@ class BehaviourLogic:
     def _free_speed(self, det: Detections) -> float:
         """Highest speed (m/s) from which the car still stops ``stop_standoff`` m behind what is on its path.
 
+        Bounds v_des in Nominal, ACC, Precedence and on connection runs.
+
         v = sqrt(v_obj² + 2·b_comf·(gap − standoff)) over the objects ahead on the path. Why: after a
         failed re-plan (transition 8) Nominal drove off at cruise speed towards a standing queue 2 m
         ahead; the jerk limit then left the MPC no stop short of it and it drove through.
@@ -670,6 +674,12 @@ class BehaviourLogic:
             vo = max(0.0, o.v_along)
             v = min(v, math.sqrt(vo * vo + 2.0 * self.cfg.b_comf * max(0.0, o.gap - self.cfg.stop_standoff)))
         return v
+
+    def _free_s(self, det: Detections) -> float:
+        """Rear-axle arc length (m) the car may reach: ``stop_standoff`` behind the first object on its path."""
+        if not det.on_path:
+            return math.inf
+        return self.s_ego + max(0.0, det.on_path[0].gap - self.cfg.stop_standoff)
 
     def _run_end(self, i: int) -> tuple[int, float]:
         """Last sample index and arc length (capped at the connection's end) of the direction run at ``i``."""
