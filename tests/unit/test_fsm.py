@@ -470,3 +470,23 @@ def test_a_stalled_connection_is_planned_again_from_where_the_car_stands() -> No
     gaps = np.diff(asked)
     assert np.all(gaps >= cfg.stall_time - 1e-9) and np.all(gaps <= cfg.stall_time + 1.0 + 1e-9), gaps
     assert bl.mode is Mode.PATH_RECOMPUTATION
+
+
+def test_precedence_never_targets_beyond_a_car_queued_before_the_stop_line() -> None:
+    """A car stands in the junction box on the ego's lane, just past the stop line: the precedence
+    target keeps the ego stop_standoff behind it (the stop pose itself pulled a car into it)."""
+    sc = junction_scenario("straight", stop=True)
+    bl = logic()
+    # the ego follows it (ACC); it stops with its rear bumper 0.5 m into the box, the ego enters Precedence
+    x_end = -sc.half + 0.5 + 2.25
+    queued = Mover("Q", np.array([[-28.0, LANE_Y], [x_end, LANE_Y]]), 2.0)
+    tr = run(bl, TestWorld([queued]), sc.plan, VehicleState(-40.0, LANE_Y, 0.0, 2.5), 30.0)
+    assert any(d.mode is Mode.PRECEDENCE for d in tr.decisions)
+    rear_q = x_end - 0.5 * queued.length
+    for d, st in zip(tr.decisions, tr.states, strict=True):
+        if d.mode is Mode.PRECEDENCE and d.target is not None:
+            # target is a rear-axle pose: its front bumper stays stop_standoff behind the queued car
+            # (or where the car is, when it is already closer)
+            lim = max(rear_q - bl.cfg.stop_standoff, st.x + VEH.rear_to_front_bumper)
+            assert d.target[0] + VEH.rear_to_front_bumper <= lim + 0.15, (d.t, d.target, st.x)  # sampling
+        assert st.x + VEH.rear_to_front_bumper < rear_q  # never touches it
