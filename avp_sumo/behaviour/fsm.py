@@ -635,6 +635,10 @@ class BehaviourLogic:
             target = path_pose_at(path, min(s_tar, self._free_s(det)))
         else:  # path re-computation
             weights = self.weights.jam_retro
+            if self._plan_received and weights.Q4 < cfg.connection_q4:
+                # Table II's column has Q4 = 0: with only the floor (1) the MPC stood still on
+                # connection runs started a little off the path (0.2 m, 11 deg) instead of driving them
+                weights = replace(weights, Q4=cfg.connection_q4)
             request = self._request
             if not self._plan_received:
                 v_des = 0.0

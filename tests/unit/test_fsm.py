@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -168,7 +169,9 @@ def test_8_backward_connection_is_tracked_then_nominal() -> None:
     assert bl.transitions[-1].reason == "connection manoeuvre tracked"
     assert len(seen) == 1
     conn = [d for d in tr.decisions if d.mode is Mode.PATH_RECOMPUTATION and d.replan_request is None]
-    assert conn and all(d.weights == W.jam_retro for d in conn)
+    # Table II's Jam retro column, with the connection runs' speed-tracking weight (docs/behaviour.md)
+    q4 = BehaviourConfig().connection_q4
+    assert conn and all(d.weights == replace(W.jam_retro, Q4=max(W.jam_retro.Q4, q4)) for d in conn)
     assert any(d.v_des == -1.0 for d in conn)
     assert conn[-1].v_des == 0.0
     assert min(s.v for s in tr.states) < -0.5, "the ego really reversed"
