@@ -635,10 +635,6 @@ class BehaviourLogic:
             target = path_pose_at(path, min(s_tar, self._free_s(det)))
         else:  # path re-computation
             weights = self.weights.jam_retro
-            if self._plan_received and weights.Q4 < cfg.connection_q4:
-                # Table II's column has Q4 = 0: with only the floor (1) the MPC stood still on
-                # connection runs started a little off the path (0.2 m, 11 deg) instead of driving them
-                weights = replace(weights, Q4=cfg.connection_q4)
             request = self._request
             if not self._plan_received:
                 v_des = 0.0
@@ -647,6 +643,11 @@ class BehaviourLogic:
                 i = min(self.path_index, len(path) - 1)
                 backward = path.direction[i] < 0
                 v_des = cfg.v_reverse if backward else cfg.v_connect
+                if not backward and weights.Q4 < cfg.connection_q4:
+                    # Table II's column has Q4 = 0: with only the floor (1) the MPC stood still on
+                    # forward runs started a little off the path (0.2 m, 11 deg). (Reverse runs keep
+                    # the column: with Q4 = 8 the -1 m/s of the paper overshot to -1.8 m/s in a turn.)
+                    weights = replace(weights, Q4=cfg.connection_q4)
                 # the end of the current direction run: the next cusp or the connection's end, on a
                 # braking profile that stops the car at it (stopped short of a cusp, it started the next
                 # run off its path and the MPC stalled there)

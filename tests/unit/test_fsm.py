@@ -169,9 +169,10 @@ def test_8_backward_connection_is_tracked_then_nominal() -> None:
     assert bl.transitions[-1].reason == "connection manoeuvre tracked"
     assert len(seen) == 1
     conn = [d for d in tr.decisions if d.mode is Mode.PATH_RECOMPUTATION and d.replan_request is None]
-    # Table II's Jam retro column, with the connection runs' speed-tracking weight (docs/behaviour.md)
+    # Table II's Jam retro column (forward runs: with the connection speed-tracking weight)
     q4 = BehaviourConfig().connection_q4
-    assert conn and all(d.weights == replace(W.jam_retro, Q4=max(W.jam_retro.Q4, q4)) for d in conn)
+    assert conn and all(d.weights == (W.jam_retro if d.v_des <= 0 else replace(W.jam_retro, Q4=max(W.jam_retro.Q4, q4)))
+                        for d in conn)
     assert any(d.v_des == -1.0 for d in conn)
     assert conn[-1].v_des == 0.0
     assert min(s.v for s in tr.states) < -0.5, "the ego really reversed"
