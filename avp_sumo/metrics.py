@@ -139,14 +139,9 @@ def clearances(ego: np.ndarray, cx: np.ndarray, cy: np.ndarray, heading: np.ndar
     x and y arrays (N last, so numpy loops run over the others) with a fixed
     next-vertex index; the arithmetic is the straightforward one, term by term.
     """
-    n = len(cx)
-    if n == 0:
+    if len(cx) == 0:
         return np.zeros(0)
-    c, s = np.cos(heading), np.sin(heading)
-    u = _LOC_X * (0.5 * length)
-    v = _LOC_Y * (0.5 * width)
-    ox = cx + c * u - s * v  # (4, N) corners of the others
-    oy = cy + s * u + c * v
+    ox, oy = _corners(cx, cy, heading, length, width)  # (4, N) corners of the others
     ex, ey = ego[:, 0:1], ego[:, 1:2]  # (4, 1)
     oex, oey = ox[_NEXT] - ox, oy[_NEXT] - oy  # edges of the others
     eex, eey = ex[_NEXT] - ex, ey[_NEXT] - ey  # edges of the ego
@@ -170,14 +165,9 @@ def clearances_pairs(ex: np.ndarray, ey: np.ndarray, cx: np.ndarray, cy: np.ndar
     The orchestrator checks every AVP against its neighbours in one call per step; the
     arithmetic per pair is the same as :func:`clearances`'s.
     """
-    n = len(cx)
-    if n == 0:
+    if len(cx) == 0:
         return np.zeros(0)
-    c, s = np.cos(heading), np.sin(heading)
-    u = _LOC_X * (0.5 * length)
-    v = _LOC_Y * (0.5 * width)
-    ox = cx + c * u - s * v
-    oy = cy + s * u + c * v
+    ox, oy = _corners(cx, cy, heading, length, width)
     oex, oey = ox[_NEXT] - ox, oy[_NEXT] - oy
     eex, eey = ex[_NEXT] - ex, ey[_NEXT] - ey
     dist = np.sqrt(np.minimum(_vertex_edge(ex, ey, ox, oy, oex, oey), _vertex_edge(ox, oy, ex, ey, eex, eey)))
@@ -189,6 +179,15 @@ def clearances_pairs(ex: np.ndarray, ey: np.ndarray, cx: np.ndarray, cy: np.ndar
                            -oey[:, near], oex[:, near])
         dist[near[hit]] = 0.0
     return dist
+
+
+def _corners(cx: np.ndarray, cy: np.ndarray, heading: np.ndarray, length: np.ndarray,
+             width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(4, N) x and y of the corners of N rectangles (centre, heading, length, width)."""
+    c, s = np.cos(heading), np.sin(heading)
+    u = _LOC_X * (0.5 * length)
+    v = _LOC_Y * (0.5 * width)
+    return cx + c * u - s * v, cy + s * u + c * v
 
 
 def _vertex_edge(px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray, abx: np.ndarray,
