@@ -142,6 +142,7 @@ class BehaviourConfig:
     replan_retry_time: float = 5.0  # s after a failed re-plan before the request is repeated
     stall_time: float = 6.0  # s a connection run may stand still (v_des > 0) before it is re-planned
     connection_q4: float = 8.0  # speed-tracking weight Q4 on connection runs (Table II's Jam retro has 0)
+    restart_time: float = 2.0  # s standing in Nominal (v_des > 0, nothing ahead) before Q4 = connection_q4
     connection_blocked_time: float = 15.0  # s a connection run may be held by what stands on it
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
     mpc_max_obstacles: int = 8
@@ -195,6 +196,7 @@ class BehaviourConfig:
         check_range(self, "replan_retry_time", 0.0, 600.0)
         check_range(self, "stall_time", 0.5, 600.0)
         check_range(self, "connection_q4", 0.0, 1e4)
+        check_range(self, "restart_time", 0.0, 600.0)
         check_range(self, "connection_blocked_time", 0.5, 600.0)
         check_range(self, "mpc_obstacle_range", 0.0, 500.0)
         check_range(self, "mpc_max_obstacles", 0, 64)

@@ -399,6 +399,7 @@ class BehaviourLogic:
     def _reset_plan_state(self) -> None:
         self._stalled = 0.0  # s standing still although v_des asks for motion (connection runs)
         self._blocked = 0.0  # s a connection run has been held by something standing on it
+        self._standstill = 0.0  # s standing in Nominal although v_des asks for motion
         self._blocker: PathObject | None = None
         self._last_v_des = 0.0
         self._handled: set[int] = set()
@@ -476,6 +477,13 @@ class BehaviourLogic:
             elif self._stood_at_stop < self.cfg.mandatory_stop_time:
                 self._stood_at_stop = 0.0  # the mandatory stop must be one continuous standstill
         self._was_stopped = abs(ego.v) < self.cfg.v_stopped
+        # Nominal standing still with nothing ahead to wait for (v_des well above 0): restarting in
+        # a tight turn with only the Q4 floor the MPC stayed put (45 s, until a SUMO car hit it)
+        if self.mode is Mode.NOMINAL and det.leader is None and abs(self._last_v_des) > STALL_V_DES \
+                and abs(ego.v) < self.cfg.v_stopped:
+            self._standstill += dt
+        elif abs(ego.v) >= STALL_V_DES or self.mode is not Mode.NOMINAL:
+            self._standstill = 0.0
         # a connection run the MPC does not drive (off its path after a cusp, the remaining turn
         # tighter than the car can follow from there): re-plan from where the car stands
         if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received and self._request is None \
@@ -613,6 +621,8 @@ class BehaviourLogic:
                 v_des = min(v_des, cfg.v_obstacle)
             if v_des > 0:
                 v_des = min(v_des, self._free_speed(det))
+            if self._standstill >= cfg.restart_time and weights.Q4 < cfg.connection_q4:
+                weights = replace(weights, Q4=cfg.connection_q4)
             nb = self._near_bay(weights)
             if nb is not None:
                 weights, v_des, target = nb

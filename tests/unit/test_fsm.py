@@ -494,3 +494,31 @@ def test_precedence_never_targets_beyond_a_car_queued_before_the_stop_line() -> 
             lim = max(rear_q - bl.cfg.stop_standoff, st.x + VEH.rear_to_front_bumper)
             assert d.target[0] + VEH.rear_to_front_bumper <= lim + 0.15, (d.t, d.target, st.x)  # sampling
         assert st.x + VEH.rear_to_front_bumper < rear_q  # never touches it
+
+
+class _Stuck:
+    """Does not move at all (an MPC that stays put)."""
+
+    def reset(self, path, state) -> None:
+        pass
+
+    def advance(self, state: VehicleState, decision: Decision, dt: float) -> VehicleState:
+        return VehicleState(state.x, state.y, state.theta, 0.0)
+
+
+def test_nominal_standstill_with_nothing_ahead_raises_the_speed_weight() -> None:
+    cfg = BehaviourConfig(restart_time=2.0)
+    bl = BehaviourLogic(cfg, SensorConfig(), VEH, W)
+    tr = run(bl, TestWorld([]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 0.0), 6.0, driver=_Stuck())
+    assert all(d.mode is Mode.NOMINAL and d.v_des > 0.3 for d in tr.decisions)
+    boosted = [d.t for d in tr.decisions if d.weights.Q4 == cfg.connection_q4]
+    assert boosted and min(boosted) >= cfg.restart_time - 1e-9
+    assert all(d.weights == W.nominal for d in tr.decisions if d.t < cfg.restart_time)
+
+
+def test_waiting_behind_a_standing_leader_keeps_table_ii_weights() -> None:
+    cfg = BehaviourConfig(restart_time=2.0, jam_time=100.0, jam_time_leader=100.0)
+    bl = BehaviourLogic(cfg, SensorConfig(), VEH, W)
+    lead = Parked("L", 10.0, LANE_Y, 0.0, parked=False)  # 4.1 m ahead of the ego's front bumper
+    tr = run(bl, TestWorld([lead]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 0.0), 8.0, driver=_Stuck())
+    assert not [d for d in tr.decisions if d.weights.Q4 == cfg.connection_q4 and d.mode is Mode.NOMINAL]
