@@ -74,21 +74,67 @@ class _Layout:
 class _Problem:
     """The symbolic MPC problem for one vehicle and configuration (built once)."""
 
-    def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig) -> None:
+    def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig, cached: dict[str, Any] | None = None) -> None:
+        """Build the problem, or restore its functions from ``cached`` (see :func:`get_problem`)."""
         self.vehicle = vehicle
         self.cfg = cfg
         hp, hc, ts = cfg.hp, cfg.hc, cfg.ts
         self.hp, self.hc, self.ts = hp, hc, ts
         self.nu = NU * hc
-        self.lay = lay = _Layout(hp, cfg.max_obstacles)
+        self.lay = _Layout(hp, cfg.max_obstacles)
+        self._linear_constraints()
+        self._nlp: dict[str, Any] | None = None
+        self.from_cache = cached is not None
+        if cached is not None:
+            self.n_res = int(cached["n_res"])
+            self.f_pred = ca.Function.deserialize(cached["f_pred"])
+            self.cost_fn = ca.Function.deserialize(cached["cost"])
+            self.res_fn = ca.Function.deserialize(cached["res"])
+            self.P_sparsity = ca.Sparsity.deserialize(cached["P"])
+            self.jit = bool(cached["jit"])
+            self.qp_lib = cached["qp_lib"]
+            self.f_qp = (ca.external(*cached["qp_lib"]) if cached["qp_lib"] is not None
+                         else ca.Function.deserialize(cached["f_qp"]))
+            return
         U = ca.SX.sym("U", self.nu)
-        p = ca.SX.sym("p", lay.n)
+        p = ca.SX.sym("p", self.lay.n)
         r, traj = self._residuals(U, p)
         self.n_res = r.shape[0]
         self.f_pred = ca.Function("mpc_pred", [p, U], [traj])  # (NX, hp+1)
 
-        # ---- constant constraint matrix A: rows a_k, w_k, jerk_k, v_i − v_0, δ_i − δ_0 ----
+        # ---- Gauss–Newton QP data in one Function: (U_guess, p) -> (P upper triangle, q) ----
         nu = self.nu
+        J = ca.jacobian(r, U)
+        reg = cfg.gn_regularisation
+        # P = 2 JᵀJ + reg·I, q = 2 Jᵀ(r − J U) − reg·U: the linearised residuals around U, plus a
+        # small proximal term (keeps P positive definite when a direction has no cost)
+        H = ca.triu(ca.densify(2.0 * ca.mtimes(J.T, J)) + reg * ca.SX.eye(nu))
+        g = 2.0 * ca.mtimes(J.T, r - ca.mtimes(J, U)) - reg * U
+        fopts = {"cse": True}
+        self.f_qp = ca.Function("mpc_qp", [U, p], [H, g], fopts)
+        self.jit = False
+        self.qp_lib: tuple[str, str] | None = None
+        if cfg.jit:
+            self.f_qp, self.jit, self.qp_lib = _jit(self.f_qp, cfg.jit_flags)
+        self.P_sparsity = H.sparsity()
+        self.cost_fn = ca.Function("mpc_cost", [U, p], [ca.sumsqr(r)], fopts)
+        self.res_fn = ca.Function("mpc_res", [U, p], [r], fopts)
+        # ---- exact NLP for IPOPT (same residuals, same linear constraints) ----
+        self._nlp = {"x": U, "p": p, "f": ca.sumsqr(r), "g": ca.mtimes(ca.DM(self.A), U)}
+
+    @property
+    def nlp(self) -> dict[str, Any]:
+        """The exact NLP for IPOPT (symbolic; rebuilt on first use when the problem came from the cache)."""
+        if self._nlp is None:
+            U = ca.SX.sym("U", self.nu)
+            p = ca.SX.sym("p", self.lay.n)
+            r, _ = self._residuals(U, p)
+            self._nlp = {"x": U, "p": p, "f": ca.sumsqr(r), "g": ca.mtimes(ca.DM(self.A), U)}
+        return self._nlp
+
+    def _linear_constraints(self) -> None:
+        """The constant constraint matrix A (rows a_k, w_k, jerk_k, v_i − v_0, δ_i − δ_0) and its bounds."""
+        hp, hc, ts, nu = self.hp, self.hc, self.ts, self.nu
         rows = []
         for k in range(hc):
             rows.append(_unit(nu, {NU * k: 1.0}))  # a_k
@@ -110,24 +156,11 @@ class _Problem:
         self.row_d = self.row_v + hp
         self._base_bounds()
 
-        # ---- Gauss–Newton QP data in one Function: (U_guess, p) -> (P upper triangle, q) ----
-        J = ca.jacobian(r, U)
-        reg = cfg.gn_regularisation
-        # P = 2 JᵀJ + reg·I, q = 2 Jᵀ(r − J U) − reg·U: the linearised residuals around U, plus a
-        # small proximal term (keeps P positive definite when a direction has no cost)
-        H = ca.triu(ca.densify(2.0 * ca.mtimes(J.T, J)) + reg * ca.SX.eye(nu))
-        g = 2.0 * ca.mtimes(J.T, r - ca.mtimes(J, U)) - reg * U
-        fopts = {"cse": True}
-        self.f_qp = ca.Function("mpc_qp", [U, p], [H, g], fopts)
-        self.jit = False
-        if cfg.jit:
-            self.f_qp, self.jit = _jit(self.f_qp, cfg.jit_flags)
-        self.P_sparsity = H.sparsity()
-        self.cost_fn = ca.Function("mpc_cost", [U, p], [ca.sumsqr(r)], fopts)
-        self.res_fn = ca.Function("mpc_res", [U, p], [r], fopts)
-
-        # ---- exact NLP for IPOPT (same residuals, same linear constraints) ----
-        self.nlp = {"x": U, "p": p, "f": ca.sumsqr(r), "g": ca.mtimes(ca.DM(self.A), U)}
+    def to_cache(self) -> dict[str, Any]:
+        """What :func:`get_problem` stores on disk to skip the symbolic build in the next process."""
+        return {"n_res": self.n_res, "f_pred": self.f_pred.serialize(), "cost": self.cost_fn.serialize(),
+                "res": self.res_fn.serialize(), "P": self.P_sparsity.serialize(), "jit": self.jit,
+                "qp_lib": self.qp_lib, "f_qp": None if self.qp_lib is not None else self.f_qp.serialize()}
 
     # ------------------------------------------------------------------
     def _residuals(self, U: ca.SX, p: ca.SX) -> tuple[ca.SX, ca.SX]:
@@ -249,18 +282,20 @@ class _Problem:
         return l, u
 
 
-def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool]:
+def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool, tuple[str, str] | None]:
     """JIT-compile ``f`` with the system C compiler (≈4x faster); the VM version if that fails.
 
     The compiled library is cached on disk (see :func:`_jit_cache_dir`), keyed by a hash of
     the generated C code, the flags and the CasADi version, so a fresh process loads it in
     milliseconds instead of compiling for seconds. Without a usable cache (or compiler) it
-    falls back to CasADi's in-memory JIT, then to the interpreted function.
+    falls back to CasADi's in-memory JIT, then to the interpreted function. Returns the function,
+    whether it is compiled, and (name, library path) when it came from the disk cache.
     """
     cache = _jit_cache_dir()
     if cache is not None:
         try:
-            return _jit_cached(f, flags, cache), True
+            fn, lib = _jit_cached(f, flags, cache)
+            return fn, True, lib
         except Exception:  # noqa: BLE001 - any cache problem: compile in memory as before
             pass
     try:
@@ -269,9 +304,9 @@ def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool]:
                           # temporaries in a private directory, never in the user's working directory
                           "jit_options": {"flags": flags.split(), "verbose": False,
                                           "directory": tempfile.mkdtemp(prefix="avp_sumo_jit_") + os.sep}})
-        return fj, True
+        return fj, True, None
     except Exception:  # noqa: BLE001 - no compiler: the interpreted function is still correct
-        return f, False
+        return f, False, None
 
 
 def _jit_cache_dir() -> pathlib.Path | None:
@@ -293,7 +328,7 @@ def _jit_cache_dir() -> pathlib.Path | None:
     return d
 
 
-def _jit_cached(f: ca.Function, flags: str, cache: pathlib.Path) -> ca.Function:
+def _jit_cached(f: ca.Function, flags: str, cache: pathlib.Path) -> tuple[ca.Function, tuple[str, str]]:
     """``f`` as an external function compiled from generated C, through the on-disk cache.
 
     The key hashes exactly what determines the binary (C source, flags, compiler, CasADi
@@ -319,18 +354,58 @@ def _jit_cached(f: ca.Function, flags: str, cache: pathlib.Path) -> ca.Function:
             subprocess.run([cc, *flags.split(), "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
                            check=True, capture_output=True, timeout=600)
             os.replace(out, lib)
-    return ca.external(name, str(lib))
+    return ca.external(name, str(lib)), (name, str(lib))
 
 
 _PROBLEMS: dict[tuple[VehicleConfig, MpcConfig], _Problem] = {}
 
 
 def get_problem(vehicle: VehicleConfig, cfg: MpcConfig) -> _Problem:
-    """The (cached) symbolic problem for a vehicle and configuration: compiled once per process."""
+    """The (cached) problem for a vehicle and configuration: built once per process.
+
+    Across processes (every simulation of a sweep runs in its own) the built functions are
+    kept in the compiled-function cache directory too, keyed by the vehicle, the
+    configuration, CasADi's version and the source of the modules that define the problem:
+    a fresh process then skips the ~0.35 s symbolic build. Any problem with that file: built.
+    """
     key = (vehicle, cfg)
     prob = _PROBLEMS.get(key)
     if prob is None:
-        prob = _PROBLEMS[key] = _Problem(vehicle, cfg)
+        prob = _PROBLEMS[key] = _load_or_build(vehicle, cfg)
+    return prob
+
+
+def _problem_file(vehicle: VehicleConfig, cfg: MpcConfig) -> pathlib.Path | None:
+    cache = _jit_cache_dir() if cfg.jit else None
+    if cache is None:
+        return None
+    import avp_sumo.control.model as model_mod
+
+    src = "".join(pathlib.Path(m.__file__).read_text(encoding="utf-8") for m in (apf, model_mod)
+                  if m.__file__) + pathlib.Path(__file__).read_text(encoding="utf-8")
+    key = hashlib.sha256("\0".join((repr(vehicle), repr(cfg), ca.__version__, src)).encode()).hexdigest()
+    return cache / f"mpc_problem_{key[:24]}.pkl"
+
+
+def _load_or_build(vehicle: VehicleConfig, cfg: MpcConfig) -> _Problem:
+    import pickle
+
+    f = _problem_file(vehicle, cfg)
+    if f is not None and f.is_file():
+        try:
+            blob = pickle.loads(f.read_bytes())
+            if blob["qp_lib"] is None or pathlib.Path(blob["qp_lib"][1]).is_file():
+                return _Problem(vehicle, cfg, cached=blob)
+        except Exception:  # noqa: BLE001 - a stale or broken file: build instead
+            pass
+    prob = _Problem(vehicle, cfg)
+    if f is not None and prob.qp_lib is not None:
+        try:
+            tmp = f.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_bytes(pickle.dumps(prob.to_cache()))
+            os.replace(tmp, f)
+        except Exception:  # noqa: BLE001 - not cached: the next process builds again
+            pass
     return prob
 
 
