@@ -95,7 +95,7 @@ class AvpAgent:
         self.last_mode = Mode.NOMINAL
         self.last_decision = None
         # parking / summon (see the module docstring)
-        self.phase = "driving"  # driving | parking | parked | unparking | to_pickup | picked_up
+        self.phase = "driving"  # driving | parking | parked | unparking | to_pickup | picked_up | no_bay
         self.tracker: ParkingTracker | None = None
         self.manoeuvre: ParkingManoeuvre | None = None
         self.parking_failures: list[dict[str, object]] = []
@@ -121,8 +121,8 @@ class AvpAgent:
     def off_lanes(self) -> bool:
         """Whether the vehicle may be off its lanes now: a parking/unparking manoeuvre or a
         connection manoeuvre (path re-computation)."""
-        return self.phase in ("parking", "unparking") or (
-            not self.parked and self.last_mode is Mode.PATH_RECOMPUTATION)
+        return self.phase in ("parking", "unparking") or (not self.parked and (
+            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self.plan.connection_s))
 
     @property
     def bay_id(self) -> str:
@@ -137,6 +137,8 @@ class AvpAgent:
     def step(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
         """Sense, decide, (re)plan, control and integrate over Ts; returns events."""
         events: list[dict[str, object]] = []
+        if self.phase == "no_bay":
+            return events
         if self.phase in ("parking", "unparking"):
             return self._step_manoeuvre(t, world)
         if self.parked:
@@ -444,10 +446,11 @@ class AvpAgent:
             self.planner.excluded_bays.clear()
             res = self.planner.connect(pose)
         if isinstance(res, Unreachable):
+            self.planner.msg = self.msg
             self.status = "no_bay"
-            self.done = self.pickup_at is None
+            self.done = True  # terminal: it stands where it is (step() does nothing more)
             self.tracker = None
-            self.phase = "driving"
+            self.phase = "no_bay"
             s = self.state
             self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
             return [{"event": "no_bay", "reason": f"no assigned bay left and no way to the pick-up: {res.reason}"}]

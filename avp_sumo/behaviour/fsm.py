@@ -499,7 +499,7 @@ class BehaviourLogic:
         # a connection run blocked by something standing on it (e.g. cars queued behind a
         # reversing AVP): after connection_blocked_time that is a jam too, re-plan around it
         if det.on_path and self._free_speed(det) < STALL_V_DES:
-            self._blocker = det.on_path[0]
+            self._blocker = min(det.on_path, key=lambda o: self._free_speed_of(o))  # the binding one
         if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received and self._request is None \
                 and abs(ego.v) < self.cfg.v_stopped and abs(self._last_v_des) < STALL_V_DES \
                 and self._blocker is not None:
@@ -627,6 +627,8 @@ class BehaviourLogic:
             if nb is not None:
                 weights, v_des, target = nb
                 target = path_pose_at(path, min(path.length, self._free_s(det)))
+            # (after the near-bay profile, and on reverse segments too)
+            v_des = math.copysign(min(abs(v_des), self._free_speed(det)), v_des)
         elif mode is Mode.STOP:
             weights, v_des = self.weights.stop, 0.0
             s_t = self._stop_target(c)
@@ -684,11 +686,11 @@ class BehaviourLogic:
         failed re-plan (transition 8) Nominal drove off at cruise speed towards a standing queue 2 m
         ahead; the jerk limit then left the MPC no stop short of it and it drove through.
         """
-        v = math.inf
-        for o in det.on_path:
-            vo = max(0.0, o.v_along)
-            v = min(v, math.sqrt(vo * vo + 2.0 * self.cfg.b_comf * max(0.0, o.gap - self.cfg.stop_standoff)))
-        return v
+        return min((self._free_speed_of(o) for o in det.on_path), default=math.inf)
+
+    def _free_speed_of(self, o: PathObject) -> float:
+        vo = max(0.0, o.v_along)
+        return math.sqrt(vo * vo + 2.0 * self.cfg.b_comf * max(0.0, o.gap - self.cfg.stop_standoff))
 
     def _free_s(self, det: Detections) -> float:
         """Rear-axle arc length (m) the car may reach: ``stop_standoff`` behind the first object on its path."""

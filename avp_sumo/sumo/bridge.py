@@ -161,6 +161,8 @@ class SumoBridge:
         # lane point instead while it manoeuvres off its lanes)
         self._true: dict[str, tuple[float, float, float, float]] = {}
         self._shapes: dict[str, np.ndarray] = {}  # lane centre lines (m), cached
+        self.lost: set[str] = set()  # controlled vehicles SUMO took out of the simulation itself
+        self._traffic: tuple[float, list[str], np.ndarray, np.ndarray] | None = None  # per-step cache
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
@@ -207,6 +209,10 @@ class SumoBridge:
                 veh.unsubscribe(vid)
         for vid in sim.getArrivedIDList():
             self.heading_to.pop(vid, None)
+            if vid in self._controlled:  # SUMO removed a vehicle we control (not through remove())
+                self._controlled.discard(vid)
+                self.lost.add(vid)
+            self._true.pop(vid, None)
             self._tracked.pop(vid, None)
             self._routes.pop(vid, None)
             if self._parked.pop(vid, None) is not None:
@@ -338,20 +344,35 @@ class SumoBridge:
         followers would drive through it. Our own snapshot keeps the true pose.
         """
         xf, yf = rear_axle_to_front_bumper(state.x, state.y, state.theta, self.rear_to_front)
-        self._true[vid] = (xf, yf, heading_to_sumo_angle(state.theta), abs(state.v))
+        self._true[vid] = (xf, yf, heading_to_sumo_angle(state.theta), state.v)  # signed along the heading
         sx, sy, edge, lane, ang = xf, yf, "", -1, heading_to_sumo_angle(state.theta)
+        speed = abs(state.v)
         if manoeuvring and not in_bay:
             q = self._visible_front(vid, xf, yf, state)
             if q is not None:
                 sx, sy, edge, lane = q[:4]
                 ang = heading_to_sumo_angle(q[4])
+                # what SUMO's cars on that lane should see: the motion along it (0 when against it)
+                speed = max(0.0, state.v * math.cos(state.theta - q[4]))
         veh = self.conn.vehicle
         # matchThreshold bounds SUMO's lane search: 100 m (default) costs ~0.06 ms a call on the
         # paper lot, 20 m ~0.006 ms with the same mapping (a lane is matched only within ~2.45 m)
         veh.moveToXY(vid, edge, lane, sx, sy, ang, 2,
                      PARKED_MATCH_THRESHOLD_M if in_bay else MATCH_THRESHOLD_M)
         # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
-        veh.setSpeed(vid, abs(state.v))
+        veh.setSpeed(vid, speed)
+
+    def _sumo_traffic(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        """Ids, front-bumper positions (N, 2) and headings (rad) of the SUMO-driven vehicles now
+        (subscribed ones: cars parked in bays are not); built once per simulation step."""
+        t = self.time()
+        if self._traffic is None or self._traffic[0] != t:
+            res = self.conn.vehicle.getAllSubscriptionResults()
+            ids = [v for v in res if v not in self._controlled]
+            xy = np.array([res[v][VAR_POSITION] for v in ids], dtype=float).reshape(-1, 2)
+            head = sumo_angles_to_headings(np.array([res[v][VAR_ANGLE] for v in ids], dtype=float))
+            self._traffic = (t, ids, xy, head)
+        return self._traffic[1], self._traffic[2], self._traffic[3]
 
     def _lane_shape(self, lane: str) -> np.ndarray | None:
         shp = self._shapes.get(lane)
@@ -389,13 +410,16 @@ class SumoBridge:
         pose) when no such traffic exists.
         """
         c, s = math.cos(state.theta), math.sin(state.theta)
-        res = self.conn.vehicle.getAllSubscriptionResults()  # cars parked in bays are not subscribed
         pts = [(xf - back * c, yf - back * s) for back in (0.0, 0.5 * self.rear_to_front, self.rear_to_front + 1.0)]
+        ids, xy, head = self._sumo_traffic()
+        if not ids:
+            return None
+        near = np.nonzero((np.abs(xy[:, 0] - xf) < APPROACH_RANGE_M + 6.0)
+                          & (np.abs(xy[:, 1] - yf) < APPROACH_RANGE_M + 6.0))[0]
         best: tuple[float, float, float, float, float, str, float] | None = None
-        for v, r in res.items():
-            if v in self._controlled:
-                continue
-            (vx, vy), h = r[VAR_POSITION], math.radians(90.0 - r[VAR_ANGLE])
+        for i in near:
+            v = ids[i]
+            vx, vy, h = float(xy[i, 0]), float(xy[i, 1]), float(head[i])
             hit = [(px, py) for px, py in pts
                    if 0.0 < (px - vx) * math.cos(h) + (py - vy) * math.sin(h) < APPROACH_RANGE_M
                    and abs(-(px - vx) * math.sin(h) + (py - vy) * math.cos(h)) < 2.0]
@@ -476,8 +500,11 @@ class SumoBridge:
             rest = (cur,)
         try:
             veh.setRoute(vid, list(rest))
-        except Exception:
-            pass
+        except Exception:  # refused after all: at least no stale edges ahead
+            try:
+                veh.setRoute(vid, [cur])
+            except Exception:
+                pass
 
     def _successors(self, edge: str) -> frozenset[str]:
         """Normal edges reachable from ``edge`` through one junction (SUMO's lane links, cached)."""

@@ -136,8 +136,15 @@ class Orchestrator:
     def _adopt(self, vid: str) -> None:
         # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
         # bay to one vehicle only (two AVPs re-planned onto the same bay and one was placed onto the other)
-        claimed = {b.id for ag in self.agents.values() if not ag.picked_up and ag.left_bay is None
-                   for b in ag.msg.bays}
+        # (a parked AVP holds only its own bay, one on its way its assigned bays not yet given up)
+        claimed: set[str] = set()
+        for ag in self.agents.values():
+            if ag.picked_up or ag.left_bay is not None:
+                continue
+            if ag.parked:
+                claimed.add(ag.bay_id)
+            else:
+                claimed |= {b.id for b in ag.msg.bays if b.id not in ag.planner.excluded_bays}
         occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed
         try:
             msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
@@ -158,7 +165,10 @@ class Orchestrator:
 
     def reserved_bays(self) -> set[str]:
         """Bays AVPs are heading to or stand in (released once the vehicle has left it)."""
-        return {ag.plan.bay.id for ag in self.agents.values() if ag.left_bay is None and not ag.picked_up}
+        out = {ag.plan.bay.id for ag in self.agents.values() if ag.left_bay is None and not ag.picked_up}
+        # a summoned AVP still in its bay (unparking) holds it: plan.bay is the pick-up by then
+        out |= {ag.left_bay for ag in self.agents.values() if ag.phase == "unparking" and ag.left_bay}
+        return out
 
     def _guard_reservations(self) -> None:
         """Keep SUMO's cars out of the AVPs' bays.
@@ -176,25 +186,28 @@ class Orchestrator:
             cars = sorted(v for v, a in self.bridge.heading_to.items() if a == area and v not in self.agents)
             if not cars:
                 continue
-            nxt = self._lowest_free(area)
-            if nxt is None or nxt not in reserved:
+            # the spaces the cars heading there will take, in SUMO's order (lowest free index first)
+            nxt = next((b for b in self._free_in_order(area)[:len(cars)] if b in reserved), None)
+            if nxt is None:
                 continue
+            alt = self._alternative_area(area, reserved)
             for vid in cars:
-                alt = self._alternative_area(area, reserved)
                 if alt is not None and self.bridge.reroute_parking(vid, alt):
                     self.emit("background_rerouted", vehicle=vid, area=area, to=alt, reserved_bay=nxt)
                 else:
                     self.emit("reservation_at_risk", vehicle=vid, area=area, reserved_bay=nxt)
                     self.bridge.heading_to.pop(vid, None)  # reported once; SUMO may give it the bay
 
-    def _lowest_free(self, area: str) -> str | None:
-        """The bay SUMO gives the next car arriving at ``area`` (its lowest free space), or None."""
+    def _free_in_order(self, area: str) -> list[str]:
+        """The free bays of ``area`` in the order SUMO gives them to arriving cars (lowest index first)."""
         occ = occupied_spaces(self.bridge.parked_front_positions_in(area),
                               {b.id: (b.front_x, b.front_y) for b in self.scenario.areas.get(area, ())})
-        for b in sorted(self.scenario.areas.get(area, ()), key=lambda b: b.index):
-            if b.id not in occ:
-                return b.id
-        return None
+        return [b.id for b in sorted(self.scenario.areas.get(area, ()), key=lambda b: b.index) if b.id not in occ]
+
+    def _lowest_free(self, area: str) -> str | None:
+        """The bay SUMO gives the next car arriving at ``area`` (its lowest free space), or None."""
+        free = self._free_in_order(area)
+        return free[0] if free else None
 
     def _alternative_area(self, area: str, reserved: set[str]) -> str | None:
         """The nearest other parkingArea whose next free space is not reserved."""
@@ -219,6 +232,13 @@ class Orchestrator:
                 if not ag.handed_over:
                     self.bridge.remove(vid)
                     ag.handed_over = True
+                continue
+            if vid in self.bridge.lost:
+                # SUMO took the vehicle out of the simulation itself: nothing left to control
+                if not ag.done:
+                    ag.done = True
+                    ag.status = "lost"
+                    self.emit("avp_lost", vehicle=vid, reason="the vehicle left the SUMO simulation")
                 continue
             self.bridge.reposition(vid, ag.state, in_bay=ag.parked and ag.parked_in in ("bay", "proximity"),
                                    manoeuvring=ag.off_lanes)
