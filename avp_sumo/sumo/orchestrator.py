@@ -136,15 +136,11 @@ class Orchestrator:
     def _adopt(self, vid: str) -> None:
         # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
         # bay to one vehicle only (two AVPs re-planned onto the same bay and one was placed onto the other)
-        # (a parked AVP holds only its own bay, one on its way its assigned bays not yet given up)
-        claimed: set[str] = set()
-        for ag in self.agents.values():
-            if ag.picked_up or ag.left_bay is not None:
-                continue
-            if ag.parked:
-                claimed.add(ag.bay_id)
-            else:
-                claimed |= {b.id for b in ag.msg.bays if b.id not in ag.planner.excluded_bays}
+        # (a parked AVP keeps all its assigned bays claimed until it leaves: conservative, it costs
+        # capacity on small lots; claiming only its own bay changed the assignments and exposed a
+        # collision in the parking traffic benchmark, lot 13, not yet understood)
+        claimed = {b.id for ag in self.agents.values() if not ag.picked_up and ag.left_bay is None
+                   for b in ag.msg.bays}
         occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed
         try:
             msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
