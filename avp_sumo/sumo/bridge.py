@@ -162,7 +162,7 @@ class SumoBridge:
         self._true: dict[str, tuple[float, float, float, float]] = {}
         self._shapes: dict[str, np.ndarray] = {}  # lane centre lines (m), cached
         self.lost: set[str] = set()  # controlled vehicles SUMO took out of the simulation itself
-        self._traffic: tuple[float, list[str], np.ndarray, np.ndarray] | None = None  # per-step cache
+        self._traffic: tuple[float, list[str], np.ndarray, np.ndarray, np.ndarray] | None = None  # per step
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
@@ -362,17 +362,18 @@ class SumoBridge:
         # speed mode 0: setSpeed is what SUMO reports (followers read it); never setPreviousSpeed
         veh.setSpeed(vid, speed)
 
-    def _sumo_traffic(self) -> tuple[list[str], np.ndarray, np.ndarray]:
-        """Ids, front-bumper positions (N, 2) and headings (rad) of the SUMO-driven vehicles now
-        (subscribed ones: cars parked in bays are not); built once per simulation step."""
+    def _sumo_traffic(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+        """Ids, front-bumper positions (N, 2), headings (rad) and speeds (m/s) of the SUMO-driven
+        vehicles now (subscribed ones: cars parked in bays are not); built once per simulation step."""
         t = self.time()
         if self._traffic is None or self._traffic[0] != t:
             res = self.conn.vehicle.getAllSubscriptionResults()
             ids = [v for v in res if v not in self._controlled]
             xy = np.array([res[v][VAR_POSITION] for v in ids], dtype=float).reshape(-1, 2)
             head = sumo_angles_to_headings(np.array([res[v][VAR_ANGLE] for v in ids], dtype=float))
-            self._traffic = (t, ids, xy, head)
-        return self._traffic[1], self._traffic[2], self._traffic[3]
+            spd = np.array([res[v][VAR_SPEED] for v in ids], dtype=float)
+            self._traffic = (t, ids, xy, head, spd)
+        return self._traffic[1], self._traffic[2], self._traffic[3], self._traffic[4]
 
     def _lane_shape(self, lane: str) -> np.ndarray | None:
         shp = self._shapes.get(lane)
@@ -404,27 +405,32 @@ class SumoBridge:
         SUMO puts a vehicle on one lane, mapped from its front bumper. For each SUMO-driven
         vehicle heading for a point of the body (front bumper, centre, rear bumper; within
         ``APPROACH_RANGE_M`` ahead of it and 2 m of its line of travel), the lanes it is on and
-        will take next (junction lanes included) are candidates; the body point and lane closest
-        together (within ``BODY_ON_LANE_M``) win, the point pulled to ``VISIBLE_LATERAL_M`` of the
-        lane's centre line (a front bumper already that close stays where it is). None (the true
-        pose) when no such traffic exists.
+        will take next (junction lanes included) are candidates. The car that reaches the body
+        first (distance / speed: a car driving at it before one waiting behind it) decides, then
+        the body point and lane closest together (within ``BODY_ON_LANE_M``); the point is pulled
+        to ``VISIBLE_LATERAL_M`` of the lane's centre line (a front bumper already that close stays
+        where it is). None (the true pose) when no such traffic exists.
         """
         c, s = math.cos(state.theta), math.sin(state.theta)
         pts = [(xf - back * c, yf - back * s) for back in (0.0, 0.5 * self.rear_to_front, self.rear_to_front + 1.0)]
-        ids, xy, head = self._sumo_traffic()
+        ids, xy, head, spd = self._sumo_traffic()
         if not ids:
             return None
         near = np.nonzero((np.abs(xy[:, 0] - xf) < APPROACH_RANGE_M + 6.0)
                           & (np.abs(xy[:, 1] - yf) < APPROACH_RANGE_M + 6.0))[0]
         best: tuple[float, float, float, float, float, str, float] | None = None
+        best_key: tuple[float, float] | None = None
         for i in near:
             v = ids[i]
             vx, vy, h = float(xy[i, 0]), float(xy[i, 1]), float(head[i])
-            hit = [(px, py) for px, py in pts
-                   if 0.0 < (px - vx) * math.cos(h) + (py - vy) * math.sin(h) < APPROACH_RANGE_M
-                   and abs(-(px - vx) * math.sin(h) + (py - vy) * math.cos(h)) < 2.0]
+            along = [(px - vx) * math.cos(h) + (py - vy) * math.sin(h) for px, py in pts]
+            hit = [(px, py, a) for (px, py), a in zip(pts, along, strict=True)
+                   if 0.0 < a < APPROACH_RANGE_M and abs(-(px - vx) * math.sin(h) + (py - vy) * math.cos(h)) < 2.0]
             if not hit:
                 continue
+            # the most urgent car wins (time to reach the body): one driving at it before one
+            # waiting behind it (SUMO puts the AVP on one lane only)
+            t_reach = min(a for _, _, a in hit) / max(float(spd[i]), 0.1)
             try:
                 lanes = [str(self.conn.vehicle.getLaneID(v))]
                 for lk in self.conn.vehicle.getNextLinks(v)[:2]:
@@ -432,10 +438,13 @@ class SumoBridge:
             except Exception:
                 continue
             for lane in lanes:
-                for px, py in hit:
+                for px, py, _ in hit:
                     q = self._near_on_lane(lane, px, py) if lane else None
-                    if q is not None and q[2] <= BODY_ON_LANE_M and (best is None or q[2] < best[2]):
-                        best = (q[0], q[1], q[2], px, py, lane, q[3])
+                    if q is None or q[2] > BODY_ON_LANE_M:
+                        continue
+                    key = (t_reach, q[2])
+                    if best_key is None or key < best_key:
+                        best, best_key = (q[0], q[1], q[2], px, py, lane, q[3]), key
         if best is None:
             return None
         lx, ly, d, px, py, lane_id, lane_heading = best
