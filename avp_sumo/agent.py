@@ -296,11 +296,7 @@ class AvpAgent:
             # there); it drives back to the pick-up point and is handed back (reported)
             ev["next_bay"] = None
             return [ev, *self._return_to_pickup(t, pose)]
-        self.plan = res
-        self.behaviour.set_plan(res, t)
-        self.route_dirty = True
-        self.metrics.replans += 1
-        self.controller.reset()
+        self._take_plan(res, t)
         ev["next_bay"] = res.bay.id
         return [ev]
 
@@ -458,10 +454,7 @@ class AvpAgent:
         self.phase = "to_pickup"
         self.status = "returning_no_bay"
         self.pickup_requested_t = t
-        self.plan = res
-        self.behaviour.set_plan(res, t)
-        self.route_dirty = True
-        self.controller.reset()
+        self._take_plan(res, t, replan=False)
         return [{"event": "return_to_pickup", "reason": "no assigned bay left", "pickup_node": pk}]
 
     def _abandon_bay(self, t: float) -> list[dict[str, object]]:
@@ -480,12 +473,16 @@ class AvpAgent:
         self.status = "driving"
         self._held = 0.0
         self._held_events = 0
-        self.plan = res
-        self.behaviour.set_plan(res, t)
-        self.route_dirty = True
-        self.metrics.replans += 1
-        self.controller.reset()
+        self._take_plan(res, t)
         return [{"event": "parking_failed", "bay": bay.id, "reason": reason, "next_bay": res.bay.id}]
+
+    def _take_plan(self, plan: Plan, t: float, replan: bool = True) -> None:
+        """Drive ``plan`` from now on (a new bay or the pick-up): FSM, SUMO route and a cold MPC start."""
+        self.plan = plan
+        self.behaviour.set_plan(plan, t)
+        self.route_dirty = True
+        self.metrics.replans += int(replan)
+        self.controller.reset()
 
     def _manoeuvre_timeout(self, t: float) -> list[dict[str, object]]:
         reason = f"manoeuvre not completed within {self.cfg.parking.max_manoeuvre_time:g} s"
