@@ -1,0 +1,136 @@
+"""Golden runs: three scenarios whose summaries, events and telemetry were recorded before the
+agent-core redesign (issue 14); the redesign must not change them.
+
+    PYTHONPATH=. python tests/golden/golden.py record   # (re)write tests/golden/*.json
+
+Cases: the paper scenario (default config), a generated 3 x 3 lot with in-bay parking and summon
+of two AVPs, a generated 4 x 4 lot with five AVPs in background traffic (in-bay parking, one
+summon, queues, re-plans and failed re-plans) and a 3 x 3 lot whose bays are too narrow (every
+bay fails, back to the pick-up). The generated lots are committed under ``tests/golden/lots/`` so that a change of the
+lot generator does not change the golden runs. Only wall-clock figures are dropped (MPC and
+planning times, the tick cost split, the real-time factor); everything else must be identical.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+
+# wall-clock fields: they differ from run to run
+_DROP_SUMMARY = {"wall_time_s", "real_time_factor", "tick_cost_s"}
+_DROP_AVP = {"mpc_ms_median", "mpc_ms_p99"}
+_DROP_EVENT = {"plan_ms"}
+_DROP_COLUMN = "mpc_ms"
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    sumocfg: Path
+    parking: bool
+    end: float
+    seed: int = 1
+
+
+CASES = (
+    Case("paper", ROOT / "networks" / "paper_lot" / "paper_lot.sumocfg", parking=False, end=500.0),
+    Case("lot_summon", HERE / "lots" / "lot_summon" / "lot.sumocfg", parking=True, end=400.0),
+    Case("lot_multi", HERE / "lots" / "lot_multi" / "lot.sumocfg", parking=True, end=300.0),
+    Case("lot_narrow", HERE / "lots" / "lot_narrow" / "lot.sumocfg", parking=True, end=300.0),
+)
+
+
+def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
+    from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.planning.parking_config import ParkingConfig
+
+    return replace(AvpConfig(), sim=SimConfig(seed=case.seed, end_time=case.end),
+                   parking=ParkingConfig(enabled=case.parking))
+
+
+def _telemetry_digest(csv_path: Path) -> dict[str, object]:
+    lines = csv_path.read_text(encoding="utf-8").splitlines()
+    cols = lines[0].split(",")
+    k = cols.index(_DROP_COLUMN)
+    rows = [",".join(c for i, c in enumerate(line.split(",")) if i != k) for line in lines]
+    return {"rows": len(rows) - 1, "sha256": hashlib.sha256("\n".join(rows).encode()).hexdigest()}
+
+
+def run_case(case: Case, out: Path) -> dict[str, object]:
+    """Run ``case`` in a fresh process; the comparable record (summary, events, telemetry digests)."""
+    from avp_sumo.sumo.runner import run_isolated
+
+    s = run_isolated(case.sumocfg, out, config(case), plots=False)
+    s = {k: v for k, v in s.items() if k not in _DROP_SUMMARY}
+    s["scenario"] = Path(str(s["scenario"])).relative_to(ROOT).as_posix()
+    s["avp"] = [{k: v for k, v in a.items() if k not in _DROP_AVP} for a in s["avp"]]  # type: ignore[union-attr]
+    ev = [json.loads(line) for line in (out / "events.jsonl").read_text(encoding="utf-8").splitlines()]
+    ev = [{k: v for k, v in e.items() if k not in _DROP_EVENT} for e in ev]
+    tel = {p.parent.name: _telemetry_digest(p) for p in sorted(out.glob("*/telemetry.csv"))}
+    return {"summary": s, "events": ev, "telemetry": tel}
+
+
+def golden_path(case: Case) -> Path:
+    return HERE / f"{case.name}.json"
+
+
+def make_lots() -> None:
+    """Generate the two lots once (committed; kept stable against changes of the generator)."""
+    from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot
+
+    small = LotParams(aisles=3, cross_aisles=3, occupancy=0.6, seed=3, stop_junctions=("n1_0",))
+    f = make_lot(small, HERE / "lots" / "lot_summon", "lot", avp=[AvpSpec("a1", 1.0), AvpSpec("a2", 12.0)])
+    _pickups(Path(f.rou), {"a1": 90.0, "a2": 120.0})
+    multi = LotParams(aisles=4, cross_aisles=4, occupancy=0.5, seed=11, arrivals_per_hour=120.0, duration=300.0)
+    f = make_lot(multi, HERE / "lots" / "lot_multi", "lot", avp=[AvpSpec(f"m{i}", 2.0 + 4.0 * i) for i in range(5)])
+    _pickups(Path(f.rou), {"m0": 120.0})
+    # bays too narrow to park in: every assigned bay fails, the AVP returns to the pick-up
+    narrow = LotParams(aisles=3, cross_aisles=3, occupancy=0.3, seed=3, bay_width=2.1)
+    make_lot(narrow, HERE / "lots" / "lot_narrow", "lot", avp=[AvpSpec("n0", 1.0), AvpSpec("n1", 6.0)])
+
+
+def _pickups(rou: Path, times: dict[str, float]) -> None:
+    import re
+
+    s = rou.read_text()
+    for vid, t in times.items():
+        s, n = re.subn(r'(<vehicle id="' + re.escape(vid) + r'"[^>]*>)',
+                       lambda m, t=t: m.group(1) + f'<param key="avp.pickup_at" value="{t:g}"/>', s)
+        assert n == 1, vid
+    rou.write_text(s)
+
+
+def main(argv: list[str]) -> int:
+    import tempfile
+    import time
+
+    if argv[:1] == ["lots"]:
+        make_lots()
+        return 0
+    if argv[:1] != ["record"]:
+        print(__doc__)
+        return 2
+    names = set(argv[1:])
+    for case in CASES:
+        if names and case.name not in names:
+            continue
+        with tempfile.TemporaryDirectory() as d:
+            t0 = time.perf_counter()
+            rec = run_case(case, Path(d))
+            golden_path(case).write_text(json.dumps(rec, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+            s = rec["summary"]
+            print(f"{case.name}: {time.perf_counter() - t0:.1f} s wall, sim {s['sim_time_s']} s, "  # type: ignore[index]
+                  f"complete={s['complete']}, {len(rec['events'])} events, "  # type: ignore[index]
+                  + ", ".join(f"{a['id']}:{a.get('status')}" for a in s["avp"]))  # type: ignore[index]
+    return 0
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    raise SystemExit(main(sys.argv[1:]))
