@@ -15,98 +15,17 @@ Example TOML::
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig
 from avp_sumo.configtools import check_range, from_mapping
 from avp_sumo.control.config import MpcConfig
 from avp_sumo.errors import ConfigError
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.parking_config import ParkingConfig
-
-
-@dataclass(frozen=True)
-class VehicleConfig:
-    """Geometry and limits of an AVP vehicle.
-
-    The model's reference point is the centre of the rear axle. Lengths in m,
-    angles in degrees where the name says so, speeds in km/h where it says so.
-    The ODD limits (speed −7…15 km/h, steering ±24.5°) are the paper's.
-    """
-
-    wheelbase: float = 2.7
-    length: float = 4.5
-    width: float = 1.8
-    rear_overhang: float = 0.9
-    max_steer_deg: float = 24.5
-    v_min_kmh: float = -7.0
-    v_max_kmh: float = 15.0
-    a_min: float = -2.5  # m/s², comfortable braking
-    a_max: float = 1.5  # m/s²
-    jerk_min: float = -2.0  # m/s³
-    jerk_max: float = 2.0  # m/s³
-    steer_rate_max_deg_s: float = 25.0
-
-    def __post_init__(self) -> None:
-        check_range(self, "wheelbase", 0.5, 10.0)
-        check_range(self, "length", 1.0, 20.0)
-        check_range(self, "width", 0.5, 5.0)
-        check_range(self, "rear_overhang", 0.0, 5.0)
-        check_range(self, "max_steer_deg", 1.0, 60.0)
-        check_range(self, "v_min_kmh", -30.0, 0.0, hi_open=True)
-        check_range(self, "v_max_kmh", 0.0, 60.0, lo_open=True)
-        check_range(self, "a_min", -10.0, 0.0, hi_open=True)
-        check_range(self, "a_max", 0.0, 10.0, lo_open=True)
-        check_range(self, "jerk_min", -50.0, 0.0, hi_open=True)
-        check_range(self, "jerk_max", 0.0, 50.0, lo_open=True)
-        check_range(self, "steer_rate_max_deg_s", 0.0, 180.0, lo_open=True)
-        if self.rear_overhang + self.wheelbase > self.length:
-            raise ConfigError(
-                f"VehicleConfig: rear_overhang + wheelbase = {self.rear_overhang + self.wheelbase} "
-                f"exceeds length = {self.length}")
-
-    @property
-    def max_steer(self) -> float:
-        """Steering limit in rad."""
-        return math.radians(self.max_steer_deg)
-
-    @property
-    def steer_rate_max(self) -> float:
-        """Steering-rate limit in rad/s."""
-        return math.radians(self.steer_rate_max_deg_s)
-
-    @property
-    def v_min(self) -> float:
-        """Minimum (reverse) speed in m/s."""
-        return self.v_min_kmh / 3.6
-
-    @property
-    def v_max(self) -> float:
-        """Maximum speed in m/s."""
-        return self.v_max_kmh / 3.6
-
-    @property
-    def r_min(self) -> float:
-        """Minimum turning radius of the rear-axle centre (m): wheelbase / tan(max steer)."""
-        return self.wheelbase / math.tan(self.max_steer)
-
-    @property
-    def front_overhang(self) -> float:
-        """Distance from the front axle to the front bumper (m)."""
-        return self.length - self.wheelbase - self.rear_overhang
-
-    @property
-    def rear_to_front_bumper(self) -> float:
-        """Distance from the rear-axle reference point to the front bumper (m)."""
-        return self.length - self.rear_overhang
-
-    @property
-    def rear_to_centre(self) -> float:
-        """Distance from the rear-axle reference point to the footprint centre (m)."""
-        return 0.5 * self.length - self.rear_overhang
 
 
 @dataclass(frozen=True)

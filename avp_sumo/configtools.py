@@ -9,28 +9,14 @@ TOML mapping and rejects unknown keys, naming the dotted key path.
 from __future__ import annotations
 
 import dataclasses
-import math
 import typing
 from typing import Any, TypeVar
 
-from avp_sumo.errors import ConfigError
+from avp_sumo.basetypes import ConfigError, check_range
+
+__all__ = ["check_range", "from_mapping", "to_mapping"]
 
 T = TypeVar("T")
-
-
-def check_range(obj: object, name: str, lo: float | None = None, hi: float | None = None,
-                *, lo_open: bool = False, hi_open: bool = False) -> None:
-    """Raise ConfigError unless ``lo <= obj.name <= hi`` (open bounds on request)."""
-    value = getattr(obj, name)
-    label = f"{type(obj).__name__}.{name}"
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{label} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ConfigError(f"{label} must be finite, got {value!r}")
-    if lo is not None and (value < lo or (lo_open and value == lo)):
-        raise ConfigError(f"{label} = {value} is out of range (must be {'>' if lo_open else '>='} {lo})")
-    if hi is not None and (value > hi or (hi_open and value == hi)):
-        raise ConfigError(f"{label} = {value} is out of range (must be {'<' if hi_open else '<='} {hi})")
 
 
 def from_mapping(cls: type[T], data: dict[str, Any], prefix: str = "") -> T:

@@ -8,43 +8,12 @@ in :mod:`avp_sumo.frames` only.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from avp_sumo.basetypes import Pose, wrap_angle, wrap_angles
 
-def wrap_angle(a: float) -> float:
-    """Wrap an angle in rad to [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def wrap_angles(a: np.ndarray) -> np.ndarray:
-    """Vectorised :func:`wrap_angle`."""
-    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
-
-
-@dataclass(frozen=True, slots=True)
-class Pose:
-    """A planar pose: position in m, heading in rad (CCW from east)."""
-
-    x: float
-    y: float
-    theta: float
-
-    def to_local(self, x: float, y: float) -> tuple[float, float]:
-        """Coordinates of the world point (x, y) in this pose's frame (m)."""
-        dx, dy = x - self.x, y - self.y
-        c, s = math.cos(self.theta), math.sin(self.theta)
-        return c * dx + s * dy, -s * dx + c * dy
-
-    def to_world(self, u: float, v: float) -> tuple[float, float]:
-        """World coordinates of the point (u ahead, v left) of this pose (m)."""
-        c, s = math.cos(self.theta), math.sin(self.theta)
-        return self.x + c * u - s * v, self.y + s * u + c * v
-
-    def distance(self, other: Pose) -> float:
-        """Euclidean distance between the two positions (m)."""
-        return math.hypot(other.x - self.x, other.y - self.y)
+__all__ = ["Pose", "rectangle_corners", "rectangles_overlap", "wrap_angle", "wrap_angles"]
 
 
 def rectangle_corners(cx: float, cy: float, heading: float, length: float, width: float) -> np.ndarray:

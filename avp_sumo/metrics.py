@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.geometry import rectangle_corners
 
 TELEMETRY_COLUMNS = ("t", "x", "y", "heading", "v", "a", "steer", "steer_rate", "jerk", "mode", "precedence",

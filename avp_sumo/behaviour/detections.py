@@ -52,9 +52,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.behaviour.config import BehaviourConfig
 from avp_sumo.behaviour.sensing import Perception, footprint_samples
-from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angle, wrap_angles
 from avp_sumo.planning.path import Path

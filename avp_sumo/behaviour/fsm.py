@@ -72,6 +72,7 @@ from enum import Enum
 
 import numpy as np
 
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig
 from avp_sumo.behaviour.detections import (
     Detections,
@@ -82,7 +83,6 @@ from avp_sumo.behaviour.detections import (
     points_in_polygon,
 )
 from avp_sumo.behaviour.sensing import Perception, SensorModel
-from avp_sumo.config import VehicleConfig
 from avp_sumo.control.config import ModeWeights, WeightTable
 from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
 from avp_sumo.planning.path import Path

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.behaviour.config import SensorConfig
-from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angles
 from avp_sumo.world import WorldSnapshot

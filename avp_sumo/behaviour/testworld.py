@@ -22,9 +22,9 @@ from typing import Literal, Protocol
 
 import numpy as np
 
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.behaviour.detections import path_pose_at
 from avp_sumo.behaviour.fsm import BehaviourLogic, Decision, Mode
-from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.infrastructure.v2i import Bay
 from avp_sumo.planning.path import Path

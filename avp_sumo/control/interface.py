@@ -11,38 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from avp_sumo.basetypes import Obstacle, VehicleState
 from avp_sumo.control.config import ModeWeights
 from avp_sumo.planning.path import Path
 
-
-@dataclass(frozen=True, slots=True)
-class VehicleState:
-    """State of the kinematic single-track model.
-
-    x, y: rear-axle centre (m); theta: heading (rad, CCW from east);
-    v: speed (m/s, negative when reversing); delta: front-wheel steering angle
-    (rad, positive = left); a: current longitudinal acceleration (m/s², kept for
-    the jerk constraint).
-    """
-
-    x: float
-    y: float
-    theta: float
-    v: float = 0.0
-    delta: float = 0.0
-    a: float = 0.0
-
-
-@dataclass(frozen=True, eq=False)
-class Obstacle:
-    """An obstacle as the MPC sees it: footprint centre (m), heading (rad), size (m), speed (m/s)."""
-
-    x: float
-    y: float
-    heading: float
-    length: float
-    width: float
-    speed: float = 0.0
+__all__ = ["ControlResult", "MpcReference", "Obstacle", "VehicleState"]
 
 
 @dataclass(frozen=True, eq=False)

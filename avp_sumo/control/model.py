@@ -29,7 +29,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.control.interface import VehicleState
 
 NX = 5  # (x, y, θ, v, δ)

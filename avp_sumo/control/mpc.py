@@ -37,7 +37,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.control import potentials as apf
 from avp_sumo.control.config import ModeWeights, MpcConfig
 from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState

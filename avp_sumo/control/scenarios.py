@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.control.config import ModeWeights, WeightTable
 from avp_sumo.control.interface import ControlResult, MpcReference, Obstacle, VehicleState
 from avp_sumo.control.model import step_model

@@ -72,7 +72,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.configtools import check_range
 from avp_sumo.errors import AvpError, ConfigError, ScenarioError
 

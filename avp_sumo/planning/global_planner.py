@@ -24,7 +24,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.errors import UnreachableError
 from avp_sumo.geometry import Pose
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage

@@ -41,7 +41,7 @@ from typing import Literal
 
 import numpy as np
 
-from avp_sumo.config import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
 from avp_sumo.geometry import Pose, wrap_angle
 from avp_sumo.infrastructure.v2i import Bay
