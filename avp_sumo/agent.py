@@ -2,18 +2,24 @@
 
 Built once per vehicle at the drop-off from its V2I message: Global Planner
 (graph + first plan), behavioural logic (sensors, detections, FSM) and the
-MPC. Each :meth:`AvpAgent.step` takes the world snapshot at time t and
-advances the vehicle's model state by Ts; the orchestrator then writes that
-state to SUMO.
+MPC. Each :meth:`AvpAgent.step` takes the world snapshot at time t, advances
+the vehicle's model state by Ts and returns a :class:`~avp_sumo.contract.StepResult`
+(new state, typed events, what the simulator must do); the runner applies it.
+
+What the vehicle is doing is its *mission* (:mod:`avp_sumo.mission`): driving,
+parking, parked, unparking, to the pick-up, picked up (or no bay, lost, failed).
+One handler per live phase computes the step's MPC reference (or decides that the
+vehicle does not move this step); :meth:`AvpAgent.step` then runs controller →
+model → metrics for it, the same for every phase.
 
 Stopped at the chosen bay's proximity pose on the aisle (within 0.3 m and 5°)
-the vehicle enters the *parking* phase: the Parking Planner
+the vehicle starts *parking*: the Parking Planner
 (:mod:`avp_sumo.planning.parking`) plans the manoeuvre into the bay against the
 parked cars around it and the MPC tracks it in the parking mode; at its end
 ``parked_in`` is ``"bay"``. With ``ParkingConfig.enabled = False`` (or when no
-manoeuvre exists into any assigned bay) the old behaviour remains: placed in
-the bay instantly, as SUMO parks its cars, ``parked_in = "proximity"``. When
-the manoeuvre into a bay fails, that bay is dropped and the Global Planner
+manoeuvre exists into any assigned bay) the vehicle is placed in the bay
+instantly, as SUMO parks its cars, ``parked_in = "proximity"``. When the
+manoeuvre into a bay fails, that bay is dropped and the Global Planner
 connects to the next assigned one (event ``parking_failed``).
 
 Summon (:meth:`AvpAgent.request_pickup`, or the vehicle param
@@ -22,6 +28,10 @@ parking manoeuvre, to the bay's proximity pose), the Global Planner routes it
 from there to the pick-up node (:attr:`AvpAgent.pickup_node`) with the normal
 behavioural logic (jams, precedence, re-planning) and it stops there
 (``picked_up``).
+
+The agent asks the Global Planner questions (:class:`~avp_sumo.planning.plan.PlanRequest`)
+and keeps the answers' context itself: the arcs blocked by jams, the bays given up and the
+current targets (the assigned bays, or the pick-up point as a pseudo bay).
 """
 
 from __future__ import annotations
@@ -29,18 +39,22 @@ from __future__ import annotations
 import math
 import time as _time
 from collections import Counter
-from dataclasses import replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from avp_sumo.behaviour.fsm import BehaviourLogic, Mode
+from avp_sumo import events as E
+from avp_sumo.basetypes import Obstacle, Pose, VehicleState, wrap_angle
+from avp_sumo.behaviour.fsm import BehaviourLogic, Mode, ReplanRequest
 from avp_sumo.config import AvpConfig
-from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
+from avp_sumo.contract import BayNotice, Clearance, StepResult
+from avp_sumo.control.interface import MpcReference
 from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller
-from avp_sumo.geometry import Pose, wrap_angle
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage
-from avp_sumo.metrics import AgentMetrics, clearances, footprint
+from avp_sumo.metrics import AgentMetrics, SafetyRecord, StepRecord, clearances, footprint
+from avp_sumo.mission import Mission, Phase
 from avp_sumo.planning.global_planner import GlobalPlanner
 from avp_sumo.planning.parking import (
     ParkingFailure,
@@ -52,16 +66,40 @@ from avp_sumo.planning.parking import (
     plan_parking,
     plan_unpark,
 )
-from avp_sumo.planning.plan import Plan, Unreachable
+from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
 PARK_POS_TOL = 0.3  # m
 PARK_ANGLE_TOL = math.radians(5.0)
 PARK_SPEED_TOL = 0.05  # m/s
+PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
+NO_CLEARANCE = Clearance()  # nothing measured
+
+
+@dataclass(frozen=True, eq=False)
+class _Move:
+    """What a phase handler asks the controller to do this step, and how the step is recorded.
+
+    ``label``: the telemetry mode (FSM mode, or the phase during a manoeuvre); ``where``: the
+    new state's (arc length, path index) on ``ref.path``; ``then``: called after the move at the
+    end of the step's time (arrival checks).
+    """
+
+    ref: MpcReference
+    label: str
+    precedence: int | None
+    fsm_mode: bool
+    where: Callable[[VehicleState], tuple[float, int]]
+    then: Callable[[float, WorldSnapshot], None] | None = None
 
 
 class AvpAgent:
-    """The AVP stack of one vehicle, from the drop-off until it is parked."""
+    """The AVP stack of one vehicle, from the drop-off until it is parked (or picked up).
+
+    Long class, on purpose: it owns the vehicle's mission and one handler per phase (driving,
+    manoeuvring, parked); the pieces it coordinates (FSM, planners, MPC, metrics) live in
+    their own modules.
+    """
 
     def __init__(self, msg: V2IMessage, cfg: AvpConfig, t0: float = 0.0, solver: str | None = None) -> None:
         self.msg = msg
@@ -78,16 +116,16 @@ class AvpAgent:
         d = msg.drop_off
         self.state = VehicleState(d.x, d.y, d.theta)
         self.metrics = AgentMetrics(cfg.vehicle, cfg.mpc.ts)
-        self.parked = False
+        self.mission = Mission(t0)
+        # what the Global Planner is asked against (the agent's, never the planner's)
+        self._targets: tuple[Bay, ...] = msg.bays
+        self._blocked: frozenset[tuple[int, int]] = frozenset()
+        self._excluded: frozenset[str] = frozenset()
         self.parked_in: str = ""
         self.time_parked: float | None = None
-        self.notified = False
-        self.done = False
-        self.status = "driving"
-        self.route_dirty = True  # the bridge must (re)compute SUMO edges of the plan
-        self.sumo_edges: tuple[str, ...] = ()
         self.jams: list[tuple[float, float]] = []
-        self.modes_time: Counter[str] = Counter()
+        self.modes_time: Counter[str] = Counter()  # control steps per FSM mode (driving)
+        self.phases_time: Counter[str] = Counter()  # control steps per manoeuvre phase
         self.cost: dict[str, float] = {}
         self._n_transitions = 0
         self._replan_t: float | None = None
@@ -95,7 +133,6 @@ class AvpAgent:
         self.last_mode = Mode.NOMINAL
         self.last_decision = None
         # parking / summon (see the module docstring)
-        self.phase = "driving"  # driving | parking | parked | unparking | to_pickup | picked_up | no_bay
         self.tracker: ParkingTracker | None = None
         self.manoeuvre: ParkingManoeuvre | None = None
         self.parking_failures: list[dict[str, object]] = []
@@ -104,24 +141,57 @@ class AvpAgent:
         self._man_t0 = 0.0
         self.pickup_at: float | None = None  # requested pick-up time (s of simulation time)
         self.pickup_requested_t: float | None = None
-        self.picked_up = False
         self.time_picked_up: float | None = None
-        self.left_bay: str | None = None  # set when the vehicle has left its bay (the infrastructure is told)
-        self.left_notified = False
+        self.left_bay: str | None = None  # the bay it has left (summon)
         self._parked_bay: Bay | None = None
         self._pickup_node = -1
         self._held = 0.0
         self._summon_retry_t = -math.inf
-        self.handed_over = False  # removed from SUMO after the pick-up (the orchestrator does it)
         self._held_events = 0
         self._summon_waits = 0
-        self.last_clearance = float("inf")  # m to the nearest other footprint (set by the orchestrator)
+        # this step's output (reset by step())
+        self._events: list[E.Event] = []
+        self._route_changed = False
+        self._notice: BayNotice | None = None
+        self._bay_left: str | None = None
+        self._handlers: dict[Phase, Callable[[float, WorldSnapshot], _Move | None]] = {
+            Phase.DRIVING: self._drive, Phase.TO_PICKUP: self._drive,
+            Phase.PARKING: self._manoeuvre_step, Phase.UNPARKING: self._manoeuvre_step,
+            Phase.PARKED: self._wait_parked,
+        }
+
+    # -- derived state -----------------------------------------------------------------
+    @property
+    def phase(self) -> Phase:
+        return self.mission.phase
+
+    @property
+    def status(self) -> str:
+        return self.mission.status
+
+    @property
+    def parked(self) -> bool:
+        return self.mission.parked
+
+    @property
+    def done(self) -> bool:
+        """Nothing more to do (the runner stops stepping it): terminal, or parked with no pick-up asked."""
+        return self.mission.done(self.pickup_at is not None)
+
+    @property
+    def picked_up(self) -> bool:
+        return self.mission.phase is Phase.PICKED_UP
+
+    @property
+    def in_bay(self) -> bool:
+        """Standing in its bay (the simulator shows it parked there)."""
+        return self.parked and self.parked_in in ("bay", "proximity")
 
     @property
     def off_lanes(self) -> bool:
         """Whether the vehicle may be off its lanes now: a parking/unparking manoeuvre or a
         connection manoeuvre (path re-computation)."""
-        return self.phase in ("parking", "unparking") or (not self.parked and (
+        return self.phase in (Phase.PARKING, Phase.UNPARKING) or (not self.parked and (
             self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self.plan.connection_s))
 
     @property
@@ -134,85 +204,110 @@ class AvpAgent:
         return t1
 
     # -- the step ------------------------------------------------------------------------
-    def step(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
-        """Sense, decide, (re)plan, control and integrate over Ts; returns events."""
-        events: list[dict[str, object]] = []
-        if self.phase == "no_bay":
-            return events
-        if self.phase in ("parking", "unparking"):
-            return self._step_manoeuvre(t, world)
-        if self.parked:
-            if (self.pickup_at is not None and t + 1e-9 >= max(self.pickup_at, self._summon_retry_t)
-                    and self.phase == "parked" and self.status != "summon_failed"):
-                return self._start_summon(t, world)
-            return events
+    def step(self, t: float, world: WorldSnapshot, clearance: Clearance = NO_CLEARANCE) -> StepResult:
+        """One control step at time ``t`` (s): the phase's reference → controller → model → metrics.
+
+        ``world``: every other vehicle (not this one); ``clearance``: what the runner measured
+        for this vehicle (telemetry only).
+        """
+        self._events, self._route_changed, self._notice, self._bay_left = [], False, None, None
+        handler = self._handlers.get(self.mission.phase)
+        move = handler(t, world) if handler is not None else None
+        if move is not None:
+            self._apply(t, move, clearance)
+            if move.then is not None:
+                move.then(t + self.cfg.mpc.ts, world)
+        return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
+                          self.off_lanes, self._notice, self._bay_left)
+
+    def _apply(self, t: float, move: _Move, clearance: Clearance) -> None:
+        """Controller → model → metrics for one Ts."""
+        c0 = _time.perf_counter()
+        ref = move.ref
+        res_c = self.controller.step(self.state, ref)
+        c1 = self._tick("mpc", c0)
+        new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
+        new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
+        s, i = move.where(new)
+        p = ref.path
+        lat = -(new.x - p.x[i]) * math.sin(p.heading[i]) + (new.y - p.y[i]) * math.cos(p.heading[i])
+        self.metrics.record(StepRecord(
+            t + self.cfg.mpc.ts, new.x, new.y, new.theta, new.v, res_c.a, new.delta, res_c.w_delta, self.state.a,
+            move.label, move.precedence, self.plan.bay.id, ref.v_des, s, float(lat),
+            clearance.last if move.fsm_mode else clearance.least, res_c.solve_time_s * 1e3, res_c.fallback))
+        (self.modes_time if move.fsm_mode else self.phases_time)[move.label] += 1
+        self.state = new
+        self._tick("model", c1)
+
+    def _emit(self, *evs: E.Event) -> None:
+        self._events.extend(evs)
+
+    # -- driving (to a bay, or to the pick-up) --------------------------------------------
+    def _drive(self, t: float, world: WorldSnapshot) -> _Move:
+        """Behavioural logic (and global-in-the-loop when it asks) → the FSM's MPC reference."""
         c0 = _time.perf_counter()
         dec = self.behaviour.step(t, self.state, world)
         c1 = self._tick("sense_decide", c0)
         for tr in self.behaviour.transitions[self._n_transitions:]:
-            events.append({"event": "transition", "from": tr.src.value, "to": tr.dst.value, "number": tr.number,
-                           "reason": tr.reason})
+            self._emit(E.Transition(tr.src.value, tr.dst.value, tr.number, tr.reason))
         self._n_transitions = len(self.behaviour.transitions)
         req = dec.replan_request
         if req is not None and self._replan_t != req.t:
             self._replan_t = req.t
-            self.jams.append(req.jam_xy)
-            pose = Pose(self.state.x, self.state.y, self.state.theta)
-            recent = self._failed_at is not None and t - self._failed_at[0] < self.cfg.behaviour.replan_retry_time \
-                and math.hypot(req.x_jam - self._failed_at[1], req.y_jam - self._failed_at[2]) < 3.0
-            res = Unreachable("re-planning failed here moments ago") if recent else self.planner.replan(pose,
-                                                                                                      req.jam_xy)
-            if isinstance(res, Unreachable) and self.phase == "to_pickup" and "pickup" in self.planner.excluded_bays:
-                # summon: a jam at the pick-up point does not cancel the pick-up, route there around it
-                self.planner.excluded_bays.discard("pickup")
-                res = self.planner.connect(pose, req.jam_xy)
-            if isinstance(res, Unreachable):
-                # nowhere else to go (the planner has undone its block): keep the current route and
-                # wait in it (the FSM leaves path re-computation by transition 8 with no connection;
-                # if the obstacle stays, the jam is detected again and re-planning is retried)
-                if not recent:
-                    self._failed_at = (t, req.x_jam, req.y_jam)
-                    events.append({"event": "replan_failed", "reason": res.reason, "jam": list(req.jam_xy)})
-                self.behaviour.set_plan(self.plan, t)
-            else:
-                old = self.plan.bay.id
-                self.plan = res
-                self.behaviour.set_plan(res, t)
-                self.metrics.replans += 1
-                self.route_dirty = True
-                events.append({"event": "replan", "from_bay": old, "to_bay": res.bay.id,
-                               "jam": [round(req.x_jam, 2), round(req.y_jam, 2)],
-                               "connection_m": round(res.connection_s, 2),
-                               "reverse": bool((res.path.direction[res.path.s <= res.connection_s] < 0).any())})
+            self._replan(t, req)
             dec = self.behaviour.step(t, self.state, world)
-        c2 = self._tick("plan", c1)
+        self._tick("plan", c1)
         self.last_decision = dec
-        res_c = self.controller.step(self.state, dec.to_mpc_reference())
-        c3 = self._tick("mpc", c2)
-        new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
-        new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
-        p = self.plan.path
-        i = dec.path_index
-        lat = -(new.x - p.x[i]) * math.sin(p.heading[i]) + (new.y - p.y[i]) * math.cos(p.heading[i])
-        self.metrics.record(t + self.cfg.mpc.ts, new.x, new.y, new.theta, new.v, res_c.a,
-                            new.delta, res_c.w_delta, self.state.a, dec.mode.value, dec.precedence_type,
-                            self.plan.bay.id, dec.v_des, self.behaviour.s_ego, float(lat),
-                            self.last_clearance, res_c.solve_time_s * 1e3, res_c.fallback)
-        self.modes_time[dec.mode.value] += 1
         self.last_mode = dec.mode
-        self.state = new
-        self._tick("model", c3)
-        if self._at_proximity():
-            t1 = t + self.cfg.mpc.ts
-            if self.phase == "to_pickup":
-                events += self._arrive_pickup(t1)
-            elif self.cfg.parking.enabled:
-                events += self._begin_parking(t1, world)
-            else:
-                self._park(t1)
-                events.append({"event": "parked", "bay": self.plan.bay.id, "parked_in": self.parked_in,
-                               "time_to_park_s": round(self.time_parked - self.t0, 2)})  # type: ignore[operator]
-        return events
+        s_ego, i = self.behaviour.s_ego, dec.path_index
+        return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
+                     self._arrived)
+
+    def _replan(self, t: float, req: ReplanRequest) -> None:
+        """Global-in-the-loop (section III-C) for the FSM's request; failures within
+        ``replan_retry_time`` s and 3 m of the last one are not asked again."""
+        self.jams.append(req.jam_xy)
+        pose = Pose(self.state.x, self.state.y, self.state.theta)
+        recent = self._failed_at is not None and t - self._failed_at[0] < self.cfg.behaviour.replan_retry_time \
+            and math.hypot(req.x_jam - self._failed_at[1], req.y_jam - self._failed_at[2]) < 3.0
+        res: Plan | Unreachable
+        if recent:
+            res = Unreachable("re-planning failed here moments ago")
+        else:
+            arcs, bays = self.planner.jam_blocks(req.jam_xy, self._targets)
+            blocked, excluded = self._blocked | arcs, self._excluded | bays
+            res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
+            if not isinstance(res, Unreachable):
+                self._blocked, self._excluded = blocked, excluded
+        if isinstance(res, Unreachable):
+            # nowhere else to go: keep the current route and wait in it (the FSM leaves path
+            # re-computation by transition 8 with no connection; if the obstacle stays, the jam
+            # is detected again and re-planning is retried)
+            if not recent:
+                self._failed_at = (t, req.x_jam, req.y_jam)
+                self._emit(E.ReplanFailed(res.reason, req.jam_xy))
+            self.behaviour.set_plan(self.plan, t)
+            return
+        old = self.plan.bay.id
+        self.plan = res
+        self.behaviour.set_plan(res, t)
+        self.metrics.replans += 1
+        self._route_changed = True
+        self._emit(E.Replan(old, res.bay.id, (round(req.x_jam, 2), round(req.y_jam, 2)), round(res.connection_s, 2),
+                            bool((res.path.direction[res.path.s <= res.connection_s] < 0).any())))
+
+    def _arrived(self, t: float, world: WorldSnapshot) -> None:
+        """After a driving step (``t`` = its end): at the proximity pose, park; at the pick-up point, stop."""
+        if not self._at_proximity():
+            return
+        if self.phase is Phase.TO_PICKUP:
+            self._arrive_pickup(t)
+        elif self.cfg.parking.enabled:
+            self._begin_parking(t, world)
+        else:
+            self._park(t, "at the proximity pose: placed in the bay")
+            assert self.time_parked is not None
+            self._emit(E.Parked(self.plan.bay.id, self.parked_in, round(self.time_parked - self.t0, 2)))
 
     def _at_proximity(self) -> bool:
         end = self.plan.path.end
@@ -220,25 +315,32 @@ class AvpAgent:
         return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
                 and abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL and abs(s.v) <= PARK_SPEED_TOL)
 
-    def _park(self, t: float, in_bay: bool = False) -> None:
-        self.parked = True
-        self.done = self.pickup_at is None
-        self.phase = "parked"
+    def _park(self, t: float, reason: str, how: str = "proximity") -> None:
+        """Parked at ``t``: ``how`` is ``"proximity"`` (placed in the bay), ``"bay"`` (manoeuvre done) or
+        ``"manoeuvre_timeout"`` (stopped where the manoeuvre timed out)."""
+        self.mission.go(Phase.PARKED, t, reason)
         self.time_parked = t
-        self.status = "parked"
         b = self.plan.bay
         self._parked_bay = b
-        if in_bay:
-            self.parked_in = "bay"
-            s = self.state
+        self.parked_in = how
+        self._notice = BayNotice(b.id, how)
+        s = self.state
+        if how == "bay":
             self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
-            return
-        self.parked_in = "proximity"
-        # instant placement in the bay (as SUMO parks): rear axle so the footprint centre is the bay centre
-        rc = self.cfg.vehicle.rear_to_centre
-        self.state = VehicleState(b.x - rc * math.cos(b.heading), b.y - rc * math.sin(b.heading), b.heading)
+        elif how == "proximity":
+            # instant placement in the bay (as SUMO parks): rear axle so the footprint centre is the bay centre
+            rc = self.cfg.vehicle.rear_to_centre
+            self.state = VehicleState(b.x - rc * math.cos(b.heading), b.y - rc * math.sin(b.heading), b.heading)
 
-    # -- parking phase ----------------------------------------------------------------------
+    def _take_plan(self, plan: Plan, t: float, replan: bool = True) -> None:
+        """Drive ``plan`` from now on (a new bay or the pick-up): FSM, simulator route and a cold MPC start."""
+        self.plan = plan
+        self.behaviour.set_plan(plan, t)
+        self._route_changed = True
+        self.metrics.replans += int(replan)
+        self.controller.reset()
+
+    # -- parking: into the bay ----------------------------------------------------------------
     def parking_scene(self, bay: Bay, world: WorldSnapshot) -> ParkingScene:
         """The bay's surroundings: parked cars within ``scene_radius`` of the bay centre; the aisle
         from the bay line across both lanes (the access node lies on the near lane's centre line)."""
@@ -262,44 +364,84 @@ class AvpAgent:
                                 float(world.length[i]), float(world.width[i])))
         return ParkingScene(bay, aisle, tuple(obs))
 
-    def _begin_parking(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
-        """At the proximity pose: plan the manoeuvre into the bay; on failure try the next bay."""
-        bay = self.plan.bay
+    def _scene_with_standing(self, bay: Bay, world: WorldSnapshot) -> tuple[ParkingScene, ParkingScene,
+                                                                              tuple[Obstacle, ...]]:
+        """The bay's scene, the same scene plus every car standing within 15 m (e.g. one queued
+        behind the ego on the aisle), and those standing cars."""
         base = self.parking_scene(bay, world)
-        # cars standing on the aisle right now (e.g. one queued behind us) are obstacles of this plan
         extra = tuple(o for o in self._standing_near(world, exclude=base.obstacles)
                       if abs(world.speed[int(np.argmin(np.hypot(world.x - o.x, world.y - o.y)))])
                       <= self.cfg.parking.v_stopped)
-        scene = ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance)
+        return base, ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance), extra
+
+    def _begin_parking(self, t: float, world: WorldSnapshot) -> None:
+        """At the proximity pose: plan the manoeuvre into the bay; on failure try the next bay."""
+        bay = self.plan.bay
+        _, scene, _ = self._scene_with_standing(bay, world)
         start = Pose(self.state.x, self.state.y, self.state.theta)
         m = plan_parking(start, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
         if isinstance(m, ParkingFailure):
-            return self._parking_failed(t, bay, m.reason, start)
+            self._parking_failed(t, bay, m.reason, start)
+            return
+        self._start_manoeuvre(m, t)
+        self.mission.go(Phase.PARKING, t, "at the proximity pose: manoeuvre into the bay planned")
+        self._emit(E.ParkingManoeuvre(bay.id, m.direction, m.method, m.cusps, round(m.curve.length, 2), m.curve.word,
+                                      round(m.plan_time_s * 1e3, 2), len(scene.obstacles)))
+
+    def _start_manoeuvre(self, m: ParkingManoeuvre, t: float) -> None:
         self.manoeuvre = m
         self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
-        self.phase = "parking"
-        self.status = "parking"
         self._man_steps = 0
         self._man_t0 = t
         self.controller.reset()
-        return [{"event": "parking_manoeuvre", "bay": bay.id, "direction": m.direction, "method": m.method,
-                 "cusps": m.cusps, "length_m": round(m.curve.length, 2), "word": m.curve.word,
-                 "plan_ms": round(m.plan_time_s * 1e3, 2), "neighbours": len(scene.obstacles)}]
 
-    def _parking_failed(self, t: float, bay: Bay, reason: str, pose: Pose) -> list[dict[str, object]]:
+    def _ask(self, start: int | Pose, targets: tuple[Bay, ...] | None = None,
+             excluded: frozenset[str] | None = None) -> Plan | Unreachable:
+        """The Global Planner's answer from ``start`` to ``targets`` (default: the current ones)."""
+        return self.planner.plan(PlanRequest(start, self._targets if targets is None else targets, self._blocked,
+                                             self._excluded if excluded is None else excluded))
+
+    def _parking_failed(self, t: float, bay: Bay, reason: str, pose: Pose) -> None:
         self.parking_failures.append({"t": round(t, 2), "bay": bay.id, "reason": reason})
-        ev: dict[str, object] = {"event": "parking_failed", "bay": bay.id, "reason": reason}
-        self.planner.excluded_bays.add(bay.id)
-        res = self.planner.connect(pose)
+        self._excluded |= {bay.id}
+        res = self._ask(pose)
         if isinstance(res, Unreachable):
             # no other bay: never placed into a bay it could not get into (another car may stand
             # there); it drives back to the pick-up point and is handed back (reported)
-            ev["next_bay"] = None
-            return [ev, *self._return_to_pickup(t, pose)]
+            self._emit(E.ParkingFailed(bay.id, reason, None))
+            self._return_to_pickup(t, pose)
+            return
         self._take_plan(res, t)
-        ev["next_bay"] = res.bay.id
-        return [ev]
+        self._emit(E.ParkingFailed(bay.id, reason, res.bay.id))
 
+    def _pickup_target(self, pk: int) -> Bay:
+        w = self.msg.waypoints[pk]
+        return Bay(PICKUP_ID, w.x, w.y, w.heading, self.msg.bay_width, self.msg.bay_length, pk)
+
+    def _return_to_pickup(self, t: float, pose: Pose) -> None:
+        """No bay is left: route from ``pose`` to the pick-up point (else stop where it is)."""
+        pk = self._pickup_node = self.pickup_node
+        res: Plan | Unreachable = Unreachable("no pick-up node")
+        self._excluded = frozenset()
+        if pk >= 0:
+            target = (self._pickup_target(pk),)
+            res = self._ask(pose, target)
+            if not isinstance(res, Unreachable):
+                self._targets = target
+        self.tracker = None
+        if isinstance(res, Unreachable):
+            # terminal: it stands where it is (step() does nothing more)
+            self.mission.go(Phase.NO_BAY, t, res.reason)
+            s = self.state
+            self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
+            self._emit(E.NoBay(f"no assigned bay left and no way to the pick-up: {res.reason}"))
+            return
+        self.mission.go(Phase.TO_PICKUP, t, "no assigned bay left")
+        self.pickup_requested_t = t
+        self._take_plan(res, t, replan=False)
+        self._emit(E.ReturnToPickup("no assigned bay left", pk))
+
+    # -- manoeuvres: into the bay (parking) and out of it (unparking) ---------------------------
     def _standing_near(self, world: WorldSnapshot, exclude: tuple[Obstacle, ...] = ()) -> tuple[Obstacle, ...]:
         """Every other vehicle within 15 m as an obstacle (minus those at the positions of ``exclude``)."""
         s = self.state
@@ -310,7 +452,8 @@ class AvpAgent:
                      if (round(float(world.x[i]), 2), round(float(world.y[i]), 2)) not in ex)
 
     def _moving_too_close(self, world: WorldSnapshot, clearance: float | None = None) -> bool:
-        """A moving vehicle within ``hold_clearance`` (or ``clearance``) m of the ego: the manoeuvre waits."""
+        """A moving vehicle within ``hold_clearance`` (or ``clearance``) m of the ego, now or in
+        ``hold_horizon`` s at its present speed: the manoeuvre waits."""
         pc = self.cfg.parking
         lim = pc.hold_clearance if clearance is None else clearance
         s = self.state
@@ -322,8 +465,6 @@ class AvpAgent:
         d = clearances(ego, world.x[mv], world.y[mv], world.heading[mv], world.length[mv], world.width[mv])
         if d.min() < lim:
             return True
-        # where they will be in hold_horizon s at their present speed (a car driving up behind a
-        # reversing AVP was within the 1 m only when it was too late)
         h = pc.hold_horizon
         px = world.x[mv] + world.speed[mv] * h * np.cos(world.heading[mv])
         py = world.y[mv] + world.speed[mv] * h * np.sin(world.heading[mv])
@@ -337,7 +478,7 @@ class AvpAgent:
         assert tr is not None
         pc = self.cfg.parking
         seg = tr.segment
-        i0 = tr._hint or 0
+        i0 = tr.index
         i1 = min(len(seg), i0 + 1 + int(pc.block_lookahead / pc.spacing))
         obs = self._standing_near(world)
         if not obs:
@@ -346,15 +487,10 @@ class AvpAgent:
         return bool(footprints_hit(seg.x[i0:i1:step], seg.y[i0:i1:step], seg.heading[i0:i1:step], obs,
                                    self.cfg.vehicle, pc.block_margin).any())
 
-    def _replan_manoeuvre(self, t: float, world: WorldSnapshot) -> dict[str, object] | None:
+    def _replan_manoeuvre(self, t: float, world: WorldSnapshot) -> E.Event | None:
         """Held too long by a blocker: plan the manoeuvre again from here around everything standing."""
         bay = self.plan.bay
-        base = self.parking_scene(bay, world)
-        # this time around everything that stands, in the aisle too (the blocker)
-        extra = self._standing_near(world, exclude=base.obstacles)
-        extra = tuple(o for o in extra if abs(world.speed[int(np.argmin(np.hypot(world.x - o.x, world.y - o.y)))])
-                      <= self.cfg.parking.v_stopped)
-        scene = ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance)
+        base, scene, extra = self._scene_with_standing(bay, world)
         here = Pose(self.state.x, self.state.y, self.state.theta)
         # with the run-time margin: the blocker stands close, and the neighbours' exact boxes are known
         pc = replace(self.cfg.parking, margin=min(self.cfg.parking.margin, self.cfg.parking.block_margin),
@@ -369,167 +505,126 @@ class AvpAgent:
                 m = m2
         if isinstance(m, ParkingFailure):
             self._held_events += 1
-            return {"event": "parking_held", "bay": bay.id, "reason": m.reason} if self._held_events == 1 else None
+            return E.ParkingHeld(bay.id, m.reason) if self._held_events == 1 else None
         self.manoeuvre = m
         self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
         self.controller.reset()
         self._held_events = 0
-        return {"event": "parking_replanned", "bay": bay.id, "direction": m.direction, "cusps": m.cusps,
-                "length_m": round(m.curve.length, 2), "plan_ms": round(m.plan_time_s * 1e3, 2)}
+        return E.ParkingReplanned(bay.id, m.direction, m.cusps, round(m.curve.length, 2),
+                                  round(m.plan_time_s * 1e3, 2))
 
-    def _step_manoeuvre(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
-        """One MPC step of the parking (into the bay) or unparking (out of it) manoeuvre."""
+    def _manoeuvre_step(self, t: float, world: WorldSnapshot) -> _Move | None:
+        """One step of the parking (into the bay) or unparking (out of it) manoeuvre: the tracker's
+        reference, held at standstill while something is in the way (re-planned, finally the bay
+        abandoned, when that lasts)."""
         tr = self.tracker
         assert tr is not None
-        pc = self.cfg.parking
         c0 = _time.perf_counter()
         ref = tr.reference(self.state)
-        events: list[dict[str, object]] = []
         if tr.done:
-            return self._end_manoeuvre(t)
+            self._end_manoeuvre(t)
+            return None
         if tr.switched:
             self.controller.reset()
-        blocked = self._moving_too_close(world) or self._path_blocked(world)
-        if blocked:
+        if self._moving_too_close(world) or self._path_blocked(world):
             ref = MpcReference(path=ref.path, weights=ref.weights, v_des=0.0, lane_width=ref.lane_width,
                                target=None, path_index=ref.path_index)
             self._held += self.cfg.mpc.ts
-            # a re-plan may need the full search (up to ~1 s): failed ones back off exponentially and
-            # stop after max_replans, so a car blocked for good costs a bounded amount of planning
-            wait = pc.replan_after * (2.0 ** min(self._held_events, 10))
-            if (self.phase == "parking" and self._held >= wait and abs(self.state.v) <= pc.v_stopped
-                    and self._held_events < pc.max_replans):
-                self._held = 0.0
-                ev = self._replan_manoeuvre(t, world)
-                if ev is not None:
-                    return [ev]
-            if (self.phase == "parking" and self._held_events >= pc.max_replans and self._held >= pc.abandon_after
-                    and abs(self.state.v) <= pc.v_stopped):
-                # blocked for good (e.g. a queue behind it leaves no room): the next assigned bay
-                ev2 = self._abandon_bay(t)
-                if ev2:
-                    return ev2
+            if self._blocked_for_long(t, world):
+                return None
         else:
             self._held = 0.0
-        c1 = self._tick("plan", c0)
-        res_c = self.controller.step(self.state, ref)
-        c2 = self._tick("mpc", c1)
-        new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
-        new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
-        p = ref.path
-        i = p.project(new.x, new.y, ref.path_index)
-        lat = -(new.x - p.x[i]) * math.sin(p.heading[i]) + (new.y - p.y[i]) * math.cos(p.heading[i])
-        self.metrics.record(t + self.cfg.mpc.ts, new.x, new.y, new.theta, new.v, res_c.a, new.delta,
-                            res_c.w_delta, self.state.a, self.phase, None, self.plan.bay.id, ref.v_des,
-                            float(p.s[i]), float(lat), self.metrics.min_clearance, res_c.solve_time_s * 1e3,
-                            res_c.fallback)
-        self.modes_time[self.phase] += 1
-        self.state = new
-        self._tick("model", c2)
+        self._tick("plan", c0)
+        p, hint, label = ref.path, ref.path_index, self.phase.value
+
+        def where(new: VehicleState) -> tuple[float, int]:
+            i = p.project(new.x, new.y, hint)
+            return float(p.s[i]), i
+
+        return _Move(ref, label, None, False, where, self._after_manoeuvre_step)
+
+    def _blocked_for_long(self, t: float, world: WorldSnapshot) -> bool:
+        """Held (parking only): re-plan the manoeuvre after ``replan_after`` s (backing off), give the
+        bay up after ``max_replans`` and ``abandon_after`` s; True when the step ends here."""
+        pc = self.cfg.parking
+        if self.phase is not Phase.PARKING or abs(self.state.v) > pc.v_stopped:
+            return False
+        # a re-plan may need the full search (up to ~1 s): failed ones back off exponentially and
+        # stop after max_replans, so a car blocked for good costs a bounded amount of planning
+        wait = pc.replan_after * (2.0 ** min(self._held_events, 10))
+        if self._held >= wait and self._held_events < pc.max_replans:
+            self._held = 0.0
+            ev = self._replan_manoeuvre(t, world)
+            if ev is not None:
+                self._emit(ev)
+                return True
+        if self._held_events >= pc.max_replans and self._held >= pc.abandon_after:
+            return self._abandon_bay(t)  # blocked for good (e.g. a queue behind it leaves no room)
+        return False
+
+    def _after_manoeuvre_step(self, t: float, world: WorldSnapshot) -> None:
         self._man_steps += 1
-        if self._man_steps * self.cfg.mpc.ts > pc.max_manoeuvre_time:
-            events += self._manoeuvre_timeout(t + self.cfg.mpc.ts)
-        return events
+        if self._man_steps * self.cfg.mpc.ts > self.cfg.parking.max_manoeuvre_time:
+            self._manoeuvre_timeout(t)
 
-    def _return_to_pickup(self, t: float, pose: Pose) -> list[dict[str, object]]:
-        """No bay is left: route from ``pose`` to the pick-up point (else stop where it is)."""
-        pk = self._pickup_node = self.pickup_node
-        w = self.msg.waypoints
-        res: Plan | Unreachable = Unreachable("no pick-up node")
-        if pk >= 0:
-            target = Bay("pickup", w[pk].x, w[pk].y, w[pk].heading, self.msg.bay_width, self.msg.bay_length, pk)
-            self.planner.msg = replace(self.msg, bays=(target,))
-            self.planner.excluded_bays.clear()
-            res = self.planner.connect(pose)
-        if isinstance(res, Unreachable):
-            self.planner.msg = self.msg
-            self.status = "no_bay"
-            self.done = True  # terminal: it stands where it is (step() does nothing more)
-            self.tracker = None
-            self.phase = "no_bay"
-            s = self.state
-            self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
-            return [{"event": "no_bay", "reason": f"no assigned bay left and no way to the pick-up: {res.reason}"}]
-        self.tracker = None
-        self.phase = "to_pickup"
-        self.status = "returning_no_bay"
-        self.pickup_requested_t = t
-        self._take_plan(res, t, replan=False)
-        return [{"event": "return_to_pickup", "reason": "no assigned bay left", "pickup_node": pk}]
-
-    def _abandon_bay(self, t: float) -> list[dict[str, object]]:
-        """Give the current bay up mid-manoeuvre and connect to the next assigned one (none: keep waiting)."""
+    def _abandon_bay(self, t: float) -> bool:
+        """Give the current bay up mid-manoeuvre and connect to the next assigned one (none: keep
+        waiting; False)."""
         bay = self.plan.bay
         reason = f"manoeuvre blocked for {self._held:.0f} s"
-        self.planner.excluded_bays.add(bay.id)
-        res = self.planner.connect(Pose(self.state.x, self.state.y, self.state.theta))
+        res = self._ask(Pose(self.state.x, self.state.y, self.state.theta), excluded=self._excluded | {bay.id})
         if isinstance(res, Unreachable):
-            self.planner.excluded_bays.discard(bay.id)
             self._held = 0.0  # ask again after another abandon_after
-            return []
+            return False
+        self._excluded |= {bay.id}
         self.parking_failures.append({"t": round(t, 2), "bay": bay.id, "reason": reason})
         self.tracker = None
-        self.phase = "driving"
-        self.status = "driving"
+        self.mission.go(Phase.DRIVING, t, reason)
         self._held = 0.0
         self._held_events = 0
         self._take_plan(res, t)
-        return [{"event": "parking_failed", "bay": bay.id, "reason": reason, "next_bay": res.bay.id}]
+        self._emit(E.ParkingFailed(bay.id, reason, res.bay.id))
+        return True
 
-    def _take_plan(self, plan: Plan, t: float, replan: bool = True) -> None:
-        """Drive ``plan`` from now on (a new bay or the pick-up): FSM, SUMO route and a cold MPC start."""
-        self.plan = plan
-        self.behaviour.set_plan(plan, t)
-        self.route_dirty = True
-        self.metrics.replans += int(replan)
-        self.controller.reset()
-
-    def _manoeuvre_timeout(self, t: float) -> list[dict[str, object]]:
+    def _manoeuvre_timeout(self, t: float) -> None:
         reason = f"manoeuvre not completed within {self.cfg.parking.max_manoeuvre_time:g} s"
         self.tracker = None
-        if self.phase == "parking":
+        if self.phase is Phase.PARKING:
             # stop where it is: report, and count it as parked at the proximity (not in the bay)
-            self.phase = "driving"
             self.parking_failures.append({"t": round(t, 2), "bay": self.plan.bay.id, "reason": reason})
-            self.parked = True
-            self.done = self.pickup_at is None
-            self.parked_in = "manoeuvre_timeout"
-            self.time_parked = t
-            self.status = "parked"
-            self.phase = "parked"
-            self._parked_bay = self.plan.bay
-            return [{"event": "parking_failed", "bay": self.plan.bay.id, "reason": reason, "next_bay": None}]
-        self.phase = "parked"
-        self.status = "summon_failed"
-        self.done = True
-        return [{"event": "summon_failed", "bay": self.plan.bay.id, "reason": reason}]
+            self._park(t, reason, how="manoeuvre_timeout")
+            self._emit(E.ParkingFailed(self.plan.bay.id, reason, None))
+            return
+        self.mission.go(Phase.FAILED, t, reason)
+        self._emit(E.SummonFailed(self.plan.bay.id, reason))
 
-    def _end_manoeuvre(self, t: float) -> list[dict[str, object]]:
+    def _end_manoeuvre(self, t: float) -> None:
         self.tracker = None
         s = self.state
         self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
-        if self.phase == "parking":
+        if self.phase is Phase.PARKING:
             b = self.plan.bay
             self.park_error = bay_pose_error(s.x, s.y, s.theta, b, self.cfg.vehicle)
-            self._park(t, in_bay=True)
+            self._park(t, "manoeuvre done", how="bay")
             lat, lon, dh = self.park_error
-            return [{"event": "parked", "bay": b.id, "parked_in": self.parked_in,
-                     "time_to_park_s": round(t - self.t0, 2), "manoeuvre_s": round(t - self._man_t0, 2),
-                     "lateral_m": round(lat, 3), "longitudinal_m": round(lon, 3),
-                     "heading_deg": round(math.degrees(dh), 2)}]
+            self._emit(E.Parked(b.id, self.parked_in, round(t - self.t0, 2), round(t - self._man_t0, 2),
+                                round(lat, 3), round(lon, 3), round(math.degrees(dh), 2)))
+            return
         # out of the bay, on the aisle: drive to the pick-up point
-        self.phase = "to_pickup"
-        self.status = "to_pickup"
+        self.mission.go(Phase.TO_PICKUP, t, "out of the bay")
         self.behaviour.set_plan(self.plan, t)
         self.controller.reset()
-        return [{"event": "left_bay", "bay": self.left_bay}]
+        self._emit(E.LeftBay(self.left_bay))
 
     # -- summon -------------------------------------------------------------------------
     def request_pickup(self, t: float) -> None:
         """Summon the vehicle at time ``t`` (s): it leaves its bay once parked (or right away)."""
         self.pickup_at = t if self.pickup_at is None else min(self.pickup_at, t)
-        if self.parked and self.phase == "parked":
-            self.done = False
+
+    def mark_lost(self, t: float, reason: str = "the vehicle left the SUMO simulation") -> None:
+        """The simulator no longer has the vehicle (nothing left to control); no-op once done."""
+        if not self.done:
+            self.mission.go(Phase.LOST, t, reason)
 
     @property
     def pickup_node(self) -> int:
@@ -544,7 +639,7 @@ class AvpAgent:
         from scipy.sparse.csgraph import dijkstra
 
         b = self._parked_bay or self.plan.bay
-        dist = dijkstra(self.planner.graph.csr(self.planner.blocked), directed=True, indices=b.access_node)
+        dist = dijkstra(self.planner.graph.csr(self._blocked), directed=True, indices=b.access_node)
         d = self.msg.drop_off
         best, best_d = -1, math.inf
         for w in self.msg.waypoints:
@@ -555,109 +650,105 @@ class AvpAgent:
                 best, best_d = w.id, e
         return best
 
-    def _summon_wait(self, t: float, ev0: dict[str, object], reason: str) -> list[dict[str, object]]:
+    def _wait_parked(self, t: float, world: WorldSnapshot) -> None:
+        """Parked: leave the bay once the pick-up time has come (and any retry delay has passed)."""
+        if self.pickup_at is not None and t + 1e-9 >= max(self.pickup_at, self._summon_retry_t):
+            self._start_summon(t, world)
+
+    def _summon_failed(self, t: float, ev0: E.Summon, reason: str) -> None:
+        self.mission.go(Phase.FAILED, t, reason)
+        self._emit(ev0, E.SummonFailed(ev0.bay, reason))
+
+    def _summon_wait(self, t: float, ev0: E.Summon, reason: str) -> None:
         """The way out is blocked now: try again in ``summon_retry`` s (give up after ``summon_patience``)."""
         pc = self.cfg.parking
         if t - (self.pickup_at or t) >= pc.summon_patience:
-            self.status = "summon_failed"
-            self.done = True
-            return [ev0, {"event": "summon_failed", "bay": ev0.get("bay"), "reason": reason}]
+            self._summon_failed(t, ev0, reason)
+            return
         self._summon_retry_t = t + pc.summon_retry
         self._summon_waits += 1
         if self._summon_waits == 1:
-            return [{**ev0, "event": "summon_wait", "reason": reason}]
-        return []
+            self._emit(E.SummonWait(ev0.bay, ev0.pickup_node, reason))
 
-    def _start_summon(self, t: float, world: WorldSnapshot) -> list[dict[str, object]]:
+    def _way_out(self, t: float, bay: Bay, world: WorldSnapshot) -> ParkingManoeuvre | str:
+        """The manoeuvre out of the bay to its proximity pose, or why it cannot start now."""
+        here = Pose(self.state.x, self.state.y, self.state.theta)
+        scene = self.parking_scene(bay, world)
+        m = plan_unpark(here, self.msg.waypoints[bay.access_node].pose, scene, self.cfg.vehicle, self.cfg.parking)
+        if isinstance(m, ParkingFailure):
+            return m.reason
+        # start only when nothing moves close by and nothing stands on the way out
+        obs = self._standing_near(world, exclude=scene.obstacles)
+        if self._moving_too_close(world, self.cfg.parking.summon_clearance) or footprints_hit(
+                m.path.x[::3], m.path.y[::3], m.path.heading[::3], obs, self.cfg.vehicle,
+                self.cfg.parking.block_margin).any():
+            return "the way out is blocked by a vehicle on the aisle"
+        return m
+
+    def _start_summon(self, t: float, world: WorldSnapshot) -> None:
         """Leave the bay: plan the way out (to the proximity pose) and the route to the pick-up.
 
-        The Global Planner's bay list becomes the pick-up point (a pseudo bay whose access node is
-        the pick-up node), so that its re-planning after a jam leads there too.
+        The targets of the Global Planner become the pick-up point (a pseudo bay whose access node
+        is the pick-up node), so that its re-planning after a jam leads there too.
         """
         if self.pickup_requested_t is None:
             self.pickup_requested_t = t
         bay = self._parked_bay or self.plan.bay
         pk = self._pickup_node = self.pickup_node
-        ev0: dict[str, object] = {"event": "summon", "bay": bay.id, "pickup_node": pk}
-        w = self.msg.waypoints
+        ev0 = E.Summon(bay.id, pk)
         if pk < 0:
-            self.status = "summon_failed"
-            self.done = True
-            return [ev0, {"event": "summon_failed", "bay": bay.id, "reason": "no pick-up node reachable from the bay"}]
-        pkw = w[pk]
-        target = Bay("pickup", pkw.x, pkw.y, pkw.heading, self.msg.bay_width, self.msg.bay_length, pk)
-        here = Pose(self.state.x, self.state.y, self.state.theta)
-        m: ParkingManoeuvre | ParkingFailure | None = None
+            self._summon_failed(t, ev0, "no pick-up node reachable from the bay")
+            return
+        target = (self._pickup_target(pk),)
+        m: ParkingManoeuvre | None = None
         if self.parked_in == "bay":
-            scene = self.parking_scene(bay, world)
-            m = plan_unpark(here, w[bay.access_node].pose, scene, self.cfg.vehicle, self.cfg.parking)
-            if isinstance(m, ParkingFailure):
-                return self._summon_wait(t, ev0, m.reason)
-            # start only when nothing moves close by and nothing stands on the way out
-            obs = self._standing_near(world, exclude=scene.obstacles)
-            if self._moving_too_close(world, self.cfg.parking.summon_clearance) or footprints_hit(
-                    m.path.x[::3], m.path.y[::3], m.path.heading[::3], obs, self.cfg.vehicle,
-                    self.cfg.parking.block_margin).any():
-                return self._summon_wait(t, ev0, "the way out is blocked by a vehicle on the aisle")
-            start_node: int | None = bay.access_node
-        else:
-            start_node = None
-        self.planner.msg = replace(self.msg, bays=(target,))
-        self.planner.excluded_bays.clear()
-        if start_node is not None:
-            route = self.planner.plan(start_node=start_node)
+            out = self._way_out(t, bay, world)
+            if isinstance(out, str):
+                self._summon_wait(t, ev0, out)
+                return
+            m = out
         elif self.parked_in == "proximity":
             # placed in the bay instantly (no manoeuvre): leave it the same way, to the proximity pose
-            a = w[bay.access_node]
+            a = self.msg.waypoints[bay.access_node]
             self.state = VehicleState(a.x, a.y, a.heading)
-            route = self.planner.plan(start_node=bay.access_node)
-        else:
+        self._excluded = frozenset()
+        if self.parked_in not in ("bay", "proximity"):
             # an abandoned manoeuvre left the car between bay and aisle: no collision-checked way
             # from an arbitrary pose back onto the route exists yet (reported, not guessed)
-            self.planner.msg = self.msg
-            self.status = "summon_failed"
-            self.done = True
-            return [ev0, {"event": "summon_failed", "bay": bay.id,
-                          "reason": "the vehicle stands where an abandoned parking manoeuvre left it"}]
+            self._summon_failed(t, ev0, "the vehicle stands where an abandoned parking manoeuvre left it")
+            return
+        route = self._ask(bay.access_node, target)
         if isinstance(route, Unreachable):
-            self.planner.msg = self.msg
-            return self._summon_wait(t, ev0, route.reason)
-        if isinstance(m, ParkingManoeuvre):
-            self.manoeuvre = m
-            self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
-            self.phase = "unparking"
-            ev0.update({"direction": m.direction, "cusps": m.cusps, "length_m": round(m.curve.length, 2),
-                        "plan_ms": round(m.plan_time_s * 1e3, 2)})
+            self._summon_wait(t, ev0, route.reason)
+            return
+        self._targets = target
+        if m is not None:
+            self._start_manoeuvre(m, t)
+            self.mission.go(Phase.UNPARKING, t, "summoned: way out planned")
+            ev0 = replace(ev0, direction=m.direction, cusps=m.cusps, length_m=round(m.curve.length, 2),
+                          plan_ms=round(m.plan_time_s * 1e3, 2))
         else:
-            self.phase = "to_pickup"
-        self.status = "unparking" if self.phase == "unparking" else "to_pickup"
-        self.parked = False
-        self.done = False
-        self.left_bay = bay.id
+            self.controller.reset()
+            self.mission.go(Phase.TO_PICKUP, t, "summoned: placed on the aisle")
+        self.left_bay = self._bay_left = bay.id
         self.plan = route
         self.behaviour.set_plan(route, t)
-        self.route_dirty = True
-        self._man_steps = 0
-        self._man_t0 = t
+        self._route_changed = True
         self._held = 0.0
-        self.controller.reset()
-        return [ev0]
+        self._emit(ev0)
 
-    def _arrive_pickup(self, t: float) -> list[dict[str, object]]:
-        self.picked_up = True
+    def _arrive_pickup(self, t: float) -> None:
         self.time_picked_up = t
-        self.phase = "picked_up"
-        self.status = "picked_up"
-        self.done = True
-        self.parked = False
+        self.mission.go(Phase.PICKED_UP, t, "at the pick-up point")
         s = self.state
         self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
         req = self.pickup_requested_t if self.pickup_requested_t is not None else t
-        return [{"event": "picked_up", "node": self._pickup_node, "time_to_pickup_s": round(t - req, 2)}]
+        self._emit(E.PickedUp(self._pickup_node, round(t - req, 2)))
 
     # -- results ----------------------------------------------------------------------------
-    def summary(self) -> dict[str, object]:
-        m = self.metrics.summary()
+    def summary(self, safety: SafetyRecord | None = None) -> dict[str, object]:
+        """The vehicle's entry of ``summary.json``; collisions and clearance from ``safety`` (the runner's)."""
+        m = self.metrics.summary(safety)
         tr = [{"t": round(r.t, 2), "from": r.src.value, "to": r.dst.value, "number": r.number, "reason": r.reason}
               for r in self.behaviour.transitions]
         visited = sorted({"nominal", *(r["to"] for r in tr)})  # type: ignore[misc]

@@ -29,6 +29,65 @@ _SAT_MARGIN = 0.01
 _NEXT = np.array([1, 2, 3, 0])
 
 
+@dataclass(frozen=True, slots=True)
+class StepRecord:
+    """One telemetry row: the state after a step and the control applied during it.
+
+    ``t`` (s, end of the step); ``x``, ``y`` (m, rear axle), ``heading`` (rad), ``v`` (m/s),
+    ``a`` (m/s²), ``steer`` (rad), ``steer_rate`` (rad/s); ``a_prev``: the acceleration before the
+    step (for the jerk); ``mode``: the FSM mode, or the mission phase during a manoeuvre;
+    ``precedence``: 1, 2 or None; ``target_bay``; ``v_des`` (m/s); ``s``, ``lateral_error`` (m)
+    along the reference path; ``clearance`` (m) to the nearest other vehicle; ``mpc_ms``: the
+    solve's wall-clock time; ``fallback``: the MPC failed and braked.
+    """
+
+    t: float
+    x: float
+    y: float
+    heading: float
+    v: float
+    a: float
+    steer: float
+    steer_rate: float
+    a_prev: float
+    mode: str
+    precedence: int | None
+    target_bay: str
+    v_des: float
+    s: float
+    lateral_error: float
+    clearance: float
+    mpc_ms: float
+    fallback: bool
+
+
+@dataclass
+class SafetyRecord:
+    """What the runner's footprint check found for one vehicle: collisions and clearances (m).
+
+    Kept by the runner (the orchestrator checks every vehicle, parked ones too, each tick);
+    the agent only receives the clearances for its telemetry.
+    """
+
+    collisions: int = 0
+    last_clearance: float = math.inf
+    min_clearance: float = math.inf
+    _contacts: set[str] = field(default_factory=set)
+
+    def contact(self, other_ids: list[str]) -> bool:
+        """Count a collision once per contact episode with each other vehicle; True if a new one began."""
+        now = set(other_ids)
+        new = len(now - self._contacts)
+        self.collisions += new
+        self._contacts = now
+        return new > 0
+
+    def clearance(self, d: float) -> None:
+        """The distance (m) to the nearest other footprint now."""
+        self.last_clearance = d
+        self.min_clearance = min(self.min_clearance, d)
+
+
 @dataclass
 class AgentMetrics:
     """Accumulates what one AVP did, step by step."""
@@ -37,21 +96,18 @@ class AgentMetrics:
     ts: float
     rows: list[tuple[object, ...]] = field(default_factory=list)
     distance: float = 0.0
-    collisions: int = 0
     constraint_violations: int = 0
     violation_notes: list[str] = field(default_factory=list)
     fallbacks: int = 0
     replans: int = 0
-    min_clearance: float = math.inf
     mpc_ms: list[float] = field(default_factory=list)
-    _contacts: set[str] = field(default_factory=set)
     _last: tuple[float, float] | None = None
 
-    def record(self, t: float, x: float, y: float, heading: float, v: float, a: float, steer: float,
-               steer_rate: float, a_prev: float, mode: str, precedence: int | None, target_bay: str, v_des: float,
-               s: float, lateral_error: float, clearance: float, mpc_ms: float, fallback: bool) -> None:
-        """Record one step: the state after the step and the control applied during it."""
+    def record(self, r: StepRecord) -> None:
+        """Record one step (:class:`StepRecord`); checks constraint (3) on the applied controls."""
         veh = self.vehicle
+        t, x, y, v, a, steer, steer_rate = r.t, r.x, r.y, r.v, r.a, r.steer, r.steer_rate
+        a_prev, fallback, mpc_ms = r.a_prev, r.fallback, r.mpc_ms
         jerk = (a - a_prev) / self.ts
         if self._last is not None:
             self.distance += math.hypot(x - self._last[0], y - self._last[1])
@@ -71,23 +127,19 @@ class AgentMetrics:
         if fallback:
             self.fallbacks += 1
         self.mpc_ms.append(mpc_ms)
-        self.rows.append((round(t, 3), x, y, heading, v, a, steer, steer_rate, jerk, mode,
-                          "" if precedence is None else precedence, target_bay, v_des, s, lateral_error,
-                          clearance, mpc_ms, int(fallback)))
-
-    def contact(self, other_ids: list[str]) -> None:
-        """Count a collision once per contact episode with each other vehicle."""
-        now = set(other_ids)
-        self.collisions += len(now - self._contacts)
-        self._contacts = now
+        self.rows.append((round(t, 3), x, y, r.heading, v, a, steer, steer_rate, jerk, r.mode,
+                          "" if r.precedence is None else r.precedence, r.target_bay, r.v_des, r.s,
+                          r.lateral_error, r.clearance, mpc_ms, int(fallback)))
 
     def column(self, name: str) -> np.ndarray:
         i = TELEMETRY_COLUMNS.index(name)
         return np.array([r[i] for r in self.rows])
 
-    def summary(self) -> dict[str, object]:
+    def summary(self, safety: SafetyRecord | None = None) -> dict[str, object]:
+        """The per-vehicle figures of ``summary.json`` (collisions and clearance from ``safety``)."""
+        safety = safety or SafetyRecord()
         if not self.rows:
-            return {"distance_m": 0.0, "collisions": self.collisions, "constraint_violations": 0,
+            return {"distance_m": 0.0, "collisions": safety.collisions, "constraint_violations": 0,
                     "fallbacks": 0, "min_clearance_m": None, "max_speed_kmh": 0.0, "min_speed_kmh": 0.0,
                     "max_abs_accel": 0.0, "max_abs_jerk": 0.0, "max_abs_steer_deg": 0.0,
                     "max_abs_steer_rate_deg_s": 0.0, "mpc_ms_median": None, "mpc_ms_p99": None}
@@ -95,8 +147,8 @@ class AgentMetrics:
         ms = np.array(self.mpc_ms)
         return {
             "distance_m": round(self.distance, 3),
-            "collisions": self.collisions,
-            "min_clearance_m": None if not math.isfinite(self.min_clearance) else round(self.min_clearance, 3),
+            "collisions": safety.collisions,
+            "min_clearance_m": None if not math.isfinite(safety.min_clearance) else round(safety.min_clearance, 3),
             "max_speed_kmh": round(float(v.max()) * 3.6, 3),
             "min_speed_kmh": round(float(v.min()) * 3.6, 3),
             "max_abs_accel": round(float(np.abs(self.column("a").astype(float)).max()), 4),

@@ -3,7 +3,9 @@
 Paper section III. Input: the V2I message only. The planner is built once per
 vehicle (graph, arc geometry) and then queried:
 
-* :meth:`GlobalPlanner.plan` — Dijkstra (scipy.sparse.csgraph) from a start
+* :meth:`GlobalPlanner.plan` answers a :class:`~avp_sumo.planning.plan.PlanRequest` (start,
+  targets, blocked arcs, excluded bays) and is never changed by it; from a node:
+  Dijkstra (scipy.sparse.csgraph) from a start
   node to every assigned bay's access node; the chosen bay minimises the
   route cost of eq. (1) (with k2 = 0 this is the route length, the paper's
   choice in section VI). The path joins the arcs' geometry.
@@ -13,7 +15,11 @@ vehicle (graph, arc geometry) and then queried:
   current pose onto the new route: forward (Dubins) where feasible, else a
   Reeds–Shepp curve that may reverse (the backward-turn connection of
   Fig. 6). Returns :class:`~avp_sumo.planning.plan.Unreachable` when no bay
-  can be reached.
+  can be reached. The request form: :meth:`GlobalPlanner.jam_blocks` (what a jam
+  blocks) and ``plan(PlanRequest(pose, blocked=..., excluded=..., avoid=jam))``.
+
+``replan``, ``connect``, ``block_near`` and ``plan(start_node)`` are the older forms that keep
+blocked arcs and excluded bays in the planner (``avp-sumo plan --block``, tests).
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from avp_sumo.planning.curves import CurvePath
 from avp_sumo.planning.dubins import dubins_shortest
 from avp_sumo.planning.graph import WaypointGraph
 from avp_sumo.planning.path import Path
-from avp_sumo.planning.plan import JunctionCrossing, Plan, Unreachable
+from avp_sumo.planning.plan import Arc, JunctionCrossing, Plan, PlanRequest, Unreachable
 from avp_sumo.planning.reeds_shepp import reeds_shepp_all
 
 REVERSE_FACTOR = 2.0  # a metre driven backwards costs this many forward metres
@@ -59,14 +65,22 @@ class GlobalPlanner:
         self._road_tree: cKDTree | None = None
 
     # -- nominal planning -------------------------------------------------------------
-    def plan(self, start_node: int | None = None, bays: tuple[Bay, ...] | None = None) -> Plan | Unreachable:
-        """Best route from ``start_node`` (default: the drop-off) to one of ``bays``."""
-        start = self.msg.drop_off_node if start_node is None else start_node
-        candidates = tuple(b for b in (bays if bays is not None else self.msg.bays)
-                           if b.id not in self.excluded_bays)
+    def plan(self, request: PlanRequest | int | None = None, bays: tuple[Bay, ...] | None = None
+             ) -> Plan | Unreachable:
+        """Answer ``request``: the best route (from a node) or connection + route (from a pose).
+
+        The older form ``plan(start_node, bays)`` plans from ``start_node`` (default: the drop-off)
+        to one of ``bays`` around the planner's own blocked arcs and excluded bays.
+        """
+        req = request if isinstance(request, PlanRequest) else PlanRequest(
+            request, bays, frozenset(self.blocked), frozenset(self.excluded_bays))
+        if isinstance(req.start, Pose):
+            return self._connect(req)
+        start = self.msg.drop_off_node if req.start is None else req.start
+        candidates = self._candidates(req)
         if not candidates:
-            return Unreachable("no assigned bay is left", tuple(sorted(self.blocked)))
-        dist, pred = dijkstra(self.graph.csr(self.blocked), directed=True, indices=start,
+            return Unreachable("no assigned bay is left", tuple(sorted(req.blocked)))
+        dist, pred = dijkstra(self.graph.csr(req.blocked), directed=True, indices=start,
                               return_predecessors=True)
         best: tuple[float, int, Bay] | None = None
         for order, b in enumerate(candidates):
@@ -76,10 +90,14 @@ class GlobalPlanner:
         if best is None:
             names = ", ".join(b.id for b in candidates)
             return Unreachable(f"no assigned bay ({names}) is reachable from node {start}",
-                               tuple(sorted(self.blocked)))
+                               tuple(sorted(req.blocked)))
         cost, _, bay = best
         nodes = _walk(pred, start, bay.access_node)
         return self._assemble(nodes, bay, cost)
+
+    def _candidates(self, req: PlanRequest) -> tuple[Bay, ...]:
+        return tuple(b for b in (req.targets if req.targets is not None else self.msg.bays)
+                     if b.id not in req.excluded)
 
     def plan_or_raise(self, start_node: int | None = None) -> Plan:
         """:meth:`plan`, raising :class:`UnreachableError` instead of returning Unreachable."""
@@ -123,20 +141,33 @@ class GlobalPlanner:
                     length=path.length, path=path, junctions=tuple(junctions), connection_s=conn_s)
 
     # -- global-in-the-loop --------------------------------------------------------------
-    def block_near(self, x: float, y: float, radius: float = 6.0) -> tuple[int, int] | None:
-        """Block the arc closest to (x, y) (m); returns it, or None if no arc is near.
-
-        Arcs as close as the nearest one within half a lane width are blocked
-        too: a jam reported on the road centreline blocks both lanes.
-        """
+    def _arcs_at(self, x: float, y: float, radius: float = 6.0) -> tuple[Arc | None, frozenset[Arc]]:
+        """The arc closest to (x, y) (m) (None if no arc is within ``radius``) and every arc a jam
+        there blocks: those as close as the nearest one within half a lane width (a jam reported
+        on the road centreline blocks both lanes)."""
         near = self.graph.arcs_near(x, y, radius)
         if not near:
-            return None
+            return None, frozenset()
         d0 = near[0][0]
         first = (near[0][1].j, near[0][1].k)
-        for d, arc in near:
-            if d <= d0 + 0.5 * self.msg.lane_width:
-                self.blocked.add((arc.j, arc.k))
+        return first, frozenset((arc.j, arc.k) for d, arc in near if d <= d0 + 0.5 * self.msg.lane_width)
+
+    def jam_blocks(self, jam_xy: tuple[float, float], targets: tuple[Bay, ...] | None = None
+                   ) -> tuple[frozenset[Arc], frozenset[str]]:
+        """Global-in-the-loop without side effects: the arcs a jam at ``jam_xy`` (m) blocks, and the
+        ids of the ``targets`` (default: the message's bays) it excludes (a bay whose access node
+        is the head of the blocked arc, within 8 m of the jam, sits at the jam)."""
+        first, arcs = self._arcs_at(*jam_xy)
+        if first is None:
+            return arcs, frozenset()
+        bays = self.msg.bays if targets is None else targets
+        return arcs, frozenset(b.id for b in bays if b.access_node == first[1]
+                               and _dist(self.msg.waypoints[b.access_node], jam_xy) < 8.0)
+
+    def block_near(self, x: float, y: float, radius: float = 6.0) -> tuple[int, int] | None:
+        """Block the arc closest to (x, y) (m) in the planner (older form); returns it, or None."""
+        first, arcs = self._arcs_at(x, y, radius)
+        self.blocked |= arcs
         return first
 
     def replan(self, pose: Pose, jam_xy: tuple[float, float]) -> Plan | Unreachable:
@@ -150,24 +181,27 @@ class GlobalPlanner:
         blocks are undone (the vehicle keeps its route and waits) and
         :class:`Unreachable` is returned.
         """
-        saved = (set(self.blocked), set(self.excluded_bays))
-        blocked = self.block_near(*jam_xy)
-        if blocked is not None:
-            # a bay whose access node is the blocked arc's head sits at the jam: drop it
-            for b in self.msg.bays:
-                if b.access_node == blocked[1] and _dist(self.msg.waypoints[b.access_node], jam_xy) < 8.0:
-                    self.excluded_bays.add(b.id)
-        res = self.connect(pose, jam_xy)
-        if isinstance(res, Unreachable):
-            self.blocked, self.excluded_bays = saved
+        arcs, bays = self.jam_blocks(jam_xy)
+        res = self.plan(PlanRequest(pose, None, frozenset(self.blocked | arcs), frozenset(self.excluded_bays | bays),
+                                    jam_xy))
+        if not isinstance(res, Unreachable):
+            self.blocked |= arcs
+            self.excluded_bays |= bays
         return res
 
     def connect(self, pose: Pose, avoid_xy: tuple[float, float] | None = None) -> Plan | Unreachable:
-        """Best (connection manoeuvre + route) from an arbitrary pose to the remaining bays."""
-        candidates = tuple(b for b in self.msg.bays if b.id not in self.excluded_bays)
+        """Best (connection manoeuvre + route) from an arbitrary pose to the remaining bays (older form)."""
+        return self._connect(PlanRequest(pose, None, frozenset(self.blocked), frozenset(self.excluded_bays), avoid_xy))
+
+    def _connect(self, req: PlanRequest) -> Plan | Unreachable:
+        """Best (connection manoeuvre + route) from the pose ``req.start`` to the remaining targets."""
+        pose = req.start
+        assert isinstance(pose, Pose)
+        avoid_xy = req.avoid
+        candidates = self._candidates(req)
         if not candidates:
-            return Unreachable("no assigned bay is left", tuple(sorted(self.blocked)))
-        csr = self.graph.csr(self.blocked)
+            return Unreachable("no assigned bay is left", tuple(sorted(req.blocked)))
+        csr = self.graph.csr(req.blocked)
         targets = np.array([b.access_node for b in candidates])
         # cost-to-go from every node to each bay: Dijkstra on the reversed graph
         dist_all, pred_all = dijkstra(csr.T.tocsr(), directed=True, indices=targets, return_predecessors=True)
@@ -175,12 +209,12 @@ class GlobalPlanner:
         to_go = dist_all[best_row, np.arange(self.graph.n)]
         reachable = np.isfinite(to_go)
         if not reachable.any():
-            return Unreachable("no assigned bay is reachable after blocking the jam", tuple(sorted(self.blocked)))
+            return Unreachable("no assigned bay is reachable after blocking the jam", tuple(sorted(req.blocked)))
         radius = self.cfg.connection_max_length
         best: tuple[float, int, Path] | None = None
         # 1. keep following the arc the vehicle is on, if its head still leads to a bay
         for _, arc in self.graph.arcs_near(pose.x, pose.y, 0.5 * self.msg.lane_width):
-            if (arc.j, arc.k) in self.blocked or not reachable[arc.k]:
+            if (arc.j, arc.k) in req.blocked or not reachable[arc.k]:
                 continue
             ap = self.graph.arc_path(arc.j, arc.k)
             i = ap.project(pose.x, pose.y)
@@ -224,7 +258,7 @@ class GlobalPlanner:
                 best = (total, int(m), path)
         if best is None:
             return Unreachable("no feasible connection manoeuvre onto a route to a remaining bay",
-                               tuple(sorted(self.blocked)))
+                               tuple(sorted(req.blocked)))
         total, m, conn = best
         row = int(best_row[m])
         nodes = [m]

@@ -633,6 +633,11 @@ class ParkingTracker:
     def segment(self) -> Path:
         return self.segs[self.k]
 
+    @property
+    def index(self) -> int:
+        """The sample of :attr:`segment` the vehicle was last projected onto (0 before the first)."""
+        return self._hint or 0
+
     def remaining(self, state: VehicleState) -> float:
         """Arc length (m) from the state's projection to the end of the current segment."""
         p = self.segment

@@ -10,6 +10,7 @@ from typing import Literal
 
 import numpy as np
 
+from avp_sumo.basetypes import Pose
 from avp_sumo.infrastructure.v2i import Bay
 from avp_sumo.planning.path import Path
 
@@ -75,3 +76,29 @@ class Unreachable:
 
     reason: str
     blocked_arcs: tuple[tuple[int, int], ...] = ()
+
+
+Arc = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """A question to the Global Planner (:meth:`~avp_sumo.planning.global_planner.GlobalPlanner.plan`).
+
+    ``start``: a waypoint id (a route from that node), a :class:`Pose` (the rear-axle pose of the
+    ego: a connection manoeuvre onto the best route, global-in-the-loop) or None (the drop-off
+    node); ``targets``: the bays to choose from, in order of preference on equal cost (None: the
+    V2I message's bays; a pick-up point is a pseudo bay whose access node is the pick-up node);
+    ``blocked``: arcs (j, k) not to use; ``excluded``: bay ids not to choose; ``avoid``: (x, y) (m)
+    that a connection manoeuvre keeps the vehicle's body away from (the jam).
+
+    The planner never keeps anything of a request: the caller owns the blocked arcs and
+    excluded bays (:meth:`~avp_sumo.planning.global_planner.GlobalPlanner.jam_blocks` says
+    which a jam adds).
+    """
+
+    start: int | Pose | None = None
+    targets: tuple[Bay, ...] | None = None
+    blocked: frozenset[Arc] = frozenset()
+    excluded: frozenset[str] = frozenset()
+    avoid: tuple[float, float] | None = None

@@ -15,6 +15,12 @@ Safety bookkeeping runs on the snapshot of step 2, before anyone moves:
 our own footprint collision check of each AVP (as SUMO has it now) against
 every vehicle, parked ones included (SUMO reports none with cars in bays).
 
+The contract with the agents is one-way (:mod:`avp_sumo.contract`): an agent's
+step returns a :class:`~avp_sumo.contract.StepResult`; everything SUMO needs per
+vehicle (route edges, whether the infrastructure was told, collisions,
+clearances, hand-over) is kept here in a :class:`VehicleBook`, and nothing here
+writes an agent's fields.
+
 The plugin (:func:`avp_sumo.sumo.plugin.attach`) and ``avp-sumo run`` both
 drive this class.
 """
@@ -29,11 +35,14 @@ from typing import Any
 
 import numpy as np
 
+from avp_sumo import events as E
 from avp_sumo.agent import AvpAgent
 from avp_sumo.config import AvpConfig
+from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import Scenario, build_message
-from avp_sumo.metrics import clearances_pairs, footprint
+from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
+from avp_sumo.mission import Phase
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 
 STEP_EPS = 1e-6
@@ -59,6 +68,37 @@ class TickCost:
         return d
 
 
+@dataclass
+class VehicleBook:
+    """The orchestrator's per-vehicle bookkeeping for SUMO (never part of the agent).
+
+    ``route_dirty``: the SUMO route must be recomputed from the agent's plan; ``sumo_edges``:
+    the route SUMO has; ``in_bay``/``off_lanes``: from the last step result; ``parked``: a
+    notice the infrastructure has not been given yet; ``notified``: it has been told of
+    the vehicle parking; ``bay_left``: to tell; ``handed_over``: removed after the pick-up;
+    ``safety``: our footprint check's collisions and clearances.
+    """
+
+    route_dirty: bool = True
+    sumo_edges: tuple[str, ...] = ()
+    in_bay: bool = False
+    off_lanes: bool = False
+    parked: BayNotice | None = None
+    notified: bool = False
+    bay_left: str | None = None
+    handed_over: bool = False
+    safety: SafetyRecord = field(default_factory=SafetyRecord)
+
+    def take(self, res: StepResult) -> None:
+        """Note what an agent step asks of SUMO."""
+        self.route_dirty |= res.route_changed
+        self.in_bay, self.off_lanes = res.in_bay, res.off_lanes
+        if res.parked is not None and not self.notified:
+            self.parked = res.parked
+        if res.bay_left is not None:
+            self.bay_left = res.bay_left
+
+
 class Orchestrator:
     """Controls every AVP-tagged vehicle of one running SUMO simulation."""
 
@@ -68,6 +108,7 @@ class Orchestrator:
         self.scenario = scenario
         self.bridge = SumoBridge(conn, self.cfg.vehicle.rear_to_front_bumper)
         self.agents: dict[str, AvpAgent] = {}
+        self.books: dict[str, VehicleBook] = {}
         self.failed: dict[str, str] = {}  # AVP ids we could not take over, with the reason
         self.events: list[dict[str, object]] = []
         self.on_event = on_event
@@ -82,8 +123,9 @@ class Orchestrator:
         self._steps = 0
 
     # -- events ---------------------------------------------------------------------
-    def emit(self, kind: str, **data: object) -> None:
-        ev = {"t": round(self.bridge.time(), 3), "event": kind, **data}
+    def emit(self, vehicle: str, event: E.Event) -> None:
+        """Record ``event`` about ``vehicle`` now (``events`` and the ``on_event`` callback get its dict)."""
+        ev = E.record(self.bridge.time(), vehicle, event)
         self.events.append(ev)
         if self.on_event is not None:
             self.on_event(ev)
@@ -119,9 +161,12 @@ class Orchestrator:
             ag = self.agents[vid]
             if ag.done:
                 continue
-            ev = ag.step(t, world.without(vid))
-            for e in ev:
-                self.emit(e.pop("event"), vehicle=vid, **e)
+            book = self.books[vid]
+            res = ag.step(t, world.without(vid),
+                          Clearance(book.safety.last_clearance, book.safety.min_clearance))
+            book.take(res)
+            for e in res.events:
+                self.emit(vid, e)
         t3 = _time.perf_counter()
         c.agents += t3 - t2
         self._reposition_all()
@@ -147,23 +192,24 @@ class Orchestrator:
             agent = AvpAgent(msg, self.cfg, t0=self.bridge.time())
         except AvpError as exc:
             self.failed[vid] = str(exc)
-            self.emit("avp_rejected", vehicle=vid, reason=str(exc))
+            self.emit(vid, E.AvpRejected(str(exc)))
             return
         pickup = self.scenario.vehicles[vid].params.get("avp.pickup_at") if vid in self.scenario.vehicles else None
         if pickup:
             try:
                 agent.request_pickup(float(pickup))
             except ValueError:
-                self.emit("avp_warning", vehicle=vid, reason=f"avp.pickup_at {pickup!r} is not a time in s")
+                self.emit(vid, E.AvpWarning(f"avp.pickup_at {pickup!r} is not a time in s"))
         self.agents[vid] = agent
+        self.books[vid] = VehicleBook()
         self.bridge.take_over(vid)
-        self.emit("avp_taken_over", vehicle=vid, assigned_bays=[b.id for b in msg.bays], bay=agent.plan.bay.id)
+        self.emit(vid, E.AvpTakenOver(tuple(b.id for b in msg.bays), agent.plan.bay.id))
 
     def reserved_bays(self) -> set[str]:
         """Bays AVPs are heading to or stand in (released once the vehicle has left it)."""
         out = {ag.plan.bay.id for ag in self.agents.values() if ag.left_bay is None and not ag.picked_up}
         # a summoned AVP still in its bay (unparking) holds it: plan.bay is the pick-up by then
-        out |= {ag.left_bay for ag in self.agents.values() if ag.phase == "unparking" and ag.left_bay}
+        out |= {ag.left_bay for ag in self.agents.values() if ag.phase is Phase.UNPARKING and ag.left_bay}
         return out
 
     def _guard_reservations(self) -> None:
@@ -189,9 +235,9 @@ class Orchestrator:
             alt = self._alternative_area(area, reserved)
             for vid in cars:
                 if alt is not None and self.bridge.reroute_parking(vid, alt):
-                    self.emit("background_rerouted", vehicle=vid, area=area, to=alt, reserved_bay=nxt)
+                    self.emit(vid, E.BackgroundRerouted(area, alt, nxt))
                 else:
-                    self.emit("reservation_at_risk", vehicle=vid, area=area, reserved_bay=nxt)
+                    self.emit(vid, E.ReservationAtRisk(area, nxt))
                     self.bridge.heading_to.pop(vid, None)  # reported once; SUMO may give it the bay
 
     def _free_in_order(self, area: str) -> list[str]:
@@ -222,34 +268,32 @@ class Orchestrator:
 
     def _reposition_all(self) -> None:
         for vid in sorted(self.agents):
-            ag = self.agents[vid]
+            ag, book = self.agents[vid], self.books[vid]
             if ag.picked_up:
                 # handed back to its driver at the pick-up point: it leaves the simulation
-                if not ag.handed_over:
+                if not book.handed_over:
                     self.bridge.remove(vid)
-                    ag.handed_over = True
+                    book.handed_over = True
                 continue
             if vid in self.bridge.lost:
                 # SUMO took the vehicle out of the simulation itself: nothing left to control
                 if not ag.done:
-                    ag.done = True
-                    ag.status = "lost"
-                    self.emit("avp_lost", vehicle=vid, reason="the vehicle left the SUMO simulation")
+                    ag.mark_lost(self.bridge.time())
+                    self.emit(vid, E.AvpLost("the vehicle left the SUMO simulation"))
                 continue
-            self.bridge.reposition(vid, ag.state, in_bay=ag.parked and ag.parked_in in ("bay", "proximity"),
-                                   manoeuvring=ag.off_lanes)
-            if ag.route_dirty:
+            self.bridge.reposition(vid, ag.state, in_bay=book.in_bay, manoeuvring=book.off_lanes)
+            if book.route_dirty:
                 p = ag.plan.path
-                ag.sumo_edges = self.bridge.edges_along(p.x[:: 8], p.y[:: 8])
-                ag.route_dirty = False
+                book.sumo_edges = self.bridge.edges_along(p.x[:: 8], p.y[:: 8])
+                book.route_dirty = False
             if not ag.parked:
-                self.bridge.sync_route(vid, ag.sumo_edges)
-            if ag.parked and not ag.notified:
-                self.bridge.notify_parked(vid, ag.bay_id, ag.parked_in)
-                ag.notified = True
-            if ag.left_bay is not None and not ag.left_notified:
-                self.bridge.notify_left(vid, ag.left_bay)
-                ag.left_notified = True
+                self.bridge.sync_route(vid, book.sumo_edges)
+            if book.parked is not None:
+                self.bridge.notify_parked(vid, book.parked.bay, book.parked.parked_in)
+                book.parked, book.notified = None, True
+            if book.bay_left is not None:
+                self.bridge.notify_left(vid, book.bay_left)
+                book.bay_left = None
 
     def _safety(self, world: Any) -> None:
         """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too)."""
@@ -269,24 +313,22 @@ class Orchestrator:
         d = clearances_pairs(fp[ii, :, 0].T, fp[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
                              world.length[jj], world.width[jj])
         bounds = np.searchsorted(ii, np.arange(len(ags) + 1))
-        for k, (vid, ag) in enumerate(zip(vids, ags, strict=True)):
+        for k, vid in enumerate(vids):
             lo, hi = bounds[k], bounds[k + 1]
+            safety = self.books[vid].safety
             if lo == hi:
-                ag.metrics.contact([])
-                ag.last_clearance = float("inf")
+                safety.contact([])
+                safety.last_clearance = math.inf
                 continue
             dk = d[lo:hi]
             hit = [str(ids[j]) for j, di in zip(jj[lo:hi], dk, strict=True) if di <= 0.0]
-            before = ag.metrics.collisions
-            ag.metrics.contact(hit)
-            if ag.metrics.collisions > before:
-                self.emit("collision", vehicle=vid, others=hit)
-            ag.last_clearance = float(dk.min())
-            ag.metrics.min_clearance = min(ag.metrics.min_clearance, ag.last_clearance)
+            if safety.contact(hit):
+                self.emit(vid, E.Collision(tuple(hit)))
+            safety.clearance(float(dk.min()))
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:
-        out = [self.agents[v].summary() for v in sorted(self.agents)]
+        out = [self.agents[v].summary(self.books[v].safety) for v in sorted(self.agents)]
         for vid, reason in sorted(self.failed.items()):
             out.append({"id": vid, "parked": False, "error": reason})
         return out
