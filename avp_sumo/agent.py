@@ -42,25 +42,30 @@ from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from avp_sumo import events as E
-from avp_sumo.basetypes import Obstacle, Pose, VehicleState, wrap_angle
+from avp_sumo.basetypes import Pose, VehicleState, wrap_angle
 from avp_sumo.behaviour.fsm import BehaviourLogic, Mode, ReplanRequest
+from avp_sumo.behaviour.parking import (
+    Objects,
+    ParkingReference,
+    moving_too_close,
+    parking_scene,
+    standing_near,
+    with_standing,
+)
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.interface import MpcReference
 from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage
-from avp_sumo.metrics import AgentMetrics, SafetyRecord, StepRecord, clearances, footprint
+from avp_sumo.metrics import AgentMetrics, SafetyRecord, StepRecord
 from avp_sumo.mission import Mission, Phase
 from avp_sumo.planning.global_planner import GlobalPlanner
 from avp_sumo.planning.parking import (
     ParkingFailure,
     ParkingManoeuvre,
     ParkingScene,
-    ParkingTracker,
     bay_pose_error,
     footprints_hit,
     plan_parking,
@@ -129,11 +134,10 @@ class AvpAgent:
         self.cost: dict[str, float] = {}
         self._n_transitions = 0
         self._replan_t: float | None = None
-        self._failed_at: tuple[float, float, float] | None = None  # time, jam x, y of the last failure
         self.last_mode = Mode.NOMINAL
         self.last_decision = None
         # parking / summon (see the module docstring)
-        self.tracker: ParkingTracker | None = None
+        self.tracker: ParkingReference | None = None  # the manoeuvre's reference source
         self.manoeuvre: ParkingManoeuvre | None = None
         self.parking_failures: list[dict[str, object]] = []
         self.park_error: tuple[float, float, float] | None = None
@@ -246,7 +250,8 @@ class AvpAgent:
     def _drive(self, t: float, world: WorldSnapshot) -> _Move:
         """Behavioural logic (and global-in-the-loop when it asks) → the FSM's MPC reference."""
         c0 = _time.perf_counter()
-        dec = self.behaviour.step(t, self.state, world)
+        perception = self.behaviour.sensor_model.perceive(self.state, world)
+        dec = self.behaviour.decide(t, self.state, perception)
         c1 = self._tick("sense_decide", c0)
         for tr in self.behaviour.transitions[self._n_transitions:]:
             self._emit(E.Transition(tr.src.value, tr.dst.value, tr.number, tr.reason))
@@ -255,7 +260,7 @@ class AvpAgent:
         if req is not None and self._replan_t != req.t:
             self._replan_t = req.t
             self._replan(t, req)
-            dec = self.behaviour.step(t, self.state, world)
+            dec = self.behaviour.decide(t, self.state, perception)
         self._tick("plan", c1)
         self.last_decision = dec
         self.last_mode = dec.mode
@@ -264,30 +269,22 @@ class AvpAgent:
                      self._arrived)
 
     def _replan(self, t: float, req: ReplanRequest) -> None:
-        """Global-in-the-loop (section III-C) for the FSM's request; failures within
-        ``replan_retry_time`` s and 3 m of the last one are not asked again."""
+        """Global-in-the-loop (section III-C) for the FSM's request; a failure is the FSM's to handle
+        (:meth:`BehaviourLogic.replan_failed`), and one within ``replan_retry_time`` s and 3 m of the
+        last is not asked again (:meth:`BehaviourLogic.recently_failed`)."""
         self.jams.append(req.jam_xy)
-        pose = Pose(self.state.x, self.state.y, self.state.theta)
-        recent = self._failed_at is not None and t - self._failed_at[0] < self.cfg.behaviour.replan_retry_time \
-            and math.hypot(req.x_jam - self._failed_at[1], req.y_jam - self._failed_at[2]) < 3.0
-        res: Plan | Unreachable
-        if recent:
-            res = Unreachable("re-planning failed here moments ago")
-        else:
-            arcs, bays = self.planner.jam_blocks(req.jam_xy, self._targets)
-            blocked, excluded = self._blocked | arcs, self._excluded | bays
-            res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
-            if not isinstance(res, Unreachable):
-                self._blocked, self._excluded = blocked, excluded
-        if isinstance(res, Unreachable):
-            # nowhere else to go: keep the current route and wait in it (the FSM leaves path
-            # re-computation by transition 8 with no connection; if the obstacle stays, the jam
-            # is detected again and re-planning is retried)
-            if not recent:
-                self._failed_at = (t, req.x_jam, req.y_jam)
-                self._emit(E.ReplanFailed(res.reason, req.jam_xy))
-            self.behaviour.set_plan(self.plan, t)
+        if self.behaviour.recently_failed(t, req.jam_xy):
+            self.behaviour.replan_failed(t, req.jam_xy, new=False)
             return
+        pose = Pose(self.state.x, self.state.y, self.state.theta)
+        arcs, bays = self.planner.jam_blocks(req.jam_xy, self._targets)
+        blocked, excluded = self._blocked | arcs, self._excluded | bays
+        res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
+        if isinstance(res, Unreachable):
+            self._emit(E.ReplanFailed(res.reason, req.jam_xy))
+            self.behaviour.replan_failed(t, req.jam_xy)
+            return
+        self._blocked, self._excluded = blocked, excluded
         old = self.plan.bay.id
         self.plan = res
         self.behaviour.set_plan(res, t)
@@ -303,7 +300,7 @@ class AvpAgent:
         if self.phase is Phase.TO_PICKUP:
             self._arrive_pickup(t)
         elif self.cfg.parking.enabled:
-            self._begin_parking(t, world)
+            self._begin_parking(t, self._view(world))
         else:
             self._park(t, "at the proximity pose: placed in the bay")
             assert self.time_parked is not None
@@ -341,43 +338,22 @@ class AvpAgent:
         self.controller.reset()
 
     # -- parking: into the bay ----------------------------------------------------------------
-    def parking_scene(self, bay: Bay, world: WorldSnapshot) -> ParkingScene:
-        """The bay's surroundings: parked cars within ``scene_radius`` of the bay centre; the aisle
-        from the bay line across both lanes (the access node lies on the near lane's centre line)."""
-        pc = self.cfg.parking
-        acc = self.msg.waypoints[bay.access_node]
-        ex = bay.x - 0.5 * bay.length * math.cos(bay.heading)
-        ey = bay.y - 0.5 * bay.length * math.sin(bay.heading)
-        d_lane = abs((ex - acc.x) * math.cos(bay.heading) + (ey - acc.y) * math.sin(bay.heading))
-        aisle = d_lane + 1.5 * self.msg.lane_width
-        obs = []
-        c, s = math.cos(bay.heading), math.sin(bay.heading)
-        for i in range(len(world)):
-            if math.hypot(world.x[i] - bay.x, world.y[i] - bay.y) > pc.scene_radius:
-                continue
-            # cars in bays (SUMO's parked ones, and stopped ones standing in the bay row, e.g.
-            # other AVPs); a car standing in the aisle is transient: the run-time check waits for it
-            u = (world.x[i] - ex) * c + (world.y[i] - ey) * s
-            if not world.parked[i] and (abs(world.speed[i]) > pc.v_stopped or u < 0.0):
-                continue
-            obs.append(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]),
-                                float(world.length[i]), float(world.width[i])))
-        return ParkingScene(bay, aisle, tuple(obs))
+    def _view(self, world: WorldSnapshot) -> Objects:
+        """What the parking behaviour watches: the sensor model's perception from the current state
+        (``ParkingConfig.perception = "sensors"``), or the ground-truth snapshot."""
+        if self.cfg.parking.perception == "ground_truth":
+            return world
+        return self.behaviour.sensor_model.perceive(self.state, world)
 
-    def _scene_with_standing(self, bay: Bay, world: WorldSnapshot) -> tuple[ParkingScene, ParkingScene,
-                                                                              tuple[Obstacle, ...]]:
-        """The bay's scene, the same scene plus every car standing within 15 m (e.g. one queued
-        behind the ego on the aisle), and those standing cars."""
-        base = self.parking_scene(bay, world)
-        extra = tuple(o for o in self._standing_near(world, exclude=base.obstacles)
-                      if abs(world.speed[int(np.argmin(np.hypot(world.x - o.x, world.y - o.y)))])
-                      <= self.cfg.parking.v_stopped)
-        return base, ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance), extra
+    def parking_scene(self, bay: Bay, objects: Objects) -> ParkingScene:
+        """The bay's surroundings (:func:`avp_sumo.behaviour.parking.parking_scene`)."""
+        return parking_scene(bay, self.msg.waypoints[bay.access_node], self.msg.lane_width, objects, self.cfg.parking)
 
-    def _begin_parking(self, t: float, world: WorldSnapshot) -> None:
-        """At the proximity pose: plan the manoeuvre into the bay; on failure try the next bay."""
+    def _begin_parking(self, t: float, view: Objects) -> None:
+        """At the proximity pose: plan the manoeuvre into the bay (around everything standing near,
+        e.g. a car queued behind); on failure try the next bay."""
         bay = self.plan.bay
-        _, scene, _ = self._scene_with_standing(bay, world)
+        scene, _ = with_standing(self.state, self.parking_scene(bay, view), view, self.cfg.parking)
         start = Pose(self.state.x, self.state.y, self.state.theta)
         m = plan_parking(start, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
         if isinstance(m, ParkingFailure):
@@ -390,7 +366,7 @@ class AvpAgent:
 
     def _start_manoeuvre(self, m: ParkingManoeuvre, t: float) -> None:
         self.manoeuvre = m
-        self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
+        self.tracker = ParkingReference(m, self.cfg.vehicle, self.cfg.parking)
         self._man_steps = 0
         self._man_t0 = t
         self.controller.reset()
@@ -442,55 +418,11 @@ class AvpAgent:
         self._emit(E.ReturnToPickup("no assigned bay left", pk))
 
     # -- manoeuvres: into the bay (parking) and out of it (unparking) ---------------------------
-    def _standing_near(self, world: WorldSnapshot, exclude: tuple[Obstacle, ...] = ()) -> tuple[Obstacle, ...]:
-        """Every other vehicle within 15 m as an obstacle (minus those at the positions of ``exclude``)."""
-        s = self.state
-        ex = {(round(o.x, 2), round(o.y, 2)) for o in exclude}
-        near = np.nonzero((np.abs(world.x - s.x) < 15.0) & (np.abs(world.y - s.y) < 15.0))[0]
-        return tuple(Obstacle(float(world.x[i]), float(world.y[i]), float(world.heading[i]), float(world.length[i]),
-                              float(world.width[i])) for i in near
-                     if (round(float(world.x[i]), 2), round(float(world.y[i]), 2)) not in ex)
-
-    def _moving_too_close(self, world: WorldSnapshot, clearance: float | None = None) -> bool:
-        """A moving vehicle within ``hold_clearance`` (or ``clearance``) m of the ego, now or in
-        ``hold_horizon`` s at its present speed: the manoeuvre waits."""
-        pc = self.cfg.parking
-        lim = pc.hold_clearance if clearance is None else clearance
-        s = self.state
-        mv = np.nonzero((np.abs(world.speed) > pc.v_stopped) & ~world.parked
-                        & (np.abs(world.x - s.x) < 12.0) & (np.abs(world.y - s.y) < 12.0))[0]
-        if len(mv) == 0:
-            return False
-        ego = footprint(s.x, s.y, s.theta, self.cfg.vehicle)
-        d = clearances(ego, world.x[mv], world.y[mv], world.heading[mv], world.length[mv], world.width[mv])
-        if d.min() < lim:
-            return True
-        h = pc.hold_horizon
-        px = world.x[mv] + world.speed[mv] * h * np.cos(world.heading[mv])
-        py = world.y[mv] + world.speed[mv] * h * np.sin(world.heading[mv])
-        d2 = clearances(ego, px, py, world.heading[mv], world.length[mv], world.width[mv])
-        return bool(d2.min() < lim)
-
-    def _path_blocked(self, world: WorldSnapshot) -> bool:
-        """Another vehicle (one that arrived after planning, e.g. stopped in the aisle) stands on the
-        next ``block_lookahead`` m of the current manoeuvre segment."""
-        tr = self.tracker
-        assert tr is not None
-        pc = self.cfg.parking
-        seg = tr.segment
-        i0 = tr.index
-        i1 = min(len(seg), i0 + 1 + int(pc.block_lookahead / pc.spacing))
-        obs = self._standing_near(world)
-        if not obs:
-            return False
-        step = max(1, int(0.3 / pc.spacing))
-        return bool(footprints_hit(seg.x[i0:i1:step], seg.y[i0:i1:step], seg.heading[i0:i1:step], obs,
-                                   self.cfg.vehicle, pc.block_margin).any())
-
-    def _replan_manoeuvre(self, t: float, world: WorldSnapshot) -> E.Event | None:
+    def _replan_manoeuvre(self, t: float, view: Objects) -> E.Event | None:
         """Held too long by a blocker: plan the manoeuvre again from here around everything standing."""
         bay = self.plan.bay
-        base, scene, extra = self._scene_with_standing(bay, world)
+        base = self.parking_scene(bay, view)
+        scene, extra = with_standing(self.state, base, view, self.cfg.parking)
         here = Pose(self.state.x, self.state.y, self.state.theta)
         # with the run-time margin: the blocker stands close, and the neighbours' exact boxes are known
         pc = replace(self.cfg.parking, margin=min(self.cfg.parking.margin, self.cfg.parking.block_margin),
@@ -507,7 +439,7 @@ class AvpAgent:
             self._held_events += 1
             return E.ParkingHeld(bay.id, m.reason) if self._held_events == 1 else None
         self.manoeuvre = m
-        self.tracker = ParkingTracker(m, self.cfg.vehicle, self.cfg.parking)
+        self.tracker = ParkingReference(m, self.cfg.vehicle, self.cfg.parking)
         self.controller.reset()
         self._held_events = 0
         return E.ParkingReplanned(bay.id, m.direction, m.cusps, round(m.curve.length, 2),
@@ -520,17 +452,16 @@ class AvpAgent:
         tr = self.tracker
         assert tr is not None
         c0 = _time.perf_counter()
-        ref = tr.reference(self.state)
+        view = self._view(world)
+        ref = tr.reference(t, self.state, view)  # type: ignore[arg-type]
         if tr.done:
             self._end_manoeuvre(t)
             return None
         if tr.switched:
             self.controller.reset()
-        if self._moving_too_close(world) or self._path_blocked(world):
-            ref = MpcReference(path=ref.path, weights=ref.weights, v_des=0.0, lane_width=ref.lane_width,
-                               target=None, path_index=ref.path_index)
+        if tr.held:
             self._held += self.cfg.mpc.ts
-            if self._blocked_for_long(t, world):
+            if self._blocked_for_long(t, view):
                 return None
         else:
             self._held = 0.0
@@ -543,7 +474,7 @@ class AvpAgent:
 
         return _Move(ref, label, None, False, where, self._after_manoeuvre_step)
 
-    def _blocked_for_long(self, t: float, world: WorldSnapshot) -> bool:
+    def _blocked_for_long(self, t: float, view: Objects) -> bool:
         """Held (parking only): re-plan the manoeuvre after ``replan_after`` s (backing off), give the
         bay up after ``max_replans`` and ``abandon_after`` s; True when the step ends here."""
         pc = self.cfg.parking
@@ -554,7 +485,7 @@ class AvpAgent:
         wait = pc.replan_after * (2.0 ** min(self._held_events, 10))
         if self._held >= wait and self._held_events < pc.max_replans:
             self._held = 0.0
-            ev = self._replan_manoeuvre(t, world)
+            ev = self._replan_manoeuvre(t, view)
             if ev is not None:
                 self._emit(ev)
                 return True
@@ -673,13 +604,15 @@ class AvpAgent:
     def _way_out(self, t: float, bay: Bay, world: WorldSnapshot) -> ParkingManoeuvre | str:
         """The manoeuvre out of the bay to its proximity pose, or why it cannot start now."""
         here = Pose(self.state.x, self.state.y, self.state.theta)
-        scene = self.parking_scene(bay, world)
-        m = plan_unpark(here, self.msg.waypoints[bay.access_node].pose, scene, self.cfg.vehicle, self.cfg.parking)
+        view = self._view(world)
+        pc = self.cfg.parking
+        scene = self.parking_scene(bay, view)
+        m = plan_unpark(here, self.msg.waypoints[bay.access_node].pose, scene, self.cfg.vehicle, pc)
         if isinstance(m, ParkingFailure):
             return m.reason
         # start only when nothing moves close by and nothing stands on the way out
-        obs = self._standing_near(world, exclude=scene.obstacles)
-        if self._moving_too_close(world, self.cfg.parking.summon_clearance) or footprints_hit(
+        obs = standing_near(self.state, view, exclude=scene.obstacles)
+        if moving_too_close(self.state, view, self.cfg.vehicle, pc, pc.summon_clearance) or footprints_hit(
                 m.path.x[::3], m.path.y[::3], m.path.heading[::3], obs, self.cfg.vehicle,
                 self.cfg.parking.block_margin).any():
             return "the way out is blocked by a vehicle on the aisle"

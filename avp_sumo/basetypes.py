@@ -5,7 +5,9 @@
   (also in :mod:`avp_sumo.configtools`);
 * :class:`Pose`, :func:`wrap_angle` (also in :mod:`avp_sumo.geometry`);
 * :class:`VehicleState`, :class:`Obstacle` (also in :mod:`avp_sumo.control.interface`);
-* :class:`VehicleConfig` (also in :mod:`avp_sumo.config`).
+* :class:`VehicleConfig` (also in :mod:`avp_sumo.config`);
+* :class:`ModeWeights` (also in :mod:`avp_sumo.control.config`): the cost weights of one MPC mode,
+  here because the parking configuration (planning) holds one too.
 
 Internal frame everywhere: SI units, x east, y north, heading in rad counter-clockwise from east.
 Sub-modules import these from here; the composed :class:`~avp_sumo.config.AvpConfig` sits at the
@@ -19,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AvpError", "ConfigError", "NoFreeBayError", "Obstacle", "Pose", "ScenarioError", "UnknownIdError",
+__all__ = ["AvpError", "ConfigError", "ModeWeights", "NoFreeBayError", "Obstacle", "Pose", "ScenarioError",
+           "UnknownIdError",
            "UnreachableError", "VehicleConfig", "VehicleState", "check_range", "wrap_angle", "wrap_angles"]
 
 
@@ -97,6 +100,26 @@ class Pose:
     def distance(self, other: Pose) -> float:
         """Euclidean distance between the two positions (m)."""
         return math.hypot(other.x - self.x, other.y - self.y)
+
+
+# -- MPC weights (a Table II column; the parking mode has one too) -----------------------------
+@dataclass(frozen=True)
+class ModeWeights:
+    """One column of Table II: the weights of cost (2) for one FSM mode."""
+
+    W_L: float
+    W_ACC: float
+    Q1: float
+    Q2: float
+    Q3: float
+    Q4: float
+    Q5: float
+    R1: float
+    R2: float
+
+    def __post_init__(self) -> None:
+        for name in ("W_L", "W_ACC", "Q1", "Q2", "Q3", "Q4", "Q5", "R1", "R2"):
+            check_range(self, name, 0.0, 1e6)
 
 
 # -- vehicle -----------------------------------------------------------------------------------

@@ -338,7 +338,7 @@ class BehaviourLogic:
         self._stop_target_s: float | None = None
         self._request: ReplanRequest | None = None
         self._plan_received = False
-        self._replan_failed_at: float | None = None
+        self._failed_at: tuple[float, float, float] | None = None  # time, jam x, y of the last failed re-plan
         self._last_jam: JamDetection | None = None
         self.last_perception: Perception | None = None
 
@@ -363,13 +363,33 @@ class BehaviourLogic:
             self._plan_received = True
             self._request = None
 
-    def replan_failed(self, t: float) -> None:
-        """The planner found no route: stay stopped and repeat the request after ``replan_retry_time``."""
-        self._replan_failed_at = t
-        self._request = None
+    def recently_failed(self, t: float, jam_xy: tuple[float, float]) -> bool:
+        """A re-plan for a jam within 3 m of ``jam_xy`` failed less than ``replan_retry_time`` s before
+        ``t``: the planner need not be asked again (answer with :meth:`replan_failed`, ``new=False``)."""
+        f = self._failed_at
+        return f is not None and t - f[0] < self.cfg.replan_retry_time \
+            and math.hypot(jam_xy[0] - f[1], jam_xy[1] - f[2]) < 3.0
+
+    def replan_failed(self, t: float, jam_xy: tuple[float, float], new: bool = True) -> None:
+        """The re-plan request found no route (``new``: the planner said so now, else it was not
+        asked again, :meth:`recently_failed`): keep the current route. Path re-computation ends by
+        transition 8 (no connection manoeuvre); while the obstacle stays, the jam is detected again
+        and the request repeated."""
+        if new:
+            self._failed_at = (t, jam_xy[0], jam_xy[1])
+        self.set_plan(self.plan, t)
 
     def step(self, t: float, ego: VehicleState, world: WorldSnapshot) -> Decision:
-        """One behavioural-logic step at time ``t`` (s) for the ego state and the world without the ego."""
+        """One behavioural-logic step at time ``t`` (s) for the ego state and the world without the ego
+        (the sensor model perceives it, then :meth:`decide`)."""
+        return self.decide(t, ego, self.sensor_model.perceive(ego, world))
+
+    def reference(self, t: float, state: VehicleState, perception: Perception) -> MpcReference:
+        """:class:`~avp_sumo.behaviour.reference.ReferenceSource`: the MPC reference of :meth:`decide`."""
+        return self.decide(t, state, perception).to_mpc_reference()
+
+    def decide(self, t: float, ego: VehicleState, perception: Perception) -> Decision:
+        """One behavioural-logic step at time ``t`` (s) for the ego state and what it perceives."""
         plan = self.plan
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
@@ -378,7 +398,6 @@ class BehaviourLogic:
             self._pass_cusp(ego)
         self._v_now = ego.v
         self._update_junctions()
-        perception = self.sensor_model.perceive(ego, world)
         self.last_perception = perception
         scan = self._prec_junction if self.mode is Mode.PRECEDENCE else self._pending
         limit = None if self._pending is None else plan.junctions[self._pending].s_entry
@@ -514,11 +533,6 @@ class BehaviourLogic:
         elif abs(ego.v) >= self.cfg.v_stopped:
             self._blocked = 0.0
             self._blocker = None
-        if self.mode is Mode.PATH_RECOMPUTATION and self._request is None and not self._plan_received \
-                and self._replan_failed_at is not None and t - self._replan_failed_at >= self.cfg.replan_retry_time \
-                and self._last_jam is not None:
-            self._replan_failed_at = None
-            self._request = self._make_request(t, ego, self._last_jam)
 
     def _take(self, tr: Transition, reason: str, c: _Ctx) -> None:
         self._records.append(TransitionRecord(c.t, tr.src, tr.dst, tr.number, reason))
@@ -544,7 +558,6 @@ class BehaviourLogic:
             assert c.det.jam is not None
             self._last_jam = c.det.jam
             self._plan_received = False
-            self._replan_failed_at = None
             self._request = self._make_request(c.t, c.ego, c.det.jam)
         elif tr.dst is Mode.NOMINAL and tr.src is Mode.PATH_RECOMPUTATION:
             self._plan_received = False

@@ -359,15 +359,17 @@ def run(logic: BehaviourLogic, world: TestWorld, plan: Plan, ego: VehicleState, 
     """Run the closed loop from t = 0 to ``t_end`` (s) with step ``dt`` (s).
 
     ``replanner`` answers replan requests (global-in-the-loop stand-in): it gets
-    the Decision and the ego state and returns a new Plan (or None = no route).
-    ``until`` stops the run early when it returns True.
+    the Decision and the ego state and returns a new Plan (or None = no route); the
+    protocol is the agent's (each request asked once; no route, or a failure moments
+    ago nearby: :meth:`BehaviourLogic.replan_failed`). ``until`` stops the run early
+    when it returns True. (:mod:`avp_sumo.testing` drives the whole agent instead.)
     """
     drv = driver if driver is not None else ScriptedDriver(logic.vehicle)
     logic.set_plan(plan, 0.0)
     drv.reset(plan.path, ego)
     trace = Trace()
     t = 0.0
-    asked = False
+    asked: float | None = None  # time of the request last answered
     while t <= t_end + 1e-9:
         d = logic.step(t, ego, world.snapshot(t))
         trace.t.append(t)
@@ -375,16 +377,16 @@ def run(logic: BehaviourLogic, world: TestWorld, plan: Plan, ego: VehicleState, 
         trace.decisions.append(d)
         if until is not None and until(d, ego):
             break
-        if d.replan_request is not None and replanner is not None and not asked:
-            new = replanner(d, ego)
-            asked = True
-            if new is None:
-                logic.replan_failed(t)
+        req = d.replan_request
+        if req is not None and replanner is not None and asked != req.t:
+            asked = req.t
+            if logic.recently_failed(t, req.jam_xy):
+                logic.replan_failed(t, req.jam_xy, new=False)
+            elif (new := replanner(d, ego)) is None:
+                logic.replan_failed(t, req.jam_xy)
             else:
                 logic.set_plan(new, t)
                 drv.reset(new.path, ego)
-        if d.replan_request is None:
-            asked = False
         ego = drv.advance(ego, d, dt)
         t = round(t + dt, 9)
     return trace

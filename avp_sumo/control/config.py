@@ -4,26 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from avp_sumo.basetypes import ModeWeights
 from avp_sumo.configtools import check_range
 
-
-@dataclass(frozen=True)
-class ModeWeights:
-    """One column of Table II: the weights of cost (2) for one FSM mode."""
-
-    W_L: float
-    W_ACC: float
-    Q1: float
-    Q2: float
-    Q3: float
-    Q4: float
-    Q5: float
-    R1: float
-    R2: float
-
-    def __post_init__(self) -> None:
-        for name in ("W_L", "W_ACC", "Q1", "Q2", "Q3", "Q4", "Q5", "R1", "R2"):
-            check_range(self, name, 0.0, 1e6)
+__all__ = ["ModeWeights", "MpcConfig", "WeightTable"]
 
 
 def _w(wl: float, wacc: float, q123: tuple[float, float, float], q45: tuple[float, float],

@@ -26,9 +26,9 @@ both tried and the cheaper one is taken.
 Summon uses :func:`plan_unpark`: the reverse of a parking manoeuvre (the car leaves its bay and
 ends on the aisle at a pose of the caller's choice, e.g. the bay's proximity pose).
 
-:class:`ParkingTracker` turns a manoeuvre into :class:`~avp_sumo.control.interface.MpcReference` s,
-one direction segment at a time (target = the segment's end, a braking speed profile), and
-:func:`bay_pose_error` measures the final pose against the bay's centre line.
+:func:`bay_pose_error` measures the final pose against the bay's centre line. This module is
+pure geometry (it returns manoeuvres); tracking one with the MPC is
+:class:`avp_sumo.behaviour.parking.ManoeuvreTracker`.
 """
 
 from __future__ import annotations
@@ -36,13 +36,12 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
-from avp_sumo.basetypes import VehicleConfig
-from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
+from avp_sumo.basetypes import Obstacle, VehicleConfig
 from avp_sumo.geometry import Pose, wrap_angle
 from avp_sumo.infrastructure.v2i import Bay
 from avp_sumo.planning.curves import CurvePath, Segment, advance
@@ -50,7 +49,7 @@ from avp_sumo.planning.parking_config import ParkingConfig
 from avp_sumo.planning.path import Path
 from avp_sumo.planning.reeds_shepp import reeds_shepp_all
 
-__all__ = ["ParkingFailure", "ParkingManoeuvre", "ParkingScene", "ParkingTracker", "bay_goal",
+__all__ = ["ParkingFailure", "ParkingManoeuvre", "ParkingScene", "bay_goal",
            "bay_pose_error", "footprints_hit", "plan_parking", "plan_unpark", "proximity_pose"]
 
 Direction = Literal["forward", "reverse"]
@@ -602,92 +601,10 @@ def plan_unpark(parked: Pose, exit_pose: Pose, scene: ParkingScene, vehicle: Veh
                             time.perf_counter() - t0, m.expansions)
 
 
-# ------------------------------------------------------------------------------------------ tracking
-class ParkingTracker:
-    """Feeds a manoeuvre to the MPC one direction segment at a time (parking mode).
+def __getattr__(name: str) -> object:
+    # the manoeuvre tracker moved to the behaviour layer (it builds MPC references); old import path
+    if name == "ParkingTracker":
+        from avp_sumo.behaviour.parking import ManoeuvreTracker
 
-    :meth:`reference` gives the MPC reference for the current state: the current segment as the
-    path, its end pose as the target (the mode's Q1..Q3 pull there), ``v_des`` signed with the
-    segment's direction on a braking profile ``min(v_park, sqrt(2·a_stop·remaining))``. At the
-    start of every segment the car first steers at standstill (``v_des`` 0, no target) until the
-    wheels are within ``presteer_tol_deg`` of the segment's initial steering: the steering-rate
-    limit would otherwise cost a metre of path at every cusp. When the car stands within
-    ``switch_distance`` of a cusp the next segment starts (:attr:`switched` is True for that call:
-    reset the MPC's warm start). :attr:`done` once it stands at the end of the last segment.
-    """
-
-    def __init__(self, manoeuvre: ParkingManoeuvre, vehicle: VehicleConfig, cfg: ParkingConfig | None = None
-                 ) -> None:
-        self.m = manoeuvre
-        self.vehicle = vehicle
-        self.cfg = cfg or ParkingConfig()
-        self.segs = manoeuvre.segments()
-        self.k = 0
-        self.done = False
-        self.switched = False
-        self.presteering = True
-        self._hint: int | None = None
-        self._far = replace(self.cfg.weights, Q1=0.0, Q2=0.0, Q3=0.0)
-
-    @property
-    def segment(self) -> Path:
-        return self.segs[self.k]
-
-    @property
-    def index(self) -> int:
-        """The sample of :attr:`segment` the vehicle was last projected onto (0 before the first)."""
-        return self._hint or 0
-
-    def remaining(self, state: VehicleState) -> float:
-        """Arc length (m) from the state's projection to the end of the current segment."""
-        p = self.segment
-        i = p.project(state.x, state.y, self._hint)
-        self._hint = i
-        hd = p.heading[i]
-        d = float(p.direction[i])
-        s = p.s[i] + d * (math.cos(hd) * (state.x - p.x[i]) + math.sin(hd) * (state.y - p.y[i]))
-        return float(p.length - s)
-
-    def _steer_ff(self, i: int) -> float:
-        p = self.segment
-        return math.atan(self.vehicle.wheelbase * float(p.direction[i] * p.curvature[i]))
-
-    def reference(self, state: VehicleState) -> MpcReference:
-        """The MPC reference for ``state`` (advances segments; sets :attr:`done`)."""
-        cfg = self.cfg
-        self.switched = False
-        rem = self.remaining(state)
-        end = self.segment.end
-        stopped = abs(state.v) <= cfg.v_stopped
-        if rem <= cfg.switch_distance and stopped and not self.presteering:
-            if self.k + 1 < len(self.segs):
-                self.k += 1
-                self._hint = None
-                self.switched = True
-                self.presteering = True
-                rem = self.remaining(state)
-                end = self.segment.end
-            else:
-                self.done = True
-        p = self.segment
-        if self.presteering:
-            i = self._hint or 0
-            if abs(state.delta - self._steer_ff(min(i + 1, len(p) - 1))) <= math.radians(cfg.presteer_tol_deg):
-                self.presteering = False
-            else:
-                return MpcReference(path=p, weights=cfg.weights, v_des=0.0, lane_width=cfg.lane_width,
-                                    target=None, path_index=self._hint)
-        d = float(p.direction[-1])
-        v = min(cfg.v_park, math.sqrt(2.0 * cfg.a_stop * max(rem, 0.0)))
-        # the target-pose terms only near the segment's end: far away, a heading error to the end
-        # pose is reduced fastest by driving faster along the arc (it sped up to 2.5 m/s)
-        # (target None holds the current pose when Q1..Q3 are on: the far weights switch them off);
-        # within target_distance they fade in linearly (switched on at once they pulled to 0.9 m/s)
-        if rem < cfg.target_distance:
-            f = 1.0 - max(rem, 0.0) / cfg.target_distance
-            w = cfg.weights
-            wts = replace(w, Q1=f * w.Q1, Q2=f * w.Q2, Q3=f * w.Q3)
-            return MpcReference(path=p, weights=wts, v_des=d * v, lane_width=cfg.lane_width,
-                                target=(end.x, end.y, end.theta), path_index=self._hint)
-        return MpcReference(path=p, weights=self._far, v_des=d * v, lane_width=cfg.lane_width,
-                            target=None, path_index=self._hint)
+        return ManoeuvreTracker
+    raise AttributeError(name)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from avp_sumo.basetypes import ConfigError, ModeWeights
 from avp_sumo.configtools import check_range
-from avp_sumo.control.config import ModeWeights
 
 
 def _parking_weights() -> ModeWeights:
@@ -83,11 +83,15 @@ class ParkingConfig:
     tol_lateral: float = 0.2
     tol_longitudinal: float = 0.3
     tol_heading_deg: float = 3.0
+    # what the parking behaviour watches: "sensors" (the sensor model's perception, as driving does)
+    # or "ground_truth" (every vehicle of the snapshot, unoccluded: the behaviour before issue 14)
+    perception: str = "sensors"
 
     def __post_init__(self) -> None:
         if self.mode not in ("auto", "forward", "reverse"):
-            from avp_sumo.errors import ConfigError
             raise ConfigError(f"ParkingConfig.mode must be 'auto', 'forward' or 'reverse', got {self.mode!r}")
+        if self.perception not in ("sensors", "ground_truth"):
+            raise ConfigError(f"ParkingConfig.perception must be 'sensors' or 'ground_truth', got {self.perception!r}")
         check_range(self, "max_cusps", 0, 20)
         check_range(self, "forward_bonus", 0.0, 1e3)
         check_range(self, "margin", 0.0, 2.0)
@@ -129,5 +133,4 @@ class ParkingConfig:
         check_range(self, "tol_heading_deg", 0.1, 45.0)
         for d in self.final_straight:
             if not 0.0 <= d <= 10.0:
-                from avp_sumo.errors import ConfigError
                 raise ConfigError(f"ParkingConfig.final_straight entries must be in [0, 10] m, got {d!r}")

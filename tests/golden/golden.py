@@ -9,6 +9,8 @@ summon, queues, re-plans and failed re-plans) and a 3 x 3 lot whose bays are too
 bay fails, back to the pick-up). The generated lots are committed under ``tests/golden/lots/`` so that a change of the
 lot generator does not change the golden runs. Only wall-clock figures are dropped (MPC and
 planning times, the tick cost split, the real-time factor); everything else must be identical.
+Parking runs with ``ParkingConfig.perception = "ground_truth"``, the view it had before the
+redesign (the default now is the sensor model's perception, a deliberate change).
 """
 
 from __future__ import annotations
@@ -50,8 +52,10 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
     from avp_sumo.config import AvpConfig, SimConfig
     from avp_sumo.planning.parking_config import ParkingConfig
 
+    # parking watched the ground truth before the redesign; it watches the sensor model's
+    # perception by default since (ParkingConfig.perception): the golden runs keep the old view
     return replace(AvpConfig(), sim=SimConfig(seed=case.seed, end_time=case.end),
-                   parking=ParkingConfig(enabled=case.parking))
+                   parking=ParkingConfig(enabled=case.parking, perception="ground_truth"))
 
 
 def _telemetry_digest(csv_path: Path) -> dict[str, object]:

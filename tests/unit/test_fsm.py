@@ -203,8 +203,10 @@ def test_failed_replan_repeats_the_request() -> None:
         return None
 
     run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 50.0, replanner=replanner)
-    assert bl.mode is Mode.PATH_RECOMPUTATION
-    assert len(calls) >= 2 and calls[1] - calls[0] >= 2.0
+    # no route: the current one is kept (8), the jam stops the car again (5, 7) and the planner is
+    # asked again once replan_retry_time has passed, not before
+    assert len(calls) >= 2 and all(b - a >= 2.0 for a, b in zip(calls[:-1], calls[1:], strict=True)), calls
+    assert numbers(bl)[:5] == [5, 7, 8, 5, 7]
 
 
 # -- 2 and 1 ---------------------------------------------------------------------------------------
