@@ -64,7 +64,6 @@ import argparse
 import json
 import math
 import random
-import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -73,6 +72,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from avp_sumo.basetypes import VehicleConfig
+from avp_sumo.binaries import sumo_binary
 from avp_sumo.configtools import check_range
 from avp_sumo.errors import AvpError, ConfigError, ScenarioError
 
@@ -365,26 +365,6 @@ def lot_layout(p: LotParams) -> LotLayout:
         xs = [s[0] for s in slots]
         areas.append(Area(aid, eid, i, j, south, min(xs) - 0.5 * bw, max(xs) + 0.5 * bw, spaces, len(occ)))
     return LotLayout(p, tuple(areas))
-
-
-# -- SUMO binaries ------------------------------------------------------------------------
-def sumo_binary(name: str) -> str:
-    """Path of a SUMO executable (``netconvert``, ``sumo``) from the eclipse-sumo wheel."""
-    cand = Path(sys.executable).parent / name
-    if cand.exists():
-        return str(cand)
-    try:
-        import sumo  # the eclipse-sumo wheel
-
-        cand = Path(sumo.SUMO_HOME) / "bin" / name
-        if cand.exists():
-            return str(cand)
-    except ImportError:
-        pass
-    found = shutil.which(name)
-    if found:
-        return found
-    raise ScenarioError(f"SUMO executable {name!r} not found (install the eclipse-sumo wheel)")
 
 
 # -- XML writers --------------------------------------------------------------------------

@@ -20,15 +20,16 @@ Measured SUMO 1.28 behaviour handled here (see shared notes):
 
 from __future__ import annotations
 
+import logging
 import math
 import os
-import shutil
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from avp_sumo.binaries import sumo_binary as _binary
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.errors import ScenarioError
 from avp_sumo.frames import (
@@ -38,6 +39,8 @@ from avp_sumo.frames import (
     sumo_angles_to_headings,
 )
 from avp_sumo.world import WorldSnapshot
+
+log = logging.getLogger(__name__)
 
 # TraCI variable ids (traci.constants); literal so that no traci import is needed here
 VAR_SPEED = 0x40
@@ -85,20 +88,19 @@ def step_listener_base() -> type:
 
 
 def sumo_binary(gui: bool = False) -> str:
-    """Path of ``sumo`` (or ``sumo-gui``) from the eclipse-sumo wheel, else from PATH."""
-    name = "sumo-gui" if gui else "sumo"
-    try:
-        import sumo  # the eclipse-sumo wheel
+    """Path of ``sumo`` (or ``sumo-gui``): :func:`avp_sumo.binaries.sumo_binary`."""
+    return _binary("sumo-gui" if gui else "sumo")
 
-        cand = os.path.join(sumo.SUMO_HOME, "bin", name)
-        if os.path.isfile(cand):
-            return cand
-    except ImportError:
-        pass
-    found = shutil.which(name)
-    if found is None:
-        raise ScenarioError(f"cannot find the {name} binary (install the eclipse-sumo wheel)")
-    return found
+
+def sumo_errors(conn: Any) -> tuple[type[BaseException], ...]:
+    """The exception classes a TraCI/libsumo call on ``conn`` raises when SUMO refuses it
+    (``TraCIException``) or has gone (``FatalTraCIError``)."""
+    found = [getattr(conn, n, None) for n in ("TraCIException", "FatalTraCIError")]
+    if not all(isinstance(c, type) for c in found):  # a traci.Connection carries no classes
+        import traci
+
+        found = [traci.TraCIException, traci.FatalTraCIError]
+    return tuple(c for c in found if isinstance(c, type) and issubclass(c, BaseException))
 
 
 def merge_options(user: Sequence[str], forced: dict[str, str]) -> list[str]:
@@ -134,7 +136,8 @@ def start(conn: Any, sumocfg: str | os.PathLike[str], extra: Sequence[str] = (),
         cmd += ["--start", "true", "--quit-on-end", "true"]
     try:
         conn.start(cmd)
-    except Exception as exc:  # libsumo raises TraCIException / FatalTraCIError with SUMO's message
+    except (*sumo_errors(conn), OSError) as exc:  # SUMO's own message (or the binary did not start)
+        log.info("SUMO refused %s: %s", sumocfg, exc)
         raise ScenarioError(f"SUMO refused {sumocfg}: {str(exc).strip().splitlines()[-1] if str(exc) else exc}") \
             from None
 
@@ -150,6 +153,7 @@ class SumoBridge:
 
     def __init__(self, conn: Any, rear_to_front: float) -> None:
         self.conn = conn
+        self._err = sumo_errors(conn)  # what a refused TraCI call raises
         self.rear_to_front = rear_to_front
         self._tracked: dict[str, _Tracked] = {}
         self._routes: dict[str, tuple[str, ...]] = {}
@@ -223,7 +227,8 @@ class SumoBridge:
         """Remember the parkingArea of ``vid``'s next stop (for the space reservations)."""
         try:
             stops = self.conn.vehicle.getStops(vid, 1)
-        except Exception:
+        except self._err as exc:
+            log.debug("getStops(%s): %s", vid, exc)
             return
         for st in stops:
             pa = str(getattr(st, "stoppingPlaceID", "") or "")
@@ -236,7 +241,8 @@ class SumoBridge:
         """(N, 2) front bumpers of the SUMO cars parked in ``area`` now."""
         try:
             ids = self.conn.parkingarea.getVehicleIDs(area)
-        except Exception:
+        except self._err as exc:
+            log.debug("parkingarea %s: %s", area, exc)
             return np.zeros((0, 2))
         pts = [self._parked[v][:2] for v in ids if v in self._parked]
         return np.array(pts, dtype=float).reshape(-1, 2)
@@ -245,7 +251,8 @@ class SumoBridge:
         """Send SUMO car ``vid`` to park in ``area`` instead of its next parkingArea; False if SUMO refuses."""
         try:
             self.conn.vehicle.rerouteParkingArea(vid, area)
-        except Exception:
+        except self._err as exc:
+            log.info("SUMO refused to reroute %s to parkingArea %s: %s", vid, area, exc)
             return False
         self.heading_to[vid] = area
         return True
@@ -380,7 +387,8 @@ class SumoBridge:
         if shp is None:
             try:
                 shp = np.array(self.conn.lane.getShape(lane), dtype=float).reshape(-1, 2)
-            except Exception:
+            except self._err as exc:
+                log.debug("lane %s: %s", lane, exc)
                 shp = np.zeros((0, 2))
             self._shapes[lane] = shp
         return shp if len(shp) >= 2 else None
@@ -435,7 +443,8 @@ class SumoBridge:
                 lanes = [str(self.conn.vehicle.getLaneID(v))]
                 for lk in self.conn.vehicle.getNextLinks(v)[:2]:
                     lanes += [str(lk[4]), str(lk[0])]  # the junction lane, then the lane after it
-            except Exception:
+            except self._err as exc:  # e.g. it left the net this step
+                log.debug("lanes of %s: %s", v, exc)
                 continue
             for lane in lanes:
                 for px, py, _ in hit:
@@ -467,7 +476,8 @@ class SumoBridge:
         if e is None:
             try:
                 e = str(self.conn.simulation.convertRoad(x, y, False, "passenger")[0])
-            except Exception:
+            except self._err as exc:  # no road there
+                log.debug("convertRoad(%.1f, %.1f): %s", x, y, exc)
                 e = ""
             if e.startswith(":"):
                 e = ""
@@ -509,11 +519,12 @@ class SumoBridge:
             rest = (cur,)
         try:
             veh.setRoute(vid, list(rest))
-        except Exception:  # refused after all: at least no stale edges ahead
+        except self._err as exc:  # refused after all: at least no stale edges ahead
+            log.info("SUMO refused the route of %s (%s): %s", vid, " ".join(rest), exc)
             try:
                 veh.setRoute(vid, [cur])
-            except Exception:
-                pass
+            except self._err as exc2:
+                log.warning("SUMO refused even the current edge %s as the route of %s: %s", cur, vid, exc2)
 
     def _successors(self, edge: str) -> frozenset[str]:
         """Normal edges reachable from ``edge`` through one junction (SUMO's lane links, cached)."""
@@ -523,8 +534,8 @@ class SumoBridge:
             try:
                 for i in range(int(self.conn.edge.getLaneNumber(edge))):
                     found.update(str(lk[0]).rpartition("_")[0] for lk in self.conn.lane.getLinks(f"{edge}_{i}"))
-            except Exception:  # unknown edge: nothing follows it
-                pass
+            except self._err as exc:  # unknown edge: nothing follows it
+                log.debug("links of edge %s: %s", edge, exc)
             out = self._succ_cache[edge] = frozenset(found)
         return out
 
@@ -535,8 +546,8 @@ class SumoBridge:
         self.conn.vehicle.setParameter(vid, "avp.parked_in", how)
         try:
             self.conn.parkingarea.setParameter(area, f"avp.space.{idx}", vid)
-        except Exception:  # older SUMO: parkingarea params not writable; the vehicle param remains
-            pass
+        except self._err as exc:  # older SUMO: parkingarea params not writable; the vehicle param remains
+            log.debug("parkingarea %s param: %s", area, exc)
 
 
     def remove(self, vid: str) -> None:
@@ -548,8 +559,8 @@ class SumoBridge:
         try:
             self.conn.vehicle.unsubscribe(vid)  # a subscription of a removed vehicle fails the next step
             self.conn.vehicle.remove(vid)
-        except Exception:  # already gone
-            pass
+        except self._err as exc:  # already gone
+            log.debug("remove %s: %s", vid, exc)
 
     def notify_left(self, vid: str, bay_id: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` has left ``bay_id`` (summoned)."""
@@ -558,8 +569,8 @@ class SumoBridge:
         self.conn.vehicle.setParameter(vid, "avp.left", bay_id)
         try:
             self.conn.parkingarea.setParameter(area, f"avp.space.{idx}", "")
-        except Exception:  # older SUMO: parkingarea params not writable
-            pass
+        except self._err as exc:  # older SUMO: parkingarea params not writable
+            log.debug("parkingarea %s param: %s", area, exc)
 
 
 def occupied_spaces(front_xy: np.ndarray, spaces: dict[str, tuple[float, float]], tol: float = 0.5) -> set[str]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import sys
@@ -22,6 +23,8 @@ from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import load_scenario
 from avp_sumo.sumo import bridge
 from avp_sumo.sumo.orchestrator import Orchestrator
+
+log = logging.getLogger(__name__)
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -54,6 +57,7 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
             events_f.flush()
 
     wall0 = time.perf_counter()
+    sumo_err = bridge.sumo_errors(conn)
     orch: Orchestrator | None = None
     error: str | None = None
     sim_t = 0.0
@@ -80,19 +84,21 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
                 print(f"  t={sim_t:7.1f} s  {modes}", file=sys.stderr, flush=True)
     except AvpError as exc:
         error = str(exc)
-    except Exception as exc:  # SUMO died mid-run: keep what was measured
+    except sumo_err as exc:  # SUMO died mid-run: keep what was measured
+        log.warning("SUMO failed at t=%.1f s: %s", sim_t, exc)
         error = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else exc}"
     wall = time.perf_counter() - wall0
     world_end = None
     if orch is not None and error is None:
         try:
             world_end = orch.bridge.snapshot()
-        except Exception:
+        except sumo_err as exc:
+            log.warning("no final snapshot for the map: %s", exc)
             world_end = None
     try:
         conn.close()
-    except Exception:
-        pass
+    except sumo_err as exc:  # already closed (e.g. SUMO died)
+        log.debug("close: %s", exc)
     if events_f is not None:
         events_f.close()
     avp = orch.summaries() if orch is not None else []

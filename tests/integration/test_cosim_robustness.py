@@ -35,7 +35,7 @@ class _DiesAfter:
     def simulationStep(self, *a: Any) -> None:  # noqa: N802 - TraCI's name
         self._n -= 1
         if self._n < 0:
-            raise RuntimeError("connection lost (injected)")
+            raise self._c.FatalTraCIError("connection lost (injected)")  # what TraCI raises then
         self._c.simulationStep(*a)
 
 

@@ -1,0 +1,29 @@
+"""Where the SUMO executables are (``sumo``, ``sumo-gui``, ``netconvert``, ``netgenerate``)."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+from avp_sumo.errors import ScenarioError
+
+
+def sumo_binary(name: str = "sumo") -> str:
+    """Path of the SUMO executable ``name``: the eclipse-sumo wheel's ``SUMO_HOME/bin`` (the binary
+    itself), else beside the Python interpreter (the wheel's launcher scripts), else on PATH."""
+    try:
+        import sumo  # the eclipse-sumo wheel
+
+        cand = Path(sumo.SUMO_HOME) / "bin" / name
+        if cand.exists():
+            return str(cand)
+    except ImportError:
+        pass
+    cand = Path(sys.executable).parent / name
+    if cand.exists():
+        return str(cand)
+    found = shutil.which(name)
+    if found:
+        return found
+    raise ScenarioError(f"SUMO executable {name!r} not found (install the eclipse-sumo wheel)")
