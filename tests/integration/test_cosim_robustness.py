@@ -3,21 +3,13 @@
 from __future__ import annotations
 
 import json
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from avp_sumo.config import AvpConfig, SimConfig
-
-ROOT = Path(__file__).resolve().parents[2]
-PAPER = ROOT / "networks" / "paper_lot" / "paper_lot.sumocfg"
-
-
-def _in_fresh_process(fn: Any, *args: Any) -> Any:
-    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return pool.submit(fn, *args).result()
+from tests.sumohelp import PAPER, headless
+from tests.sumohelp import in_fresh_process as _in_fresh_process
 
 
 class _DiesAfter:
@@ -57,24 +49,17 @@ def test_sumo_failing_mid_run_keeps_what_was_measured(tmp_path: Path) -> None:
 
 
 def _plugin_with_step(step: str) -> tuple[str, list[dict]]:
-    import libsumo
-
     from avp_sumo.errors import AvpError
-    from avp_sumo.sumo.bridge import sumo_binary
     from avp_sumo.sumo.plugin import attach
 
-    libsumo.start([sumo_binary(), "-c", str(PAPER), "--step-length", step, "--no-step-log", "true",
-                   "--time-to-teleport", "-1", "--collision.action", "warn"])
-    try:
+    with headless("-c", PAPER, "--step-length", step, "--time-to-teleport", "-1", "--collision.action", "warn") as sim:
         try:
-            h = attach(libsumo, replace(AvpConfig(), sim=SimConfig(end_time=200.0)))
+            h = attach(sim, replace(AvpConfig(), sim=SimConfig(end_time=200.0)))
         except AvpError as exc:
             return str(exc), []
-        while libsumo.simulation.getTime() < 200 and not h.all_parked():
-            libsumo.simulationStep()
+        while sim.simulation.getTime() < 200 and not h.all_parked():
+            sim.simulationStep()
         return "", h.summary()
-    finally:
-        libsumo.close()
 
 
 def test_plugin_acts_every_half_second_with_a_shorter_step() -> None:

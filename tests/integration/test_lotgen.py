@@ -23,6 +23,7 @@ from avp_sumo.infrastructure.lotgen import (
     run_netconvert,
     sumo_binary,
 )
+from tests.sumohelp import headless
 
 PAPER_DIR = Path(__file__).resolve().parents[2] / "networks" / "paper_lot"
 PAPER_CFG = PAPER_DIR / "paper_lot.sumocfg"
@@ -39,17 +40,9 @@ def small_lot(tmp_path_factory):
 
 
 @pytest.fixture
-def sumo():
-    """Start libsumo on a config; always closed."""
-    started = []
-
-    def start(cfg: Path, *extra: str) -> None:
-        libsumo.start([sumo_binary("sumo"), "-c", str(cfg), "--no-step-log", "true", *extra])
-        started.append(cfg)
-
-    yield start
-    if started:
-        libsumo.close()
+def sumo(libsumo_sim):
+    """Start libsumo on a config (tests/conftest.py: libsumo_sim); always closed."""
+    return lambda cfg, *extra: libsumo_sim("-c", cfg, *extra)
 
 
 def _spaces(add_file: Path) -> dict[str, list]:
@@ -124,16 +117,12 @@ def test_lowest_free_space_index_is_taken(small_lot, sumo, tmp_path):
     rou.write_text('<routes><vType id="car" length="4.5" width="1.8"/>' + "".join(
         f'<vehicle id="{v}" type="car" depart="{t}" departPos="stop"><route edges="n1_1_n1_2"/>'
         f'<stop parkingArea="pa" duration="{dur}" parking="true"/></vehicle>' for v, t, dur in cars) + "</routes>")
-    libsumo.start([sumo_binary("sumo"), "-n", str(small_lot.net), "-a", str(add), "-r", str(rou),
-                   "--no-step-log", "true", "--step-length", "0.5"])
-    try:
+    with headless("-n", small_lot.net, "-a", add, "-r", rou, "--step-length", "0.5"):
         _run(3.0)
         assert [libsumo.vehicle.getPosition(v)[0] for v in ("b", "c")] == pytest.approx([xs[1], xs[2]])
         _run(15.0)
         assert libsumo.vehicle.isStoppedParking("d")
         assert libsumo.vehicle.getPosition("d")[0] == pytest.approx(xs[0])
-    finally:
-        libsumo.close()
 
 
 @pytest.mark.parametrize("which", ["small", "paper"])

@@ -28,9 +28,7 @@ per turn, and the exact decomposition
 from __future__ import annotations
 
 import math
-import multiprocessing
 import subprocess
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,6 +42,7 @@ from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.global_planner import GlobalPlanner
 from avp_sumo.planning.graph import WaypointGraph
 from avp_sumo.planning.plan import Plan
+from tests.sumohelp import headless, in_fresh_process
 
 ROOT = Path(__file__).resolve().parents[2]
 NETWORK_CFGS = sorted((ROOT / "networks").glob("*/*.sumocfg"))
@@ -254,22 +253,16 @@ def test_turn_lengths_against_sumo_internal_lanes(scenarios, name: str) -> None:
 # ----------------------------------------------------------------------------- 2. route lengths
 def _sumo_routes(net_file: str, queries: list[tuple[str, str]]) -> list[tuple[tuple[str, ...], float]]:
     """Run in a fresh spawned process: SUMO's router for each (from edge, to edge)."""
-    import libsumo
-
-    libsumo.start([sumo_binary("sumo"), "-n", net_file, "--no-step-log", "true", "--weights.minor-penalty", "0"])
-    try:
+    with headless("-n", net_file, "--weights.minor-penalty", "0") as sim:
         out = []
         for a, b in queries:
-            r = libsumo.simulation.findRoute(a, b)
+            r = sim.simulation.findRoute(a, b)
             out.append((tuple(r.edges), float(r.length)))
         return out
-    finally:
-        libsumo.close()
 
 
 def sumo_routes(net_file: Path, queries: list[tuple[str, str]]) -> list[tuple[tuple[str, ...], float]]:
-    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return pool.submit(_sumo_routes, str(net_file), queries).result(timeout=120)
+    return in_fresh_process(_sumo_routes, str(net_file), queries, timeout=120)
 
 
 def our_length_along(nc: NetCheck, edges: tuple[str, ...], start: int, goal: int) -> tuple[float, float]:

@@ -15,9 +15,7 @@ so for those each car is matched to the nearest bay (one car per bay).
 
 from __future__ import annotations
 
-import concurrent.futures
 import math
-import multiprocessing
 import subprocess
 from pathlib import Path
 
@@ -27,6 +25,7 @@ from avp_sumo.frames import sumo_angle_to_heading
 from avp_sumo.infrastructure.lotgen import sumo_binary
 from avp_sumo.infrastructure.netreader import build_message, load_files
 from avp_sumo.infrastructure.v2i import heading_difference
+from tests.sumohelp import headless, in_fresh_process
 
 CAP = 3
 # (lane, angle, extra attributes); three areas per lane in separate stretches
@@ -89,30 +88,23 @@ def _write_net(d: Path) -> None:
 
 def _park(d: str) -> dict[str, tuple[float, float, float]]:
     """Run SUMO until every car is parked; (x, y, compass angle) per parked car. Runs in a fresh process."""
-    import libsumo
-
-    libsumo.start([sumo_binary("sumo"), "-n", f"{d}/rs.net.xml", "-a", f"{d}/rs.add.xml",
-                   "-r", f"{d}/rs.rou.xml", "--no-step-log", "true", "--step-length", "0.5",
-                   "--no-warnings", "true"])
-    try:
+    with headless("-n", f"{d}/rs.net.xml", "-a", f"{d}/rs.add.xml", "-r", f"{d}/rs.rou.xml", "--step-length", "0.5",
+                  "--no-warnings", "true") as sim:
         out: dict[str, tuple[float, float, float]] = {}
         for _ in range(240):
-            libsumo.simulationStep()
-            for v in libsumo.vehicle.getIDList():
-                if v not in out and libsumo.vehicle.isStoppedParking(v):
-                    x, y = libsumo.vehicle.getPosition(v)
-                    out[v] = (x, y, libsumo.vehicle.getAngle(v))
+            sim.simulationStep()
+            for v in sim.vehicle.getIDList():
+                if v not in out and sim.vehicle.isStoppedParking(v):
+                    x, y = sim.vehicle.getPosition(v)
+                    out[v] = (x, y, sim.vehicle.getAngle(v))
         return out
-    finally:
-        libsumo.close()
 
 
 @pytest.fixture(scope="module")
 def parked(tmp_path_factory):
     d = tmp_path_factory.mktemp("roadside")
     _write_net(d)
-    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
-        res = ex.submit(_park, str(d)).result(timeout=120)
+    res = in_fresh_process(_park, str(d), timeout=120)
     sc = load_files(d / "rs.net.xml", [d / "rs.add.xml"], [d / "rs.rou.xml"])
     return sc, res
 
