@@ -453,7 +453,7 @@ class AvpAgent:
         assert tr is not None
         c0 = _time.perf_counter()
         view = self._view(world)
-        ref = tr.reference(t, self.state, view)  # type: ignore[arg-type]
+        ref = tr.reference(t, self.state, view)
         if tr.done:
             self._end_manoeuvre(t)
             return None

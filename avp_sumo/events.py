@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 from enum import StrEnum
-from typing import Any, ClassVar
+from typing import Any, ClassVar, dataclass_transform
 
 
 class EventKind(StrEnum):
@@ -51,11 +51,17 @@ def _opt() -> Any:
     return field(default=None, metadata={"omit_none": True})
 
 
-@dataclass(frozen=True)
+@dataclass_transform(frozen_default=True, field_specifiers=(field,))
 class Event:
-    """Base of every event; ``kind`` is fixed per subclass."""
+    """Base of every event: each subclass is a frozen dataclass and names its kind,
+    ``class Parked(Event, kind=EventKind.PARKED)``."""
 
     kind: ClassVar[EventKind]
+
+    def __init_subclass__(cls, kind: EventKind, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        cls.kind = kind
+        dataclass(frozen=True)(cls)
 
     def to_dict(self) -> dict[str, object]:
         """``{"event": kind, <fields>}``, JSON-ready (tuples become lists)."""
@@ -69,22 +75,18 @@ class Event:
 
 
 # -- FSM and global planning -------------------------------------------------------------------
-@dataclass(frozen=True)
-class Transition(Event):
+class Transition(Event, kind=EventKind.TRANSITION):
     """An FSM transition (Fig. 3): source and destination mode, its number, the condition that held."""
 
-    kind: ClassVar[EventKind] = EventKind.TRANSITION
     from_: str
     to: str
     number: int
     reason: str
 
 
-@dataclass(frozen=True)
-class Replan(Event):
+class Replan(Event, kind=EventKind.REPLAN):
     """Global-in-the-loop found a new route: bays, the jam (m), the connection's length, whether it reverses."""
 
-    kind: ClassVar[EventKind] = EventKind.REPLAN
     from_bay: str
     to_bay: str
     jam: tuple[float, float]
@@ -92,21 +94,17 @@ class Replan(Event):
     reverse: bool
 
 
-@dataclass(frozen=True)
-class ReplanFailed(Event):
+class ReplanFailed(Event, kind=EventKind.REPLAN_FAILED):
     """Global-in-the-loop found nothing: the vehicle keeps its route and waits."""
 
-    kind: ClassVar[EventKind] = EventKind.REPLAN_FAILED
     reason: str
     jam: tuple[float, float]
 
 
 # -- parking -----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ParkingManoeuvre(Event):
+class ParkingManoeuvre(Event, kind=EventKind.PARKING_MANOEUVRE):
     """A manoeuvre into the bay was planned (``plan_ms`` is wall-clock time)."""
 
-    kind: ClassVar[EventKind] = EventKind.PARKING_MANOEUVRE
     bay: str
     direction: str
     method: str
@@ -117,11 +115,9 @@ class ParkingManoeuvre(Event):
     neighbours: int
 
 
-@dataclass(frozen=True)
-class ParkingReplanned(Event):
+class ParkingReplanned(Event, kind=EventKind.PARKING_REPLANNED):
     """Held by a blocker, the manoeuvre was planned again from where the vehicle stands."""
 
-    kind: ClassVar[EventKind] = EventKind.PARKING_REPLANNED
     bay: str
     direction: str
     cusps: int
@@ -129,31 +125,25 @@ class ParkingReplanned(Event):
     plan_ms: float
 
 
-@dataclass(frozen=True)
-class ParkingHeld(Event):
+class ParkingHeld(Event, kind=EventKind.PARKING_HELD):
     """Held by a blocker and no new manoeuvre found (reported once per hold)."""
 
-    kind: ClassVar[EventKind] = EventKind.PARKING_HELD
     bay: str
     reason: str
 
 
-@dataclass(frozen=True)
-class ParkingFailed(Event):
+class ParkingFailed(Event, kind=EventKind.PARKING_FAILED):
     """The bay was given up; ``next_bay`` is the one driven to now (None: none left)."""
 
-    kind: ClassVar[EventKind] = EventKind.PARKING_FAILED
     bay: str
     reason: str
     next_bay: str | None
 
 
-@dataclass(frozen=True)
-class Parked(Event):
+class Parked(Event, kind=EventKind.PARKED):
     """Parked: ``parked_in`` is ``"bay"`` (manoeuvre), ``"proximity"`` (placed) or ``"manoeuvre_timeout"``;
     after a manoeuvre also its duration and the final pose error against the bay."""
 
-    kind: ClassVar[EventKind] = EventKind.PARKED
     bay: str
     parked_in: str
     time_to_park_s: float
@@ -163,29 +153,23 @@ class Parked(Event):
     heading_deg: float | None = _opt()
 
 
-@dataclass(frozen=True)
-class ReturnToPickup(Event):
+class ReturnToPickup(Event, kind=EventKind.RETURN_TO_PICKUP):
     """No assigned bay left: the vehicle drives back to the pick-up node."""
 
-    kind: ClassVar[EventKind] = EventKind.RETURN_TO_PICKUP
     reason: str
     pickup_node: int
 
 
-@dataclass(frozen=True)
-class NoBay(Event):
+class NoBay(Event, kind=EventKind.NO_BAY):
     """No bay left and no way to the pick-up: the vehicle stands where it is (terminal)."""
 
-    kind: ClassVar[EventKind] = EventKind.NO_BAY
     reason: str
 
 
 # -- summon ------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Summon(Event):
+class Summon(Event, kind=EventKind.SUMMON):
     """The vehicle leaves its bay for the pick-up node (with the way out when it manoeuvres)."""
 
-    kind: ClassVar[EventKind] = EventKind.SUMMON
     bay: str
     pickup_node: int
     direction: str | None = _opt()
@@ -194,91 +178,69 @@ class Summon(Event):
     plan_ms: float | None = _opt()
 
 
-@dataclass(frozen=True)
-class SummonWait(Event):
+class SummonWait(Event, kind=EventKind.SUMMON_WAIT):
     """The way out is blocked now: tried again later (reported once)."""
 
-    kind: ClassVar[EventKind] = EventKind.SUMMON_WAIT
     bay: str
     pickup_node: int
     reason: str
 
 
-@dataclass(frozen=True)
-class SummonFailed(Event):
+class SummonFailed(Event, kind=EventKind.SUMMON_FAILED):
     """The summon was given up (terminal)."""
 
-    kind: ClassVar[EventKind] = EventKind.SUMMON_FAILED
     bay: str
     reason: str
 
 
-@dataclass(frozen=True)
-class LeftBay(Event):
+class LeftBay(Event, kind=EventKind.LEFT_BAY):
     """Out of the bay, on the aisle (the infrastructure may give the bay to others)."""
 
-    kind: ClassVar[EventKind] = EventKind.LEFT_BAY
     bay: str | None
 
 
-@dataclass(frozen=True)
-class PickedUp(Event):
+class PickedUp(Event, kind=EventKind.PICKED_UP):
     """At the pick-up node; handed back to its driver."""
 
-    kind: ClassVar[EventKind] = EventKind.PICKED_UP
     node: int
     time_to_pickup_s: float
 
 
 # -- orchestrator ------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class AvpTakenOver(Event):
-    kind: ClassVar[EventKind] = EventKind.AVP_TAKEN_OVER
+class AvpTakenOver(Event, kind=EventKind.AVP_TAKEN_OVER):
     assigned_bays: tuple[str, ...]
     bay: str
 
 
-@dataclass(frozen=True)
-class AvpRejected(Event):
-    kind: ClassVar[EventKind] = EventKind.AVP_REJECTED
+class AvpRejected(Event, kind=EventKind.AVP_REJECTED):
     reason: str
 
 
-@dataclass(frozen=True)
-class AvpWarning(Event):
-    kind: ClassVar[EventKind] = EventKind.AVP_WARNING
+class AvpWarning(Event, kind=EventKind.AVP_WARNING):
     reason: str
 
 
-@dataclass(frozen=True)
-class AvpLost(Event):
-    kind: ClassVar[EventKind] = EventKind.AVP_LOST
+class AvpLost(Event, kind=EventKind.AVP_LOST):
     reason: str
 
 
-@dataclass(frozen=True)
-class Collision(Event):
+class Collision(Event, kind=EventKind.COLLISION):
     """Our footprint check found contact with these vehicles (once per contact episode)."""
 
-    kind: ClassVar[EventKind] = EventKind.COLLISION
     others: tuple[str, ...]
 
 
-@dataclass(frozen=True)
-class BackgroundRerouted(Event):
+class BackgroundRerouted(Event, kind=EventKind.BACKGROUND_REROUTED):
     """A SUMO car heading for an AVP's bay was sent to another parkingArea (vehicle = that car)."""
 
-    kind: ClassVar[EventKind] = EventKind.BACKGROUND_REROUTED
     area: str
     to: str
     reserved_bay: str
 
 
-@dataclass(frozen=True)
-class ReservationAtRisk(Event):
+class ReservationAtRisk(Event, kind=EventKind.RESERVATION_AT_RISK):
     """No other parkingArea for a SUMO car heading for an AVP's bay (vehicle = that car)."""
 
-    kind: ClassVar[EventKind] = EventKind.RESERVATION_AT_RISK
     area: str
     reserved_bay: str
 

@@ -8,6 +8,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True, eq=False)
@@ -22,13 +26,13 @@ class WorldSnapshot:
 
     t: float
     ids: tuple[str, ...]
-    x: np.ndarray
-    y: np.ndarray
-    heading: np.ndarray
-    length: np.ndarray
-    width: np.ndarray
-    speed: np.ndarray
-    parked: np.ndarray
+    x: FloatArray
+    y: FloatArray
+    heading: FloatArray
+    length: FloatArray
+    width: FloatArray
+    speed: FloatArray
+    parked: BoolArray
 
     def __post_init__(self) -> None:
         n = len(self.ids)

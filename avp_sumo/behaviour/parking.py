@@ -16,17 +16,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Protocol
 
 import numpy as np
 
 from avp_sumo.basetypes import Obstacle, VehicleConfig, VehicleState
+from avp_sumo.behaviour.sensing import Perception
 from avp_sumo.control.interface import MpcReference
 from avp_sumo.infrastructure.v2i import Bay, Waypoint
 from avp_sumo.metrics import clearances, footprint
 from avp_sumo.planning.parking import ParkingManoeuvre, ParkingScene, footprints_hit
 from avp_sumo.planning.parking_config import ParkingConfig
 from avp_sumo.planning.path import Path
+from avp_sumo.world import WorldSnapshot
 
 __all__ = ["ManoeuvreTracker", "Objects", "ParkingReference", "ParkingTracker", "moving_too_close",
            "parking_scene", "standing_near", "with_standing"]
@@ -34,18 +35,9 @@ __all__ = ["ManoeuvreTracker", "Objects", "ParkingReference", "ParkingTracker", 
 NEAR = 15.0  # m; box half size of "near the ego" for standing vehicles
 
 
-class Objects(Protocol):
-    """Other vehicles as parallel arrays (a Perception or a WorldSnapshot)."""
-
-    x: np.ndarray
-    y: np.ndarray
-    heading: np.ndarray
-    length: np.ndarray
-    width: np.ndarray
-    speed: np.ndarray
-    parked: np.ndarray
-
-    def __len__(self) -> int: ...
+#: Other vehicles as parallel arrays (x, y, heading, length, width, speed, parked): what the
+#: vehicle perceives, or the ground truth.
+Objects = Perception | WorldSnapshot
 
 
 def parking_scene(bay: Bay, access: Waypoint, lane_width: float, objects: Objects, cfg: ParkingConfig
@@ -224,7 +216,7 @@ class ParkingReference:
     def switched(self) -> bool:
         return self.tracker.switched
 
-    def reference(self, t: float, state: VehicleState, perception: Objects) -> MpcReference:  # type: ignore[override]
+    def reference(self, t: float, state: VehicleState, perception: Objects) -> MpcReference:
         ref = self.tracker.reference(state)
         self.held = False
         if self.tracker.done:

@@ -194,12 +194,7 @@ class CurvePath:
         ys = y0[idx] + kr * (np.cos(t0) - np.cos(th)) + straight * np.sin(t0)
 
         n = len(sig) + 1
-        x = np.empty(n)
-        y = np.empty(n)
-        heading = np.empty(n)
-        curv = np.empty(n)
-        dirs = np.empty(n)
-        s = np.empty(n)
+        x, y, heading, curv, dirs, s = (np.empty(n) for _ in range(6))
         x[0], y[0], heading[0] = self.start.x, self.start.y, self.start.theta
         x[1:], y[1:], heading[1:] = xs, ys, th
         curv[1:] = d * k / self.radius

@@ -88,10 +88,6 @@ class ParkingConfig:
     perception: str = "sensors"
 
     def __post_init__(self) -> None:
-        if self.mode not in ("auto", "forward", "reverse"):
-            raise ConfigError(f"ParkingConfig.mode must be 'auto', 'forward' or 'reverse', got {self.mode!r}")
-        if self.perception not in ("sensors", "ground_truth"):
-            raise ConfigError(f"ParkingConfig.perception must be 'sensors' or 'ground_truth', got {self.perception!r}")
         check_range(self, "max_cusps", 0, 20)
         check_range(self, "forward_bonus", 0.0, 1e3)
         check_range(self, "margin", 0.0, 2.0)
@@ -134,3 +130,7 @@ class ParkingConfig:
         for d in self.final_straight:
             if not 0.0 <= d <= 10.0:
                 raise ConfigError(f"ParkingConfig.final_straight entries must be in [0, 10] m, got {d!r}")
+        if self.mode not in ("auto", "forward", "reverse"):
+            raise ConfigError(f"ParkingConfig.mode must be 'auto', 'forward' or 'reverse', got {self.mode!r}")
+        if self.perception not in ("sensors", "ground_truth"):
+            raise ConfigError(f"ParkingConfig.perception must be 'sensors' or 'ground_truth', got {self.perception!r}")

@@ -55,11 +55,11 @@ class TickCost:
     sumo_step: float = 0.0
     membership: float = 0.0
     snapshot: float = 0.0
+    agent_parts: dict[str, float] = field(default_factory=dict)  # the agents' own split (AvpAgent.cost)
     agents: float = 0.0
     reposition: float = 0.0
     safety: float = 0.0
     ticks: int = 0
-    agent_parts: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, float]:
         d = {k: getattr(self, k) for k in ("sumo_step", "membership", "snapshot", "agents", "reposition",
