@@ -310,7 +310,9 @@ def junction_stop_s(path: Path, jc: JunctionCrossing, vehicle: VehicleConfig, ma
 class BehaviourLogic:
     """Sensing, detections and FSM of one AVP vehicle; build once, then :meth:`set_plan` / :meth:`step`.
 
-    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value).
+    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value). Long class:
+    the guards of :data:`TRANSITIONS` read its timers, so the FSM's state, timers and per-mode
+    outputs stay together (the guards and the table are module-level data).
     """
 
     def __init__(self, cfg: BehaviourConfig, sensors: SensorConfig, vehicle: VehicleConfig,
@@ -472,6 +474,8 @@ class BehaviourLogic:
         return self._stop_s(self._prec_junction) - self.s_ego
 
     def _update_timers(self, t: float, dt: float, ego: VehicleState, det: Detections) -> None:
+        """Advance every timer the guards read, once per step (one function: they share the
+        step's detections and must all see the same instant)."""
         if det.leader is None:
             if self._leader_absent_since is None:
                 self._leader_absent_since = t
@@ -496,8 +500,8 @@ class BehaviourLogic:
             elif self._stood_at_stop < self.cfg.mandatory_stop_time:
                 self._stood_at_stop = 0.0  # the mandatory stop must be one continuous standstill
         self._was_stopped = abs(ego.v) < self.cfg.v_stopped
-        # Nominal standing still with nothing ahead to wait for (v_des well above 0): restarting in
-        # a tight turn with only the Q4 floor the MPC stayed put (45 s, until a SUMO car hit it)
+        # Nominal standing still with nothing ahead to wait for (v_des well above 0): after
+        # restart_time the speed-tracking weight goes up (docs/behaviour.md, design notes 1)
         if self.mode is Mode.NOMINAL and det.leader is None and abs(self._last_v_des) > STALL_V_DES \
                 and abs(ego.v) < self.cfg.v_stopped:
             self._standstill += dt
@@ -599,7 +603,7 @@ class BehaviourLogic:
             return ()
         d = np.hypot(p.x - ego.x, p.y - ego.y)
         # only obstacles on the side the car travels towards: a car waiting behind the ego must not
-        # push it forward through the repulsive potential (it crept over a stop line that way)
+        # push it forward through the repulsive potential (design notes 2)
         i = min(self.path_index, len(self.plan.path) - 1)
         sgn = float(self.plan.path.direction[i]) or 1.0
         along = (p.x - ego.x) * math.cos(ego.theta) + (p.y - ego.y) * math.sin(ego.theta)
@@ -614,14 +618,16 @@ class BehaviourLogic:
         if path.length - self.s_ego > self.cfg.near_bay_distance:
             return None
         st = self.weights.stop
-        # v_des falls along a comfortable braking profile to 0 at the proximity pose (a step to 0
-        # here overshot the pose by 1.7 m from 10 km/h); the target-pose terms do the final metre
+        # v_des falls along a comfortable braking profile to 0 at the proximity pose (design notes 3);
+        # the target-pose terms do the final metre
         # (the remaining distance is measured before this step's motion: subtract one step of travel)
         rem = max(0.0, path.length - self.s_ego - abs(self._v_now) * self.cfg.step_preview)
         v_des = min(abs(self._base_speed()), math.sqrt(2.0 * self.cfg.b_comf * rem))
         return replace(weights, Q1=st.Q1, Q2=st.Q2, Q3=st.Q3), v_des, path_pose_at(path, path.length)
 
     def _output(self, c: _Ctx) -> Decision:
+        """The state outputs of the module docstring (v_des, target, weights), one branch per mode
+        (kept in one function so that the modes' outputs can be read side by side)."""
         cfg, det, path = self.cfg, c.det, self.plan.path
         target: tuple[float, float, float] | None = None
         leader = None if det.leader is None else (det.leader.gap, det.leader.v_along)
@@ -669,13 +675,11 @@ class BehaviourLogic:
                 backward = path.direction[i] < 0
                 v_des = cfg.v_reverse if backward else cfg.v_connect
                 if not backward and weights.Q4 < cfg.connection_q4:
-                    # Table II's column has Q4 = 0: with only the floor (1) the MPC stood still on
-                    # forward runs started a little off the path (0.2 m, 11 deg). (Reverse runs keep
-                    # the column: with Q4 = 8 the -1 m/s of the paper overshot to -1.8 m/s in a turn.)
+                    # Table II's column has Q4 = 0: forward connection runs track their speed with
+                    # connection_q4, reverse runs keep the column (design notes 4)
                     weights = replace(weights, Q4=cfg.connection_q4)
                 # the end of the current direction run: the next cusp or the connection's end, on a
-                # braking profile that stops the car at it (stopped short of a cusp, it started the next
-                # run off its path and the MPC stalled there)
+                # braking profile that stops the car at it, so that the next run starts on its path
                 _, s_end = self._run_end(i)
                 rem = s_end - self.s_ego - abs(c.ego.v) * cfg.step_preview
                 if rem <= CUSP_TOL:
@@ -695,9 +699,8 @@ class BehaviourLogic:
 
         Bounds v_des in Nominal, ACC, Precedence and on connection runs.
 
-        v = sqrt(v_obj² + 2·b_comf·(gap − standoff)) over the objects ahead on the path. Why: after a
-        failed re-plan (transition 8) Nominal drove off at cruise speed towards a standing queue 2 m
-        ahead; the jerk limit then left the MPC no stop short of it and it drove through.
+        v = sqrt(v_obj² + 2·b_comf·(gap − standoff)) over the objects ahead on the path: the jerk
+        limit leaves the MPC no stop short of a queue it approaches faster (design notes 5).
         """
         return min((self._free_speed_of(o) for o in det.on_path), default=math.inf)
 
@@ -722,8 +725,8 @@ class BehaviourLogic:
     def _pass_cusp(self, ego: VehicleState) -> None:
         """Stopped at a cusp inside the connection manoeuvre: localise on the next run from now on.
 
-        (Without this the car kept the first run's direction: on a connection that starts with
-        0.8 m forward and then reverses it drove on past the cusp and never reversed.)
+        Otherwise localisation keeps the first run's direction and the car drives on past the cusp
+        (design notes 6).
         """
         i = min(self.path_index, len(self.plan.path) - 1)
         j, s_end = self._run_end(i)

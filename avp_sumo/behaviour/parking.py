@@ -179,9 +179,9 @@ class ManoeuvreTracker:
         d = float(p.direction[-1])
         v = min(cfg.v_park, math.sqrt(2.0 * cfg.a_stop * max(rem, 0.0)))
         # the target-pose terms only near the segment's end: far away, a heading error to the end
-        # pose is reduced fastest by driving faster along the arc (it sped up to 2.5 m/s)
-        # (target None holds the current pose when Q1..Q3 are on: the far weights switch them off);
-        # within target_distance they fade in linearly (switched on at once they pulled to 0.9 m/s)
+        # pose is reduced fastest by driving faster along the arc (target None holds the current
+        # pose when Q1..Q3 are on: the far weights switch them off); within target_distance they
+        # fade in linearly (docs/parking.md, tracking notes)
         if rem < cfg.target_distance:
             f = 1.0 - max(rem, 0.0) / cfg.target_distance
             w = cfg.weights

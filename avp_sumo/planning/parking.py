@@ -348,6 +348,7 @@ def _search(start: Pose, tg: _Goal, chk: _Checker, radius: float, cfg: ParkingCo
     Weighted A* (``search_heuristic_weight``) with h = max(distance to the pre-goal, R·|Δθ|); a
     state is (x, y, θ) on the ``search_xy_res`` / ``search_heading_res_deg`` grid and the
     last driving direction. Shots are tried every ``search_shot_every`` expansions near the goal.
+    One function: the open list, the visited grid and the expansion loop share their state.
     """
     res, hres = cfg.search_xy_res, math.radians(cfg.search_heading_res_deg)
     nh = round(2 * math.pi / hres)
@@ -512,7 +513,8 @@ def plan_parking(start: Pose, scene: ParkingScene, vehicle: VehicleConfig, cfg: 
     :class:`ParkingFailure` with a one-line reason when the bay is too narrow / short, the goal pose
     is blocked, the start pose itself collides, or no manoeuvre with at most ``cfg.max_cusps``
     direction changes was found. Planning happens in the bay's canonical frame (:class:`_Frame`);
-    the returned curve and path are in the world frame.
+    the returned curve and path are in the world frame. Long because each failure reason is
+    checked and worded where it arises.
     """
     t0 = time.perf_counter()
     cfg = cfg or ParkingConfig()

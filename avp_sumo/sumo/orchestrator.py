@@ -180,10 +180,8 @@ class Orchestrator:
 
     def _adopt(self, vid: str) -> None:
         # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
-        # bay to one vehicle only (two AVPs re-planned onto the same bay and one was placed onto the other)
-        # (a parked AVP keeps all its assigned bays claimed until it leaves: conservative, it costs
-        # capacity on small lots; claiming only its own bay parked fewer AVPs in their bays in the
-        # parking traffic benchmark, 26/30 against 29/30; docs/parking.md)
+        # bay to one vehicle only, and a parked AVP keeps all its assigned bays claimed until it
+        # leaves (conservative; the measured trade-off is in docs/parking.md)
         claimed = {b.id for ag in self.agents.values() if not ag.picked_up and ag.left_bay is None
                    for b in ag.msg.bays}
         occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed

@@ -40,6 +40,8 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
 
     Returns the summary dict (also written to ``out/summary.json`` when ``out`` is given).
     ``conn``: the TraCI-like connection to use (default: libsumo, or traci with ``gui``).
+    One function on purpose: whatever ends the run (done, end time, SUMO failing) the same code
+    below writes what was measured.
     """
     scenario = load_scenario(sumocfg)
     out_dir = Path(out) if out is not None else None

@@ -17,7 +17,7 @@ def grid_message(rows: int, cols: int, dx: float = 40.0, dy: float = 30.0, w: fl
                  drop: tuple[tuple[int, int], tuple[int, int], float] | None = None,
                  stop_junctions: set[tuple[int, int]] | None = None,
                  missing: set[frozenset[tuple[int, int]]] | None = None) -> tuple[V2IMessage, dict]:
-    """A grid lot as a V2I message.
+    """A grid lot as a V2I message (one function: the named node ids are built as it goes).
 
     ``bays``: (from junction, to junction, fraction along the lane, bay id) — a
     bay on the right of that directed lane; ``drop``: the drop-off on a lane

@@ -13,6 +13,8 @@ import shutil
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from avp_sumo.config import AvpConfig, SimConfig
 from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot
 from avp_sumo.planning.parking_config import ParkingConfig
@@ -90,6 +92,7 @@ def test_paper_lot_reverse_in(tmp_path: Path) -> None:
     assert all(math.isfinite(e["plan_ms"]) for e in man)
 
 
+@pytest.mark.slow
 def test_paper_lot_park_in_bay_and_summon(tmp_path: Path) -> None:
     d = tmp_path / "paper"
     shutil.copytree(PAPER, d)

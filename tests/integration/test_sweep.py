@@ -146,6 +146,7 @@ def test_crashing_runs_are_recorded_and_the_sweep_goes_on(lot, tmp_path, monkeyp
     assert res.ran == 3 and res.errors == 2
 
 
+@pytest.mark.slow
 def test_dask_cluster_runs_give_the_same_results(sweep, lot, tmp_path):
     distributed = pytest.importorskip("distributed")
     out_local, _ = sweep
