@@ -27,6 +27,7 @@ drive this class.
 
 from __future__ import annotations
 
+import logging
 import math
 import time as _time
 from collections.abc import Callable
@@ -46,6 +47,7 @@ from avp_sumo.mission import Phase
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 
 STEP_EPS = 1e-6
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -189,6 +191,7 @@ class Orchestrator:
             msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
             agent = AvpAgent(msg, self.cfg, t0=self.bridge.time())
         except AvpError as exc:
+            log.info("AVP %s not taken over: %s", vid, exc)
             self.failed[vid] = str(exc)
             self.emit(vid, E.AvpRejected(str(exc)))
             return
@@ -197,6 +200,7 @@ class Orchestrator:
             try:
                 agent.request_pickup(float(pickup))
             except ValueError:
+                log.warning("AVP %s: avp.pickup_at %r is not a time in s (ignored)", vid, pickup)
                 self.emit(vid, E.AvpWarning(f"avp.pickup_at {pickup!r} is not a time in s"))
         self.agents[vid] = agent
         self.books[vid] = VehicleBook()

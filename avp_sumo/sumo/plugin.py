@@ -56,6 +56,10 @@ class AvpHandle:
         """Current FSM mode of each controlled AVP."""
         return {vid: ("parked" if a.parked else a.behaviour.mode.value) for vid, a in self.agents.items()}
 
+    def phases(self) -> dict[str, str]:
+        """Current mission phase of each controlled AVP (:class:`avp_sumo.mission.Phase` values)."""
+        return {vid: a.phase.value for vid, a in self.agents.items()}
+
     def plans(self) -> dict[str, Any]:
         return {vid: a.plan for vid, a in self.agents.items()}
 
