@@ -8,6 +8,8 @@ and end ``cut`` metres from the junction centres, as netconvert lays them.
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
 
@@ -93,3 +95,15 @@ def grid_message(rows: int, cols: int, dx: float = 40.0, dy: float = 30.0, w: fl
     drop_node = names.get(("drop",), 0)
     msg = V2IMessage("ego", w, 2.5, 5.0, wps, tuple(four_way), tuple(out_bays), drop_node)
     return msg, names
+
+
+def with_pickups(rou: str | Path, times: dict[str, float]) -> None:
+    """Add ``<param key="avp.pickup_at" value="T"/>`` (s) to the named vehicles of a route file (in place)."""
+    path = Path(rou)
+    s = path.read_text(encoding="utf-8")
+    for vid, t in times.items():
+        s, n = re.subn(r'(<vehicle id="' + re.escape(vid) + r'"[^>]*>)',
+                       lambda m, t=t: m.group(1) + f'<param key="avp.pickup_at" value="{t:g}"/>', s)
+        if n != 1:
+            raise KeyError(f"vehicle {vid!r} is not (once) in {path}")
+    path.write_text(s, encoding="utf-8")

@@ -87,27 +87,17 @@ def golden_path(case: Case) -> Path:
 def make_lots() -> None:
     """Generate the two lots once (committed; kept stable against changes of the generator)."""
     from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot
+    from avp_sumo.testing.lots import with_pickups
 
     small = LotParams(aisles=3, cross_aisles=3, occupancy=0.6, seed=3, stop_junctions=("n1_0",))
     f = make_lot(small, HERE / "lots" / "lot_summon", "lot", avp=[AvpSpec("a1", 1.0), AvpSpec("a2", 12.0)])
-    _pickups(Path(f.rou), {"a1": 90.0, "a2": 120.0})
+    with_pickups(f.rou, {"a1": 90.0, "a2": 120.0})
     multi = LotParams(aisles=4, cross_aisles=4, occupancy=0.5, seed=11, arrivals_per_hour=120.0, duration=300.0)
     f = make_lot(multi, HERE / "lots" / "lot_multi", "lot", avp=[AvpSpec(f"m{i}", 2.0 + 4.0 * i) for i in range(5)])
-    _pickups(Path(f.rou), {"m0": 120.0})
+    with_pickups(f.rou, {"m0": 120.0})
     # bays too narrow to park in: every assigned bay fails, the AVP returns to the pick-up
     narrow = LotParams(aisles=3, cross_aisles=3, occupancy=0.3, seed=3, bay_width=2.1)
     make_lot(narrow, HERE / "lots" / "lot_narrow", "lot", avp=[AvpSpec("n0", 1.0), AvpSpec("n1", 6.0)])
-
-
-def _pickups(rou: Path, times: dict[str, float]) -> None:
-    import re
-
-    s = rou.read_text()
-    for vid, t in times.items():
-        s, n = re.subn(r'(<vehicle id="' + re.escape(vid) + r'"[^>]*>)',
-                       lambda m, t=t: m.group(1) + f'<param key="avp.pickup_at" value="{t:g}"/>', s)
-        assert n == 1, vid
-    rou.write_text(s)
 
 
 def main(argv: list[str]) -> int:

@@ -19,21 +19,12 @@ from avp_sumo.config import AvpConfig, SimConfig
 from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot
 from avp_sumo.planning.parking_config import ParkingConfig
 from avp_sumo.sumo.runner import run_isolated
+from avp_sumo.testing.lots import with_pickups
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "networks" / "paper_lot"
 SMALL = LotParams(aisles=3, cross_aisles=3, occupancy=0.6, seed=3, stop_junctions=("n1_0",))
 TOL = ParkingConfig()
-
-
-def with_pickups(rou: Path, times: dict[str, float]) -> None:
-    """Add ``<param key="avp.pickup_at">`` to the named vehicles of a route file (in place)."""
-    s = rou.read_text()
-    for vid, t in times.items():
-        s, n = re.subn(r'(<vehicle id="' + re.escape(vid) + r'"[^>]*>)',
-                       lambda m, t=t: m.group(1) + f'<param key="avp.pickup_at" value="{t:g}"/>', s)
-        assert n == 1, vid
-    rou.write_text(s)
 
 
 def events(out: Path) -> list[dict]:
