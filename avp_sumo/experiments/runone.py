@@ -31,7 +31,7 @@ import sys
 import time
 import traceback
 import xml.etree.ElementTree as ET
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -115,21 +115,35 @@ def sumo_baseline_files(files: Any, specs: list[Any]) -> Path:
 
 
 # -- the two modes ------------------------------------------------------------------------------
-def _base_row(task: dict[str, Any], mode: str) -> dict[str, Any]:
-    return {"key": task["key"], "mode": mode, "arrivals": float(task["arrivals"]),
+def _base_row(task: dict[str, Any], mode: str, share: float = 0.0) -> dict[str, Any]:
+    return {"key": task["key"], "mode": mode, "share": float(share), "arrivals": float(task["arrivals"]),
             "occupancy": float(task["occupancy"]), "seed": int(task["seed"])}
 
 
-def run_sumo_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path) -> list[dict[str, Any]]:
-    """SUMO's own driver model; one row per AVP vehicle."""
+@dataclass(frozen=True)
+class Target:
+    """A vehicle a run reports on: its id, the parkingArea SUMO's driver takes it to, its assigned bays."""
+
+    id: str
+    area: str | None
+    bays: tuple[str, ...] = ()
+    role: str = "ego"  # "ego" (the measured AVPs) or "arrival" (an arriving car that is an AVP)
+    depart: float | None = None
+
+
+def _lot_targets(specs: list[Any]) -> list[Target]:
+    return [Target(s.id, s.bays[0].rpartition(":")[0], tuple(s.bays)) for s in specs]
+
+
+def run_sumo_sim(task: dict[str, Any], sumocfg: Path, out: Path) -> float:
+    """Run SUMO's own driver model on ``sumocfg`` (outputs in ``out``); returns the wall time (s)."""
     from avp_sumo.sumo.bridge import SAFE_OPTIONS, merge_options, sumo_binary
 
     out.mkdir(parents=True, exist_ok=True)
-    stops, trips, coll = out / "stops.xml", out / "tripinfo.xml", out / "collisions.xml"
     forced = {**SAFE_OPTIONS, "--seed": str(int(task["seed"])), "--end": f"{float(task['end_time']):g}",
-              "--stop-output": str(stops), "--stop-output.write-unfinished": "true",
-              "--tripinfo-output": str(trips), "--tripinfo-output.write-unfinished": "true",
-              "--collision-output": str(coll), "--no-warnings": "true"}
+              "--stop-output": str(out / "stops.xml"), "--stop-output.write-unfinished": "true",
+              "--tripinfo-output": str(out / "tripinfo.xml"), "--tripinfo-output.write-unfinished": "true",
+              "--collision-output": str(out / "collisions.xml"), "--no-warnings": "true"}
     cmd = [sumo_binary(False), "-c", str(sumocfg), *merge_options([], forced)]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=float(task["timeout"]))
@@ -137,13 +151,33 @@ def run_sumo_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Pa
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout).strip().splitlines()
         raise RuntimeError(f"sumo exited with {proc.returncode}: {tail[-1] if tail else ''}")
-    ids = {s.id for s in specs}
-    stop_at: dict[str, dict[str, str]] = {}
-    for el in ET.parse(stops).getroot().iter("stopinfo"):
-        if el.get("id") in ids and el.get("parking") in ("1", "true") and el.get("parkingArea"):
-            stop_at.setdefault(el.get("id", ""), el.attrib)
-    trip = {el.get("id"): el.attrib for el in ET.parse(trips).getroot().iter("tripinfo") if el.get("id") in ids}
+    return wall
+
+
+def _parking_stops(path: Path) -> dict[str, list[dict[str, str]]]:
+    """Each vehicle's parkingArea stops from SUMO's stop-output, in order."""
+    out: dict[str, list[dict[str, str]]] = {}
+    if path.is_file():
+        for el in ET.parse(path).getroot().iter("stopinfo"):
+            if el.get("parking") in ("1", "true") and el.get("parkingArea"):
+                out.setdefault(el.get("id", ""), []).append(dict(el.attrib))
+    return out
+
+
+def _tripinfos(path: Path) -> dict[str, dict[str, str]]:
+    if not path.is_file():
+        return {}
+    return {el.get("id", ""): dict(el.attrib) for el in ET.parse(path).getroot().iter("tripinfo")}
+
+
+def sumo_rows(task: dict[str, Any], out: Path, targets: list[Target], wall: float, share: float = 0.0
+              ) -> list[dict[str, Any]]:
+    """One row per target of a SUMO-driver run (time to park = start of its parking stop − departure)."""
+    ids = {t.id for t in targets}
+    stops = _parking_stops(out / "stops.xml")
+    trip = {k: v for k, v in _tripinfos(out / "tripinfo.xml").items() if k in ids}
     n_coll = dict.fromkeys(ids, 0)
+    coll = out / "collisions.xml"
     if coll.is_file():
         for el in ET.parse(coll).getroot().iter("collision"):
             for who in (el.get("collider"), el.get("victim")):
@@ -151,21 +185,30 @@ def run_sumo_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Pa
                     n_coll[who] += 1
     rows = []
     end = float(task["end_time"])
-    for s in specs:
-        area = s.bays[0].rpartition(":")[0]
-        st, tr = stop_at.get(s.id), trip.get(s.id, {})
+    for s in targets:
+        tr = trip.get(s.id, {})
+        st = (stops.get(s.id) or [None])[0]
         depart = float(tr.get("depart", -1))
         started = float(st["started"]) if st is not None else -1.0
-        parked = st is not None and st.get("parkingArea") == area and started >= 0.0 and depart >= 0.0
-        rows.append({**_base_row(task, "sumo"), "status": "ok", "error": None, "sim_time_s": end,
-                     "wall_time_s": round(wall, 3), "real_time_factor": round(end / wall, 1) if wall > 0 else None,
-                     "complete": parked, "id": s.id, "assigned_bays": list(s.bays), "first_bay": s.bays[0],
-                     "parked": parked, "parked_in": area if parked else None, "bay": area if parked else None,
+        parked = (st is not None and s.area is not None and st.get("parkingArea") == s.area and started >= 0.0
+                  and depart >= 0.0)
+        rows.append({**_base_row(task, "sumo", share), "role": s.role, "status": "ok", "error": None,
+                     "sim_time_s": end, "wall_time_s": round(wall, 3),
+                     "real_time_factor": round(end / wall, 1) if wall > 0 else None,
+                     "complete": parked, "id": s.id, "assigned_bays": list(s.bays) or None,
+                     "first_bay": s.bays[0] if s.bays else None,
+                     "parked": parked, "parked_in": s.area if parked else None, "bay": s.area if parked else None,
                      "time_to_park_s": round(started - depart, 2) if parked else None,
                      "distance_m": float(tr["routeLength"]) if "routeLength" in tr else None,
                      "replans": 0, "stops": int(tr["waitingCount"]) if "waitingCount" in tr else None,
                      "collisions": n_coll[s.id], "stuck": not parked})
     return rows
+
+
+def run_sumo_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path) -> list[dict[str, Any]]:
+    """SUMO's own driver model on a generated lot; one row per AVP vehicle."""
+    wall = run_sumo_sim(task, sumocfg, out)
+    return sumo_rows(task, out, _lot_targets(specs), wall)
 
 
 def count_stops(v: list[float], threshold: float = STOP_SPEED) -> int:
@@ -188,45 +231,166 @@ def _stops_from_telemetry(path: Path) -> int | None:
         return count_stops([float(r["v"]) for r in csv.DictReader(f)])
 
 
-def run_avp_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path) -> list[dict[str, Any]]:
-    """The co-simulation with our AVP stack; one row per AVP vehicle."""
+def run_avp_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path, share: float = 0.0,
+                 targets: list[Target] | None = None) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """The co-simulation with our AVP stack; one row per target (default: the lot's AVP specs), and the summary.
+
+    With ``targets`` (a task of several co-simulations) each runs in a fresh process of its own:
+    a second libsumo simulation in one process can crash SUMO.
+    """
     from avp_sumo.config import SimConfig, load_config
-    from avp_sumo.sumo.runner import run_scenario
+    from avp_sumo.sumo.runner import run_isolated, run_scenario
 
     cfg = load_config(task.get("config"))
     cfg = replace(cfg, sim=SimConfig(step_length=cfg.sim.step_length, seed=int(task["seed"]),
                                      end_time=float(task["end_time"])))
-    s = run_scenario(sumocfg, out, cfg, plots=False)
+    s = (run_scenario if targets is None else run_isolated)(sumocfg, out, cfg, plots=False)
     status = "ok" if not s.get("error") else "error"
     top = {k: s.get(k) for k in ("sim_time_s", "wall_time_s", "real_time_factor", "complete")}
+    if targets is not None:  # the run goes on to --end (see demand.HORIZON_ID): complete = it got there
+        top["complete"] = status == "ok" and float(s.get("sim_time_s") or 0.0) >= float(task["end_time"]) - 0.5
     got = {a["id"]: a for a in s.get("avp", [])}  # type: ignore[union-attr]
     rows = []
-    for spec in specs:
-        a = dict(got.get(spec.id, {"id": spec.id, "parked": False}))
+    for t in targets if targets is not None else _lot_targets(specs):
+        a = dict(got.get(t.id, {"id": t.id, "parked": False}))
         if "status" in a:
             a["avp_status"] = a.pop("status")
         if "error" in a:  # rejected by the orchestrator (e.g. no route): measured, not a crash
             a["avp_error"] = a.pop("error")
-        a.setdefault("assigned_bays", list(spec.bays))
-        a.setdefault("first_bay", spec.bays[0])
-        a["stops"] = _stops_from_telemetry(out / spec.id / "telemetry.csv")
+        if t.bays:
+            a.setdefault("assigned_bays", list(t.bays))
+            a.setdefault("first_bay", t.bays[0])
+        a["stops"] = _stops_from_telemetry(out / t.id / "telemetry.csv")
         a["stuck"] = not a.get("parked", False)
-        rows.append({**_base_row(task, "avp"), "status": status, "error": s.get("error"), **top, **a})
-    return rows
+        rows.append({**_base_row(task, "avp", share), "role": t.role, "status": status, "error": s.get("error"),
+                     **top, **a})
+    return rows, s
 
 
-def error_rows(task: dict[str, Any], mode: str, message: str, ids: list[str] | None = None) -> list[dict[str, Any]]:
-    """Rows recording a failed run (one per AVP id, or one with id None if the ids are unknown)."""
-    return [{**_base_row(task, mode), "status": "error", "error": message, "id": vid, "parked": False}
-            for vid in (ids or [None])]
+def error_rows(task: dict[str, Any], mode: str, message: str, ids: list[str] | None = None,
+               share: float | None = None) -> list[dict[str, Any]]:
+    """Rows recording a failed run (one per AVP id, or one with id None if the ids are unknown).
+
+    ``share`` None: one set of rows per AVP share of the task.
+    """
+    shares = [share] if share is not None else [float(x) for x in task.get("shares", [0.0])]
+    return [{**_base_row(task, mode, sh), "status": "error", "error": message, "id": vid, "parked": False}
+            for sh in shares for vid in (ids or [None])]
+
+
+def traffic_row(task: dict[str, Any], mode: str, share: float, out: Path, arrivals: list[Any],
+                avp_ids: set[str], parked_avps: set[str]) -> dict[str, Any]:
+    """Run-level figures of one (mode, share): arrivals, throughput, the SUMO cars' delays (tripinfo).
+
+    SUMO cars: every vehicle of the run that is not an AVP at this share (the baseline's AVPs
+    count as AVPs too, so that both modes describe the same cars), is not one of the initially
+    parked cars and departed; unfinished trips count with their time so far.
+    ``timeLoss``: s lost against driving at the desired speed (stops excluded).
+    """
+    from avp_sumo.infrastructure.demand import HORIZON_ID, PARKED_PREFIX
+
+    trips = _tripinfos(out / "tripinfo.xml")
+    stops = _parking_stops(out / "stops.xml")
+    loss, wait, dur = [], [], []
+    for vid, tr in trips.items():
+        if vid in avp_ids or vid == HORIZON_ID or vid.startswith(PARKED_PREFIX) or float(tr.get("depart", -1)) < 0:
+            continue
+        loss.append(float(tr.get("timeLoss", "nan")))
+        wait.append(float(tr.get("waitingTime", "nan")))
+        dur.append(float(tr.get("duration", "nan")))
+    n_parked = 0
+    for a in arrivals:
+        if a.id in avp_ids and mode == "avp":
+            n_parked += a.id in parked_avps
+        else:
+            n_parked += any(st.get("parkingArea") == a.area and float(st.get("started", -1)) >= 0
+                            for st in stops.get(a.id, ()))
+    end = float(task["end_time"])
+    import numpy as np
+
+    def agg(v: list[float], how: str) -> float | None:
+        x = np.array([e for e in v if math.isfinite(e)], dtype=float)
+        if x.size == 0:
+            return None
+        return round(float(np.percentile(x, 95) if how == "p95" else getattr(np, how)(x)), 3)
+
+    return {**_base_row(task, mode, share), "n_arrivals": len(arrivals),
+            "n_avp_arrivals": sum(1 for a in arrivals if a.id in avp_ids), "arrivals_parked": n_parked,
+            "throughput_per_h": round(n_parked * 3600.0 / end, 3), "sumo_cars": len(loss),
+            "sumo_time_loss_mean": agg(loss, "mean"), "sumo_time_loss_p95": agg(loss, "p95"),
+            "sumo_waiting_mean": agg(wait, "mean"), "sumo_duration_mean": agg(dur, "mean")}
+
+
+def run_scenario_task(task: dict[str, Any], run_dir: Path) -> dict[str, Any]:
+    """A point on any scenario: demand built from the scenario itself (:mod:`demand`), every share."""
+    from avp_sumo.infrastructure import demand
+
+    modes = list(task["modes"])
+    shares = [float(x) for x in task["shares"]]
+    try:
+        info = demand.inspect_lot(task["scenario"], task.get("entries"), task.get("drop_off"))
+        spec = demand.PointSpec(arrivals=float(task["arrivals"]), occupancy=float(task["occupancy"]),
+                                seed=int(task["seed"]), end_time=float(task["end_time"]),
+                                warmup=float(task["warmup"]), shares=tuple(shares), n_avp=task.get("n_avp"),
+                                dwell=tuple(task.get("dwell", (60.0, 300.0))),  # type: ignore[arg-type]
+                                keep_demand=bool(task.get("keep_demand")), pickup=bool(task.get("pickup")))
+        pf = demand.build_point(info, spec, run_dir / "lot", run_dir)
+    except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
+        msg = f"demand generation failed: {_one_line(exc)}"
+        return {"key": task["key"], "rows": [r for m in modes for r in error_rows(task, m, msg)], "traffic": []}
+    if task["key"] in os.environ.get(CRASH_ENV, "").split(","):
+        os.abort()  # test hook: die like a crashing SUMO would
+    by_id = {a.id: a for a in pf.arrivals}
+    egos = [Target(e.id, e.area or None, role="ego", depart=e.depart) for e in pf.egos]
+
+    def targets(share: float) -> list[Target]:
+        return egos + [Target(v, by_id[v].area, role="arrival", depart=by_id[v].depart)
+                       for v in pf.measured[share] if v in by_id]
+
+    rows: list[dict[str, Any]] = []
+    traffic: list[dict[str, Any]] = []
+    ego_ids = {e.id for e in pf.egos}
+    for mode in modes:
+        if mode == "sumo":
+            out = run_dir / "sumo"
+            try:
+                wall = run_sumo_sim(task, pf.sumo_cfg, out)
+                for sh in shares:
+                    tg = targets(sh)
+                    rows += sumo_rows(task, out, tg, wall, sh)
+                    avps = ego_ids | {a.id for a in pf.avp_arrivals(sh)}
+                    traffic.append(traffic_row(task, "sumo", sh, out, list(pf.arrivals), avps, set()))
+            except Exception as exc:  # noqa: BLE001
+                traceback.print_exc(file=sys.stderr)
+                for sh in shares:
+                    rows += error_rows(task, mode, _one_line(exc), [t.id for t in targets(sh)], sh)
+            continue
+        for sh in shares:
+            tg = targets(sh)
+            out = run_dir / f"avp_s{sh:g}"
+            try:
+                r, summ = run_avp_mode(task, pf.avp_cfgs[sh], [], out, sh, tg)
+                rows += r
+                avps = ego_ids | {a.id for a in pf.avp_arrivals(sh)}
+                parked = {a["id"] for a in summ.get("avp", []) if a.get("parked")}  # type: ignore[union-attr]
+                traffic.append(traffic_row(task, "avp", sh, out, list(pf.arrivals), avps, parked))
+            except Exception as exc:  # noqa: BLE001
+                traceback.print_exc(file=sys.stderr)
+                rows += error_rows(task, mode, _one_line(exc), [t.id for t in tg], sh)
+    return {"key": task["key"], "rows": rows, "traffic": traffic,
+            "vehicles": {f"{sh:g}": [t.id for t in targets(sh)] for sh in shares},
+            "lot": {"parked": pf.parked, "arrivals": len(pf.arrivals), "entries": list(info.entries),
+                    "drop_off": info.drop_off, "bays": info.n_bays}}
 
 
 def run_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Both modes of one task; never raises (failures become error rows)."""
+    """Every mode (and AVP share) of one task; never raises (failures become error rows)."""
     run_dir = Path(task["run_dir"])
     if run_dir.exists():  # leftovers of an interrupted attempt
         shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True)
+    if task.get("source") == "scenario":
+        return run_scenario_task(task, run_dir)
     modes = list(task["modes"])
     rows: list[dict[str, Any]] = []
     try:
@@ -242,11 +406,11 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
             if mode == "sumo":
                 rows += run_sumo_mode(task, sumo_baseline_files(files, specs), specs, run_dir / "sumo")
             else:
-                rows += run_avp_mode(task, files.sumocfg, specs, run_dir / "avp")
+                rows += run_avp_mode(task, files.sumocfg, specs, run_dir / "avp")[0]
         except Exception as exc:  # noqa: BLE001
             traceback.print_exc(file=sys.stderr)
             rows += error_rows(task, mode, _one_line(exc), ids)
-    return {"key": task["key"], "rows": rows}
+    return {"key": task["key"], "rows": rows, "vehicles": {"0": ids}}
 
 
 def main() -> int:

@@ -25,17 +25,27 @@ Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 
 #: runs.csv: these columns first (in this order), then any other field of the rows, sorted
 RUN_COLUMNS = (
-    "mode", "arrivals", "occupancy", "seed", "status", "error", "id", "parked", "stuck", "time_to_park_s",
+    "mode", "share", "role", "arrivals", "occupancy", "seed", "status", "error", "id", "parked", "stuck",
+    "time_to_park_s",
     "first_bay", "bay", "parked_in", "assigned_bays", "distance_m", "replans", "stops", "collisions",
     "min_clearance_m", "max_speed_kmh", "constraint_violations", "fallbacks", "mpc_ms_median", "mpc_ms_p99",
     "modes_visited", "transitions", "sim_time_s", "wall_time_s", "real_time_factor", "complete", "key",
 )
 
 SUMMARY_COLUMNS = (
-    "mode", "arrivals", "occupancy", "n", "n_error", "successes", "success_rate", "success_lo", "success_hi",
+    "mode", "share", "arrivals", "occupancy", "n", "n_error", "successes", "success_rate", "success_lo", "success_hi",
     "time_to_park_mean", "time_to_park_median", "time_to_park_p95", "stuck", "replans_mean", "stops_mean",
     "min_clearance_min", "min_clearance_mean", "collisions", "constraint_violations", "fallbacks",
     "mpc_ms_p99_max", "distance_mean",
+    "runs", "n_arrivals_mean", "n_avp_arrivals_mean", "throughput_per_h", "sumo_cars_mean", "sumo_time_loss_s",
+    "sumo_time_loss_p95_s", "sumo_waiting_s",
+)
+
+#: traffic.csv: one row per run x mode x AVP share (runone.traffic_row); these columns first
+TRAFFIC_COLUMNS = (
+    "mode", "share", "arrivals", "occupancy", "seed", "n_arrivals", "n_avp_arrivals", "arrivals_parked",
+    "throughput_per_h", "sumo_cars", "sumo_time_loss_mean", "sumo_time_loss_p95", "sumo_waiting_mean",
+    "sumo_duration_mean", "key",
 )
 
 
@@ -71,21 +81,34 @@ def _agg(a: np.ndarray, how: str) -> float:
     return float(getattr(np, how)(a))
 
 
-def summarize(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One dict per (mode, arrivals, occupancy), sorted, with the :data:`SUMMARY_COLUMNS`."""
-    groups: dict[tuple[str, float, float], list[dict[str, Any]]] = {}
+def _group_key(row: dict[str, Any]) -> tuple[str, float, float, float]:
+    return (str(row["mode"]), float(row.get("share", 0.0)), float(row["arrivals"]), float(row["occupancy"]))
+
+
+def summarize(rows: Sequence[dict[str, Any]], traffic: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
+    """One dict per (mode, AVP share, arrivals, occupancy), sorted, with the :data:`SUMMARY_COLUMNS`.
+
+    The AVP statistics come from ``rows`` (one per AVP and run), the traffic figures from
+    ``traffic`` (one per run: throughput and the SUMO cars' delays), as means over the runs.
+    """
+    groups: dict[tuple[str, float, float, float], list[dict[str, Any]]] = {}
     for row in rows:
-        groups.setdefault((str(row["mode"]), float(row["arrivals"]), float(row["occupancy"])), []).append(row)
+        groups.setdefault(_group_key(row), []).append(row)
+    tgroups: dict[tuple[str, float, float, float], list[dict[str, Any]]] = {}
+    for t in traffic:
+        tgroups.setdefault(_group_key(t), []).append(t)
     out = []
-    for (mode, arr, occ), g in sorted(groups.items()):
+    for (mode, share, arr, occ), g in sorted(groups.items()):
         ok = [r for r in g if r.get("status") == "ok"]
         n = len(ok)
         k = sum(is_success(r) for r in ok)
         lo, hi = wilson_interval(k, n)
         parked = [r for r in ok if r.get("parked")]
         t = _nums(parked, "time_to_park_s")
+        tr = tgroups.get((mode, share, arr, occ), [])
         out.append({
-            "mode": mode, "arrivals": arr, "occupancy": occ, "n": n, "n_error": len(g) - n, "successes": k,
+            "mode": mode, "share": share, "arrivals": arr, "occupancy": occ, "n": n, "n_error": len(g) - n,
+            "successes": k,
             "success_rate": k / n if n else math.nan, "success_lo": lo, "success_hi": hi,
             "time_to_park_mean": _agg(t, "mean"), "time_to_park_median": _agg(t, "median"),
             "time_to_park_p95": _agg(t, "p95"), "stuck": sum(1 for r in ok if not r.get("parked")),
@@ -97,6 +120,13 @@ def summarize(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             "fallbacks": int(_nums(ok, "fallbacks").sum()),
             "mpc_ms_p99_max": _agg(_nums(ok, "mpc_ms_p99"), "max"),
             "distance_mean": _agg(_nums(ok, "distance_m"), "mean"),
+            "runs": len(tr), "n_arrivals_mean": _agg(_nums(tr, "n_arrivals"), "mean"),
+            "n_avp_arrivals_mean": _agg(_nums(tr, "n_avp_arrivals"), "mean"),
+            "throughput_per_h": _agg(_nums(tr, "throughput_per_h"), "mean"),
+            "sumo_cars_mean": _agg(_nums(tr, "sumo_cars"), "mean"),
+            "sumo_time_loss_s": _agg(_nums(tr, "sumo_time_loss_mean"), "mean"),
+            "sumo_time_loss_p95_s": _agg(_nums(tr, "sumo_time_loss_p95"), "mean"),
+            "sumo_waiting_s": _agg(_nums(tr, "sumo_waiting_mean"), "mean"),
         })
     return out
 
@@ -135,5 +165,5 @@ def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]], colu
 
 
 def sort_rows(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
-    return sorted(rows, key=lambda r: (str(r.get("mode")), float(r.get("arrivals", 0)),
+    return sorted(rows, key=lambda r: (str(r.get("mode")), float(r.get("share", 0.0)), float(r.get("arrivals", 0)),
                                        float(r.get("occupancy", 0)), int(r.get("seed", 0)), str(r.get("id"))))
