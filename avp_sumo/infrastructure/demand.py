@@ -356,7 +356,7 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
     car_types = _car_types(sc, base, [e.element.get("type", "DEFAULT_VEHTYPE") for e in egos] + [avp_type])
     for a in sorted(parked):
         for j in range(parked[a]):
-            v = _vehicle(f"{PARKED_PREFIX}{a}_{j}", CAR_TYPE, 0.0, [info.area_edge[a]], departPos="stop")
+            v = _vehicle(f"{PARKED_PREFIX}_{a}_{j}", CAR_TYPE, 0.0, [info.area_edge[a]], departPos="stop")
             ET.SubElement(v, "stop", parkingArea=a, duration=_fmt(PARKED_STOP), parking="true")
             base.append(v)
     _write(base, d / "demand.rou.xml")
