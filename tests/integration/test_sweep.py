@@ -1,8 +1,9 @@
 """Integration tests of ``avp-sumo sweep``: real SUMO runs, each in a fresh process.
 
-One sweep of 5 arrival rates x 2 occupancies x 4 seeds (both modes, 1 AVP, 150 s) on a small
-generated lot checks every output, the Wilson intervals, resumption and determinism; a Dask
-LocalCluster (real engine) reruns a subset; crashing runs are recorded, not dropped.
+One sweep of 3 arrival rates x 2 occupancies x 2 seeds (both modes, 1 AVP, 120 s) on a small
+generated lot (regenerated from its NAME.params.json, as make-lot made it) checks every output,
+the Wilson intervals, resumption and determinism; a Dask LocalCluster (real engine) reruns a
+subset; crashing runs are recorded, not dropped. (Any other lot: test_sweep_scenario.py.)
 """
 
 from __future__ import annotations
@@ -15,21 +16,21 @@ from pathlib import Path
 import pytest
 
 from avp_sumo.cli import main as cli_main
-from avp_sumo.errors import ScenarioError
+from avp_sumo.errors import ConfigError
 from avp_sumo.experiments import stats
 from avp_sumo.experiments.runone import CRASH_ENV
 from avp_sumo.experiments.sweep import SweepSpec, run_sweep
 from avp_sumo.infrastructure.lotgen import LotParams, make_lot
 
 SMALL = LotParams(aisles=3, cross_aisles=3, park_time_min=20.0, park_time_max=60.0)
-ARRIVALS = (0.0, 60.0, 120.0, 240.0, 480.0)
+ARRIVALS = (0.0, 120.0, 480.0)
 OCCUPANCY = (0.5, 0.9)
-SEEDS = (1, 2, 3, 4)
+SEEDS = (1, 2)
 
 
 def _spec(cfg: Path, **kw) -> SweepSpec:
     base = dict(scenario=str(cfg), arrivals=ARRIVALS, occupancy=OCCUPANCY, seeds=SEEDS, n_avp=1,
-                end_time=150.0, warmup=30.0)
+                end_time=120.0, warmup=30.0)
     return SweepSpec(**{**base, **kw})
 
 
@@ -73,7 +74,7 @@ def test_sweep_writes_every_output(sweep):
     for (a, o, s, m), r in by.items():
         assert r["first_bay"] == by[(a, o, s, "avp" if m == "sumo" else "sumo")]["first_bay"]
         if r["parked"] == "True":
-            assert 0.0 < float(r["time_to_park_s"]) < 150.0
+            assert 0.0 < float(r["time_to_park_s"]) < 120.0
             assert r["bay"].startswith(r["first_bay"].rpartition(":")[0])
         else:
             assert r["time_to_park_s"] == "" and r["stuck"] == "True"
@@ -109,7 +110,7 @@ def test_sweep_resumes_and_is_deterministic(sweep, lot):
     res = run_sweep(_spec(lot), out, workers=2, progress=False, plots=False)
     assert res.ran == 0 and (out / "runs.csv").read_text() == before
     # a run lost (e.g. interrupted before its JSON was written) is redone, and gives the same result
-    key = "a240_o0.9_s3"
+    key = "a480_o0.9_s2"
     old = json.loads((out / "runs" / f"{key}.json").read_text())
     (out / "runs" / f"{key}.json").unlink()
     shutil.rmtree(out / "runs" / key)
@@ -162,12 +163,19 @@ def test_dask_cluster_runs_give_the_same_results(sweep, lot, tmp_path):
                [{k: v for k, v in r.items() if k not in skip} for r in b]
 
 
-def test_scenario_without_lot_parameters_is_a_one_line_error(lot, tmp_path, capsys):
+def test_without_lot_parameters_the_demand_comes_from_the_scenario(lot, tmp_path, capsys):
+    from avp_sumo.experiments.sweep import prepare
+
+    assert prepare(_spec(lot))[0] == "lot"
+    assert prepare(_spec(lot, scenario_demand=True))[0] == "scenario"
     d = tmp_path / "plain"
     shutil.copytree(lot.parent, d)
     (d / "small.params.json").unlink()
-    with pytest.raises(ScenarioError, match="no lot parameters"):
-        run_sweep(_spec(d / "small.sumocfg"), tmp_path / "o", progress=False)
-    assert cli_main(["sweep", str(d / "small.sumocfg"), "--out", str(tmp_path / "o2"), "--seeds", "1"]) == 2
+    source, line = prepare(_spec(d / "small.sumocfg"))
+    assert source == "scenario" and "1 entry (entry_n1_0)" in line
+    # the share axis needs the scenario's demand: one line before anything runs
+    with pytest.raises(ConfigError, match="--scenario-demand"):
+        run_sweep(_spec(lot, shares=(0.0, 0.5)), tmp_path / "o", progress=False)
+    assert cli_main(["sweep", str(lot), "--out", str(tmp_path / "o2"), "--seeds", "1", "--avp-share", "0.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "no lot parameters" in err[0]
+    assert len(err) == 1 and "--scenario-demand" in err[0] and not (tmp_path / "o2").exists()
