@@ -1,21 +1,30 @@
 """One point of a traffic-density sweep, in its own process: ``python -m avp_sumo.experiments.runone``.
 
-Reads a task (JSON, see :class:`avp_sumo.experiments.sweep.Task`) on stdin, and for one
+Reads a task (JSON, :func:`avp_sumo.experiments.sweep.make_tasks`) on stdin, and for one
 (arrivals, occupancy, seed):
 
-1. regenerates the scenario's lot with that demand (``lotgen.make_lot`` with the scenario's
-   ``NAME.params.json``; occupancy, arrival rate and seed replaced, arrivals generated over the
-   whole run) and K AVP vehicles, each assigned one free bay drawn with the seed, departing
-   ``warmup`` s later than in the scenario (so that they meet the background traffic);
-2. ``mode = "sumo"``: the same files with the AVP vehicles untagged (type ``car``) on the
-   shortest route to their bay's parkingArea with ``<stop parkingArea=… parking="true">``,
-   driven by SUMO's own model (the ``sumo`` binary, same safety options as the co-simulation);
-   time to park = start of that stop − departure (SUMO's stop-output);
-3. ``mode = "avp"``: :func:`avp_sumo.sumo.runner.run_scenario` (libsumo, this process is fresh).
+* a generated lot (``source = "lot"``):
 
-Writes ``RUN_DIR/result.json`` (atomically): ``{"key", "rows": [one row per mode × AVP]}``.
-Every failure of one mode becomes rows with ``status = "error"`` and the message; the process
-exits 0 unless it dies. Units: s, m, km/h as in the run summary.
+  1. regenerates the scenario's lot with that demand (``lotgen.make_lot`` with the scenario's
+     ``NAME.params.json``; occupancy, arrival rate and seed replaced, arrivals generated over the
+     whole run) and K AVP vehicles, each assigned one free bay drawn with the seed, departing
+     ``warmup`` s later than in the scenario (so that they meet the background traffic);
+  2. ``mode = "sumo"``: the same files with the AVP vehicles untagged (type ``car``) on the
+     shortest route to their bay's parkingArea with ``<stop parkingArea=… parking="true">``,
+     driven by SUMO's own model (the ``sumo`` binary, same safety options as the co-simulation);
+     time to park = start of that stop − departure (SUMO's stop-output);
+  3. ``mode = "avp"``: :func:`avp_sumo.sumo.runner.run_scenario` (libsumo, this process is fresh);
+
+* any other scenario (``source = "scenario"``): the demand of :func:`demand.build_point`; the
+  SUMO-driver run once, reported for every AVP share (the AVPs of that share and the egos are
+  its measured vehicles), and one co-simulation per share, each in a fresh process of its own
+  (:func:`avp_sumo.sumo.runner.run_isolated`). Per (mode, share) also a traffic row
+  (:func:`traffic_row`: throughput, the SUMO cars' delays from SUMO's tripinfo).
+
+Writes ``RUN_DIR/result.json`` (atomically): ``{"key", "rows": [one row per mode × share × AVP],
+"traffic": [...], "vehicles": {share: [ids reported on]}}``. Every failure of one mode becomes
+rows with ``status = "error"`` and the message; the process exits 0 unless it dies. Units: s,
+m, km/h as in the run summary.
 """
 
 from __future__ import annotations

@@ -1,23 +1,32 @@
-"""``avp-sumo sweep``: traffic-density experiments (arrival rate × occupancy × seeds), AVP vs SUMO.
+"""``avp-sumo sweep``: traffic-density experiments (arrival rate x occupancy x AVP share x seeds), AVP vs SUMO.
 
-For every (arrivals per hour, occupancy, seed) the scenario's lot is regenerated with that
-background demand (:mod:`avp_sumo.experiments.runone`), and K AVP vehicles are run twice:
-``mode = "avp"`` (our stack, co-simulated) and ``mode = "sumo"`` (the same vehicles driven by
-SUMO's own model to the same parkingArea). Outputs in DIR:
+Any SUMO scenario whose additional files hold parkingAreas can be swept: for every (arrivals
+per hour, occupancy, seed) the demand is built from the scenario itself
+(:mod:`avp_sumo.infrastructure.demand`: parked cars, Poisson arrivals from the entry edges that
+park for a while and leave, the AVPs), and for every AVP share the arriving cars are ours or
+SUMO's on the same demand. A lot made by ``make-lot`` (with its ``NAME.params.json``) is
+regenerated per point instead, as before (``--scenario-demand`` treats it like any other
+scenario). Modes: ``avp`` (our stack, co-simulated) and ``sumo`` (every AVP driven by SUMO's
+own model to a parkingArea, run once per point and reported for every share). Outputs in DIR:
 
 * ``runs/KEY.json``: one file per (arrivals, occupancy, seed), written atomically; a sweep
-  rerun with the same DIR skips the keys that have one (``--retry-errors`` redoes failed ones);
-* ``runs.csv``: one row per run × mode × AVP (:data:`stats.RUN_COLUMNS` first), rebuilt
-  atomically after every finished run; ``summary.csv``: per (mode, arrivals, occupancy);
-* ``success_rate.png``, ``time_to_park.png``, ``replans.png``, ``density.png``;
+  rerun with the same DIR skips the keys whose record is complete (:func:`check_record`;
+  corrupt or incomplete ones are redone, ``--retry-errors`` redoes failed ones too);
+* ``runs.csv``: one row per run x mode x share x AVP (:data:`stats.RUN_COLUMNS` first);
+  ``traffic.csv``: one row per run x mode x share (arrivals, throughput, the SUMO cars' delays
+  from SUMO's tripinfo); ``summary.csv``: per (mode, share, arrivals, occupancy); all rebuilt
+  atomically after every finished run;
+* ``success_rate.png``, ``time_to_park.png``, ``replans.png``, ``time_loss.png``, ``density.png``;
 * ``sweep.json``: the settings (a rerun with different settings into the same DIR is refused).
 
-Every simulation runs in a fresh OS process (``python -m avp_sumo.experiments.runone``, libsumo
-holds one simulation per process); the executor only schedules those: local processes
-(``ProcessPoolExecutor``, spawn, ``max_tasks_per_child=1``) or a Dask cluster
-(``--scheduler ADDRESS``; workers need avp_sumo installed and the same filesystem paths for
-DIR and the scenario). A run that fails or whose process dies is recorded with
-``status = "error"`` and its message; the sweep goes on. Same seed, same demand and results.
+Everything that can be checked is checked before the first run (options, ``--config``, the
+scenario: a lot no entry reaches is refused). Every simulation runs in a fresh OS process
+(``python -m avp_sumo.experiments.runone``, libsumo holds one simulation per process); the
+executor only schedules those: local processes (``ProcessPoolExecutor``, spawn,
+``max_tasks_per_child=1``) or a Dask cluster (``--scheduler ADDRESS``; workers need avp_sumo
+installed and the same filesystem paths for DIR and the scenario). A run that fails or whose
+process dies is recorded with ``status = "error"`` and its message; the sweep goes on. Same
+seed, same demand and results.
 """
 
 from __future__ import annotations
@@ -118,7 +127,7 @@ class SweepSpec:
         if self.entries is not None and not self.entries:
             raise ConfigError("--entries: need at least one edge id")
 
-    def settings(self) -> dict[str, Any]:
+    def settings(self, source: str = "scenario") -> dict[str, Any]:
         """What makes two runs with the same key comparable (stored in sweep.json)."""
         cfg_hash = None
         if self.config is not None:
@@ -126,7 +135,8 @@ class SweepSpec:
                 cfg_hash = hashlib.sha256(Path(self.config).read_bytes()).hexdigest()[:16]
             except OSError as exc:
                 raise ConfigError(f"--config {self.config}: cannot read it ({exc.strerror or exc})") from None
-        return {"scenario": str(Path(self.scenario).resolve()), "n_avp": self.n_avp, "end_time": self.end_time,
+        n_avp = 1 if self.n_avp is None and source == "lot" else self.n_avp
+        return {"scenario": str(Path(self.scenario).resolve()), "n_avp": n_avp, "end_time": self.end_time,
                 "warmup": self.warmup,
                 "modes": sorted(self.modes), "config_sha256": cfg_hash,
                 "shares": sorted(self.shares), "entries": None if self.entries is None else list(self.entries),
@@ -331,9 +341,14 @@ def _load_done(runs_dir: Path, tasks: Sequence[dict[str, Any]]) -> tuple[dict[st
     return done, bad
 
 
-def _check_settings(out: Path, spec: SweepSpec) -> None:
+#: settings a sweep.json written before they existed holds implicitly (so that such a sweep resumes)
+LEGACY_DEFAULTS: dict[str, Any] = {"shares": [0.0], "entries": None, "drop_off": None, "keep_demand": False,
+                                   "scenario_demand": False, "dwell": [60.0, 300.0]}
+
+
+def _check_settings(out: Path, spec: SweepSpec, source: str = "scenario") -> None:
     meta = out / "sweep.json"
-    settings = spec.settings()
+    settings = spec.settings(source)
     if meta.is_file():
         try:
             old = json.loads(meta.read_text(encoding="utf-8"))
@@ -342,7 +357,7 @@ def _check_settings(out: Path, spec: SweepSpec) -> None:
                            f"one by one) or use another --out") from None
         if not isinstance(old, dict):
             raise AvpError(f"{meta} is corrupt (not a JSON object); delete it or use another --out")
-        diff = sorted(k for k in settings if old.get(k) != settings[k])
+        diff = sorted(k for k in settings if old.get(k, LEGACY_DEFAULTS.get(k)) != settings[k])
         if diff:
             raise AvpError(f"{out} holds a sweep with other settings ({', '.join(diff)} differ); "
                            f"use another --out or delete {meta}")
@@ -454,7 +469,7 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], workers: int = 1, sc
     out_dir = Path(out)
     runs_dir = out_dir / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
-    _check_settings(out_dir, spec)
+    _check_settings(out_dir, spec, source)
     tasks = make_tasks(spec, out_dir, source)
     records, bad = _load_done(runs_dir, tasks)
     if bad and progress:
