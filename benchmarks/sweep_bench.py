@@ -4,6 +4,11 @@ A "run" is one (arrivals, occupancy, seed) point: a regenerated lot, the SUMO-dr
 and the co-simulated AVP run, in one fresh process. Defaults: the paper lot, 3 AVPs, 300 s.
 
     python benchmarks/sweep_bench.py [--runs 20] [--avp 3] [--end 300] [--workers 1,2] [--dask]
+                                     [--scenario-demand [--avp-share 0,1]]
+
+``--scenario-demand`` sweeps the lot as a plain SUMO scenario (demand built from the scenario,
+its params.json not read; ``--avp`` then adds K new AVPs, 0 = the scenario's own), with one
+co-simulation per AVP share in each run.
 
 Prints wall time, runs/min, speed-up over 1 worker and the projected time for 200 runs. The
 first run of a machine compiles the MPC function once (cached on disk afterwards); a warm-up
@@ -31,8 +36,9 @@ def _spec(args: argparse.Namespace, n: int) -> SweepSpec:
     occ = (0.5, 0.8)
     per = len(arrivals) * len(occ)
     seeds = tuple(range(1, max(1, -(-n // per)) + 1))
-    return SweepSpec(scenario=args.scenario, arrivals=arrivals, occupancy=occ, seeds=seeds, n_avp=args.avp,
-                     end_time=args.end, warmup=args.warmup)
+    return SweepSpec(scenario=args.scenario, arrivals=arrivals, occupancy=occ, seeds=seeds, n_avp=args.avp or None,
+                     end_time=args.end, warmup=args.warmup, scenario_demand=args.scenario_demand,
+                     shares=args.shares)
 
 
 def _one(args: argparse.Namespace, workers: int, scheduler: str | None, label: str) -> float:
@@ -62,12 +68,17 @@ def main() -> int:
     ap.add_argument("--warmup", type=float, default=60.0)
     ap.add_argument("--workers", default="1,2")
     ap.add_argument("--dask", action="store_true", help="also through a LocalCluster with 2 worker processes")
+    ap.add_argument("--scenario-demand", action="store_true", help="demand built from the scenario (any-lot path)")
+    ap.add_argument("--avp-share", dest="shares", default="0",
+                    type=lambda t: tuple(float(x) for x in t.split(",")), help="AVP shares (with --scenario-demand)")
     args = ap.parse_args()
     print(f"CPUs: {os.cpu_count()}, load average: {os.getloadavg()[0]:.2f}; scenario {args.scenario}, "
-          f"{args.avp} AVP, {args.end:g} s simulated", flush=True)
+          f"{args.avp} AVP, {args.end:g} s simulated"
+          + (f", demand from the scenario, AVP shares {args.shares}" if args.scenario_demand else ""), flush=True)
     with tempfile.TemporaryDirectory() as d:  # warm-up: MPC compile cache, OS file cache
         run_sweep(SweepSpec(scenario=args.scenario, arrivals=(0.0,), occupancy=(0.5,), seeds=(1,),
-                            n_avp=args.avp, end_time=args.end, warmup=args.warmup), d, progress=False, plots=False)
+                            n_avp=args.avp or None, end_time=args.end, warmup=args.warmup,
+                            scenario_demand=args.scenario_demand), d, progress=False, plots=False)
     rates = {}
     for w in (int(x) for x in args.workers.split(",")):
         rates[w] = _one(args, w, None, f"{w} worker{'s' if w > 1 else ''}")

@@ -138,6 +138,7 @@ class Target:
     bays: tuple[str, ...] = ()
     role: str = "ego"  # "ego" (the measured AVPs) or "arrival" (an arriving car that is an AVP)
     depart: float | None = None
+    any_area: bool = False  # parked in any parkingArea counts (SUMO may reroute the car to another)
 
 
 def _lot_targets(specs: list[Any]) -> list[Target]:
@@ -164,11 +165,16 @@ def run_sumo_sim(task: dict[str, Any], sumocfg: Path, out: Path) -> float:
 
 
 def _parking_stops(path: Path) -> dict[str, list[dict[str, str]]]:
-    """Each vehicle's parkingArea stops from SUMO's stop-output, in order."""
+    """Each vehicle's parkingArea stops that it reached (SUMO's stop-output), in order.
+
+    With ``write-unfinished`` SUMO also lists a stop the vehicle has not reached yet (a car
+    waiting in front of a full parkingArea), with ``started="-0.00"``: not a parked car.
+    """
     out: dict[str, list[dict[str, str]]] = {}
     if path.is_file():
         for el in ET.parse(path).getroot().iter("stopinfo"):
-            if el.get("parking") in ("1", "true") and el.get("parkingArea"):
+            if (el.get("parking") in ("1", "true") and el.get("parkingArea")
+                    and not el.get("started", "-1").strip().startswith("-")):
                 out.setdefault(el.get("id", ""), []).append(dict(el.attrib))
     return out
 
@@ -199,14 +205,16 @@ def sumo_rows(task: dict[str, Any], out: Path, targets: list[Target], wall: floa
         st = (stops.get(s.id) or [None])[0]
         depart = float(tr.get("depart", -1))
         started = float(st["started"]) if st is not None else -1.0
-        parked = (st is not None and s.area is not None and st.get("parkingArea") == s.area and started >= 0.0
-                  and depart >= 0.0)
+        # a generated lot's AVP must reach its bay's area; elsewhere SUMO's driver may have been sent to
+        # another area by SUMO's parkingAreaReroute (the area it headed for was full)
+        parked = (st is not None and (s.any_area or st.get("parkingArea") == s.area) and started >= depart >= 0.0)
         rows.append({**_base_row(task, "sumo", share), "role": s.role, "status": "ok", "error": None,
                      "sim_time_s": end, "wall_time_s": round(wall, 3),
                      "real_time_factor": round(end / wall, 1) if wall > 0 else None,
                      "complete": parked, "id": s.id, "assigned_bays": list(s.bays) or None,
                      "first_bay": s.bays[0] if s.bays else None,
-                     "parked": parked, "parked_in": s.area if parked else None, "bay": s.area if parked else None,
+                     "parked": parked, "parked_in": st.get("parkingArea") if parked and st else None,
+                     "bay": st.get("parkingArea") if parked and st else None,
                      "time_to_park_s": round(started - depart, 2) if parked else None,
                      "distance_m": float(tr["routeLength"]) if "routeLength" in tr else None,
                      "replans": 0, "stops": int(tr["waitingCount"]) if "waitingCount" in tr else None,
@@ -312,8 +320,7 @@ def traffic_row(task: dict[str, Any], mode: str, share: float, out: Path, arriva
         if a.id in avp_ids and mode == "avp":
             n_parked += a.id in parked_avps
         else:
-            n_parked += any(st.get("parkingArea") == a.area and float(st.get("started", -1)) >= 0
-                            for st in stops.get(a.id, ()))
+            n_parked += bool(stops.get(a.id))
     end = float(task["end_time"])
     import numpy as np
 
@@ -350,10 +357,10 @@ def run_scenario_task(task: dict[str, Any], run_dir: Path) -> dict[str, Any]:
     if task["key"] in os.environ.get(CRASH_ENV, "").split(","):
         os.abort()  # test hook: die like a crashing SUMO would
     by_id = {a.id: a for a in pf.arrivals}
-    egos = [Target(e.id, e.area or None, role="ego", depart=e.depart) for e in pf.egos]
+    egos = [Target(e.id, e.area or None, role="ego", depart=e.depart, any_area=True) for e in pf.egos]
 
     def targets(share: float) -> list[Target]:
-        return egos + [Target(v, by_id[v].area, role="arrival", depart=by_id[v].depart)
+        return egos + [Target(v, by_id[v].area, role="arrival", depart=by_id[v].depart, any_area=True)
                        for v in pf.measured[share] if v in by_id]
 
     rows: list[dict[str, Any]] = []

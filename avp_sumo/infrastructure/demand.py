@@ -15,9 +15,14 @@ reached; :func:`build_point` writes, into a directory of its own, the route file
   ``dwell`` s, then the shortest route to the nearest exit (or the end of the area's edge);
 * AVP share: each arrival draws one more uniform number u (its own stream, so the demand is
   the same for every share); at share s it is an AVP iff u < s: an AVP-tagged vehicle departing
-  from the same entry at the same time, whose bays the infrastructure assigns on arrival;
-* the egos ("measured" AVPs): the scenario's own AVP vehicles (departure shifted by ``warmup``)
-  or K new ones (``sw_ego<i>``) at the drop-off edge, the first ``warmup`` + 5 s, then every 15 s.
+  from the same entry at the same time, whose bays the infrastructure assigns on arrival, and
+  which is summoned (``avp.pickup_at``) when the SUMO car would leave by the bookkeeping's
+  estimate (departure + drive at 2.5 m/s + dwell);
+* the egos ("measured" AVPs): the scenario's own AVP vehicles (departure shifted by ``warmup``;
+  their ``avp.bays`` dropped: the infrastructure assigns bays on arrival, since a fixed bay may
+  be occupied in this demand or taken by an AVP that arrived earlier) or K new ones
+  (``sw_ego<i>``) at the drop-off edge, the first ``warmup`` + 5 s, then every 15 s. In the
+  SUMO-driver baseline an ego drives to the parkingArea with a free bay nearest by route.
 
 Files: ``demand.rou.xml`` (vTypes, parked cars; what every mode shares), per AVP share
 ``avp_s<share>.rou.xml`` / ``.sumocfg`` and for SUMO's driver ``sumo.rou.xml`` /
@@ -39,7 +44,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from avp_sumo.errors import AvpError, ConfigError, ScenarioError, UnknownIdError
+from avp_sumo.errors import ConfigError, ScenarioError, UnknownIdError
 from avp_sumo.infrastructure.netreader import Scenario, load_scenario
 
 PARKED_STOP = 1_000_000.0  # s: the initially parked cars never leave in practice
@@ -51,6 +56,8 @@ CAR_ATTRS = {"length": "4.5", "width": "1.8", "minGap": "1", "maxSpeed": "4.167"
 EGO_FIRST = 5.0  # s after warmup: the first new ego departs
 EGO_GAP = 15.0  # s between new egos
 DROP_OFF_CLEAR = 8.0  # s: no arrival from the drop-off edge this close to an ego's departure
+V_EST = 0.6 * 4.167  # m/s: conservative mean speed of an arriving car (capacity bookkeeping, as make-lot's)
+REROUTER_FILE = "reroute.add.xml"
 HORIZON_ID = "sw_horizon"  # a never-departing AVP that keeps the co-simulation running to end
 PARKED_PREFIX, ARRIVAL_PREFIX = "sw_p", "sw_a"
 
@@ -159,7 +166,7 @@ class PointSpec:
     dwell: tuple[float, float] = (60.0, 300.0)
     keep_demand: bool = False
     measure_tail: float = 60.0  # s: arriving AVPs departing later than end - this are not measured
-    pickup: bool = False  # arriving AVPs are summoned after their dwell (avp.pickup_at)
+    pickup: bool = True  # arriving AVPs are summoned after their dwell (avp.pickup_at) and leave
 
     def __post_init__(self) -> None:
         if not (0.0 <= self.dwell[0] <= self.dwell[1] and math.isfinite(self.dwell[1])):
@@ -174,6 +181,7 @@ class Arrival:
     area: str
     dwell: float
     u: float  # AVP at share s iff u < s
+    leave_at: float  # an AVP is summoned then (s): departure + estimated drive to its area + dwell
 
 
 @dataclass(frozen=True)
@@ -235,15 +243,14 @@ def _scenario_route_elements(sc: Scenario
     return shared, avp, files
 
 
-def _occupancy(info: LotInfo, occupancy: float, rng: random.Random, reserved: dict[str, int]) -> dict[str, int]:
-    """Parked cars per parkingArea: bays drawn with the seed, counted per area (capped below reserved bays)."""
+def _occupancy(info: LotInfo, occupancy: float, rng: random.Random) -> dict[str, int]:
+    """Parked cars per parkingArea: ``round(occupancy x bays)`` bays drawn with the seed, counted per area."""
     bays = sorted(info.scenario.bays)
-    n = round(occupancy * len(bays))
     count: dict[str, int] = {}
-    for bid in rng.sample(bays, n):
+    for bid in rng.sample(bays, round(occupancy * len(bays))):
         a = info.scenario.bays[bid].area
         count[a] = count.get(a, 0) + 1
-    return {a: min(k, reserved.get(a, k)) for a, k in count.items()}
+    return count
 
 
 def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
@@ -257,20 +264,17 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
     seed = int(spec.seed)
     # -- egos
     egos: list[Ego] = []
-    reserved: dict[str, int] = {}
     if spec.n_avp is None and sc.avp_ids:
         for vid in sc.avp_ids:
             el = copy.deepcopy(avp_els[vid])
             v = sc.vehicles[vid]
             el.set("depart", _fmt(v.depart + spec.warmup))
-            area = None
-            if "avp.bays" in v.params:
-                for tok in v.params["avp.bays"].replace(",", " ").split():
-                    a, _, idx = tok.rpartition(":")
-                    if a in sc.areas and idx.isdigit():
-                        reserved[a] = min(reserved.get(a, int(idx)), int(idx))
-                        area = area or a
-            egos.append(Ego(vid, v.depart + spec.warmup, v.first_edge, area or "", el))
+            # the infrastructure assigns the bays on arrival (as for every arriving AVP): bays fixed in
+            # the scenario may be occupied in this demand, or taken by an AVP that arrived before
+            for p in list(el):
+                if p.tag == "param" and p.get("key") == "avp.bays":
+                    el.remove(p)
+            egos.append(Ego(vid, v.depart + spec.warmup, v.first_edge, "", el))
         avp_type = sc.vehicles[sc.avp_ids[0]].type
     else:
         avp_type = next((v.type for v in sc.vehicles.values() if v.is_avp and sc.vtypes.get(v.type, {})
@@ -281,23 +285,13 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
             ET.SubElement(el, "param", key="avp", value="true")
             egos.append(Ego(f"sw_ego{i + 1}", t, info.drop_off, "", el))
     # -- initial occupancy
-    rng_occ = random.Random(seed * 7919 + 1)
-    parked = _occupancy(info, spec.occupancy, rng_occ, reserved)
-    # the baseline's area of an ego without bays: the one of the nearest free bay by driving
-    from avp_sumo.infrastructure.netreader import assign_bays
-
-    occ = {b.id for a, k in parked.items() for b in sorted(sc.areas[a], key=lambda b: b.index)[:k]}
+    parked = _occupancy(info, spec.occupancy, random.Random(seed * 7919 + 1))
+    # SUMO's driver takes an ego to the parkingArea with a free bay nearest by driving (one bay per ego)
+    taken = dict(parked)
     fixed = []
     for e in egos:
-        area = e.area
-        if not area:
-            if e.id in sc.vehicles:
-                try:
-                    area = assign_bays(sc, e.id, occupied=occ, n=1)[0].area
-                except AvpError:
-                    area = ""
-            else:
-                area = _nearest_area(info, e.edge, parked)
+        area = _nearest_area(info, e.edge, taken)
+        taken[area] = taken.get(area, 0) + 1
         fixed.append(Ego(e.id, e.depart, e.edge, area, e.element))
     egos = fixed
     # -- arrivals
@@ -305,7 +299,7 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
     if spec.arrivals > 0.0:
         rng = random.Random(seed * 1_000_003 + 17)
         rng_u = random.Random(seed * 104_729 + 5)
-        cap = {a: reserved.get(a, len(sc.areas[a])) - parked.get(a, 0) for a in info.area_edge}
+        cap = {a: len(sc.areas[a]) - taken.get(a, 0) for a in info.area_edge}  # the egos' bays left out
         busy: dict[str, list[tuple[float, float]]] = {a: [] for a in info.area_edge}
         t, n = 0.0, 0
         while True:
@@ -324,14 +318,15 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
                 if cap[a] <= 0:
                     continue
                 r = info.route(entry, info.area_edge[a])
-                t_end = t + (r[1] if r else 0.0) / (0.6 * 4.167) + dwell + 30.0
-                if sum(1 for s, e_ in busy[a] if s < t_end and e_ > t) < cap[a]:
-                    cands.append((a, t_end))
+                t_in = t + (r[1] if r else 0.0) / V_EST
+                if sum(1 for s, e_ in busy[a] if s < t_in + dwell + 30.0 and e_ > t) < cap[a]:
+                    cands.append((a, t_in))
             if not cands:
                 continue  # no room anywhere this car could reach: the arrival is dropped
-            a, t_end = cands[rng.randrange(len(cands))]
-            busy[a].append((t, t_end))
-            arrivals.append(Arrival(f"{ARRIVAL_PREFIX}{n}", round(t, 2), entry, a, round(dwell, 1), u))
+            a, t_in = cands[rng.randrange(len(cands))]
+            busy[a].append((t, t_in + dwell + 30.0))
+            arrivals.append(Arrival(f"{ARRIVAL_PREFIX}{n}", round(t, 2), entry, a, round(dwell, 1), u,
+                                    round(t_in + dwell, 1)))
             n += 1
     # -- files
     base = ET.Element("routes")
@@ -360,6 +355,7 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
             ET.SubElement(v, "stop", parkingArea=a, duration=_fmt(PARKED_STOP), parking="true")
             base.append(v)
     _write(base, d / "demand.rou.xml")
+    _write_rerouter(info, d / REROUTER_FILE, spec.end_time)
     shares = tuple(dict.fromkeys(float(s) for s in spec.shares))
     measured: dict[float, tuple[str, ...]] = {}
     avp_cfgs: dict[float, Path] = {}
@@ -373,7 +369,7 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
                 v = _vehicle(a.id, avp_type, a.depart, [a.entry], departSpeed="0")
                 ET.SubElement(v, "param", key="avp", value="true")
                 if spec.pickup:
-                    ET.SubElement(v, "param", key="avp.pickup_at", value=_fmt(a.depart + a.dwell))
+                    ET.SubElement(v, "param", key="avp.pickup_at", value=_fmt(a.leave_at))
             else:
                 v = _arrival_car(info, a)
             trips.append((a.depart, len(egos) + k, v))
@@ -383,7 +379,7 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
         name = f"avp_s{s:g}"
         _write_trips(trips, d / f"{name}.rou.xml")
         avp_cfgs[s] = _write_cfg(sc, d / f"{name}.sumocfg", ["demand.rou.xml", *kept, f"{name}.rou.xml"],
-                                 outs / name, spec.end_time)
+                                 outs / name, spec.end_time, d / REROUTER_FILE)
         measured[s] = tuple([e.id for e in egos] + [a.id for a in arrivals if a.u < s and a.depart <= last])
     # SUMO's driver: egos as plain cars to their area, every arrival a car
     trips = []
@@ -400,7 +396,7 @@ def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
         trips.append((a.depart, len(egos) + k, _arrival_car(info, a)))
     _write_trips(trips, d / "sumo.rou.xml")
     sumo_cfg = _write_cfg(sc, d / "sumo.sumocfg", ["demand.rou.xml", *kept, "sumo.rou.xml"], outs / "sumo",
-                          spec.end_time)
+                          spec.end_time, d / REROUTER_FILE)
     return PointFiles(sumo_cfg, avp_cfgs, tuple(egos), tuple(arrivals), sum(parked.values()), measured)
 
 
@@ -460,14 +456,32 @@ def _write_trips(trips: list[tuple[float, int, ET.Element]], path: Path) -> None
     _write(root, path)
 
 
-def _write_cfg(sc: Scenario, path: Path, routes: Sequence[str], outputs: Path, end: float) -> Path:
+def _write_rerouter(info: LotInfo, path: Path, end: float) -> None:
+    """SUMO's own answer to a full parkingArea: a ``parkingAreaReroute`` over every area, on every edge.
+
+    A car whose parkingArea is full (visible on entering any edge) is sent to the best other one
+    instead of waiting on the road in front of it and blocking the lot; the AVPs (no parking
+    stop of SUMO's) are not concerned.
+    """
+    root = ET.Element("additional")
+    edges = sorted(_passenger_edges(info.scenario.net))
+    rr = ET.SubElement(root, "rerouter", id="sw_parking_reroute", edges=" ".join(edges))
+    iv = ET.SubElement(rr, "interval", begin="0", end=_fmt(end + 100.0))
+    for a in sorted(info.area_edge):
+        ET.SubElement(iv, "parkingAreaReroute", id=a, visible="true")
+    _write(root, path)
+
+
+def _write_cfg(sc: Scenario, path: Path, routes: Sequence[str], outputs: Path, end: float,
+               rerouter: Path | None = None) -> Path:
     """A .sumocfg next to the route files: the scenario's net and additionals (absolute, unchanged)."""
     src = ET.parse(sc.sumocfg).getroot()
     root = ET.Element("configuration")
     inp = ET.SubElement(root, "input")
     ET.SubElement(inp, "net-file", value=str(Path(sc.net_file).resolve()))
-    if sc.additional_files:
-        ET.SubElement(inp, "additional-files", value=",".join(str(Path(p).resolve()) for p in sc.additional_files))
+    adds = [str(Path(p).resolve()) for p in sc.additional_files] + ([rerouter.name] if rerouter else [])
+    if adds:
+        ET.SubElement(inp, "additional-files", value=",".join(adds))
     ET.SubElement(inp, "route-files", value=",".join(routes))
     tm = ET.SubElement(root, "time")
     begin = src.find("time/begin")
