@@ -29,11 +29,14 @@ class WorldSnapshot:
     width: np.ndarray
     speed: np.ndarray
     parked: np.ndarray
+    person: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.ids)
-        for name in ("x", "y", "heading", "length", "width", "speed", "parked"):
-            dtype = bool if name == "parked" else float
+        if self.person is None:
+            object.__setattr__(self, "person", np.zeros(n, dtype=bool))
+        for name in ("x", "y", "heading", "length", "width", "speed", "parked", "person"):
+            dtype = bool if name in ("parked", "person") else float
             arr = np.ascontiguousarray(getattr(self, name), dtype=dtype)
             if arr.shape != (n,):
                 raise ValueError(f"WorldSnapshot.{name} has shape {arr.shape}, expected ({n},)")
@@ -60,9 +63,49 @@ class WorldSnapshot:
         keep[i] = False
         return WorldSnapshot(self.t, self.ids[:i] + self.ids[i + 1:],
                              self.x[keep], self.y[keep], self.heading[keep], self.length[keep],
-                             self.width[keep], self.speed[keep], self.parked[keep])
+                             self.width[keep], self.speed[keep], self.parked[keep], self.person[keep])
+
+    def select(self, mask: np.ndarray) -> WorldSnapshot:
+        """The rows where boolean ``mask`` (N,) is True, in order."""
+        keep = np.asarray(mask, dtype=bool)
+        idx = keep.nonzero()[0].tolist()
+        return WorldSnapshot(self.t, tuple(self.ids[i] for i in idx), self.x[keep], self.y[keep],
+                             self.heading[keep], self.length[keep], self.width[keep], self.speed[keep],
+                             self.parked[keep], self.person[keep])
+
+    @property
+    def n_persons(self) -> int:
+        """How many rows are pedestrians."""
+        return int(np.count_nonzero(self.person))
+
+    def vehicles(self) -> WorldSnapshot:
+        """The snapshot without its pedestrians (itself when it has none)."""
+        return self if not self.n_persons else self.select(~self.person)
+
+    def persons(self) -> WorldSnapshot:
+        """Only the pedestrians."""
+        return self.select(self.person)
+
+    def merged(self, other: WorldSnapshot) -> WorldSnapshot:
+        """This snapshot's rows followed by ``other``'s (e.g. vehicles + persons of the same instant).
+
+        Ids must be distinct across both (SUMO vehicle and person ids share no namespace, so the
+        bridge prefixes nothing; a clash is an error here rather than a silent mix-up).
+        """
+        if not len(other):
+            return self
+        if not len(self):
+            return WorldSnapshot(self.t, other.ids, other.x, other.y, other.heading, other.length, other.width,
+                                 other.speed, other.parked, other.person)
+        if set(self.ids) & set(other.ids):
+            raise ValueError(f"WorldSnapshot.merged: ids in both snapshots: {sorted(set(self.ids) & set(other.ids))}")
+        cat = np.concatenate
+        return WorldSnapshot(self.t, self.ids + other.ids, cat([self.x, other.x]), cat([self.y, other.y]),
+                             cat([self.heading, other.heading]), cat([self.length, other.length]),
+                             cat([self.width, other.width]), cat([self.speed, other.speed]),
+                             cat([self.parked, other.parked]), cat([self.person, other.person]))
 
     @staticmethod
     def empty(t: float = 0.0) -> WorldSnapshot:
         z = np.zeros(0)
-        return WorldSnapshot(t, (), z, z, z, z, z, z, np.zeros(0, dtype=bool))
+        return WorldSnapshot(t, (), z, z, z, z, z, z, np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))

@@ -90,7 +90,8 @@ class Perception:
     (m, internal frame); ``heading`` (rad); ``length``, ``width`` (m);
     ``speed`` (m/s, signed along heading); ``parked``: classified as parked in a
     bay; ``sensors``: bit mask of the sensors that saw it (:data:`SENSOR_BITS`).
-    ``ego``: the ego state the perception was computed for.
+    ``ego``: the ego state the perception was computed for. ``person``: the
+    object is a pedestrian (from :attr:`WorldSnapshot.person`; None = none is).
     """
 
     t: float
@@ -105,6 +106,11 @@ class Perception:
     speed: np.ndarray
     parked: np.ndarray
     sensors: np.ndarray
+    person: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.person is None:
+            object.__setattr__(self, "person", np.zeros(len(self.ids), dtype=bool))
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -414,7 +420,7 @@ class SensorModel:
             sp += self.rng.normal(0.0, self.cfg.speed_noise_std, idx.size)
         ids = world.ids
         return Perception(world.t, ego, idx, tuple([ids[i] for i in idx.tolist()]), x, y, hd, world.length[idx],
-                          world.width[idx], sp, world.parked[idx], mask)
+                          world.width[idx], sp, world.parked[idx], mask, world.person[idx])
 
 
 def _half_fov(fov_deg: float) -> float:

@@ -106,6 +106,7 @@ class LotParams:
     seed: int = 1
     arrivals_per_hour: float = 0.0  # background cars that arrive, park and leave
     duration: float = 600.0  # s over which arrivals are generated
+    pedestrians_per_hour: float = 0.0  # drivers walking between a bay and the lot's entry (0 = none)
     park_time_min: float = 60.0
     park_time_max: float = 300.0
     entry_row: int = -1  # row of the entry; -1 = (aisles - 1) // 2
@@ -133,6 +134,7 @@ class LotParams:
         check_range(self, "occupancy", 0.0, 1.0)
         check_range(self, "arrivals_per_hour", 0.0, 3600.0)
         check_range(self, "duration", 0.0, 1e6)
+        check_range(self, "pedestrians_per_hour", 0.0, 3600.0)
         check_range(self, "park_time_min", 0.0, 1e5)
         check_range(self, "park_time_max", 0.0, 1e5)
         check_range(self, "entry_length", 10.0, 1000.0)
@@ -578,6 +580,9 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
             trips.append(_Trip(t, v, n))
             n += 1
             k += 1
+    for tr in _pedestrian_trips(p, layout, net, n):
+        trips.append(tr)
+        n += 1
     root = ET.Element("routes")
     car = dict(length=_fmt(CAR_LENGTH), width=_fmt(CAR_WIDTH), minGap=_fmt(CAR_MIN_GAP), maxSpeed=_fmt(p.speed),
                accel="1.0", decel="2.5", sigma="0", speedDev="0")
@@ -587,6 +592,49 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
     for tr in sorted(trips, key=lambda x: (x.depart, x.order)):
         root.append(tr.xml)
     _write_xml(root, path)
+
+
+def _pedestrian_trips(p: LotParams, layout: LotLayout, net, order0: int) -> list[_Trip]:
+    """SUMO persons for ``p.pedestrians_per_hour``: drivers walking between their bay and the lot's entry.
+
+    Poisson departures over ``p.duration`` from their own random stream (the vehicle demand
+    of a seed is the same with and without pedestrians). Each walker picks a bay uniformly
+    and, with equal odds, walks from the bay's lane position to the entry (a driver who has
+    parked) or from the entry to the bay (one coming back for the car). The lot's lanes allow
+    pedestrians, so they walk on the aisles themselves, in either direction, and across the
+    junctions, as people do in a car park.
+    """
+    if p.pedestrians_per_hour <= 0.0:
+        return []
+    from sumolib.geomhelper import polygonOffsetWithMinimumDistanceToPoint
+
+    rng = random.Random(p.seed * 1_000_003 + 29)
+    spaces = [(a, sp) for a in layout.areas for sp in a.spaces]
+    if not spaces:
+        return []
+    entry_in = net.getEdge(p.entry_in_edge)
+    entry_out = net.getEdge(p.entry_out_edge)
+    out: list[_Trip] = []
+    t, k = 0.0, 0
+    while True:
+        t += rng.expovariate(p.pedestrians_per_hour / 3600.0)
+        if t >= p.duration:
+            break
+        a, sp = spaces[rng.randrange(len(spaces))]
+        lane = net.getLane(a.lane)
+        pos = polygonOffsetWithMinimumDistanceToPoint((sp.x, sp.y), lane.getShape())
+        pos = min(max(pos, 0.1), lane.getLength() - 0.1)
+        if rng.random() < 0.5:  # parked: from the bay to the entry
+            person = ET.Element("person", id=f"ped{k}", depart=_fmt(round(t, 1)), departPos=_fmt(round(pos, 2)))
+            ET.SubElement(person, "walk", attrib={"from": a.edge, "to": entry_out.getID(),
+                                                  "arrivalPos": _fmt(round(entry_out.getLength() - 1.0, 2))})
+        else:  # back for the car: from the entry to the bay
+            person = ET.Element("person", id=f"ped{k}", depart=_fmt(round(t, 1)), departPos="1")
+            ET.SubElement(person, "walk", attrib={"from": entry_in.getID(), "to": a.edge,
+                                                  "arrivalPos": _fmt(round(pos, 2))})
+        out.append(_Trip(round(t, 1), person, order0 + k))
+        k += 1
+    return out
 
 
 def _write_additional(layout: LotLayout, net, path: Path) -> None:
@@ -665,7 +713,10 @@ PARAMS_SUFFIX = ".params.json"
 
 
 def _write_params(path: Path, params: LotParams, avp: Sequence[AvpSpec], scripted: Sequence[ScriptedSpec]) -> None:
-    doc = {"format": 1, "lot": asdict(params), "avp": [asdict(a) for a in avp],
+    lot = asdict(params)
+    if not lot["pedestrians_per_hour"]:
+        del lot["pedestrians_per_hour"]  # lots without pedestrians keep their files byte for byte
+    doc = {"format": 1, "lot": lot, "avp": [asdict(a) for a in avp],
            "scripted": [asdict(s) for s in scripted]}
     path.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")
 
@@ -888,6 +939,8 @@ def _add_args(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--seed", type=int, default=d.seed)
     ap.add_argument("--arrivals-per-hour", type=float, default=d.arrivals_per_hour)
     ap.add_argument("--duration", type=float, default=d.duration, help="s over which arrivals are generated")
+    ap.add_argument("--pedestrians", type=float, default=d.pedestrians_per_hour, metavar="PER_HOUR",
+                    help="drivers walking between their bays and the entry, per hour (default 0: none)")
 
 
 def register_cli(subparsers) -> argparse.ArgumentParser:
@@ -910,7 +963,8 @@ def run_cli(args: argparse.Namespace) -> int:
                                bays_per_side=args.bays_per_side, lane_width=args.lane_width,
                                bay_width=args.bay_width, bay_length=args.bay_length, row_spacing=args.row_spacing,
                                junction_type=args.junction_type, stop_junctions=stops, occupancy=args.occupancy,
-                               seed=args.seed, arrivals_per_hour=args.arrivals_per_hour, duration=args.duration)
+                               seed=args.seed, arrivals_per_hour=args.arrivals_per_hour, duration=args.duration,
+                               pedestrians_per_hour=args.pedestrians)
             files = make_lot(params, args.out_dir, args.name)
     except AvpError as exc:
         print(f"make-lot: error: {exc}", file=sys.stderr)

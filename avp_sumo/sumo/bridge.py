@@ -54,6 +54,11 @@ VISIBLE_LATERAL_M = 0.8  # m; a point this close to a lane centre is surely mapp
 APPROACH_RANGE_M = 30.0  # m; traffic this close and heading for a body point counts for its lane
 BODY_ON_LANE_M = 2.5  # m; a body point this close to a lane centre: the body covers part of the lane
 PARKED_MATCH_THRESHOLD_M = 0.5  # m; a vehicle in a bay (≥ 1.6 m from any lane centre) stays off-net
+# yielding (hold_traffic): SUMO cars stop before the corridor a manoeuvring AVP will sweep
+HOLD_LOOKAHEAD_M = 40.0  # m of driving distance within which a car heading for a corridor is held
+HOLD_GAP_M = 2.0  # m; a held car stops this far before the corridor's first covered lane position
+HOLD_OCCUPANT_HALF_WIDTH_M = 1.0  # m; half width of a car on a lane (1.8 m cars, lateral play)
+HOLD_DECEL_FACTOR = 0.8  # of the car's vType decel: the braking the speed cap asks for
 
 #: options the co-simulation needs; the scenario may set others but not these
 SAFE_OPTIONS: dict[str, str] = {
@@ -166,6 +171,10 @@ class SumoBridge:
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
+        self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
+        self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
+        self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._pred: dict[str, tuple[str, ...]] | None = None  # lane → lanes leading into it
 
     # -- time and membership -------------------------------------------------------
     def time(self) -> float:
@@ -215,6 +224,8 @@ class SumoBridge:
             self._true.pop(vid, None)
             self._tracked.pop(vid, None)
             self._routes.pop(vid, None)
+            self._held.pop(vid, None)
+            self._decel.pop(vid, None)
             if self._parked.pop(vid, None) is not None:
                 self._static = None
         return departed
@@ -453,6 +464,261 @@ class SumoBridge:
         # the lane as a hint and its direction as the angle: otherwise SUMO prefers the lanes of
         # the vehicle's route, or among overlapping junction lanes the one nearest its heading
         return lx + k * (px - lx), ly + k * (py - ly), edge, int(idx), lane_heading
+
+    # -- pedestrians --------------------------------------------------------------------
+    def persons(self) -> WorldSnapshot:
+        """Every walking SUMO person as a snapshot with ``person`` True (footprint centre, heading, size).
+
+        Read with libsumo's person getters (a handful of persons: a few µs each); persons riding
+        in a vehicle are left out (the vehicle is in :meth:`snapshot`), as are persons off the map.
+        Their ids are SUMO's person ids (distinct from vehicle ids in the lots we generate; a clash
+        makes :meth:`WorldSnapshot.merged` raise).
+        """
+        per = self.conn.person
+        ids: list[str] = []
+        rows: list[tuple[float, float, float, float, float, float]] = []
+        for pid in per.getIDList():
+            if per.getVehicle(pid):
+                continue
+            x, y = per.getPosition(pid)
+            if x < -1e8 or y < -1e8:
+                continue
+            ids.append(str(pid))
+            rows.append((float(x), float(y), float(per.getAngle(pid)), float(per.getLength(pid)),
+                         float(per.getWidth(pid)), float(per.getSpeed(pid))))
+        t = self.time()
+        if not ids:
+            return WorldSnapshot.empty(t)
+        r = np.array(rows)
+        h = sumo_angles_to_headings(r[:, 2])
+        cx, cy = front_bumpers_to_centres(r[:, 0], r[:, 1], h, r[:, 3])
+        n = len(ids)
+        return WorldSnapshot(t, tuple(ids), cx, cy, h, r[:, 3], r[:, 4], r[:, 5], np.zeros(n, dtype=bool),
+                             np.ones(n, dtype=bool))
+
+    def person_ids(self) -> set[str]:
+        """Ids of the SUMO persons in the simulation now."""
+        return {str(p) for p in self.conn.person.getIDList()}
+
+    def person_collisions(self) -> list[tuple[str, str]]:
+        """SUMO's own collisions this step that involve a person: (collider, victim)."""
+        pids = self.person_ids()
+        return [(c.collider, c.victim) for c in self.conn.simulation.getCollisions()
+                if c.collider in pids or c.victim in pids]
+
+    def place_person(self, pid: str, x: float, y: float, heading: float) -> None:
+        """Put person ``pid`` with its centre at (x, y) m facing ``heading`` rad (scripted walkers).
+
+        keepRoute 2: the exact position, also off the lanes (e.g. between parked cars); the
+        person stays there until moved again or its walk goes on.
+        """
+        length = float(self.conn.person.getLength(pid))
+        fx, fy = x + 0.5 * length * math.cos(heading), y + 0.5 * length * math.sin(heading)
+        self.conn.person.moveToXY(pid, "", fx, fy, heading_to_sumo_angle(heading), 2)
+
+    # -- yielding: SUMO cars stop before what an AVP will sweep --------------------------
+    def _lane_segments(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+        """All lanes (internal ones included) as segments: ids, (S, 4) [x0, y0, x1, y1], lane row (S,)
+        and each segment's start position along its lane (S,) (m). Built once per simulation."""
+        if self._lane_index is None:
+            lanes = [str(ln) for ln in self.conn.lane.getIDList()]
+            segs, owner, start = [], [], []
+            for k, lane in enumerate(lanes):
+                shp = self._lane_shape(lane)
+                if shp is None:
+                    continue
+                d = np.hypot(*(shp[1:] - shp[:-1]).T)
+                acc = np.concatenate([[0.0], np.cumsum(d)[:-1]])
+                # SUMO's lane positions run along its length, which may differ from the shape's
+                # length (junction lanes): scale the geometric positions onto it
+                geo, length = float(d.sum()), float(self.conn.lane.getLength(lane))
+                scale = length / geo if geo > 1e-9 else 1.0
+                for i in range(len(shp) - 1):
+                    segs.append((*shp[i], *shp[i + 1]))
+                    owner.append(k)
+                    start.append(acc[i] * scale)
+            self._lane_index = (lanes, np.array(segs, dtype=float).reshape(-1, 4), np.array(owner, dtype=int),
+                                np.array(start, dtype=float))
+        return self._lane_index
+
+    def corridor_lanes(self, points: np.ndarray, half_width: float) -> dict[str, tuple[float, float]]:
+        """The lanes a corridor covers and the lane-position interval (m) covered on each.
+
+        ``points``: (N, 2) centre line of what the AVP will sweep (m, internal frame), sampled
+        densely (≤ 1 m apart); ``half_width``: its half width (m, the AVP's plus a margin). A lane
+        is covered where a car on it (``HOLD_OCCUPANT_HALF_WIDTH_M`` either side of its centre)
+        would overlap the corridor. Internal (junction) lanes are included.
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        lanes, segs, owner, start = self._lane_segments()
+        if not len(pts) or not len(segs):
+            return {}
+        a, b = segs[:, 0:2], segs[:, 2:4]
+        ab = b - a
+        ab2 = np.maximum((ab ** 2).sum(1), 1e-12)
+        # (N points, S segments): projection parameter and distance
+        t = np.clip(((pts[:, None, 0] - a[None, :, 0]) * ab[None, :, 0]
+                     + (pts[:, None, 1] - a[None, :, 1]) * ab[None, :, 1]) / ab2[None, :], 0.0, 1.0)
+        qx = a[None, :, 0] + t * ab[None, :, 0]
+        qy = a[None, :, 1] + t * ab[None, :, 1]
+        d = np.hypot(qx - pts[:, None, 0], qy - pts[:, None, 1])
+        pi, si = np.nonzero(d <= half_width + HOLD_OCCUPANT_HALF_WIDTH_M)
+        out: dict[str, tuple[float, float]] = {}
+        for i, j in zip(pi.tolist(), si.tolist(), strict=True):
+            lane = lanes[owner[j]]
+            pos = float(start[j] + t[i, j] * math.sqrt(ab2[j]))
+            # the covered interval extends by the reach along the lane of the corridor's width
+            reach = math.sqrt(max(0.0, (half_width + HOLD_OCCUPANT_HALF_WIDTH_M) ** 2 - float(d[i, j]) ** 2))
+            lo, hi = pos - reach, pos + reach
+            if lane in out:
+                lo, hi = min(lo, out[lane][0]), max(hi, out[lane][1])
+            out[lane] = (max(0.0, lo), hi)
+        return out
+
+    def hold_traffic(self, corridors: dict[str, tuple[np.ndarray, float]]) -> dict[str, float]:
+        """Make SUMO cars stop before the corridors manoeuvring AVPs will sweep; call every step.
+
+        ``corridors``: AVP id → (points (N, 2), half width) as in :meth:`corridor_lanes` (an empty
+        dict releases every held car). A SUMO-driven car whose route reaches a covered lane
+        position within ``HOLD_LOOKAHEAD_M`` of driving distance (``vehicle.getDrivingDistance``,
+        junction lanes included) gets a speed cap ``sqrt(2·b·(d − HOLD_GAP_M))`` through
+        ``setSpeed`` (b: ``HOLD_DECEL_FACTOR`` × its vType decel; its speed mode stays, so SUMO
+        still keeps it safe behind its leader): it comes to a halt ``HOLD_GAP_M`` before the
+        corridor and waits. A car already inside a covered interval is not held (it must clear
+        it; the AVP's own logic waits for it). Cars no longer heading for any corridor get
+        ``setSpeed(-1)`` back. Returns the held cars and their caps (m/s).
+        """
+        veh = self.conn.vehicle
+        covered: dict[str, tuple[float, float]] = {}
+
+        def cover(lane: str, lo: float, hi: float) -> None:
+            old = covered.get(lane)
+            covered[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+
+        for avp, (pts, hw) in corridors.items():
+            # SUMO may map the AVP onto a covered lane at any body point, its image then running
+            # its length back along the lane from there: the covered interval starts that much
+            # earlier (see _cover_sumo_image for the image it has now)
+            tr = self._tracked.get(avp)
+            image = max(0.0, tr.length - HOLD_OCCUPANT_HALF_WIDTH_M) if tr is not None else 0.0
+            for lane, (lo, hi) in self.corridor_lanes(pts, hw).items():
+                self._cover_from(lane, lo - image, hi, cover)
+            if avp in self._controlled:
+                self._cover_sumo_image(avp, cover)
+        held: dict[str, float] = {}
+        if covered:
+            ids, xy, _, spd = self._sumo_traffic()
+            box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in corridors.values() if len(p)])
+            reach = HOLD_LOOKAHEAD_M + 10.0
+            for i, v in enumerate(ids):
+                x, y = float(xy[i, 0]), float(xy[i, 1])
+                if not len(box) or not np.any((box[:, 0] - reach < x) & (x < box[:, 2] + reach)
+                                              & (box[:, 1] - reach < y) & (y < box[:, 3] + reach)):
+                    continue
+                try:
+                    if int(veh.getStopState(v)) & _PARKING_BIT:
+                        continue
+                    cur_lane = str(veh.getLaneID(v))
+                    cur_pos = float(veh.getLanePosition(v))
+                except Exception:
+                    continue
+                dist = math.inf
+                for lane, (lo, _hi) in covered.items():
+                    if lane == cur_lane:
+                        if cur_pos >= lo - 0.5:  # inside or past it: not held
+                            continue
+                        d = lo - cur_pos
+                    else:
+                        edge, _, idx = lane.rpartition("_")
+                        try:
+                            d = float(veh.getDrivingDistance(v, edge, lo, int(idx)))
+                        except Exception:
+                            continue
+                        if d < 0.0 or d > 1e8:  # not on its route (SUMO: INVALID)
+                            continue
+                    dist = min(dist, d)
+                if dist > HOLD_LOOKAHEAD_M:
+                    continue
+                b = HOLD_DECEL_FACTOR * self._vtype_decel(v)
+                cap = math.sqrt(2.0 * b * max(0.0, dist - HOLD_GAP_M))
+                if cap < float(spd[i]) + 2.0 or v in self._held:  # binding soon or already held
+                    held[v] = cap
+        for v, cap in held.items():
+            try:
+                veh.setSpeed(v, cap)
+            except Exception:
+                continue
+        for v in set(self._held) - set(held):
+            try:
+                veh.setSpeed(v, -1.0)
+            except Exception:  # gone meanwhile
+                pass
+        self._held = held
+        return dict(held)
+
+    def _cover_sumo_image(self, vid: str, cover) -> None:
+        """Add where SUMO itself believes AVP ``vid`` is now to the covered lanes.
+
+        SUMO puts a vehicle on one lane, its length running back from the mapped front along
+        that lane: an AVP across the road (or mapped onto a junction lane) occupies in SUMO's
+        eyes up to its length behind the mapped point, further back than its true body. Cars
+        are held before that too, else SUMO reports a collision with the image (a car stopped
+        clear of the true body).
+        """
+        try:
+            lane = str(self.conn.vehicle.getLaneID(vid))
+            pos = float(self.conn.vehicle.getLanePosition(vid))
+            length = float(self.conn.vehicle.getLength(vid))
+        except Exception:
+            return
+        if lane and pos > -1e8:  # off the net: SUMO sees nothing
+            self._cover_from(lane, pos - length, pos, cover)
+
+    def _cover_from(self, lane: str, lo: float, hi: float, cover) -> None:
+        """Cover [lo, hi] of ``lane``; a negative ``lo`` reaches back onto the lanes leading into it."""
+        cover(lane, max(0.0, lo), hi)
+        back, frontier, seen = -lo, [lane], {lane}
+        while back > 0.0 and frontier:
+            nxt: list[str] = []
+            for ln in frontier:
+                for prev in self._predecessors().get(ln, ()):
+                    if prev in seen:
+                        continue
+                    seen.add(prev)
+                    plen = float(self.conn.lane.getLength(prev))
+                    cover(prev, max(0.0, plen - back), plen)
+                    nxt.append(prev)
+            back -= min((float(self.conn.lane.getLength(q)) for q in nxt), default=back)
+            frontier = nxt
+
+    def _predecessors(self) -> dict[str, tuple[str, ...]]:
+        """Lane → the lanes leading into it (junction lanes included), from SUMO's links; cached."""
+        if self._pred is None:
+            acc: dict[str, set[str]] = {}
+            for lane in self._lane_segments()[0]:
+                try:
+                    links = self.conn.lane.getLinks(lane)
+                except Exception:
+                    continue
+                for lk in links:
+                    to, via = str(lk[0]), str(lk[4]) if len(lk) > 4 else ""
+                    if via:
+                        acc.setdefault(via, set()).add(lane)
+                        acc.setdefault(to, set()).add(via)
+                    else:
+                        acc.setdefault(to, set()).add(lane)
+            self._pred = {k: tuple(sorted(v)) for k, v in acc.items()}
+        return self._pred
+
+    def _vtype_decel(self, vid: str) -> float:
+        d = self._decel.get(vid)
+        if d is None:
+            try:
+                d = float(self.conn.vehicle.getDecel(vid))
+            except Exception:
+                d = 2.5
+            self._decel[vid] = d
+        return d
 
     def release(self, vid: str) -> None:
         """Hand ``vid`` back to SUMO's driver (used when our control ends)."""

@@ -1,0 +1,129 @@
+"""SUMO cars yield to a manoeuvring AVP: they stop before the corridor it will sweep (headless libsumo).
+
+The AVP is kept off SUMO's lanes here (as SUMO sees a vehicle more than ~2.45 m off a lane
+centre, or one the bridge places exactly), so SUMO's own car-following ignores it: only
+:meth:`SumoBridge.hold_traffic` can stop the car, and without it the car drives into the
+AVP (the control case shows the scenario is a real conflict). Contact is checked both by our
+footprint check (:func:`avp_sumo.metrics.clearances`) and by SUMO (``getCollisions``).
+One libsumo simulation per process: each case runs in a fresh spawned process.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import math
+import multiprocessing
+from pathlib import Path
+
+import pytest
+
+from avp_sumo.infrastructure.lotgen import LotParams, make_lot
+
+REVERSE_SPEED = -1.0  # m/s, the paper's reverse speed
+
+
+def _case(sumocfg: str, where: str, hold: bool) -> dict[str, object]:
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
+    from avp_sumo.metrics import clearances, footprint
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--collision.action", "warn",
+                "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--time-to-teleport", "-1"])
+    try:
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        east = "n1_0_n1_1"  # eastbound lane of the middle row
+        (x0, y0) = conn.lane.getShape(f"{east}_0")[0]
+        if where == "aisle":
+            # backing out of a bay north of the road, across both lanes, into a bay south of it
+            xm = x0 + 12.0
+            start = VehicleState(xm, y0 + 1.0, math.pi / 2, REVERSE_SPEED)
+            dur = 10.0
+            conn.route.add("r_car", [east, "n1_1_n1_2"])
+            conn.vehicle.add("car", "r_car", departPos="0", departSpeed="4")
+        else:
+            # reversing westward through the middle junction (a connection manoeuvre), while a
+            # car comes north along the cross aisle through the same junction
+            nx, _ = conn.junction.getPosition("n1_1")
+            start = VehicleState(nx + 6.0, y0, 0.0, REVERSE_SPEED)
+            dur = 18.0  # ends with its nose out of the junction (SUMO sees it standing there otherwise)
+            conn.route.add("r_car", ["n0_0_n0_1", "n0_1_n1_1", "n1_1_n2_1"])
+            conn.vehicle.add("car", "r_car", departPos="10", departSpeed="4")
+        conn.route.add("r_avp", [east])
+        conn.vehicle.add("avp", "r_avp", departPos="1")
+        conn.simulationStep()
+        br.update_membership()
+        br.take_over("avp")
+        dt = br.step_length()
+        t, clear, sumo_hits, held_any, car_track = 0.0, [], 0, False, []
+        passed_after = False
+        while t < dur + 12.0:
+            s = min(t, dur)  # the AVP moves for `dur` s at −1 m/s, then stands in its bay
+            c, sn = math.cos(start.theta), math.sin(start.theta)
+            st = VehicleState(start.x + REVERSE_SPEED * s * c, start.y + REVERSE_SPEED * s * sn, start.theta,
+                              REVERSE_SPEED if t < dur else 0.0)
+            # off SUMO's lanes: SUMO's own car-following cannot see it (worst case for the hold)
+            br.reposition("avp", st, in_bay=True)
+            if hold and t < dur:
+                # the corridor: the body now and the rear-axle path of the next 6 s, as centre points
+                ahead = np.arange(0.0, min(6.0, dur - s) + 0.5, 0.5) * REVERSE_SPEED
+                cx = st.x + veh.rear_to_centre * c + ahead * c
+                cy = st.y + veh.rear_to_centre * sn + ahead * sn
+                body = np.linspace(-0.5 * veh.length, 0.5 * veh.length, 6)
+                pts = np.concatenate([np.column_stack([cx[:1] + body * c, cy[:1] + body * sn]),
+                                      np.column_stack([cx - 0.5 * veh.length * c, cy - 0.5 * veh.length * sn])])
+                held = br.hold_traffic({"avp": (pts, 0.5 * veh.width + 0.3)})
+                held_any = held_any or "car" in held
+            else:
+                br.hold_traffic({})
+            conn.simulationStep()
+            br.update_membership()
+            t += dt
+            sumo_hits += sum(1 for c_ in conn.simulation.getCollisions() if "car" in (c_.collider, c_.victim))
+            if "car" not in conn.vehicle.getIDList():
+                passed_after = passed_after or t > dur
+                continue
+            snap = br.snapshot()
+            i = snap.index("car")
+            ego = footprint(st.x, st.y, st.theta, veh)
+            d = float(clearances(ego, snap.x[i:i + 1], snap.y[i:i + 1], snap.heading[i:i + 1],
+                                 snap.length[i:i + 1], snap.width[i:i + 1])[0])
+            clear.append(d)
+            car_track.append((round(t, 1), round(float(conn.vehicle.getSpeed("car")), 2),
+                              str(conn.vehicle.getLaneID("car"))))
+            if t > dur + 1.0 and float(conn.vehicle.getSpeed("car")) > 0.5:
+                passed_after = True
+        return {"min_clearance": min(clear) if clear else math.inf, "sumo_collisions": sumo_hits,
+                "held": held_any, "moved_on": passed_after, "track": car_track}
+    finally:
+        conn.close()
+
+
+@pytest.fixture(scope="module")
+def lot(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("yield")
+    return make_lot(LotParams(aisles=3, cross_aisles=3, occupancy=0.0, seed=3), d, "lot").sumocfg
+
+
+def _run(lot: Path, where: str, hold: bool) -> dict[str, object]:
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        return ex.submit(_case, str(lot), where, hold).result(timeout=180)
+
+
+@pytest.mark.parametrize("where", ["aisle", "junction"])
+def test_sumo_car_stops_before_a_reversing_avp(lot: Path, where: str) -> None:
+    r = _run(lot, where, hold=True)
+    assert r["held"], r["track"]
+    assert r["sumo_collisions"] == 0, r["track"]
+    assert r["min_clearance"] > 1.0, (r["min_clearance"], r["track"])
+    # released once the manoeuvre is over: the car drives on
+    assert r["moved_on"], r["track"]
+
+
+def test_without_the_hold_the_car_drives_into_the_aisle_manoeuvre(lot: Path) -> None:
+    r = _run(lot, "aisle", hold=False)
+    assert r["min_clearance"] == 0.0, (r["min_clearance"], r["track"])
