@@ -144,6 +144,10 @@ class BehaviourConfig:
     connection_q4: float = 8.0  # speed-tracking weight Q4 on connection runs (Table II's Jam retro has 0)
     restart_time: float = 2.0  # s standing in Nominal (v_des > 0, nothing ahead) before Q4 = connection_q4
     connection_blocked_time: float = 15.0  # s a connection run may be held by what stands on it
+    # -- pedestrians (not in the paper: persons in the lot) -----------------------------------------
+    pedestrian_stop_range: float = 10.0  # m; a person on or stepping into the path within this gap stops the ego
+    pedestrian_lookahead: float = 2.0  # s; a walking person on the path within this time counts as on it
+    pedestrian_margin: float = 0.5  # m added to the corridor half width for persons
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
     mpc_max_obstacles: int = 8
 
@@ -198,6 +202,9 @@ class BehaviourConfig:
         check_range(self, "connection_q4", 0.0, 1e4)
         check_range(self, "restart_time", 0.0, 600.0)
         check_range(self, "connection_blocked_time", 0.5, 600.0)
+        check_range(self, "pedestrian_stop_range", 0.0, 100.0)
+        check_range(self, "pedestrian_lookahead", 0.0, 10.0)
+        check_range(self, "pedestrian_margin", 0.0, 5.0)
         check_range(self, "mpc_obstacle_range", 0.0, 500.0)
         check_range(self, "mpc_max_obstacles", 0, 64)
         if not isinstance(self.jam_both_lanes, bool):

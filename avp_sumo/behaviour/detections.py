@@ -32,6 +32,15 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   objects in the opposite lane beside them; with ``jam_both_lanes`` the opposite
   lane must be blocked too. Its position (x_jam, y_jam) is the mean centre of the
   cluster;
+* *pedestrians* (``Perception.person``): a person counts as on the path when its
+  footprint, or its centre extrapolated at constant velocity up to
+  ``pedestrian_lookahead``, comes within ``pedestrian_margin`` of the corridor
+  (someone stepping into the aisle is on the path before they are in it); the
+  nearest such person within ``pedestrian_stop_range`` that is not walking away
+  along the path is a close-range obstacle (the ego stops and waits); a person
+  walking ahead along the path can be the leading vehicle (the ego follows at
+  walking pace); persons never make a jam or a parking leader (they move on, and a
+  re-plan around a person would be wrong);
 * *crossing area*: objects with a sample point inside the junction polygon
   inflated by ``crossing_margin``, or moving objects whose front, extrapolated
   at constant velocity, enters it within ``crossing_lookahead`` (a vehicle about
@@ -69,7 +78,8 @@ class PathObject:
     arc length of its nearest/farthest sample point; ``lateral``: signed offset of
     its centre (m, left +); ``v_along``: its velocity component along the path
     (m/s); ``speed`` (m/s); ``heading_error``: its heading minus the path tangent
-    (rad); ``standing_time`` (s); ``was_moving``: seen moving since tracked.
+    (rad); ``standing_time`` (s); ``was_moving``: seen moving since tracked;
+    ``person``: a pedestrian.
     """
 
     k: int
@@ -85,6 +95,7 @@ class PathObject:
     was_moving: bool
     x: float
     y: float
+    person: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -377,6 +388,9 @@ class Detector:
             in_corr_all[sel] = (dmin < half) & (dmax > -half) & (smax > s_front) \
                 & (smin < s_front + cfg.path_horizon)
             smin_all[sel], smax_all[sel] = smin, smax
+        is_person = p.person
+        if np.logical_or.reduce(is_person):
+            in_corr_all |= self._persons_on_path(p, frame, s_ego, s_front, half, s_c, rad, smin_all, smax_all)
         opp_c &= ~in_corr_all
         on_path: list[PathObject] = []
         opposite: list[PathObject] = []
@@ -388,7 +402,8 @@ class Detector:
                 tr = tracks[p.ids[k]]
                 po = PathObject(int(k), p.ids[k], max(0.0, float(smin_all[k] - s_front)), float(smin_all[k]),
                                 float(smax_all[k]), float(d_c[k]), float(v_al[j]), float(p.speed[k]),
-                                float(herr[j]), t - tr.last_moving, tr.was_moving, float(p.x[k]), float(p.y[k]))
+                                float(herr[j]), t - tr.last_moving, tr.was_moving, float(p.x[k]), float(p.y[k]),
+                                bool(is_person[k]))
                 (on_path if in_corr_all[k] else opposite).append(po)
         on_path.sort(key=lambda o: o.gap)
         opposite.sort(key=lambda o: o.gap)
@@ -401,7 +416,7 @@ class Detector:
             misaligned = (abs(first.heading_error) > math.radians(cfg.parking_heading_deg)
                           or abs(first.lateral) > cfg.parking_lateral)
             before_limit = leader_limit_s is None or first.s_far <= leader_limit_s
-            if (first.was_moving and misaligned and abs(first.speed) < cfg.v_parking
+            if (not first.person and first.was_moving and misaligned and abs(first.speed) < cfg.v_parking
                     and first.gap <= cfg.parking_range):
                 parking = first
             elif first.was_moving and aligned and first.gap <= cfg.acc_range and before_limit:
@@ -415,7 +430,18 @@ class Detector:
                 if not o.was_moving and abs(o.speed) < cfg.v_still and o.gap <= cfg.long_range:
                     long_obs = o
                     break
-        jam = self._jam(on_path, opposite)
+            if close is None or not close.person:
+                # the nearest person in (or stepping into) the corridor stops the ego unless it walks
+                # ahead along the path (then it is the leader, or nothing when it walks away faster)
+                for o in on_path:
+                    if not o.person or o.gap > cfg.pedestrian_stop_range or (close is not None and o.gap > close.gap):
+                        continue
+                    along = abs(o.heading_error) <= math.radians(cfg.leader_heading_tol_deg) \
+                        and o.v_along > cfg.v_still
+                    if not along:
+                        close = o
+                    break
+        jam = self._jam([o for o in on_path if not o.person], [o for o in opposite if not o.person])
 
         crossing: tuple[str, ...] = ()
         oncoming: tuple[str, ...] = ()
@@ -431,6 +457,28 @@ class Detector:
                 oncoming = self._oncoming(p, path, jc, set(crossing))
         return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
                           jam, junction, crossing, oncoming, perception)
+
+    def _persons_on_path(self, p: Perception, frame: PathFrame, s_ego: float, s_front: float, half: float,
+                         s_c: np.ndarray, rad: np.ndarray, smin_all: np.ndarray, smax_all: np.ndarray) -> np.ndarray:
+        """Which rows are persons in or stepping into the corridor (see the module doc); fills their
+        arc-length span in ``smin_all``/``smax_all`` from the centre (a person is ~0.5 m across)."""
+        cfg = self.cfg
+        out = np.zeros(len(p), dtype=bool)
+        k = p.person.nonzero()[0]
+        steps = np.linspace(0.0, cfg.pedestrian_lookahead, 5)
+        vx = (p.speed[k] * np.cos(p.heading[k]))[:, None]
+        vy = (p.speed[k] * np.sin(p.heading[k]))[:, None]
+        fx = p.x[k][:, None] + vx * steps[None, :]
+        fy = p.y[k][:, None] + vy * steps[None, :]
+        s_hi = s_front + cfg.path_horizon
+        fs, fd, _, _ = frame.frenet(fx, fy, s_ego - self.vehicle.rear_overhang, s_hi)
+        reach = half + cfg.pedestrian_margin + rad[k][:, None]
+        hit = np.logical_or.reduce((np.abs(fd) < reach) & (fs + rad[k][:, None] > s_front) & (fs < s_hi), axis=1)
+        out[k[hit]] = True
+        # the gap is to where the person is now (not where it may be)
+        smin_all[k] = s_c[k] - rad[k]
+        smax_all[k] = s_c[k] + rad[k]
+        return out
 
     def _jam(self, on_path: list[PathObject], opposite: list[PathObject]) -> JamDetection | None:
         cfg = self.cfg

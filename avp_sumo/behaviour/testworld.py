@@ -138,7 +138,10 @@ def junction_scenario(turn: Literal["left", "straight", "right"] = "straight", s
 
 @dataclass(frozen=True, eq=False)
 class Parked:
-    """A standing vehicle (``parked`` True: in a bay; False: e.g. a car stuck in a jam)."""
+    """A standing vehicle (``parked`` True: in a bay; False: e.g. a car stuck in a jam).
+
+    ``person``: a standing pedestrian instead (then give it a person's size, e.g. 0.215 × 0.478 m).
+    """
 
     id: str
     x: float
@@ -147,6 +150,7 @@ class Parked:
     parked: bool = True
     length: float = 4.5
     width: float = 1.8
+    person: bool = False
 
     def state(self, t: float) -> tuple[float, float, float, float]:
         return self.x, self.y, self.heading, 0.0
@@ -169,6 +173,7 @@ class Mover:
     vanish: bool = False
     length: float = 4.5
     width: float = 1.8
+    person: bool = False
     _cum: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -210,7 +215,7 @@ class TestWorld:
     actors: list[Actor] = field(default_factory=list)
 
     def snapshot(self, t: float) -> WorldSnapshot:
-        rows, ids, size, parked = [], [], [], []
+        rows, ids, size, parked, person = [], [], [], [], []
         for a in self.actors:
             st = a.state(t)
             if st is None:
@@ -218,13 +223,14 @@ class TestWorld:
             rows.append(st)
             ids.append(a.id)
             size.append((a.length, a.width))
-            parked.append(isinstance(a, Parked) and a.parked)
+            parked.append(isinstance(a, Parked) and a.parked and not a.person)
+            person.append(a.person)
         if not rows:
             return WorldSnapshot.empty(t)
         r = np.array(rows)
         sz = np.array(size)
         return WorldSnapshot(t, tuple(ids), r[:, 0], r[:, 1], r[:, 2], sz[:, 0], sz[:, 1], r[:, 3],
-                             np.array(parked, dtype=bool))
+                             np.array(parked, dtype=bool), np.array(person, dtype=bool))
 
 
 # ----------------------------------------------------------------------------------------------
