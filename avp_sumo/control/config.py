@@ -85,6 +85,9 @@ class MpcConfig:
     ipopt_tol: float = 1e-8
     ipopt_max_iter: int = 200
     fallback_decel: float = 1.5  # m/s², comfortable braking of the fallback control
+    # m/s below v_des (< 0) that a reverse run may reach: a hard floor in (3) instead of v_min, so an
+    # obstacle's repulsion cannot push the car back faster than the paper's −1 m/s (negative: off)
+    reverse_speed_margin: float = -1.0
 
     def __post_init__(self) -> None:
         check_range(self, "ts", 0.01, 5.0)
@@ -117,6 +120,7 @@ class MpcConfig:
         check_range(self, "ipopt_tol", 1e-12, 1e-1)
         check_range(self, "ipopt_max_iter", 1, 100000)
         check_range(self, "fallback_decel", 0.01, 10.0)
+        check_range(self, "reverse_speed_margin", -1.0, 10.0)
         if self.obs_power % 2:
             from avp_sumo.errors import ConfigError
             raise ConfigError(f"MpcConfig.obs_power must be even, got {self.obs_power}")

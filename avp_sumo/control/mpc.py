@@ -244,8 +244,12 @@ class _Problem:
         self.u = u.copy()
         self._dd = self.M.sum(axis=1) * veh.steer_rate_max  # largest |δ_i − δ_0| the rate bound allows
 
-    def bounds(self, z0: np.ndarray, a_prev: float, direction: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, z0: np.ndarray, a_prev: float, direction: float = 0.0,
+               v_floor: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """l, u of the constraints for the current state (arrays are reused, do not keep them).
+
+        ``v_floor`` (m/s, < 0): the lowest speed allowed on a reverse segment instead of the
+        vehicle's v_min (a reverse run at the paper's −1 m/s stays there, whatever pushes it).
 
         The v and δ bounds are relaxed only where they cannot be met: when even the hardest
         braking (steering back) that the jerk/acceleration (rate) bounds allow stays outside,
@@ -273,6 +277,8 @@ class _Problem:
         # a reverse one; 0 (unknown) keeps the full ODD range
         v_hi = veh.v_max if direction >= 0 else 0.0
         v_lo = veh.v_min if direction <= 0 else 0.0
+        if v_floor is not None and direction < 0:
+            v_lo = max(v_lo, min(v_floor, 0.0))
         np.maximum(v_hi - v0, dv_lo, out=u[rv])
         np.minimum(v_lo - v0, dv_hi, out=l[rv])
         dd = self._dd
@@ -495,12 +501,13 @@ class Controller:
                 self._guess[:] = 0.0
                 self._guess[0::NU] = min(max(state.a, self.vehicle.a_min), self.vehicle.a_max)
             self._build_params(z0, state.a, ref)
-            l, u = self.prob.bounds(z0, state.a, self._direction)
+            v_floor = self._v_floor(ref)
+            l, u = self.prob.bounds(z0, state.a, self._direction, v_floor)
             ok, status = self._solve(l, u)
             U = self._U
             if not ok or not np.all(np.isfinite(U)):
                 raise RuntimeError(status if status != "ok" else "non-finite solution")
-            a, w = self._clip_first(U[0], U[1], state)
+            a, w = self._clip_first(U[0], U[1], state, v_floor)
             self._guess[:-NU] = U[NU:]
             self._guess[-NU:] = U[-NU:]
             self._warm = True
@@ -525,14 +532,23 @@ class Controller:
         raise NotImplementedError
 
     # ---------------- helpers ----------------
-    def _clip_first(self, a: float, w: float, state: VehicleState) -> tuple[float, float]:
+    def _v_floor(self, ref: MpcReference) -> float | None:
+        """The reverse-speed floor (m/s) of this step: v_des − ``reverse_speed_margin`` on a reverse
+        run (v_des < 0 on a reverse segment), None otherwise or when the margin is negative (off)."""
+        m = self.cfg.reverse_speed_margin
+        if m < 0.0 or ref.v_des >= 0.0 or self._direction >= 0:
+            return None
+        return ref.v_des - m
+
+    def _clip_first(self, a: float, w: float, state: VehicleState,
+                    v_floor: float | None = None) -> tuple[float, float]:
         """Clip the first move onto the hard bounds of (3) (removes solver tolerance slips)."""
         veh, ts = self.vehicle, self.cfg.ts
         a_p = min(max(state.a, veh.a_min), veh.a_max)
         lo = max(veh.a_min, a_p + veh.jerk_min * ts)
         hi = min(veh.a_max, a_p + veh.jerk_max * ts)
         # v bound on the next state, where reachable within the jerk/acceleration bounds
-        lo_v = (veh.v_min - state.v) / ts
+        lo_v = ((veh.v_min if v_floor is None else max(veh.v_min, v_floor)) - state.v) / ts
         hi_v = (veh.v_max - state.v) / ts
         lo2, hi2 = max(lo, lo_v), min(hi, hi_v)
         if lo2 <= hi2:

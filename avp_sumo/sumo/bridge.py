@@ -553,6 +553,15 @@ class SumoBridge:
         lanes, segs, owner, start = self._lane_segments()
         if not len(pts) or not len(segs):
             return {}
+        # only the segments whose bounding box comes within reach of the corridor's
+        reach_m = half_width + HOLD_OCCUPANT_HALF_WIDTH_M
+        lo_xy, hi_xy = pts.min(0) - reach_m, pts.max(0) + reach_m
+        sel = ((np.minimum(segs[:, 0], segs[:, 2]) <= hi_xy[0]) & (np.maximum(segs[:, 0], segs[:, 2]) >= lo_xy[0])
+               & (np.minimum(segs[:, 1], segs[:, 3]) <= hi_xy[1])
+               & (np.maximum(segs[:, 1], segs[:, 3]) >= lo_xy[1])).nonzero()[0]
+        if not sel.size:
+            return {}
+        segs, owner, start = segs[sel], owner[sel], start[sel]
         a, b = segs[:, 0:2], segs[:, 2:4]
         ab = b - a
         ab2 = np.maximum((ab ** 2).sum(1), 1e-12)

@@ -1,0 +1,42 @@
+"""The corridor of a manoeuvring AVP: points that cover every footprint swept along the path stretch."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from avp_sumo.behaviour.testworld import arc, chain, straight
+from avp_sumo.config import VehicleConfig
+from avp_sumo.corridor import corridor_half_width, corridor_points
+from avp_sumo.metrics import footprint
+
+VEH = VehicleConfig()
+
+
+def _covered(pts: np.ndarray, hw: float, x: float, y: float, th: float) -> bool:
+    corners = footprint(x, y, th, VEH)
+    d = np.hypot(corners[:, None, 0] - pts[None, :, 0], corners[:, None, 1] - pts[None, :, 1]).min(axis=1)
+    return bool(np.all(d <= hw))
+
+
+def test_corridor_covers_every_footprint_of_a_reverse_turn_and_nothing_far_beyond() -> None:
+    # a backward connection: reverse 6 m, then a reverse quarter turn of radius 6 m
+    path = chain([straight(0.0, 0.0, 0.0, 6.0, direction=-1), arc(-6.0, 0.0, 0.0, 6.0, -math.pi / 2)])
+    path = type(path)(path.x, path.y, path.heading, path.curvature, -np.abs(path.direction), path.s)
+    hw = corridor_half_width(VEH)
+    pts = corridor_points(path, 2.0, 12.0, VEH)
+    assert pts.shape[1] == 2
+    for s in np.linspace(2.0, 12.0, 41):
+        i = int(np.searchsorted(path.s, s))
+        assert _covered(pts, hw, float(path.x[i]), float(path.y[i]), float(path.heading[i])), s
+    # the vehicle's own footprint at s = 0 reaches only partly into the corridor from s = 2
+    assert not _covered(pts, hw, float(path.x[0]) + 3.0, float(path.y[0]), float(path.heading[0]))
+
+
+def test_corridor_clips_to_the_path_and_accepts_reversed_bounds() -> None:
+    path = straight(0.0, 0.0, 0.0, 10.0)
+    a = corridor_points(path, 8.0, 30.0, VEH)
+    b = corridor_points(path, 30.0, 8.0, VEH)
+    assert np.array_equal(a, b)
+    assert a[:, 0].max() <= 10.0 + VEH.rear_to_front_bumper + 1e-9
