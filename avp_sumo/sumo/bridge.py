@@ -173,7 +173,7 @@ class SumoBridge:
         self._controlled: set[str] = set()
         self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
-        self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pred: dict[str, tuple[str, ...]] | None = None  # lane → lanes leading into it
 
     # -- time and membership -------------------------------------------------------
@@ -517,12 +517,13 @@ class SumoBridge:
         self.conn.person.moveToXY(pid, "", fx, fy, heading_to_sumo_angle(heading), 2)
 
     # -- yielding: SUMO cars stop before what an AVP will sweep --------------------------
-    def _lane_segments(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
-        """All lanes (internal ones included) as segments: ids, (S, 4) [x0, y0, x1, y1], lane row (S,)
-        and each segment's start position along its lane (S,) (m). Built once per simulation."""
+    def _lane_segments(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """All lanes (internal ones included) as segments: ids, (S, 4) [x0, y0, x1, y1], lane row (S,),
+        each segment's start position along its lane (S,) (m) and the factor from geometric length to
+        SUMO's lane positions (S,). Built once per simulation."""
         if self._lane_index is None:
             lanes = [str(ln) for ln in self.conn.lane.getIDList()]
-            segs, owner, start = [], [], []
+            segs, owner, start, scales = [], [], [], []
             for k, lane in enumerate(lanes):
                 shp = self._lane_shape(lane)
                 if shp is None:
@@ -537,8 +538,9 @@ class SumoBridge:
                     segs.append((*shp[i], *shp[i + 1]))
                     owner.append(k)
                     start.append(acc[i] * scale)
+                    scales.append(scale)
             self._lane_index = (lanes, np.array(segs, dtype=float).reshape(-1, 4), np.array(owner, dtype=int),
-                                np.array(start, dtype=float))
+                                np.array(start, dtype=float), np.array(scales, dtype=float))
         return self._lane_index
 
     def corridor_lanes(self, points: np.ndarray, half_width: float) -> dict[str, tuple[float, float]]:
@@ -550,7 +552,9 @@ class SumoBridge:
         would overlap the corridor. Internal (junction) lanes are included.
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        lanes, segs, owner, start = self._lane_segments()
+        if len(pts) > 1:  # consecutive footprints overlap: points closer than 0.25 m add nothing
+            pts = pts[np.unique(np.round(pts * 4.0), axis=0, return_index=True)[1]]
+        lanes, segs, owner, start, scale = self._lane_segments()
         if not len(pts) or not len(segs):
             return {}
         # only the segments whose bounding box comes within reach of the corridor's
@@ -561,7 +565,7 @@ class SumoBridge:
                & (np.maximum(segs[:, 1], segs[:, 3]) >= lo_xy[1])).nonzero()[0]
         if not sel.size:
             return {}
-        segs, owner, start = segs[sel], owner[sel], start[sel]
+        segs, owner, start, scale = segs[sel], owner[sel], start[sel], scale[sel]
         a, b = segs[:, 0:2], segs[:, 2:4]
         ab = b - a
         ab2 = np.maximum((ab ** 2).sum(1), 1e-12)
@@ -571,18 +575,19 @@ class SumoBridge:
         qx = a[None, :, 0] + t * ab[None, :, 0]
         qy = a[None, :, 1] + t * ab[None, :, 1]
         d = np.hypot(qx - pts[:, None, 0], qy - pts[:, None, 1])
-        pi, si = np.nonzero(d <= half_width + HOLD_OCCUPANT_HALF_WIDTH_M)
-        out: dict[str, tuple[float, float]] = {}
-        for i, j in zip(pi.tolist(), si.tolist(), strict=True):
-            lane = lanes[owner[j]]
-            pos = float(start[j] + t[i, j] * math.sqrt(ab2[j]))
-            # the covered interval extends by the reach along the lane of the corridor's width
-            reach = math.sqrt(max(0.0, (half_width + HOLD_OCCUPANT_HALF_WIDTH_M) ** 2 - float(d[i, j]) ** 2))
-            lo, hi = pos - reach, pos + reach
-            if lane in out:
-                lo, hi = min(lo, out[lane][0]), max(hi, out[lane][1])
-            out[lane] = (max(0.0, lo), hi)
-        return out
+        pi, si = np.nonzero(d <= reach_m)
+        if not pi.size:
+            return {}
+        pos = start[si] + t[pi, si] * np.sqrt(ab2[si]) * scale[si]
+        # the covered interval extends by the reach along the lane of the corridor's width
+        along = np.sqrt(np.maximum(0.0, reach_m ** 2 - d[pi, si] ** 2))
+        lane_rows = owner[si]
+        uniq, inv = np.unique(lane_rows, return_inverse=True)
+        lo = np.full(uniq.size, np.inf)
+        hi = np.full(uniq.size, -np.inf)
+        np.minimum.at(lo, inv, pos - along)
+        np.maximum.at(hi, inv, pos + along)
+        return {lanes[int(r)]: (max(0.0, float(a)), float(b)) for r, a, b in zip(uniq, lo, hi, strict=True)}
 
     def hold_traffic(self, corridors: dict[str, tuple[np.ndarray, float]]) -> dict[str, float]:
         """Make SUMO cars stop before the corridors manoeuvring AVPs will sweep; call every step.
