@@ -42,6 +42,8 @@ from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from avp_sumo import events as E
 from avp_sumo.basetypes import Pose, VehicleState, wrap_angle
 from avp_sumo.behaviour.fsm import BehaviourLogic, Mode, ReplanRequest
@@ -58,6 +60,7 @@ from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.interface import MpcReference
 from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller
+from avp_sumo.corridor import corridor_half_width, corridor_points
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage
 from avp_sumo.metrics import AgentMetrics, SafetyRecord, StepRecord
 from avp_sumo.mission import Mission, Phase
@@ -221,8 +224,29 @@ class AvpAgent:
             self._apply(t, move, clearance)
             if move.then is not None:
                 move.then(t + self.cfg.mpc.ts, world)
+        off = self.off_lanes
         return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
-                          self.off_lanes, self._notice, self._bay_left)
+                          off, self._notice, self._bay_left, self._corridor() if off else None)
+
+    def _corridor(self) -> tuple[np.ndarray, float] | None:
+        """What the vehicle will sweep while it manoeuvres (for the simulator's traffic to stop before):
+        the rest of a parking / unparking manoeuvre, or the rest of a connection manoeuvre (at least
+        its footprint now, e.g. standing across a lane in path re-computation)."""
+        veh = self.cfg.vehicle
+        hw = corridor_half_width(veh)
+        tr = self.tracker
+        if self.phase in (Phase.PARKING, Phase.UNPARKING) and tr is not None:
+            mt = tr.tracker
+            parts = []
+            for k in range(mt.k, len(mt.segs)):
+                seg = mt.segs[k]
+                s0 = float(seg.s[seg.project(self.state.x, self.state.y)]) if k == mt.k else 0.0
+                parts.append(corridor_points(seg, s0, float(seg.s[-1]), veh))
+            return (np.concatenate(parts), hw) if parts else None
+        if self.parked:
+            return None
+        s = self.behaviour.s_ego
+        return corridor_points(self.plan.path, s, max(s, self.plan.connection_s), veh), hw
 
     def _apply(self, t: float, move: _Move, clearance: Clearance) -> None:
         """Controller → model → metrics for one Ts."""

@@ -35,10 +35,16 @@ class SimConfig:
     step_length: float = 0.5  # s; the MPC sample time Ts
     seed: int = 1
     end_time: float = 1800.0  # s of simulated time at most
+    # SUMO cars stop before the corridor a manoeuvring AVP will sweep (SumoBridge.hold_traffic,
+    # docs/traffic.md); off by default until the golden runs are re-recorded with it
+    traffic_yield: bool = False
 
     def __post_init__(self) -> None:
         check_range(self, "step_length", 0.01, 5.0)
         check_range(self, "end_time", 0.0, 1e7, lo_open=True)
+        if not isinstance(self.traffic_yield, bool):
+            from avp_sumo.errors import ConfigError
+            raise ConfigError(f"SimConfig.traffic_yield must be true or false, got {self.traffic_yield!r}")
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from avp_sumo.basetypes import VehicleState
 from avp_sumo.events import Event
 from avp_sumo.mission import Phase
@@ -47,7 +49,9 @@ class StepResult:
     simulator's route from ``agent.plan``; ``in_bay``: it stands in its bay (the simulator shows
     it parked there); ``off_lanes``: it may be off its lanes (a manoeuvre); ``parked``: set on the
     step it came to stand in a bay (tell the infrastructure); ``bay_left``: set on the step it
-    left its bay (tell the infrastructure).
+    left its bay (tell the infrastructure); ``corridor``: while it manoeuvres, the centre-line
+    points (N, 2) (m) of the footprints it will sweep and their half width (m)
+    (:mod:`avp_sumo.corridor`), for the simulator's traffic to stop before.
     """
 
     state: VehicleState
@@ -58,3 +62,4 @@ class StepResult:
     off_lanes: bool = False
     parked: BayNotice | None = None
     bay_left: str | None = None
+    corridor: tuple[np.ndarray, float] | None = None

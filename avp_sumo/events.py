@@ -42,6 +42,8 @@ class EventKind(StrEnum):
     AVP_WARNING = "avp_warning"
     AVP_LOST = "avp_lost"
     COLLISION = "collision"
+    PEDESTRIAN_COLLISION = "pedestrian_collision"
+    TRAFFIC_HELD = "traffic_held"
     BACKGROUND_REROUTED = "background_rerouted"
     RESERVATION_AT_RISK = "reservation_at_risk"
 
@@ -262,6 +264,23 @@ class Collision(Event):
 
     kind: ClassVar[EventKind] = EventKind.COLLISION
     others: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class PedestrianCollision(Event):
+    """Contact with these persons, by our footprint check or SUMO's (once per contact episode)."""
+
+    kind: ClassVar[EventKind] = EventKind.PEDESTRIAN_COLLISION
+    persons: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class TrafficHeld(Event):
+    """A SUMO car is held before a manoeuvring AVP's corridor (vehicle = that car; once per hold)."""
+
+    kind: ClassVar[EventKind] = EventKind.TRAFFIC_HELD
+    avps: tuple[str, ...]
+    speed_cap: float
 
 
 @dataclass(frozen=True)

@@ -44,6 +44,11 @@ class PedestrianMetrics:
     min_clearance: float = math.inf
     _contacts: set[str] = field(default_factory=set)
 
+    @property
+    def contacts(self) -> frozenset[str]:
+        """The persons in contact now."""
+        return frozenset(self._contacts)
+
     def update(self, ego_corners: np.ndarray, world: WorldSnapshot, sumo_contacts: Iterable[str] = ()) -> float:
         """One step: ``world`` (persons rows used), ``sumo_contacts`` the person ids SUMO reported in
         collision with this AVP. Returns this step's smallest clearance (inf without persons)."""

@@ -148,6 +148,7 @@ class BehaviourConfig:
     pedestrian_stop_range: float = 10.0  # m; a person on or stepping into the path within this gap stops the ego
     pedestrian_lookahead: float = 2.0  # s; a walking person on the path within this time counts as on it
     pedestrian_margin: float = 0.5  # m added to the corridor half width for persons
+    pedestrian_mpc_margin: float = 0.5  # m added on every side of a person's footprint in the MPC's obstacle field
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
     mpc_max_obstacles: int = 8
 
@@ -205,6 +206,7 @@ class BehaviourConfig:
         check_range(self, "pedestrian_stop_range", 0.0, 100.0)
         check_range(self, "pedestrian_lookahead", 0.0, 10.0)
         check_range(self, "pedestrian_margin", 0.0, 5.0)
+        check_range(self, "pedestrian_mpc_margin", 0.0, 5.0)
         check_range(self, "mpc_obstacle_range", 0.0, 500.0)
         check_range(self, "mpc_max_obstacles", 0, 64)
         if not isinstance(self.jam_both_lanes, bool):

@@ -606,8 +606,10 @@ class BehaviourLogic:
         ahead = sgn * along > -(self.vehicle.rear_overhang if sgn > 0 else self.vehicle.rear_to_front_bumper)
         order = [k for k in np.argsort(d) if d[k] <= self.cfg.mpc_obstacle_range and ahead[k]][
             : self.cfg.mpc_max_obstacles]
-        return tuple(Obstacle(float(p.x[k]), float(p.y[k]), float(p.heading[k]), float(p.length[k]),
-                              float(p.width[k]), float(p.speed[k])) for k in order)
+        # a person is given a wider berth: its footprint grows by pedestrian_mpc_margin on every side
+        grow = np.where(p.person, 2.0 * self.cfg.pedestrian_mpc_margin, 0.0)
+        return tuple(Obstacle(float(p.x[k]), float(p.y[k]), float(p.heading[k]), float(p.length[k] + grow[k]),
+                              float(p.width[k] + grow[k]), float(p.speed[k])) for k in order)
 
     def _near_bay(self, weights: ModeWeights) -> tuple[ModeWeights, float, tuple[float, float, float]] | None:
         path = self.plan.path

@@ -6,14 +6,19 @@ Order of one tick (after SUMO has advanced to time t):
    message from the infrastructure (with SUMO's actual bay occupancy) and an
    :class:`~avp_sumo.agent.AvpAgent` of their own, and are taken over;
 2. sense — one world snapshot for everyone (so no AVP sees another's
-   future);
+   future): the vehicles and SUMO's persons (``WorldSnapshot.person``);
 3. decide → plan → control — each agent, in id order (deterministic);
-4. reposition — every controlled vehicle is moved (parked ones too: an
+4. yield — with ``SimConfig.traffic_yield``, SUMO cars heading for the
+   corridor a manoeuvring AVP will sweep (``StepResult.corridor``) are held
+   before it (:meth:`SumoBridge.hold_traffic`, docs/traffic.md);
+5. reposition — every controlled vehicle is moved (parked ones too: an
    off-net vehicle that is not moved disappears), and its SUMO route is
    kept in step with its plan;
 Safety bookkeeping runs on the snapshot of step 2, before anyone moves:
 our own footprint collision check of each AVP (as SUMO has it now) against
-every vehicle, parked ones included (SUMO reports none with cars in bays).
+every vehicle, parked ones included (SUMO reports none with cars in bays),
+and against every person (``pedestrian_collisions``, with SUMO's own
+person collisions).
 
 The contract with the agents is one-way (:mod:`avp_sumo.contract`): an agent's
 step returns a :class:`~avp_sumo.contract.StepResult`; everything SUMO needs per
@@ -43,7 +48,9 @@ from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import Scenario, build_message
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
+from avp_sumo.pedestrians import PedestrianMetrics
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
+from avp_sumo.world import WorldSnapshot
 
 STEP_EPS = 1e-6
 
@@ -88,11 +95,14 @@ class VehicleBook:
     bay_left: str | None = None
     handed_over: bool = False
     safety: SafetyRecord = field(default_factory=SafetyRecord)
+    pedestrians: PedestrianMetrics = field(default_factory=PedestrianMetrics)
+    corridor: tuple[np.ndarray, float] | None = None
 
     def take(self, res: StepResult) -> None:
         """Note what an agent step asks of SUMO."""
         self.route_dirty |= res.route_changed
         self.in_bay, self.off_lanes = res.in_bay, res.off_lanes
+        self.corridor = res.corridor
         if res.parked is not None and not self.notified:
             self.parked = res.parked
         if res.bay_left is not None:
@@ -121,6 +131,7 @@ class Orchestrator:
             raise AvpError(f"SUMO step length {dt} s does not divide the MPC sample time {self.ts} s")
         self.act_every = max(1, round(self.ts / dt))
         self._steps = 0
+        self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
 
     # -- events ---------------------------------------------------------------------
     def emit(self, vehicle: str, event: E.Event) -> None:
@@ -150,10 +161,14 @@ class Orchestrator:
             return
         t = self.bridge.time()
         world = self.bridge.snapshot()
+        persons = self.bridge.persons()
         t2 = _time.perf_counter()
         c.snapshot += t2 - t1
         # the snapshot holds everyone where SUMO has them now, our vehicles included
         self._safety(world)
+        self._pedestrian_safety(persons)
+        # the agents see vehicles and persons (their sensors decide what is visible)
+        world = world.merged(persons)
         t2b = _time.perf_counter()
         c.safety += t2b - t2
         t2 = t2b
@@ -169,6 +184,8 @@ class Orchestrator:
                 self.emit(vid, e)
         t3 = _time.perf_counter()
         c.agents += t3 - t2
+        if self.cfg.sim.traffic_yield:
+            self._hold_traffic()
         self._reposition_all()
         t4 = _time.perf_counter()
         c.reposition += t4 - t3
@@ -326,9 +343,34 @@ class Orchestrator:
                 self.emit(vid, E.Collision(tuple(hit)))
             safety.clearance(float(dk.min()))
 
+    def _pedestrian_safety(self, persons: WorldSnapshot) -> None:
+        """Our footprint check against every SUMO person, plus SUMO's own person collisions (once per episode)."""
+        hits = self.bridge.person_collisions() if len(persons) else []
+        for vid in sorted(self.agents):
+            ag = self.agents[vid]
+            if ag.picked_up:
+                continue
+            sumo = [b if a == vid else a for a, b in hits if vid in (a, b)]
+            pm = self.books[vid].pedestrians
+            before = set(pm.contacts)
+            pm.update(footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle), persons, sumo)
+            new = tuple(sorted(set(pm.contacts) - before))
+            if new:
+                self.emit(vid, E.PedestrianCollision(new))
+
+    def _hold_traffic(self) -> None:
+        """SUMO cars stop before the corridors of the manoeuvring AVPs (SumoBridge.hold_traffic)."""
+        corridors = {vid: b.corridor for vid, b in sorted(self.books.items())
+                     if b.corridor is not None and not self.agents[vid].done}
+        before = set(self._held)
+        self._held = self.bridge.hold_traffic(corridors)
+        for car in sorted(set(self._held) - before):
+            self.emit(car, E.TrafficHeld(tuple(corridors), round(self._held[car], 3)))
+
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:
-        out = [self.agents[v].summary(self.books[v].safety) for v in sorted(self.agents)]
+        out = [{**self.agents[v].summary(self.books[v].safety), **self.books[v].pedestrians.summary()}
+               for v in sorted(self.agents)]
         for vid, reason in sorted(self.failed.items()):
             out.append({"id": vid, "parked": False, "error": reason})
         return out
