@@ -859,7 +859,7 @@ def _route_avoiding(net, a: str, b: str, avoid: set[str]) -> tuple[list[str], fl
 
 
 def _write_paper_background(p: LotParams, layout: LotLayout, net, reserved: dict[str, int],
-                            avoid: set[str], path: Path) -> None:
+                            avoid: set[str], path: Path, begin_window: tuple[float, float] = PAPER_BG_BEGIN) -> None:
     """SUMO flows of background cars: arrive at the drop-off, park, leave; never through ``avoid``."""
     rng = random.Random(p.seed * 7919 + 3)
     cands = []
@@ -876,7 +876,7 @@ def _write_paper_background(p: LotParams, layout: LotLayout, net, reserved: dict
                   maxSpeed=_fmt(p.speed), accel="1.0", decel="2.5", sigma="0.5", speedFactor="normc(1,0.1,0.8,1.2)")
     flows = []
     for aid, n, edges in rng.sample(cands, min(PAPER_BG_AREAS, len(cands))):
-        begin = round(rng.uniform(*PAPER_BG_BEGIN), 1)
+        begin = round(rng.uniform(*begin_window), 1)
         park = round(rng.uniform(p.park_time_min, p.park_time_max), 1)
         flows.append((begin, aid, n, edges, park))
     for begin, aid, n, edges, park in sorted(flows):
@@ -887,12 +887,14 @@ def _write_paper_background(p: LotParams, layout: LotLayout, net, reserved: dict
     _write_xml(root, path)
 
 
-def make_paper_lot(out_dir: str | Path) -> LotFiles:
+def make_paper_lot(out_dir: str | Path, background_begin: tuple[float, float] = PAPER_BG_BEGIN) -> LotFiles:
     """The lot and scenario of the paper's simulation (section VI, Fig. 4-7): ``paper_lot.*``.
 
     ego1 gets three bays (the Global Planner picks the bottom-aisle one, blocked by jam 1 behind
     parked cars; then the middle-aisle one, blocked by jam 2; it parks in the uppermost one);
     ego2..ego4 enter after it; the background cars are SUMO flows in ``PAPER_BG_FILE``.
+    ``background_begin``: the window (s) the flows' begin times are drawn from (the committed
+    scenario: 75-150 s; 0-60 s puts the traffic among the AVPs from the start, docs/traffic.md).
     """
     import sumolib
 
@@ -912,7 +914,7 @@ def make_paper_lot(out_dir: str | Path) -> LotFiles:
     # background cars keep off the jammed lanes (they would queue there for good) and off the lanes of
     # the AVPs' bays (a SUMO car does not see an AVP that leaves its lane to manoeuvre into a bay)
     avoid = {e for _, e, _ in PAPER_JAMS} | {layout.area(r).edge for r in reserved}
-    _write_paper_background(PAPER_PARAMS, layout, net, reserved, avoid, bg)
+    _write_paper_background(PAPER_PARAMS, layout, net, reserved, avoid, bg, background_begin)
     conf = ET.parse(files.sumocfg).getroot()
     conf.find("input/route-files").set("value", f"{files.rou.name},{bg.name}")  # type: ignore[union-attr]
     _write_xml(conf, files.sumocfg)
