@@ -8,6 +8,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True, eq=False)
@@ -22,14 +26,14 @@ class WorldSnapshot:
 
     t: float
     ids: tuple[str, ...]
-    x: np.ndarray
-    y: np.ndarray
-    heading: np.ndarray
-    length: np.ndarray
-    width: np.ndarray
-    speed: np.ndarray
-    parked: np.ndarray
-    person: np.ndarray | None = None
+    x: FloatArray
+    y: FloatArray
+    heading: FloatArray
+    length: FloatArray
+    width: FloatArray
+    speed: FloatArray
+    parked: BoolArray
+    person: BoolArray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.ids)

@@ -32,6 +32,7 @@ drive this class.
 
 from __future__ import annotations
 
+import logging
 import math
 import time as _time
 from collections.abc import Callable
@@ -53,6 +54,7 @@ from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 from avp_sumo.world import WorldSnapshot
 
 STEP_EPS = 1e-6
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -62,11 +64,11 @@ class TickCost:
     sumo_step: float = 0.0
     membership: float = 0.0
     snapshot: float = 0.0
+    agent_parts: dict[str, float] = field(default_factory=dict)  # the agents' own split (AvpAgent.cost)
     agents: float = 0.0
     reposition: float = 0.0
     safety: float = 0.0
     ticks: int = 0
-    agent_parts: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, float]:
         d = {k: getattr(self, k) for k in ("sumo_step", "membership", "snapshot", "agents", "reposition",
@@ -197,10 +199,8 @@ class Orchestrator:
 
     def _adopt(self, vid: str) -> None:
         # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
-        # bay to one vehicle only (two AVPs re-planned onto the same bay and one was placed onto the other)
-        # (a parked AVP keeps all its assigned bays claimed until it leaves: conservative, it costs
-        # capacity on small lots; claiming only its own bay parked fewer AVPs in their bays in the
-        # parking traffic benchmark, 26/30 against 29/30; docs/parking.md)
+        # bay to one vehicle only, and a parked AVP keeps all its assigned bays claimed until it
+        # leaves (conservative; the measured trade-off is in docs/parking.md)
         claimed = {b.id for ag in self.agents.values() if not ag.picked_up and ag.left_bay is None
                    for b in ag.msg.bays}
         occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed
@@ -208,6 +208,7 @@ class Orchestrator:
             msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
             agent = AvpAgent(msg, self.cfg, t0=self.bridge.time())
         except AvpError as exc:
+            log.info("AVP %s not taken over: %s", vid, exc)
             self.failed[vid] = str(exc)
             self.emit(vid, E.AvpRejected(str(exc)))
             return
@@ -216,6 +217,7 @@ class Orchestrator:
             try:
                 agent.request_pickup(float(pickup))
             except ValueError:
+                log.warning("AVP %s: avp.pickup_at %r is not a time in s (ignored)", vid, pickup)
                 self.emit(vid, E.AvpWarning(f"avp.pickup_at {pickup!r} is not a time in s"))
         self.agents[vid] = agent
         self.books[vid] = VehicleBook()
