@@ -42,6 +42,8 @@ class EventKind(StrEnum):
     AVP_WARNING = "avp_warning"
     AVP_LOST = "avp_lost"
     COLLISION = "collision"
+    PEDESTRIAN_COLLISION = "pedestrian_collision"
+    TRAFFIC_HELD = "traffic_held"
     BACKGROUND_REROUTED = "background_rerouted"
     RESERVATION_AT_RISK = "reservation_at_risk"
 
@@ -228,6 +230,19 @@ class Collision(Event, kind=EventKind.COLLISION):
     """Our footprint check found contact with these vehicles (once per contact episode)."""
 
     others: tuple[str, ...]
+
+
+class PedestrianCollision(Event, kind=EventKind.PEDESTRIAN_COLLISION):
+    """Contact with these persons, by our footprint check or SUMO's (once per contact episode)."""
+
+    persons: tuple[str, ...]
+
+
+class TrafficHeld(Event, kind=EventKind.TRAFFIC_HELD):
+    """A SUMO car is held before a manoeuvring AVP's corridor (vehicle = that car; once per hold)."""
+
+    avps: tuple[str, ...]
+    speed_cap: float
 
 
 class BackgroundRerouted(Event, kind=EventKind.BACKGROUND_REROUTED):
