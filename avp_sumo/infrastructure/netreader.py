@@ -39,12 +39,13 @@ faces.
 
 from __future__ import annotations
 
+import gzip
 import heapq
 import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +54,16 @@ from avp_sumo.errors import NoFreeBayError, ScenarioError, UnknownIdError
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
 
 DEFAULT_BAYS = 3  # bays assigned when the vehicle has no avp.bays param
+_DEPART_LANES = {"random", "free", "allowed", "best", "first"}
+_DEPART_POSITIONS = {"random", "free", "random_free", "base", "last", "stop", "splitFront"}
+LC_STEP = 5.0  # m between lane-change nodes on lanes with a neighbour lane
+LC_MIN, LC_MAX = 5.0, 40.0  # m: lane-change successors are offered this far ahead on the neighbour lane
+TIGHT_TURN_RADIUS = 6.3  # m: SUMO turns tighter than this get approach nodes (a car's r_min is ~5.9 m)
+APPROACH = (2.0, 4.0, 6.0)  # m before a lane end / after a lane start at such turns: where a turn may begin
+MAX_SAMPLE_DS = 5.0  # m: largest spacing of the samples of a curved lane
+MAX_SAMPLE_DH = math.radians(8.0)  # largest heading change between consecutive samples (tolerance: 10°)
+BAY_MARGIN_LENGTH = 0.0  # m a bay must exceed the vehicle's length by (SUMO parks a 5 m car in a 5 m space)
+BAY_MARGIN_WIDTH = 0.2  # m ... and its width
 _STOP_STATES = {"s", "w"}
 
 
@@ -87,6 +98,10 @@ class VehicleInfo:
     is_avp: bool
     stop_area: str | None  # parkingArea of its first stop, if any
     stop_until: float | None  # when that stop ends (s); None = open-ended
+    depart_lane_spec: str = "first"  # SUMO's departLane as written (default "first")
+    depart_pos_spec: str = "base"  # SUMO's departPos as written (default "base")
+    depart_speed_spec: str = "0"  # SUMO's departSpeed as written (default 0)
+    route: tuple[str, ...] = ()  # the route's edges
 
 
 @dataclass
@@ -102,25 +117,53 @@ class Scenario:
     areas: dict[str, tuple[BayInfo, ...]]
     vehicles: dict[str, VehicleInfo]
     vtypes: dict[str, dict[str, str]] = field(default_factory=dict)
-    _graph: _LaneGraph | None = None
+    vtype_attrs: dict[str, dict[str, str]] = field(default_factory=dict)  # vType XML attributes (vClass, length…)
+    lefthand: bool = False  # the net's lefthand="true"
+    lane_changes: dict[str, tuple[str | None, str | None]] = field(default_factory=dict)  # changeLeft/Right
+    rejected_bays: dict[str, str] = field(default_factory=dict)  # space id -> why it is no bay
+    _graphs: dict[str, _LaneGraph] = field(default_factory=dict)
 
     @property
     def avp_ids(self) -> list[str]:
         """Ids of the AVP-tagged vehicles, in departure order."""
         return [v.id for v in sorted(self.vehicles.values(), key=lambda v: (v.depart, v.id)) if v.is_avp]
 
-    def lane_graph(self) -> _LaneGraph:
-        if self._graph is None:
-            self._graph = _LaneGraph(self)
-        return self._graph
+    def lane_graph(self, vclass: str = "passenger") -> _LaneGraph:
+        """Lane topology for the lanes ``vclass`` may use (cached per class)."""
+        g = self._graphs.get(vclass)
+        if g is None:
+            g = self._graphs[vclass] = _LaneGraph(self, vclass)
+        return g
+
+    def vclass_of(self, vehicle_id: str) -> str:
+        """SUMO vehicle class of a vehicle (its vType's ``vClass``; SUMO's default is passenger)."""
+        v = vehicle(self, vehicle_id)
+        return self.vtype_attrs.get(v.type, {}).get("vClass", "passenger") or "passenger"
+
+    def vehicle_size(self, vehicle_id: str) -> tuple[float, float]:
+        """(length, width) in m of a vehicle's vType (SUMO's passenger defaults 5.0 × 1.8)."""
+        v = vehicle(self, vehicle_id)
+        a = self.vtype_attrs.get(v.type, {})
+        try:
+            return float(a.get("length", 5.0)), float(a.get("width", 1.8))
+        except ValueError:
+            raise ScenarioError(f"vType {v.type!r} has a non-numeric length or width") from None
 
 
 # ----------------------------------------------------------------------------- loading
 def _read_xml(path: Path, what: str) -> ET.Element:
+    """Parse an XML file, gzipped or not (SUMO reads both; it tells them by the gzip magic bytes)."""
     if not path.is_file():
         raise ScenarioError(f"{what} not found: {path}")
     try:
+        with open(path, "rb") as fh:
+            gz = fh.read(2) == b"\x1f\x8b"
+        if gz:
+            with gzip.open(path, "rb") as fh:
+                return ET.parse(fh).getroot()
         return ET.parse(path).getroot()
+    except (gzip.BadGzipFile, EOFError) as exc:
+        raise ScenarioError(f"cannot read {what} {path}: broken gzip data ({exc})") from None
     except ET.ParseError as exc:
         raise ScenarioError(f"malformed XML in {path}: {exc}") from None
     except OSError as exc:
@@ -168,20 +211,30 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
         net = sumolib.net.readNet(str(net_file), withInternal=True, withPedestrianConnections=False)
     except Exception as exc:  # sumolib raises assorted errors on broken nets
         raise ScenarioError(f"cannot read net {net_file}: {exc}") from None
+    lefthand = (root.get("lefthand", "false") or "false").lower() in ("true", "1", "yes", "on", "x")
+    lane_changes: dict[str, tuple[str | None, str | None]] = {}
+    for ln_el in root.iter("lane"):
+        cl, cr = ln_el.get("changeLeft"), ln_el.get("changeRight")
+        if cl is not None or cr is not None:
+            lane_changes[ln_el.get("id", "")] = (cl, cr)
+    del root
     bays: dict[str, BayInfo] = {}
     areas: dict[str, tuple[BayInfo, ...]] = {}
     vtypes: dict[str, dict[str, str]] = {}
+    vtype_attrs: dict[str, dict[str, str]] = {}
     for add in adds:
         root = _read_xml(add, "additional file")
         for vt in root.iter("vType"):  # SUMO also takes vTypes from additional files
             vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
+            vtype_attrs[vt.get("id", "")] = dict(vt.attrib)
         for pa in root.iter("parkingArea"):
-            if pa.get("id", "") in areas:
-                raise ScenarioError(f"{add}: parkingArea id {pa.get('id')!r} is defined twice")
-            for b in _area_bays(net, pa, add):
-                bays[b.id] = b
             aid = pa.get("id", "")
-            areas[aid] = tuple(b for b in bays.values() if b.area == aid)
+            if aid in areas:
+                raise ScenarioError(f"{add}: parkingArea id {aid!r} is defined twice")
+            area_bays = _area_bays(net, pa, add, lefthand)
+            for b in area_bays:
+                bays[b.id] = b
+            areas[aid] = tuple(area_bays)  # linear in the file: no scan of all bays per area
     if not areas or not bays:
         raise ScenarioError(f"scenario {sumocfg or net_file} has no parkingArea with bays")
     vehicles: dict[str, VehicleInfo] = {}
@@ -190,6 +243,7 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
         root = _read_xml(rf, "route file")
         for vt in root.iter("vType"):
             vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
+            vtype_attrs[vt.get("id", "")] = dict(vt.attrib)
         for r in root.iter("route"):
             if r.get("id"):
                 named_routes[r.get("id", "")] = r.get("edges", "").split()
@@ -200,11 +254,12 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
             if info.id in vehicles:
                 raise ScenarioError(f"{rf}: vehicle id {info.id!r} is defined twice")
             vehicles[info.id] = info
-    sc = Scenario(sumocfg or net_file, net_file, adds, routes, net, bays, areas, vehicles, vtypes)
+    sc = Scenario(sumocfg or net_file, net_file, adds, routes, net, bays, areas, vehicles, vtypes,
+                  vtype_attrs, lefthand, lane_changes)
     return sc
 
 
-def _area_bays(net: object, pa: ET.Element, add: Path) -> list[BayInfo]:
+def _area_bays(net: object, pa: ET.Element, add: Path, lefthand: bool = False) -> list[BayInfo]:
     aid = pa.get("id")
     if not aid:
         raise ScenarioError(f"{add}: a parkingArea has no id")
@@ -240,7 +295,7 @@ def _area_bays(net: object, pa: ET.Element, add: Path) -> list[BayInfo]:
     out: list[BayInfo] = []
     default_len = length if length > 0 else ((end - start) / capacity if capacity > 0 else 7.5)
     if capacity > 0:
-        out.extend(_roadside_bays(aid, lane, start, end, capacity, width, default_len, angle, on_road))
+        out.extend(_roadside_bays(aid, lane, start, end, capacity, width, default_len, angle, on_road, lefthand))
     for el in pa.iter("space"):
         try:
             sx, sy = float(el.get("x", "nan")), float(el.get("y", "nan"))
@@ -264,7 +319,7 @@ def _bay(aid: str, idx: int, lane: str, fx: float, fy: float, rotation_deg: floa
 
 
 def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: int, width: float,
-                   length: float, angle: float, on_road: bool = False) -> list[BayInfo]:
+                   length: float, angle: float, on_road: bool = False, lefthand: bool = False) -> list[BayInfo]:
     """Lots of a ``roadsideCapacity`` area as SUMO 1.28 lays them out (right-hand traffic).
 
     Measured against libsumo (tests/integration/test_roadside.py): the area's lane
@@ -277,14 +332,16 @@ def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: i
     (SUMO's reported position) is ``length/2`` ahead of that centre, except for
     ``angle == 0`` where SUMO puts it at the lot's downstream end. ``onRoad``
     areas: the car stops on the lane centreline, front at the lot's end, facing
-    the lane direction (whatever ``angle``).
+    the lane direction (whatever ``angle``). In a left-hand net everything is
+    mirrored: the lots lie left of the lane, rotated counter-clockwise by ``angle``.
     """
+    side = -1.0 if lefthand else 1.0  # +1: lots right of the lane
     shape = np.asarray(lane.getShape(), dtype=float)  # type: ignore[attr-defined]
     # lane positions → shape positions (SUMO's interpolateLanePosToGeometryPos)
     geom = float(_cumlen(shape)[-1]) / (lane.getLength() or 1.0)  # type: ignore[attr-defined]
     shape = _subpart(shape, start * geom, end * geom)
     if not on_road:
-        shape = _move_right(shape, 0.5 * lane.getWidth() + 0.5 * width)  # type: ignore[attr-defined]
+        shape = _move_right(shape, side * (0.5 * lane.getWidth() + 0.5 * width))  # type: ignore[attr-defined]
     dim = (end - start) / capacity * geom
     a = math.radians(angle)
     push = 0.5 * length * abs(math.sin(a)) + 0.5 * width * abs(math.cos(a)) - 0.5 * width
@@ -294,8 +351,8 @@ def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: i
         s = _position_at(shape, dim * (i + 1))
         lane_h = math.atan2(s[1] - f[1], s[0] - f[0])
         mid = _position_at(shape, dim * (i + 0.5))
-        right = np.array([math.sin(lane_h), -math.cos(lane_h)])
-        h = lane_h - a
+        right = side * np.array([math.sin(lane_h), -math.cos(lane_h)])
+        h = lane_h - side * a
         centre = mid + push * right
         front = centre + 0.5 * length * np.array([math.cos(h), math.sin(h)])
         if angle == 0.0 or on_road:
@@ -360,8 +417,12 @@ def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[
     for e in edges:
         if not net.hasEdge(e):  # type: ignore[attr-defined]
             raise UnknownIdError(f"{rf}: vehicle {vid!r} has unknown edge {e!r} in its route")
-    dl = v.get("departLane", "0")
+    dl = v.get("departLane", "first") or "first"
     dp = v.get("departPos")
+    if not (dl.isdigit() or dl in _DEPART_LANES):
+        raise ScenarioError(f"{rf}: vehicle {vid!r} has invalid departLane {dl!r}")
+    if dp is not None and not (_is_number(dp) or dp in _DEPART_POSITIONS):
+        raise ScenarioError(f"{rf}: vehicle {vid!r} has invalid departPos {dp!r}")
     for st in v.iter("stop"):
         pa = st.get("parkingArea")
         if pa is not None and pa not in areas:
@@ -378,7 +439,8 @@ def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[
         except ValueError:
             raise ScenarioError(f"{rf}: vehicle {vid!r} has a stop with a non-numeric until/duration") from None
     return VehicleInfo(vid, vtype, depart, edges[0], int(dl) if dl.isdigit() else 0,
-                       float(dp) if dp is not None and _is_number(dp) else None, params, is_avp, area, until)
+                       float(dp) if dp is not None and _is_number(dp) else None, params, is_avp, area, until,
+                       dl, dp or "base", v.get("departSpeed", "0") or "0", tuple(edges))
 
 
 def _is_number(s: str) -> bool:
@@ -391,34 +453,60 @@ def _is_number(s: str) -> bool:
 
 # ----------------------------------------------------------------------------- waypoint map
 class _LaneGraph:
-    """Lane-level topology used to lay out waypoints and to measure driving distance."""
+    """Lane-level topology used to lay out waypoints and to measure driving distance.
 
-    def __init__(self, sc: Scenario) -> None:
+    ``lanes``: the normal lanes ``vclass`` may use; ``succ``: per lane its SUMO
+    connections to such lanes (U-turns excluded) as (to lane, internal length m,
+    internal lane chain); ``changes``: per lane the neighbour lanes of the same
+    edge a car may change to (both allow ``vclass`` and the lane's
+    ``changeLeft``/``changeRight`` permits it).
+    """
+
+    def __init__(self, sc: Scenario, vclass: str = "passenger") -> None:
         net = sc.net
+        self.vclass = vclass
         self.lanes: dict[str, object] = {}
         for e in net.getEdges(withInternal=False):  # type: ignore[attr-defined]
             if e.getFunction() != "":
                 continue
             for ln in e.getLanes():
-                if ln.allows("passenger"):
+                if ln.allows(vclass):
                     self.lanes[ln.getID()] = ln
         # lane-level successor map with connection lengths (via internal lanes)
-        self.succ: dict[str, list[tuple[str, float]]] = {lid: [] for lid in self.lanes}
+        self.succ: dict[str, list[tuple[str, float, tuple[object, ...]]]] = {lid: [] for lid in self.lanes}
         for lid, ln in self.lanes.items():
             for c in ln.getOutgoing():  # type: ignore[attr-defined]
                 to = c.getToLane().getID()
                 if to not in self.lanes or c.getDirection() == "t":
                     continue
                 via_len = 0.0
+                chain: list[object] = []
                 via = c.getViaLaneID()
-                while via:
+                while via and len(chain) < 16:
                     vl = net.getLane(via)  # type: ignore[attr-defined]
+                    chain.append(vl)
                     via_len += vl.getLength()
                     outs = vl.getOutgoing()
                     # internal lanes can chain (":n_8_0 -> :n_13_0") before the target lane: sumolib
                     # lists the internal lane's connection to the target with the next internal lane as via
                     via = outs[0].getViaLaneID() if outs else ""
-                self.succ[lid].append((to, via_len))
+                self.succ[lid].append((to, via_len, tuple(chain)))
+        self.changes: dict[str, list[str]] = {lid: [] for lid in self.lanes}
+        for lid, ln in self.lanes.items():
+            lanes = ln.getEdge().getLanes()  # type: ignore[attr-defined]
+            i = ln.getIndex()  # type: ignore[attr-defined]
+            perm = sc.lane_changes.get(lid, (None, None))
+            for j, allowed in ((i + 1, perm[0]), (i - 1, perm[1])):  # SUMO: left = index + 1
+                if 0 <= j < len(lanes) and lanes[j].getID() in self.lanes and _change_allowed(allowed, vclass):
+                    self.changes[lid].append(lanes[j].getID())
+        # lanes ending in / starting from a junction turn SUMO draws tighter than TIGHT_TURN_RADIUS
+        self.tight_end: set[str] = set()
+        self.tight_start: set[str] = set()
+        for lid, conns in self.succ.items():
+            for to, vl, chain in conns:
+                if chain and _turn_radius(ln_shape(self.lanes[lid]), ln_shape(self.lanes[to]), vl) < TIGHT_TURN_RADIUS:
+                    self.tight_end.add(lid)
+                    self.tight_start.add(to)
         self.perimeter_nodes, self._hull = self._perimeter_junctions(self.lanes.values())
 
     @staticmethod
@@ -476,17 +564,24 @@ class _LaneGraph:
         dist: dict[str, float] = {}
         start_len = self.lanes[lane].getLength()  # type: ignore[attr-defined]
         heap: list[tuple[float, str]] = []
-        for to, vl in self.succ[lane]:
+        for to, vl, _ in self.succ[lane]:
             heapq.heappush(heap, (start_len - pos + vl, to))
+        for nb in self.changes[lane]:  # a lane change along the rest of the drop-off lane
+            if start_len - pos > LC_MIN:
+                for to, vl, _ in self.succ[nb]:
+                    heapq.heappush(heap, (start_len - pos + vl, to))
         while heap:
             d, lid = heapq.heappop(heap)
             if lid in dist:
                 continue
             dist[lid] = d
             ll = self.lanes[lid].getLength()  # type: ignore[attr-defined]
-            for to, vl in self.succ[lid]:
+            for to, vl, _ in self.succ[lid]:
                 if to not in dist:
                     heapq.heappush(heap, (d + ll + vl, to))
+            for nb in self.changes[lid]:  # the neighbour lane's start is abreast of ours
+                if nb not in dist and ll > LC_MIN:
+                    heapq.heappush(heap, (d, nb))
         return dist
 
 
@@ -533,37 +628,121 @@ class _MapBuild:
     drop_off: int
 
 
+def ln_shape(lane: object) -> np.ndarray:
+    return np.asarray(lane.getShape(), dtype=float)  # type: ignore[attr-defined]
+
+
+def _turn_radius(src: np.ndarray, dst: np.ndarray, length: float) -> float:
+    """Mean turning radius (m) of a connection: internal length over the heading change from the source
+    lane's end to the target lane's start (inf when it turns by less than 20°)."""
+    if len(src) < 2 or len(dst) < 2:
+        return math.inf
+    h0 = math.atan2(*(src[-1] - src[-2])[::-1])
+    h1 = math.atan2(*(dst[1] - dst[0])[::-1])
+    dh = abs((h1 - h0 + math.pi) % (2 * math.pi) - math.pi)
+    return length / dh if dh > math.radians(20.0) else math.inf
+
+
+def _change_allowed(perm: str | None, vclass: str) -> bool:
+    """SUMO's changeLeft/changeRight: the vehicle classes that may change (absent: all)."""
+    if perm is None:
+        return True
+    toks = perm.split()
+    return "all" in toks or vclass in toks
+
+
+def _bends(shape: np.ndarray) -> bool:
+    """True if the polyline changes heading anywhere by more than 0.5°."""
+    if len(shape) < 3:
+        return False
+    d = np.diff(shape, axis=0)
+    h = np.arctan2(d[:, 1], d[:, 0])
+    return bool(np.any(np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi) > math.radians(0.5)))
+
+
+def _smooth_pose(shape: np.ndarray, cl: np.ndarray, s: float) -> tuple[float, float, float]:
+    """Position on the polyline at arc length s, heading of the chord over ±0.5 m (a vertex has no tangent)."""
+    s = min(max(s, 0.0), float(cl[-1]))
+    p = np.array([np.interp(s, cl, shape[:, 0]), np.interp(s, cl, shape[:, 1])])
+    a, b = max(s - 0.5, 0.0), min(s + 0.5, float(cl[-1]))
+    pa = np.array([np.interp(a, cl, shape[:, 0]), np.interp(a, cl, shape[:, 1])])
+    pb = np.array([np.interp(b, cl, shape[:, 0]), np.interp(b, cl, shape[:, 1])])
+    return float(p[0]), float(p[1]), math.atan2(pb[1] - pa[1], pb[0] - pa[0])
+
+
+def _curve_samples(shape: np.ndarray, cl: np.ndarray) -> list[float]:
+    """Arc lengths (0, L) exclusive at which a curved polyline is sampled.
+
+    Consecutive samples are at most MAX_SAMPLE_DS apart and their headings differ
+    by at most MAX_SAMPLE_DH, well inside the graph's heading tolerance.
+    """
+    total = float(cl[-1])
+    out: list[float] = []
+    s = 0.0
+    h = _smooth_pose(shape, cl, 0.0)[2]
+    while True:
+        step = min(MAX_SAMPLE_DS, total - s)
+        while step > 0.25:
+            h1 = _smooth_pose(shape, cl, s + step)[2]
+            if abs((h1 - h + math.pi) % (2 * math.pi) - math.pi) <= MAX_SAMPLE_DH:
+                break
+            step *= 0.5
+        s += max(step, 0.25)
+        if s >= total - 0.3:
+            return out
+        out.append(s)
+        h = _smooth_pose(shape, cl, s)[2]
+
+
 def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInfo],
                      drop_lane: str, drop_pos: float) -> _MapBuild:
+    """Waypoints along every usable lane, junction internal lanes, and their SUMO successors.
+
+    Per normal lane, in driving order: its start, samples where it bends (curved
+    lanes, following the shape), samples every LC_STEP on lanes with a neighbour
+    lane one may change to, the bay access points, the drop-off, its end. Then
+    the samples of each connection's internal lanes (``internal`` nodes, after
+    all lane nodes so that a lot of straight lanes keeps its numbering).
+    Successors: the next node along the lane; from a lane end, the first node of
+    each connection (internal samples, then the target lane's start); from each
+    lane node, the nodes of each permitted neighbour lane LC_MIN..LC_MAX ahead.
+    """
     per_lane: dict[str, list[tuple[float, float, float, float, str]]] = {}  # s, x, y, heading, tag
+    shapes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for lid, ln in lane_graph.lanes.items():
         shape = np.asarray(ln.getShape(), dtype=float)  # type: ignore[attr-defined]
         cl = _cumlen(shape)
+        shapes[lid] = (shape, cl)
         pts = [(0.0, *_lane_pose_at(shape, 0.0), "start")]
-        for i in range(1, len(shape) - 1):
-            h0 = math.atan2(*(shape[i] - shape[i - 1])[::-1])
-            h1 = math.atan2(*(shape[i + 1] - shape[i])[::-1])
-            if abs((h1 - h0 + math.pi) % (2 * math.pi) - math.pi) > math.radians(2.0):
-                pts.append((cl[i], *_lane_pose_at(shape, cl[i] + 1e-6)[:2], h1, "vertex"))
+        if _bends(shape):
+            pts.extend((si, *_smooth_pose(shape, cl, si), "sample") for si in _curve_samples(shape, cl))
+        if lid in lane_graph.tight_end:  # room to start a turn before a tight junction
+            pts.extend((cl[-1] - d, *_lane_pose_at(shape, cl[-1] - d), "approach") for d in APPROACH
+                       if cl[-1] - d > 1.0 + (APPROACH[-1] if lid in lane_graph.tight_start else 0.0))
+        if lid in lane_graph.tight_start:
+            pts.extend((d, *_lane_pose_at(shape, d), "approach") for d in APPROACH if d < cl[-1] - 1.0)
+        if lane_graph.changes[lid]:
+            pts.extend((si, *_smooth_pose(shape, cl, si), "lc") for si in np.arange(LC_STEP, cl[-1] - 0.3, LC_STEP))
         end = _lane_pose_at(shape, cl[-1])
         h_end = math.atan2(*(shape[-1] - shape[-2])[::-1])
-        pts.append((cl[-1], end[0], end[1], h_end, "end"))
+        pts.append((float(cl[-1]), end[0], end[1], h_end, "end"))
         per_lane[lid] = pts
     for b in bays:
         if b.lane not in per_lane:
             continue
-        shape = np.asarray(lane_graph.lanes[b.lane].getShape(), dtype=float)  # type: ignore[attr-defined]
+        shape, cl = shapes[b.lane]
         s, _ = _project(shape, b.x, b.y)
-        x, y, h = _lane_pose_at(shape, s)
+        x, y, h = _smooth_pose(shape, cl, s) if _bends(shape) else _lane_pose_at(shape, s)
         per_lane[b.lane].append((s, x, y, h, "bay:" + b.id))
     if drop_lane in per_lane:
-        shape = np.asarray(lane_graph.lanes[drop_lane].getShape(), dtype=float)  # type: ignore[attr-defined]
-        x, y, h = _lane_pose_at(shape, drop_pos)
+        shape, cl = shapes[drop_lane]
+        x, y, h = _smooth_pose(shape, cl, drop_pos) if _bends(shape) else _lane_pose_at(shape, drop_pos)
         per_lane[drop_lane].append((drop_pos, x, y, h, "drop"))
     waypoints: list[Waypoint] = []
     access: dict[str, int] = {}
     four_way: list[int] = []
     drop_id = -1
+    lane_nodes: dict[str, list[tuple[float, int]]] = {}  # lane -> (s, waypoint id) in driving order
     for lid in sorted(per_lane):
         ln = lane_graph.lanes[lid]
         edge = ln.getEdge()  # type: ignore[attr-defined]
@@ -575,15 +754,19 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
         merged: list[tuple[float, float, float, float, list[str]]] = []
         for s, x, y, h, tag in pts:
             if merged and abs(s - merged[-1][0]) < 0.05:
+                if tag == "end":  # the lane end keeps its own heading
+                    merged[-1] = (merged[-1][0], merged[-1][1], merged[-1][2], h, merged[-1][4])
                 merged[-1][4].append(tag)
             else:
                 merged.append((s, x, y, h, [tag]))
-        for _s, x, y, h, tags in merged:
+        lane_nodes[lid] = []
+        for s, x, y, h, tags in merged:
             wid = len(waypoints)
             is_end = "end" in tags
             is_start = "start" in tags
             waypoints.append(Waypoint(wid, float(x), float(y), float(h), stop=bool(is_end and stop),
                                       perimeter=bool(perim)))
+            lane_nodes[lid].append((s, wid))
             for t in tags:
                 if t.startswith("bay:"):
                     access[t[4:]] = wid
@@ -592,6 +775,34 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
             node = tn if is_end else (fn if is_start else None)
             if node is not None and _is_four_way(node):
                 four_way.append(wid)
+    succ: dict[int, list[int]] = {w.id: [] for w in waypoints}
+    for lid, nodes in lane_nodes.items():
+        for (_, a), (_, b) in zip(nodes[:-1], nodes[1:], strict=True):
+            succ[a].append(b)
+        for nb in lane_graph.changes[lid]:
+            other = lane_nodes[nb]
+            for s, a in nodes[:-1]:
+                succ[a].extend(b for sb, b in other if s + LC_MIN <= sb <= s + LC_MAX)
+    # internal lanes: shape samples of each connection, chained from the lane end to the target's start
+    for lid, nodes in lane_nodes.items():
+        end_id = nodes[-1][1]
+        for to, _vl, chain in lane_graph.succ[lid]:
+            target = lane_nodes[to][0][1]
+            prev = end_id
+            if chain:
+                shape = np.vstack([np.asarray(vl.getShape(), dtype=float) for vl in chain])  # type: ignore[attr-defined]
+                keep = np.r_[True, np.hypot(*np.diff(shape, axis=0).T) > 1e-6]
+                shape = shape[keep]
+                if len(shape) >= 2 and _bends(shape):
+                    cl = _cumlen(shape)
+                    for si in _curve_samples(shape, cl):
+                        wid = len(waypoints)
+                        waypoints.append(Waypoint(wid, *_smooth_pose(shape, cl, si), internal=True))
+                        succ[wid] = []
+                        succ[prev].append(wid)
+                        prev = wid
+            succ[prev].append(target)
+    waypoints = [replace(w, successors=tuple(dict.fromkeys(succ[w.id]))) for w in waypoints]
     return _MapBuild(waypoints, access, four_way, drop_id)
 
 
@@ -646,21 +857,76 @@ def occupied_at(sc: Scenario, t: float) -> set[str]:
     return out
 
 
+def depart_lane_of(sc: Scenario, vehicle_id: str) -> str:
+    """The lane SUMO inserts the vehicle on, by its departLane (SUMO's semantics, default ``first``).
+
+    An index is that lane (it must allow the vehicle's class); ``first`` the first
+    lane (lowest index) the class may use; ``best`` the first such lane with a
+    connection to the route's next edge; ``random``/``free``/``allowed`` are SUMO's
+    choice at insertion, estimated as ``first`` (the co-simulation starts the
+    stack from where SUMO really put the car).
+    """
+    v = vehicle(sc, vehicle_id)
+    try:
+        edge = sc.net.getEdge(v.first_edge)  # type: ignore[attr-defined]
+    except KeyError:
+        raise UnknownIdError(f"vehicle {vehicle_id!r} departs on unknown edge {v.first_edge!r}") from None
+    vclass = sc.vclass_of(vehicle_id)
+    lanes = edge.getLanes()
+    allowed = [ln for ln in lanes if ln.allows(vclass)]
+    if not allowed:
+        raise ScenarioError(f"vehicle {vehicle_id!r} departs on edge {edge.getID()!r} that no lane of which "
+                            f"allows its vClass {vclass!r}")
+    spec = v.depart_lane_spec
+    if spec.isdigit():
+        i = int(spec)
+        if i >= len(lanes):
+            raise ScenarioError(f"vehicle {vehicle_id!r}: departLane {i} but edge {edge.getID()!r} has "
+                                f"{len(lanes)} lane(s)")
+        if not lanes[i].allows(vclass):
+            raise ScenarioError(f"vehicle {vehicle_id!r}: departLane {i} ({lanes[i].getID()}) does not allow "
+                                f"its vClass {vclass!r}")
+        return lanes[i].getID()
+    if spec == "best" and len(v.route) > 1:
+        for ln in allowed:
+            if any(c.getToLane().getEdge().getID() == v.route[1] for c in ln.getOutgoing()):
+                return ln.getID()
+    return allowed[0].getID()
+
+
+def depart_front_pos(sc: Scenario, vehicle_id: str, lane_length: float) -> float:
+    """Lane position (m) of the front bumper at insertion, by departPos (SUMO's semantics, default ``base``).
+
+    A number is the front bumper's position (negative: from the lane end; beyond
+    the lane end: the lane end, where SUMO puts it); ``base`` puts the back at the
+    lane start (front at the vehicle length). Positions SUMO chooses at insertion
+    (``random``, ``free``, ``last``, …) are estimated as ``base``.
+    """
+    v = vehicle(sc, vehicle_id)
+    if v.depart_pos is not None:
+        front = v.depart_pos + lane_length if v.depart_pos < 0 else v.depart_pos
+    else:
+        front = sc.vehicle_size(vehicle_id)[0]
+    return float(min(max(front, 0.0), lane_length))
+
+
 def drop_off_of(sc: Scenario, vehicle_id: str, rear_to_front: float = 3.6) -> tuple[str, float]:
     """(lane id, lane position in m of the rear axle) where the vehicle is handed over."""
-    v = vehicle(sc, vehicle_id)
-    edge_id = v.first_edge
-    try:
-        edge = sc.net.getEdge(edge_id)  # type: ignore[attr-defined]
-    except KeyError:
-        raise UnknownIdError(f"vehicle {vehicle_id!r} departs on unknown edge {edge_id!r}") from None
-    lanes = edge.getLanes()
-    lane = lanes[min(v.depart_lane, len(lanes) - 1)]
-    length = lane.getLength()
-    front = v.depart_pos if v.depart_pos is not None else min(4.5, length)
-    if front < 0:
-        front += length
-    return lane.getID(), float(min(max(front - rear_to_front, 0.0), length))
+    lane_id = depart_lane_of(sc, vehicle_id)
+    length = sc.net.getLane(lane_id).getLength()  # type: ignore[attr-defined]
+    front = depart_front_pos(sc, vehicle_id, length)
+    return lane_id, float(min(max(front - rear_to_front, 0.0), length))
+
+
+def bay_rejection(b: BayInfo, length: float, width: float) -> str | None:
+    """Why a space is no bay for a vehicle of ``length`` × ``width`` m (None: it is one)."""
+    if b.length < length + BAY_MARGIN_LENGTH:
+        return (f"space {b.id} is {b.length:.2f} m long, shorter than the vehicle ({length:.2f} m) "
+                f"plus {BAY_MARGIN_LENGTH} m")
+    if b.width < width + BAY_MARGIN_WIDTH:
+        return (f"space {b.id} is {b.width:.2f} m wide, narrower than the vehicle ({width:.2f} m) "
+                f"plus {BAY_MARGIN_WIDTH} m")
+    return None
 
 
 def vehicle(sc: Scenario, vehicle_id: str) -> VehicleInfo:
@@ -696,51 +962,130 @@ def parse_bay_list(sc: Scenario, text: str, vehicle_id: str) -> list[BayInfo]:
     return out
 
 
+def rejected_bays(sc: Scenario, vehicle_id: str) -> dict[str, str]:
+    """Spaces too small for the vehicle, with the reason (shown by ``avp-sumo v2i``)."""
+    length, width = sc.vehicle_size(vehicle_id)
+    out = {}
+    for b in sc.bays.values():
+        why = bay_rejection(b, length, width)
+        if why is not None:
+            out[b.id] = why
+    return out
+
+
 def assign_bays(sc: Scenario, vehicle_id: str, occupied: set[str] | None = None,
-                n: int = DEFAULT_BAYS) -> list[BayInfo]:
-    """The bays the infrastructure assigns: ``avp.bays`` if given, else the n free bays nearest by driving."""
+                n: int = DEFAULT_BAYS, drop_off: tuple[str, float] | None = None) -> list[BayInfo]:
+    """The bays the infrastructure assigns: ``avp.bays`` if given, else the n free bays nearest by driving.
+
+    Spaces too small for the vehicle are never assigned; bays on the drop-off lane
+    ahead of the drop-off are (they need no junction).
+    """
     v = vehicle(sc, vehicle_id)
     if "avp.bays" in v.params:
         return parse_bay_list(sc, v.params["avp.bays"], vehicle_id)
     occ = occupied if occupied is not None else occupied_at(sc, v.depart)
-    lane, pos = drop_off_of(sc, vehicle_id)
-    lg = sc.lane_graph()
+    lane, pos = drop_off if drop_off is not None else drop_off_of(sc, vehicle_id)
+    lg = sc.lane_graph(sc.vclass_of(vehicle_id))
     dist = lg.driving_distances(lane, pos)
+    length, width = sc.vehicle_size(vehicle_id)
     cand = []
     for b in sc.bays.values():
-        if b.id in occ or b.lane not in dist:
+        if b.id in occ or bay_rejection(b, length, width) is not None or b.lane not in lg.lanes:
             continue
         shape = np.asarray(lg.lanes[b.lane].getShape(), dtype=float)  # type: ignore[attr-defined]
         s, _ = _project(shape, b.x, b.y)
-        cand.append((dist[b.lane] + s, b.id))
+        if b.lane == lane and s > pos + 0.5:
+            cand.append((s - pos, b.id))
+        elif b.lane in lg.changes.get(lane, ()) and s > pos + LC_MIN + 0.5:
+            cand.append((s - pos, b.id))
+        elif b.lane in dist:
+            cand.append((dist[b.lane] + s, b.id))
     if not cand:
         raise NoFreeBayError(f"no free bay reachable for AVP vehicle {vehicle_id!r}")
     cand.sort()
     return [sc.bays[bid] for _, bid in cand[:n]]
 
 
+def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
+    """The drivable area for ``vclass`` as message polygons (shell, holes…), rounded to 1 cm.
+
+    The union of the usable lanes (normal and the internal lanes of their
+    connections) buffered by half their width with flat ends, and the shapes of
+    the junctions they meet, as convex hulls (shapely 2; cached per class).
+    """
+    cache = sc.__dict__.setdefault("_drivable", {})
+    if vclass in cache:
+        return cache[vclass]
+    import shapely
+    from shapely.geometry import LineString, Polygon
+
+    lg = sc.lane_graph(vclass)
+    geoms = []
+    nodes: dict[str, object] = {}
+
+    def add_lane(ln: object) -> None:
+        shape = ln.getShape()  # type: ignore[attr-defined]
+        if len(shape) >= 2:
+            geoms.append(LineString(shape).buffer(0.5 * ln.getWidth(), cap_style="flat",  # type: ignore[attr-defined]
+                                                  join_style="round", quad_segs=4))
+
+    for lid, ln in lg.lanes.items():
+        add_lane(ln)
+        e = ln.getEdge()  # type: ignore[attr-defined]
+        for nd in (e.getFromNode(), e.getToNode()):
+            nodes[nd.getID()] = nd
+        for _to, _vl, chain in lg.succ[lid]:
+            for vl in chain:
+                add_lane(vl)
+    for nd in nodes.values():
+        sh = nd.getShape() if hasattr(nd, "getShape") else None
+        if sh and len(sh) >= 3:
+            # the junction's convex hull: netconvert rounds a junction's corners by its radius, while
+            # a car at the stop line reaches into the junction with its front overhang
+            geoms.append(shapely.convex_hull(shapely.multipoints([p[:2] for p in sh])))
+    area = shapely.union_all(geoms) if geoms else Polygon()
+    polys = list(getattr(area, "geoms", [area]))
+    out = []
+    for pg in polys:
+        if pg.geom_type != "Polygon" or pg.is_empty or pg.area < 1e-6:
+            continue
+        rings = [pg.exterior, *pg.interiors]
+        out.append(tuple(tuple((round(x, 2), round(y, 2)) for x, y in r.coords[:-1]) for r in rings))
+    cache[vclass] = tuple(out)
+    return cache[vclass]
+
+
 def build_message(sc: Scenario, vehicle_id: str, occupied: set[str] | None = None,
-                  bays: list[BayInfo] | None = None, rear_to_front: float = 3.6) -> V2IMessage:
+                  bays: list[BayInfo] | None = None, rear_to_front: float = 3.6,
+                  drop_off: tuple[str, float] | None = None, drivable: bool = True) -> V2IMessage:
     """The V2I drop-off message for ``vehicle_id``.
 
     ``occupied``: bay ids occupied now (the co-simulation passes SUMO's state;
     else a static estimate from the route files); ``bays``: override the
     assignment; ``rear_to_front``: distance (m) from the vehicle's rear axle to
-    its front bumper, to place the drop-off node at the rear axle.
+    its front bumper, to place the drop-off node at the rear axle; ``drop_off``:
+    (lane id, rear-axle lane position m) where SUMO really inserted the car
+    (default: from departLane/departPos); ``drivable``: include the drivable area.
     """
     v = vehicle(sc, vehicle_id)
     if not v.is_avp:
         raise ScenarioError(f"vehicle {vehicle_id!r} is not AVP-tagged (param avp=true on it or its vType)")
-    assigned = bays if bays is not None else assign_bays(sc, vehicle_id, occupied)
+    vclass = sc.vclass_of(vehicle_id)
+    lane, pos = drop_off if drop_off is not None else drop_off_of(sc, vehicle_id, rear_to_front)
+    lg = sc.lane_graph(vclass)
+    if lane not in lg.lanes:
+        raise ScenarioError(f"vehicle {vehicle_id!r} departs on lane {lane!r} that its vClass {vclass!r} may not use")
+    assigned = bays if bays is not None else assign_bays(sc, vehicle_id, occupied, drop_off=(lane, pos))
+    length, width = sc.vehicle_size(vehicle_id)
+    for b in assigned:
+        why = bay_rejection(b, length, width)
+        if why is not None:
+            raise ScenarioError(f"vehicle {vehicle_id!r}: {why}: not a bay")
     occ = occupied if occupied is not None else occupied_at(sc, v.depart)
     taken = [b.id for b in assigned if b.id in occ]
     if taken and len(taken) == len(assigned):
         raise NoFreeBayError(f"all bays assigned to AVP vehicle {vehicle_id!r} are occupied: {' '.join(taken)}")
-    lane, pos = drop_off_of(sc, vehicle_id, rear_to_front)
-    lg = sc.lane_graph()
-    if lane not in lg.lanes:
-        raise ScenarioError(f"vehicle {vehicle_id!r} departs on lane {lane!r} that passenger cars may not use")
-    all_bays = list(sc.bays.values())
+    all_bays = [b for b in sc.bays.values() if bay_rejection(b, length, width) is None] or list(sc.bays.values())
     # only the assigned bays get access nodes: the message stays minimal (paper section II)
     mb = _build_waypoints(sc, lg, [b for b in assigned if b.id not in occ], lane, pos)
     out_bays = []
@@ -748,7 +1093,7 @@ def build_message(sc: Scenario, vehicle_id: str, occupied: set[str] | None = Non
         if b.id in occ:
             continue
         if b.id not in mb.access:
-            raise ScenarioError(f"bay {b.id} lies on lane {b.lane!r} that passenger cars may not use")
+            raise ScenarioError(f"bay {b.id} lies on lane {b.lane!r} that vClass {vclass!r} may not use")
         out_bays.append(Bay(b.id, b.x, b.y, _nose_in_heading(b, mb.waypoints[mb.access[b.id]]), b.width,
                             b.length, mb.access[b.id]))
     lane_widths = [ln.getWidth() for ln in lg.lanes.values()]  # type: ignore[attr-defined]
@@ -761,4 +1106,6 @@ def build_message(sc: Scenario, vehicle_id: str, occupied: set[str] | None = Non
         four_way=tuple(mb.four_way),
         bays=tuple(out_bays),
         drop_off_node=mb.drop_off,
+        lefthand=sc.lefthand,
+        drivable=drivable_polygons(sc, vclass) if drivable else (),
     )

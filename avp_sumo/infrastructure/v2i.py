@@ -15,6 +15,21 @@ Contents, as in the paper's minimal list:
 * and, for the left-turn penalty of eq. (1), which waypoints lie on the
   external perimeter.
 
+Additions to the paper's list (the infrastructure knows its own lanes; see
+docs/global_planner.md, "Any SUMO lot"):
+
+* ``Waypoint.successors``: the waypoints a car may drive to next, as SUMO
+  connects them (along the lane, through a junction along SUMO's internal
+  lane, or a permitted lane change). When any waypoint has successors, the
+  graph takes its arcs from them instead of the paper's geometric criterion.
+* ``Waypoint.internal``: the waypoint samples a junction's internal lane;
+  such nodes are never route nodes, they give a turn its SUMO shape.
+* ``lefthand``: the net drives on the left (the turn that crosses oncoming
+  traffic, and so carries the eq.-(1) penalty, is the right turn).
+* ``drivable``: the drivable area as polygons, each a shell followed by its
+  holes (rings of (x, y) in m): the lanes the vehicle may use and the junction
+  shapes. Empty: unknown (the planner then keeps to the lane bands).
+
 All coordinates are in the internal frame (m, x east, y north, heading in rad
 CCW from east).
 """
@@ -40,6 +55,8 @@ class Waypoint:
     heading: float
     stop: bool = False  # mandatory stop before the junction this node leads into
     perimeter: bool = False  # lies on the lot's external perimeter road
+    successors: tuple[int, ...] = ()  # waypoints reachable next as SUMO connects them (addition)
+    internal: bool = False  # samples a junction's internal lane: shape only, never a route node (addition)
 
     @property
     def pose(self) -> Pose:
@@ -86,6 +103,8 @@ class V2IMessage:
     bays: tuple[Bay, ...]  # the assigned bays, in the infrastructure's order
     drop_off_node: int  # the waypoint where the vehicle is handed over
     pickup_node: int = -1  # the waypoint where it is handed back when summoned; -1: the vehicle chooses
+    lefthand: bool = False  # left-hand traffic (addition)
+    drivable: tuple[tuple[tuple[tuple[float, float], ...], ...], ...] = ()  # polygons: shell, holes (addition)
 
     def __post_init__(self) -> None:
         n = len(self.waypoints)
@@ -98,6 +117,12 @@ class V2IMessage:
                 raise ScenarioError(f"V2I message: waypoint at index {i} has id {w.id}")
             if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (w.x, w.y, w.heading)):
                 raise ScenarioError(f"V2I message: waypoint {i} has a non-finite position or heading")
+            for k in w.successors:
+                if not 0 <= k < n or k == i:
+                    raise ScenarioError(f"V2I message: waypoint {i} names invalid successor {k}")
+        for poly in self.drivable:
+            if not poly or any(len(ring) < 3 for ring in poly):
+                raise ScenarioError("V2I message: a drivable polygon has a ring with fewer than 3 points")
         for i in self.four_way:
             if not 0 <= i < n:
                 raise ScenarioError(f"V2I message: 4-way list names unknown waypoint {i}")
@@ -133,7 +158,10 @@ class V2IMessage:
         d = asdict(self)
         d["waypoints"] = [asdict(w) for w in self.waypoints]
         d["bays"] = [asdict(b) for b in self.bays]
+        for w in d["waypoints"]:
+            w["successors"] = list(w["successors"])
         d["four_way"] = list(self.four_way)
+        d["drivable"] = [[[list(p) for p in ring] for ring in poly] for poly in self.drivable]
         return d
 
     def to_json(self, indent: int | None = 2) -> str:
@@ -152,8 +180,11 @@ class V2IMessage:
                 bays=tuple(_bay(b) for b in d["bays"]),
                 drop_off_node=int(d["drop_off_node"]),
                 pickup_node=int(d.get("pickup_node", -1)),
+                lefthand=_flag(d.get("lefthand", False), "lefthand"),
+                drivable=tuple(tuple(tuple((_float(p[0], "drivable x"), _float(p[1], "drivable y")) for p in ring)
+                                     for ring in poly) for poly in d.get("drivable", ())),
             )
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise ScenarioError(f"malformed V2I message: {exc}") from None
 
     @staticmethod
@@ -187,9 +218,11 @@ def _waypoint(w: dict[str, Any]) -> Waypoint:
     w["id"] = _int(w["id"], "waypoint id")
     for k in ("x", "y", "heading"):
         w[k] = _float(w[k], f"waypoint {k}")
-    for k in ("stop", "perimeter"):
+    for k in ("stop", "perimeter", "internal"):
         if k in w:
             w[k] = _flag(w[k], f"waypoint {k}")
+    if "successors" in w:
+        w["successors"] = tuple(_int(k, "waypoint successor") for k in w["successors"])
     return Waypoint(**w)
 
 

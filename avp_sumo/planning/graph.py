@@ -21,7 +21,22 @@ criterion so that arcs follow lanes and the junction turns a car can drive:
   Heading changes of 180° (U-turns) are never arcs.
 
 Weights (eq. 1): W = k1·L + k2·S with L the geometric arc length (m) and S = 1
-for a left turn unless both ends lie on the external perimeter, else 0.
+for a left turn (a right turn in a left-hand net: the turn across oncoming
+traffic) unless both ends lie on the external perimeter, else 0.
+
+**Successor mode** (any SUMO net; docs/global_planner.md, "Any SUMO lot"). When
+the message lists each waypoint's successors (SUMO's lanes, connections and
+permitted lane changes), those are the candidate arcs and the criterion decides
+only their kind and geometry: a successor with j's orientation on j's lane line
+is a straight arc along the lane; one with j's orientation beside it is a lane
+change (kept only to the nearest such node whose S-curve curves within 1/r_min);
+a chain through ``internal`` nodes is a junction connection, a turn when its
+heading changes by ``TURN_MIN_DEG`` or more. A connection follows SUMO's
+internal lane (a smooth curve through its samples) where that curves within
+1/r_min; a ±90° turn with room for it keeps the S-arc-S curve below; tighter
+turns take the shortest Dubins curve at r_min whose footprint stays inside the
+message's drivable area (the junction's full area), and otherwise there is no
+arc.
 
 Junction crossings (used by the behavioural logic) are the turn arcs and the
 straight arcs leaving a node that also has turn arcs; the nodes they join are
@@ -45,10 +60,15 @@ from avp_sumo.geometry import Pose
 from avp_sumo.infrastructure.v2i import V2IMessage
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.curves import CurvePath, Segment
-from avp_sumo.planning.dubins import dubins_shortest
+from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.dubins import dubins_all, dubins_shortest
 from avp_sumo.planning.path import Path
 
-ArcKind = Literal["straight", "left", "right"]
+ArcKind = Literal["straight", "left", "right", "change"]
+TURN_MIN_DEG = 30.0  # a junction connection turning less than this is "straight" (successor mode)
+CURVATURE_TOL = 1.03  # an arc may curve up to this multiple of 1/r_min (sampling of SUMO's shapes)
+APPROACH_REACH = 6.5  # m: a turn too tight from the lane end may begin this far before it (and end after)
+MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal lane is no turn but a loop
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +129,43 @@ def straight_path(a: Pose, b: Pose, spacing: float, direction: int = 1) -> Path:
                 np.full(n, float(direction)), t * d)
 
 
+def hermite_path(poses: list[Pose], spacing: float) -> Path:
+    """A smooth forward path through the poses: cubic Hermite pieces, tangents along each pose's heading.
+
+    Each piece's tangent length is its chord, so a piece between two poses on one
+    straight line is that segment. Heading and curvature come from the curve's
+    derivatives; samples at most ``spacing`` m apart.
+    """
+    xs, ys, hs, ks = [], [], [], []
+    for i, (a, b) in enumerate(zip(poses[:-1], poses[1:], strict=True)):
+        d = math.hypot(b.x - a.x, b.y - a.y)
+        n = max(2, int(math.ceil(d / spacing)) + 1)
+        t = np.linspace(0.0, 1.0, n)[(1 if i else 0):]
+        m0 = d * np.array([math.cos(a.theta), math.sin(a.theta)])
+        m1 = d * np.array([math.cos(b.theta), math.sin(b.theta)])
+        p0, p1 = np.array([a.x, a.y]), np.array([b.x, b.y])
+        t2, t3 = t * t, t * t * t
+        h00, h10, h01, h11 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2
+        pos = np.outer(h00, p0) + np.outer(h10, m0) + np.outer(h01, p1) + np.outer(h11, m1)
+        d1 = (np.outer(6 * t2 - 6 * t, p0) + np.outer(3 * t2 - 4 * t + 1, m0) + np.outer(-6 * t2 + 6 * t, p1)
+              + np.outer(3 * t2 - 2 * t, m1))
+        d2 = (np.outer(12 * t - 6, p0) + np.outer(6 * t - 4, m0) + np.outer(-12 * t + 6, p1) + np.outer(6 * t - 2, m1))
+        speed = np.maximum(np.hypot(d1[:, 0], d1[:, 1]), 1e-12)
+        xs.append(pos[:, 0]); ys.append(pos[:, 1])  # noqa: E702
+        hs.append(np.arctan2(d1[:, 1], d1[:, 0]))
+        ks.append((d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed ** 3)
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    h = np.unwrap(np.concatenate(hs))
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    return Path(x, y, h, np.concatenate(ks), np.ones(len(x)), s)
+
+
+def hermite_len(wps: tuple, j: int, k: int, via: tuple[int, ...]) -> float:
+    """Length (m) of the polyline j → via → k (a cheap bound for SUMO's own connection)."""
+    pts = [wps[j], *(wps[i] for i in via), wps[k]]
+    return float(sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(pts[:-1], pts[1:], strict=True)))
+
+
 def _sas_length(ax: float, ay: float, ath: float, bx: float, by: float, bth: float, r_min: float) -> float | None:
     """Length (m) of :func:`_straight_arc_straight` from pose a to pose b without building it (same floats)."""
     dx, dy = bx - ax, by - ay
@@ -138,7 +195,14 @@ class WaypointGraph:
         self.arc_index: dict[tuple[int, int], int] = {}
         self._curves: dict[tuple[int, int], CurvePath | None] = {}
         self._paths: dict[tuple[int, int], Path] = {}
-        self._build()
+        self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
+        self.drivable = DrivableArea.from_message(msg)
+        self._vehicle = vehicle
+        self.penalised: ArcKind = "right" if msg.lefthand else "left"
+        if any(w.successors for w in msg.waypoints):
+            self._build_from_successors()
+        else:
+            self._build()
         self._weights = np.array([a.weight for a in self.arcs])
         self._rows = np.array([a.j for a in self.arcs], dtype=np.int64)
         self._cols = np.array([a.k for a in self.arcs], dtype=np.int64)
@@ -200,6 +264,138 @@ class WaypointGraph:
         for j, k, kind in turn_arcs:
             self._add_arc(j, k, kind, None, crossing=True)
 
+    def _build_from_successors(self) -> None:
+        """Arcs from the message's successor lists (see the module docstring)."""
+        wps = self.msg.waypoints
+        cfg = self.cfg
+        tol = math.radians(cfg.heading_tol_deg)
+        internal = [w.internal for w in wps]
+        straight: list[tuple[int, int, float, tuple[int, ...]]] = []
+        turns: list[tuple[int, int, ArcKind, tuple[int, ...]]] = []
+        changes: dict[tuple[int, int], list[tuple[float, int]]] = {}
+        for j, wj in enumerate(wps):
+            if internal[j]:
+                continue
+            for first in wj.successors:
+                via: list[int] = []
+                k = first
+                while internal[k] and len(via) < 1000:
+                    via.append(k)
+                    if not wps[k].successors:
+                        break
+                    k = wps[k].successors[0]
+                if internal[k] or k == j:
+                    continue  # a dead internal chain or a loop onto itself
+                wk = wps[k]
+                c, s_ = math.cos(wj.heading), math.sin(wj.heading)
+                u = c * (wk.x - wj.x) + s_ * (wk.y - wj.y)
+                v = -s_ * (wk.x - wj.x) + c * (wk.y - wj.y)
+                dth = (wk.heading - wj.heading + math.pi) % (2 * math.pi) - math.pi
+                if not via and abs(dth) < tol and abs(v) <= cfg.lane_tol and u > 1e-6:
+                    straight.append((j, k, u, ()))
+                elif not via and abs(dth) < tol and u > 1e-6:
+                    changes.setdefault((j, 1 if v > 0 else -1), []).append((u, k))
+                elif abs(dth) < math.radians(TURN_MIN_DEG):
+                    straight.append((j, k, -1.0, tuple(via)))
+                else:
+                    turns.append((j, k, "left" if dth > 0 else "right", tuple(via)))
+        has_turn = np.zeros(self.n, dtype=bool)
+        for j, _k, _kind, _via in turns:
+            has_turn[j] = True
+        for j, k, u, via in straight:
+            dth = (wps[k].heading - wps[j].heading + math.pi) % (2 * math.pi) - math.pi
+            if u > 0 and not via and abs(dth) < math.radians(0.5):
+                # on one straight lane line: the criterion's straight arc, length along j's heading
+                self._add_arc(j, k, "straight", u, crossing=bool(has_turn[j]))
+                continue
+            path = self._follow(j, k, via)
+            if path is not None:
+                self._add_fixed(j, k, "straight", path, crossing=bool(has_turn[j]))
+        for (j, _side), cands in changes.items():
+            for _u, k in sorted(cands):
+                path = hermite_path([wps[j].pose, wps[k].pose], cfg.path_spacing)
+                if self._feasible(path):
+                    self._add_fixed(j, k, "change", path, crossing=False)
+                    break
+        pred: dict[int, int] = {}
+        nxt: dict[int, int] = {}
+        for j, k, u, via in straight:
+            if not via and u > 0:
+                pred.setdefault(k, j)
+                nxt.setdefault(j, k)
+        for j, k, kind, via in turns:
+            wa, wb = wps[j], wps[k]
+            if _sas_length(wa.x, wa.y, wa.heading, wb.x, wb.y, wb.heading, self.r_min) is not None:
+                self._add_arc(j, k, kind, None, crossing=True)  # the S-arc-S turn of the criterion
+                continue
+            path = self._follow(j, k, via)
+            if path is not None:
+                self._add_fixed(j, k, kind, path, crossing=True)
+                continue
+            # tighter than r_min: begin the turn earlier / end it later on the straight approach nodes
+            back, fwd = self._chain(j, pred, APPROACH_REACH), self._chain(k, nxt, APPROACH_REACH)
+            for _lead, p, q in sorted((a + b, p, q) for a, p in back for b, q in fwd if (p, q) != (j, k)):
+                path = self._dubins_inside(wps[p].pose, wps[q].pose, MAX_DETOUR * (hermite_len(wps, j, k, via) + _lead))
+                if path is not None:
+                    self._add_fixed(p, q, kind, path, crossing=True)
+                    has_turn[p] = True
+                    break
+
+    def _chain(self, start: int, step: dict[int, int], reach: float) -> list[tuple[float, int]]:
+        """(distance m, node) along straight lane arcs from ``start`` (``step``: pred or next) up to ``reach``."""
+        out = [(0.0, start)]
+        node, d = start, 0.0
+        while node in step:
+            nb = step[node]
+            d += float(np.hypot(*(self.xy[nb] - self.xy[node])))
+            if d > reach:
+                break
+            out.append((d, nb))
+            node = nb
+        return out
+
+    def _dubins_inside(self, a: Pose, b: Pose, max_length: float) -> Path | None:
+        """The shortest Dubins curve at r_min from a to b no longer than max_length with the footprint inside."""
+        if self.drivable is None:
+            return None
+        for curve in sorted(dubins_all(a, b, self.r_min), key=lambda c: c.length):
+            if curve.length > max_length:
+                break
+            path = curve.sample(self.cfg.path_spacing)
+            if self.drivable.contains_path(path, self._vehicle):
+                return path
+        return None
+
+    def _feasible(self, path: Path, check_area: bool = True) -> bool:
+        """Curvature within 1/r_min and, when the message has a drivable area, the footprint inside it."""
+        if float(np.max(np.abs(path.curvature))) > CURVATURE_TOL / self.r_min:
+            return False
+        return not (check_area and self.drivable is not None) or self.drivable.contains_path(path, self._vehicle)
+
+    def _follow(self, j: int, k: int, via: tuple[int, ...]) -> Path | None:
+        """Geometry of a connection j → k through internal nodes ``via``; None if infeasible.
+
+        SUMO's own shape (smoothed) where it curves within 1/r_min; else the shortest
+        Dubins curve at r_min that keeps the footprint inside the drivable area and is
+        no loop (at most MAX_DETOUR times SUMO's length).
+        """
+        wps = self.msg.waypoints
+        poses = [wps[j].pose, *(wps[i].pose for i in via), wps[k].pose]
+        own = hermite_path(poses, self.cfg.path_spacing)
+        if float(np.max(np.abs(own.curvature))) <= CURVATURE_TOL / self.r_min:
+            return own
+        return self._dubins_inside(poses[0], poses[-1], MAX_DETOUR * own.length)
+
+    def _add_fixed(self, j: int, k: int, kind: ArcKind, path: Path, crossing: bool) -> None:
+        """An arc whose geometry is already built (successor mode)."""
+        left_penalty = 1.0 if kind == self.penalised and not (self.perimeter[j] and self.perimeter[k]) else 0.0
+        w = self.cfg.k1 * path.length + self.cfg.k2 * left_penalty
+        self.arc_index[(j, k)] = len(self.arcs)
+        self.arcs.append(Arc(j, k, kind, float(path.length), float(w), crossing))
+        self._curves[(j, k)] = None
+        self._paths[(j, k)] = path
+        self._fixed.add((j, k))
+
     def _local(self, J: np.ndarray, K: np.ndarray, c: np.ndarray, s: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_k, y_k) in j's frame (m) and heading of k minus heading of j wrapped to [-pi, pi) per pair."""
@@ -253,7 +449,7 @@ class WaypointGraph:
             if length is None:
                 curve = dubins_shortest(wa.pose, wb.pose, self.r_min)
                 length = curve.length
-        left_penalty = 1.0 if kind == "left" and not (self.perimeter[j] and self.perimeter[k]) else 0.0
+        left_penalty = 1.0 if kind == self.penalised and not (self.perimeter[j] and self.perimeter[k]) else 0.0
         w = self.cfg.k1 * length + self.cfg.k2 * left_penalty
         self.arc_index[(j, k)] = len(self.arcs)
         self.arcs.append(Arc(j, k, kind, float(length), float(w), crossing))
@@ -291,7 +487,7 @@ class WaypointGraph:
         # samples join the hull: the area covers the turn's lane band, not the whole corner.
         turns: dict[int, list[Arc]] = {}
         for a in self.arcs:
-            if a.kind != "straight":
+            if a.kind in ("left", "right") or (a.crossing and (a.j, a.k) in self._fixed):
                 turns.setdefault(find(a.j), []).append(a)
         wps = self.msg.waypoints
         for root, members in groups.items():
@@ -301,7 +497,8 @@ class WaypointGraph:
             more: list[np.ndarray] = []
             for a in turns.get(root, ()):
                 wa, wb = wps[a.j], wps[a.k]
-                if self._curves.get((a.j, a.k)) is None and hull is not None and len(hull) >= 3:
+                if (a.j, a.k) not in self._fixed and self._curves.get((a.j, a.k)) is None and hull is not None \
+                        and len(hull) >= 3:
                     # Pose.to_local / to_world inlined
                     c, s = math.cos(wa.heading), math.sin(wa.heading)
                     ub = c * (wb.x - wa.x) + s * (wb.y - wa.y)
@@ -355,8 +552,8 @@ class WaypointGraph:
         out = []
         for a in self.arcs:
             pa, pb = self.xy[a.j], self.xy[a.k]
-            # cheap reject by the bounding box of the two nodes (turns stay inside it)
-            if not (min(pa[0], pb[0]) - radius <= x <= max(pa[0], pb[0]) + radius
+            # cheap reject by the bounding box of the two nodes (criterion turns stay inside it)
+            if (a.j, a.k) not in self._fixed and not (min(pa[0], pb[0]) - radius <= x <= max(pa[0], pb[0]) + radius
                     and min(pa[1], pb[1]) - radius <= y <= max(pa[1], pb[1]) + radius):
                 continue
             p = self.arc_path(a.j, a.k)

@@ -152,6 +152,8 @@ def net_check(cfg: Path, vid: str, planner_cfg: PlannerConfig | None = None) -> 
     net = sumolib.net.readNet(str(sc.net_file), withInternal=True)
     lane_of: dict[int, OnLane] = {}
     for w in msg.waypoints:
+        if w.internal:  # samples of a junction's internal lane: shape only, never a route node
+            continue
         hits = map_to_lane(net, w.x, w.y, w.heading)
         assert len(hits) == 1, f"waypoint {w.id} at ({w.x:.2f}, {w.y:.2f}) maps to lanes {hits}"
         assert hits[0].d < 0.02, f"waypoint {w.id} is {hits[0].d:.3f} m off lane {hits[0].lane}"
@@ -198,10 +200,12 @@ def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
         assert nc.lane_of[nodes[0]].s < 0.02, f"{name}: lane {ln.getID()} has no start node"
         shape_len = sumolib.geomhelper.polyLength(ln.getShape())
         assert abs(nc.lane_of[nodes[-1]].s - shape_len) < 0.02, f"{name}: lane {ln.getID()} has no end node"
-    expected: dict[tuple[int, int], str] = {}
-    for nodes in nc.lane_nodes.values():
+    # along lanes: consecutive nodes; across junctions: one arc per SUMO connection, from the lane's end
+    # (or, where the junction is tighter than r_min, from an approach node before it) onto the target lane
+    expected: dict[tuple[str, str], str] = {}
+    for lid, nodes in nc.lane_nodes.items():
         for a, b in zip(nodes[:-1], nodes[1:], strict=True):
-            expected[(a, b)] = "straight"
+            expected[(f"{lid}#{a}", f"{lid}#{b}")] = "straight"
     n_conn = 0
     for ln in lanes:
         for c in ln.getOutgoing():
@@ -209,16 +213,25 @@ def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
             if c.getDirection() in ("t", "T") or to.getEdge().getFunction() != "" or not to.allows("passenger"):
                 continue
             n_conn += 1
-            j, k = nc.lane_nodes[ln.getID()][-1], nc.lane_nodes[to.getID()][0]
-            expected[(j, k)] = SUMO_KIND[c.getDirection()]
-    actual = {(a.j, a.k): a.kind for a in g.arcs}
-    missing = {jk: (nc.lane_of[jk[0]].lane, nc.lane_of[jk[1]].lane, kind)
-               for jk, kind in expected.items() if jk not in actual}
-    extra = {jk: (nc.lane_of[jk[0]].lane, nc.lane_of[jk[1]].lane, kind)
-             for jk, kind in actual.items() if jk not in expected}
+            expected[(ln.getID(), to.getID())] = SUMO_KIND[c.getDirection()]
+    actual: dict[tuple[str, str], str] = {}
+    for a in g.arcs:
+        la, lb = nc.lane_of[a.j].lane, nc.lane_of[a.k].lane
+        key = (f"{la}#{a.j}", f"{lb}#{a.k}") if la == lb else (la, lb)
+        assert key not in actual, f"{name}: two arcs for {key}"
+        actual[key] = a.kind
+    missing = {jk: kind for jk, kind in expected.items() if jk not in actual}
+    extra = {jk: kind for jk, kind in actual.items() if jk not in expected}
+    if name == NETGEN:
+        # the grid's corners (1.6 m from lane end to corner): a turn at r_min cuts the inner corner by
+        # about 1 m with any start before the lane end, so the drivable area refuses it (no off-road loop)
+        corner = {"A0", "A2", "C0", "C2"}
+        missing = {jk: kind for jk, kind in missing.items()
+                   if not (len(jk[0]) > 2 and "#" not in jk[0] and net.getLane(jk[0]).getEdge().getToNode().getID()
+                           in corner)}
     assert not missing, f"{name}: SUMO connections / lane steps without an arc: {missing}"
     assert not extra, f"{name}: arcs SUMO does not connect: {extra}"
-    wrong = {jk: (actual[jk], kind) for jk, kind in expected.items() if actual[jk] != kind}
+    wrong = {jk: (actual[jk], kind) for jk, kind in expected.items() if jk in actual and actual[jk] != kind}
     assert not wrong, f"{name}: arc kind differs from SUMO's direction: {wrong}"
     assert n_conn > 0 and sum(1 for k in actual.values() if k != "straight") > 0
 

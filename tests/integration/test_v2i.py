@@ -114,8 +114,12 @@ def _ring(sc, aisles: int, cross: int) -> set[str]:
 def _check_message(sc, msg: V2IMessage, stop_nodes: set[str], ring: set[str]) -> None:
     lanes = _lanes(sc)
     ends = _lane_ends(sc)
-    # every waypoint lies on a lane centreline with the lane's heading there
+    # every waypoint lies on a lane centreline with the lane's heading there; internal ones on internal lanes
     for w in msg.waypoints:
+        if w.internal:
+            near = sc.net.getNeighboringLanes(w.x, w.y, 0.05, includeJunctions=True)
+            assert any(ln.getID().startswith(":") for ln, _ in near), f"internal waypoint {w.id} is off its lane"
+            continue
         hits = [(ln, h) for ln in lanes if (h := _on_lane(ln, w.x, w.y)) is not None
                 and abs(heading_difference(h[2], w.heading)) < 1e-6]
         assert hits, f"waypoint {w.id} ({w.x:.2f}, {w.y:.2f}, {w.heading:.3f} rad) is on no lane with that heading"
@@ -142,6 +146,9 @@ def _check_message(sc, msg: V2IMessage, stop_nodes: set[str], ring: set[str]) ->
                                 for n in stop_nodes)
     # perimeter flags exactly on the waypoints of outer-ring lanes
     for w in msg.waypoints:
+        if w.internal:
+            assert not (w.perimeter or w.stop)
+            continue
         on = [ln for ln in lanes if _on_lane(ln, w.x, w.y) is not None]
         expect = any(ln.getEdge().getFromNode().getID() in ring and ln.getEdge().getToNode().getID() in ring
                      for ln in on)
@@ -188,7 +195,7 @@ def test_paper_ego1_message_properties(paper):
 def test_paper_perimeter_includes_the_entry_side(paper):
     """The entry junction sticks out west of the lot; the west side road is still perimeter."""
     msg = build_message(paper, "ego1")
-    west = [w for w in msg.waypoints if abs(w.x - 0.0) < 2.0 and 0.0 < w.y < 64.5]
+    west = [w for w in msg.waypoints if abs(w.x - 0.0) < 2.0 and 0.0 < w.y < 64.5 and not w.internal]
     assert west and all(w.perimeter for w in west)
     entry = [w for w in msg.waypoints if w.x < -10.0]
     assert entry and not any(w.perimeter for w in entry)

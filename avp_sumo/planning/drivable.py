@@ -1,0 +1,105 @@
+"""The drivable area of a V2I message and footprint checks against it (shapely 2).
+
+The infrastructure sends the drivable area as polygons (the lanes the vehicle
+may use, buffered by half their width, and the junction shapes; see
+:mod:`avp_sumo.infrastructure.v2i`). Here it becomes one prepared shapely
+geometry; a bay being entered adds its rectangle and the access strip that
+joins it to the aisle. All queries take rear-axle poses (m, rad, internal
+frame) and the vehicle's full footprint (rear overhang to front bumper, full
+width).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from avp_sumo.config import VehicleConfig
+from avp_sumo.infrastructure.v2i import Bay, V2IMessage
+
+CONTAIN_TOL = 1e-3  # m: footprints are checked against the area grown by this (rounding of the polygons)
+
+
+def footprint_corners(x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig,
+                      margin: float = 0.0) -> np.ndarray:
+    """(N, 4, 2) corners of the footprints at rear-axle poses (x, y, h), grown by ``margin`` m."""
+    x, y, h = np.atleast_1d(x), np.atleast_1d(y), np.atleast_1d(h)
+    c, s = np.cos(h), np.sin(h)
+    back, front = -vehicle.rear_overhang - margin, vehicle.rear_to_front_bumper + margin
+    half = 0.5 * vehicle.width + margin
+    out = np.empty((len(x), 4, 2))
+    for i, (du, dv) in enumerate(((back, -half), (front, -half), (front, half), (back, half))):
+        out[:, i, 0] = x + du * c - dv * s
+        out[:, i, 1] = y + du * s + dv * c
+    return out
+
+
+class DrivableArea:
+    """A prepared drivable-area geometry with vectorised footprint queries."""
+
+    def __init__(self, geom: shapely.Geometry) -> None:
+        self.geom = geom
+        self._grown = geom.buffer(CONTAIN_TOL)
+        shapely.prepare(self._grown)
+        shapely.prepare(self.geom)
+
+    @staticmethod
+    def from_polygons(polys: Sequence[Sequence[Sequence[tuple[float, float]]]]) -> DrivableArea | None:
+        """From the message's polygons (shell, holes…); None when there are none."""
+        if not polys:
+            return None
+        parts = [Polygon(p[0], p[1:]) for p in polys]
+        parts = [pg if pg.is_valid else shapely.make_valid(pg) for pg in parts]
+        return DrivableArea(shapely.union_all(parts))
+
+    @staticmethod
+    def from_message(msg: V2IMessage) -> DrivableArea | None:
+        return DrivableArea.from_polygons(msg.drivable)
+
+    def with_bay(self, bay: Bay, access_xy: tuple[float, float], lane_width: float) -> DrivableArea:
+        """This area plus the bay's rectangle and its access strip to the aisle.
+
+        The strip runs from the bay's mouth (the side facing the aisle) towards the
+        access point, as wide as the bay, up to half a lane width past the access
+        point's lane centre: it covers the kerb or marking between bay and lane.
+        """
+        c, s = math.cos(bay.heading), math.sin(bay.heading)
+        # how far the access point lies behind the bay centre, along the bay axis
+        back = -((access_xy[0] - bay.x) * c + (access_xy[1] - bay.y) * s)
+        reach = max(0.5 * bay.length, back + 0.5 * lane_width)
+        hw, front = 0.5 * bay.width, 0.5 * bay.length
+        pts = [(u, v) for u, v in ((-reach, -hw), (front, -hw), (front, hw), (-reach, hw))]
+        rect = Polygon([(bay.x + u * c - v * s, bay.y + u * s + v * c) for u, v in pts])
+        return DrivableArea(shapely.union(self.geom, rect))
+
+    def footprints(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig,
+                   margin: float = 0.0) -> np.ndarray:
+        return shapely.polygons(footprint_corners(x, y, h, vehicle, margin))
+
+    def contains(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig) -> bool:
+        """Whether every footprint at the poses lies inside the area."""
+        if len(np.atleast_1d(x)) == 0:
+            return True
+        return bool(np.all(shapely.contains(self._grown, self.footprints(x, y, h, vehicle))))
+
+    def contains_path(self, path: object, vehicle: VehicleConfig, step: float = 0.25) -> bool:
+        """Whether the footprint stays inside along a sampled path (every ``step`` m or closer)."""
+        x, y, h = path.x, path.y, path.heading  # type: ignore[attr-defined]
+        return self.contains(x, y, h, vehicle)
+
+    def off_road(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig) -> np.ndarray:
+        """Per pose, the footprint's largest distance (m) outside the area (0 inside).
+
+        The largest distance of a convex footprint from the area is attained on its
+        boundary; corners and edge midpoints sample it (exact for straight area edges
+        parallel or perpendicular to the car, within a few cm otherwise).
+        """
+        cor = footprint_corners(x, y, h, vehicle)
+        mids = 0.5 * (cor + np.roll(cor, -1, axis=1))
+        pts = np.concatenate([cor, mids], axis=1).reshape(-1, 2)
+        d = shapely.distance(self.geom, shapely.points(pts)).reshape(len(cor), -1)
+        return np.where(d <= CONTAIN_TOL, 0.0, d).max(axis=1)
