@@ -45,7 +45,7 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -59,7 +59,7 @@ _DEPART_POSITIONS = {"random", "free", "random_free", "base", "last", "stop", "s
 LC_STEP = 5.0  # m between lane-change nodes on lanes with a neighbour lane
 LC_MIN, LC_MAX = 5.0, 40.0  # m: lane-change successors are offered this far ahead on the neighbour lane
 TIGHT_TURN_RADIUS = 6.3  # m: SUMO turns tighter than this get approach nodes (a car's r_min is ~5.9 m)
-APPROACH = (2.0, 4.0, 6.0)  # m before a lane end / after a lane start at such turns: where a turn may begin
+APPROACH = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)  # m before a lane end / after a lane start: where a turn may begin
 MAX_SAMPLE_DS = 5.0  # m: largest spacing of the samples of a curved lane
 MAX_SAMPLE_DH = math.radians(8.0)  # largest heading change between consecutive samples (tolerance: 10°)
 BAY_MARGIN_LENGTH = 0.0  # m a bay must exceed the vehicle's length by (SUMO parks a 5 m car in a 5 m space)
@@ -504,7 +504,7 @@ class _LaneGraph:
         self.tight_start: set[str] = set()
         for lid, conns in self.succ.items():
             for to, vl, chain in conns:
-                if chain and _turn_radius(ln_shape(self.lanes[lid]), ln_shape(self.lanes[to]), vl) < TIGHT_TURN_RADIUS:
+                if chain and _needs_approach(self.lanes[lid], self.lanes[to], vl, sc.lefthand):
                     self.tight_end.add(lid)
                     self.tight_start.add(to)
         self.perimeter_nodes, self._hull = self._perimeter_junctions(self.lanes.values())
@@ -605,19 +605,16 @@ def _lane_pose_at(shape: np.ndarray, s: float) -> tuple[float, float, float]:
 
 
 def _project(shape: np.ndarray, x: float, y: float) -> tuple[float, float]:
-    """(arc length along the polyline, distance) of the nearest point to (x, y)."""
-    best = (0.0, math.inf)
-    cl = _cumlen(shape)
-    for i in range(len(shape) - 1):
-        a, b = shape[i], shape[i + 1]
-        ab = b - a
-        L2 = float(np.dot(ab, ab)) or 1e-12
-        t = min(max(float(np.dot(np.array([x, y]) - a, ab)) / L2, 0.0), 1.0)
-        q = a + t * ab
-        d = math.hypot(x - q[0], y - q[1])
-        if d < best[1]:
-            best = (cl[i] + t * math.sqrt(L2), d)
-    return best
+    """(arc length along the polyline, distance) of the nearest point to (x, y); the first segment wins ties."""
+    a, b = shape[:-1], shape[1:]
+    ab = b - a
+    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-24)
+    t = np.clip(((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / L2, 0.0, 1.0)
+    qx, qy = a[:, 0] + t * ab[:, 0], a[:, 1] + t * ab[:, 1]
+    d = np.hypot(x - qx, y - qy)
+    i = int(np.argmin(d))
+    seg = np.sqrt(L2)
+    return float(np.sum(seg[:i]) + t[i] * seg[i]), float(d[i])
 
 
 @dataclass
@@ -643,6 +640,25 @@ def _turn_radius(src: np.ndarray, dst: np.ndarray, length: float) -> float:
     return length / dh if dh > math.radians(20.0) else math.inf
 
 
+def _needs_approach(src: object, dst: object, length: float, lefthand: bool) -> bool:
+    """Whether a turning connection gets approach nodes (a turn that may have to begin before the lane end).
+
+    All turns except the plain kind a lot generator makes: a right-hand net, single-lane
+    edges, a turn of 80–100° whose SUMO shape has a mean radius of at least TIGHT_TURN_RADIUS.
+    """
+    a, b = ln_shape(src), ln_shape(dst)
+    if len(a) < 2 or len(b) < 2:
+        return False
+    h0 = math.atan2(*(a[-1] - a[-2])[::-1])
+    h1 = math.atan2(*(b[1] - b[0])[::-1])
+    dh = abs((h1 - h0 + math.pi) % (2 * math.pi) - math.pi)
+    if dh < math.radians(20.0):
+        return False  # straight on: no turn
+    multi = len(src.getEdge().getLanes()) > 1 or len(dst.getEdge().getLanes()) > 1  # type: ignore[attr-defined]
+    plain = math.radians(80.0) <= dh <= math.radians(100.0) and _turn_radius(a, b, length) >= TIGHT_TURN_RADIUS
+    return lefthand or multi or not plain
+
+
 def _change_allowed(perm: str | None, vclass: str) -> bool:
     """SUMO's changeLeft/changeRight: the vehicle classes that may change (absent: all)."""
     if perm is None:
@@ -662,36 +678,94 @@ def _bends(shape: np.ndarray) -> bool:
 
 def _smooth_pose(shape: np.ndarray, cl: np.ndarray, s: float) -> tuple[float, float, float]:
     """Position on the polyline at arc length s, heading of the chord over ±0.5 m (a vertex has no tangent)."""
-    s = min(max(s, 0.0), float(cl[-1]))
-    p = np.array([np.interp(s, cl, shape[:, 0]), np.interp(s, cl, shape[:, 1])])
-    a, b = max(s - 0.5, 0.0), min(s + 0.5, float(cl[-1]))
-    pa = np.array([np.interp(a, cl, shape[:, 0]), np.interp(a, cl, shape[:, 1])])
-    pb = np.array([np.interp(b, cl, shape[:, 0]), np.interp(b, cl, shape[:, 1])])
-    return float(p[0]), float(p[1]), math.atan2(pb[1] - pa[1], pb[0] - pa[0])
+    x, y, h = _smooth_poses(shape, cl, np.array([s]))
+    return float(x[0]), float(y[0]), float(h[0])
+
+
+def _smooth_poses(shape: np.ndarray, cl: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_smooth_pose` for an array of arc lengths."""
+    total = float(cl[-1])
+    s = np.clip(s, 0.0, total)
+    a, b = np.maximum(s - 0.5, 0.0), np.minimum(s + 0.5, total)
+    x, y = np.interp(s, cl, shape[:, 0]), np.interp(s, cl, shape[:, 1])
+    h = np.arctan2(np.interp(b, cl, shape[:, 1]) - np.interp(a, cl, shape[:, 1]),
+                   np.interp(b, cl, shape[:, 0]) - np.interp(a, cl, shape[:, 0]))
+    return x, y, h
 
 
 def _curve_samples(shape: np.ndarray, cl: np.ndarray) -> list[float]:
     """Arc lengths (0, L) exclusive at which a curved polyline is sampled.
 
     Consecutive samples are at most MAX_SAMPLE_DS apart and their headings differ
-    by at most MAX_SAMPLE_DH, well inside the graph's heading tolerance.
+    by at most MAX_SAMPLE_DH, well inside the graph's heading tolerance (greedy
+    on a 0.25 m grid).
     """
     total = float(cl[-1])
+    grid = np.arange(0.0, total, 0.25)
+    _, _, h = _smooth_poses(shape, cl, grid)
+    hl = np.unwrap(h).tolist()
+    g = grid.tolist()
     out: list[float] = []
-    s = 0.0
-    h = _smooth_pose(shape, cl, 0.0)[2]
-    while True:
-        step = min(MAX_SAMPLE_DS, total - s)
-        while step > 0.25:
-            h1 = _smooth_pose(shape, cl, s + step)[2]
-            if abs((h1 - h + math.pi) % (2 * math.pi) - math.pi) <= MAX_SAMPLE_DH:
-                break
-            step *= 0.5
-        s += max(step, 0.25)
-        if s >= total - 0.3:
-            return out
-        out.append(s)
-        h = _smooth_pose(shape, cl, s)[2]
+    last_s, last_h = 0.0, hl[0]
+    for i in range(1, len(g)):
+        if g[i] >= total - 0.3:
+            break
+        if abs(hl[i] - last_h) > MAX_SAMPLE_DH or g[i] - last_s > MAX_SAMPLE_DS:
+            j = i - 1 if i - 1 > 0 and g[i - 1] > last_s else i  # the last grid point still within bounds
+            out.append(g[j])
+            last_s, last_h = g[j], hl[j]
+    return out
+
+
+def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict]:
+    """Per lane the nodes that do not depend on the vehicle (start, bends, lane-change and approach
+    nodes, end), the lane shapes, and per connection its internal-lane samples; cached on the lane graph."""
+    cached = getattr(lane_graph, "_layout", None)
+    if cached is not None:
+        return cached
+    static: dict[str, list[tuple[float, float, float, float, str]]] = {}  # s, x, y, heading, tag
+    shapes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for lid, ln in lane_graph.lanes.items():
+        shape = np.asarray(ln.getShape(), dtype=float)  # type: ignore[attr-defined]
+        cl = _cumlen(shape)
+        shapes[lid] = (shape, cl)
+        pts = [(0.0, *_lane_pose_at(shape, 0.0), "start")]
+        if _bends(shape):
+            ss = np.array(_curve_samples(shape, cl))
+            if len(ss):
+                xs, ys, hs = _smooth_poses(shape, cl, ss)
+                pts.extend(zip(ss.tolist(), xs.tolist(), ys.tolist(), hs.tolist(), ["sample"] * len(ss), strict=True))
+        if lid in lane_graph.tight_end:  # room to start a turn before a tight junction
+            pts.extend((cl[-1] - d, *_lane_pose_at(shape, cl[-1] - d), "approach") for d in APPROACH
+                       if cl[-1] - d > 1.0 + (APPROACH[-1] if lid in lane_graph.tight_start else 0.0))
+        if lid in lane_graph.tight_start:
+            pts.extend((d, *_lane_pose_at(shape, d), "approach") for d in APPROACH if d < cl[-1] - 1.0)
+        if lane_graph.changes[lid]:
+            ss = np.arange(LC_STEP, cl[-1] - 0.3, LC_STEP)
+            if len(ss):
+                xs, ys, hs = _smooth_poses(shape, cl, ss)
+                pts.extend(zip(ss.tolist(), xs.tolist(), ys.tolist(), hs.tolist(), ["lc"] * len(ss), strict=True))
+        end = _lane_pose_at(shape, cl[-1])
+        h_end = math.atan2(*(shape[-1] - shape[-2])[::-1])
+        pts.append((float(cl[-1]), end[0], end[1], h_end, "end"))
+        static[lid] = pts
+    internal: dict[str, list[list[tuple[float, float, float]]]] = {}
+    for lid in lane_graph.lanes:
+        internal[lid] = []
+        for _to, _vl, chain in lane_graph.succ[lid]:
+            samples: list[tuple[float, float, float]] = []
+            if chain:
+                shape = np.vstack([np.asarray(vl.getShape(), dtype=float) for vl in chain])  # type: ignore[attr-defined]
+                shape = shape[np.r_[True, np.hypot(*np.diff(shape, axis=0).T) > 1e-6]]
+                if len(shape) >= 2 and _bends(shape):
+                    cl = _cumlen(shape)
+                    ss = np.array(_curve_samples(shape, cl))
+                    if len(ss):
+                        xs, ys, hs = _smooth_poses(shape, cl, ss)
+                        samples = list(zip(xs.tolist(), ys.tolist(), hs.tolist(), strict=True))
+            internal[lid].append(samples)
+    lane_graph._layout = (static, shapes, internal)  # type: ignore[attr-defined]
+    return lane_graph._layout  # type: ignore[attr-defined]
 
 
 def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInfo],
@@ -707,26 +781,8 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
     each connection (internal samples, then the target lane's start); from each
     lane node, the nodes of each permitted neighbour lane LC_MIN..LC_MAX ahead.
     """
-    per_lane: dict[str, list[tuple[float, float, float, float, str]]] = {}  # s, x, y, heading, tag
-    shapes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    for lid, ln in lane_graph.lanes.items():
-        shape = np.asarray(ln.getShape(), dtype=float)  # type: ignore[attr-defined]
-        cl = _cumlen(shape)
-        shapes[lid] = (shape, cl)
-        pts = [(0.0, *_lane_pose_at(shape, 0.0), "start")]
-        if _bends(shape):
-            pts.extend((si, *_smooth_pose(shape, cl, si), "sample") for si in _curve_samples(shape, cl))
-        if lid in lane_graph.tight_end:  # room to start a turn before a tight junction
-            pts.extend((cl[-1] - d, *_lane_pose_at(shape, cl[-1] - d), "approach") for d in APPROACH
-                       if cl[-1] - d > 1.0 + (APPROACH[-1] if lid in lane_graph.tight_start else 0.0))
-        if lid in lane_graph.tight_start:
-            pts.extend((d, *_lane_pose_at(shape, d), "approach") for d in APPROACH if d < cl[-1] - 1.0)
-        if lane_graph.changes[lid]:
-            pts.extend((si, *_smooth_pose(shape, cl, si), "lc") for si in np.arange(LC_STEP, cl[-1] - 0.3, LC_STEP))
-        end = _lane_pose_at(shape, cl[-1])
-        h_end = math.atan2(*(shape[-1] - shape[-2])[::-1])
-        pts.append((float(cl[-1]), end[0], end[1], h_end, "end"))
-        per_lane[lid] = pts
+    static, shapes, internal = _static_layout(lane_graph)
+    per_lane = {lid: list(pts) for lid, pts in static.items()}
     for b in bays:
         if b.lane not in per_lane:
             continue
@@ -744,11 +800,13 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
     drop_id = -1
     lane_nodes: dict[str, list[tuple[float, int]]] = {}  # lane -> (s, waypoint id) in driving order
     for lid in sorted(per_lane):
-        ln = lane_graph.lanes[lid]
-        edge = ln.getEdge()  # type: ignore[attr-defined]
-        fn, tn = edge.getFromNode(), edge.getToNode()
-        perim = lane_graph.on_perimeter(edge)
-        stop = _lane_stop_flag(ln, tn)
+        flags = lane_graph.__dict__.setdefault("_flags", {})
+        if lid not in flags:
+            ln = lane_graph.lanes[lid]
+            edge = ln.getEdge()  # type: ignore[attr-defined]
+            fn, tn = edge.getFromNode(), edge.getToNode()
+            flags[lid] = (lane_graph.on_perimeter(edge), _lane_stop_flag(ln, tn), _is_four_way(fn), _is_four_way(tn))
+        perim, stop, four_from, four_to = flags[lid]
         # merge points closer than 5 cm (a bay exactly at a lane end shares the node)
         pts = sorted(per_lane[lid], key=lambda p: (p[0], p[4] != "start"))
         merged: list[tuple[float, float, float, float, list[str]]] = []
@@ -772,8 +830,7 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
                     access[t[4:]] = wid
                 elif t == "drop":
                     drop_id = wid
-            node = tn if is_end else (fn if is_start else None)
-            if node is not None and _is_four_way(node):
+            if (is_end and four_to) or (is_start and not is_end and four_from):
                 four_way.append(wid)
     succ: dict[int, list[int]] = {w.id: [] for w in waypoints}
     for lid, nodes in lane_nodes.items():
@@ -786,23 +843,17 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
     # internal lanes: shape samples of each connection, chained from the lane end to the target's start
     for lid, nodes in lane_nodes.items():
         end_id = nodes[-1][1]
-        for to, _vl, chain in lane_graph.succ[lid]:
-            target = lane_nodes[to][0][1]
+        for (to, _vl, _chain), samples in zip(lane_graph.succ[lid], internal[lid], strict=True):
             prev = end_id
-            if chain:
-                shape = np.vstack([np.asarray(vl.getShape(), dtype=float) for vl in chain])  # type: ignore[attr-defined]
-                keep = np.r_[True, np.hypot(*np.diff(shape, axis=0).T) > 1e-6]
-                shape = shape[keep]
-                if len(shape) >= 2 and _bends(shape):
-                    cl = _cumlen(shape)
-                    for si in _curve_samples(shape, cl):
-                        wid = len(waypoints)
-                        waypoints.append(Waypoint(wid, *_smooth_pose(shape, cl, si), internal=True))
-                        succ[wid] = []
-                        succ[prev].append(wid)
-                        prev = wid
-            succ[prev].append(target)
-    waypoints = [replace(w, successors=tuple(dict.fromkeys(succ[w.id]))) for w in waypoints]
+            for x, y, h in samples:
+                wid = len(waypoints)
+                waypoints.append(Waypoint(wid, x, y, h, internal=True))
+                succ[wid] = []
+                succ[prev].append(wid)
+                prev = wid
+            succ[prev].append(lane_nodes[to][0][1])
+    waypoints = [Waypoint(w.id, w.x, w.y, w.heading, w.stop, w.perimeter, tuple(dict.fromkeys(succ[w.id])),
+                          w.internal) for w in waypoints]
     return _MapBuild(waypoints, access, four_way, drop_id)
 
 

@@ -21,7 +21,7 @@ from shapely.geometry import Polygon
 from avp_sumo.config import VehicleConfig
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage
 
-CONTAIN_TOL = 1e-3  # m: footprints are checked against the area grown by this (rounding of the polygons)
+CONTAIN_TOL = 1e-3  # m: footprints shrunk by this are checked (the polygons are rounded to 1 cm)
 
 
 def footprint_corners(x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig,
@@ -43,8 +43,6 @@ class DrivableArea:
 
     def __init__(self, geom: shapely.Geometry) -> None:
         self.geom = geom
-        self._grown = geom.buffer(CONTAIN_TOL)
-        shapely.prepare(self._grown)
         shapely.prepare(self.geom)
 
     @staticmethod
@@ -52,9 +50,9 @@ class DrivableArea:
         """From the message's polygons (shell, holes…); None when there are none."""
         if not polys:
             return None
+        # the infrastructure sends the valid, disjoint polygons of a shapely union: no repair needed
         parts = [Polygon(p[0], p[1:]) for p in polys]
-        parts = [pg if pg.is_valid else shapely.make_valid(pg) for pg in parts]
-        return DrivableArea(shapely.union_all(parts))
+        return DrivableArea(parts[0] if len(parts) == 1 else shapely.MultiPolygon(parts))
 
     @staticmethod
     def from_message(msg: V2IMessage) -> DrivableArea | None:
@@ -84,12 +82,29 @@ class DrivableArea:
         """Whether every footprint at the poses lies inside the area."""
         if len(np.atleast_1d(x)) == 0:
             return True
-        return bool(np.all(shapely.contains(self._grown, self.footprints(x, y, h, vehicle))))
+        return bool(np.all(shapely.contains(self.geom, self.footprints(x, y, h, vehicle, -CONTAIN_TOL))))
 
-    def contains_path(self, path: object, vehicle: VehicleConfig, step: float = 0.25) -> bool:
-        """Whether the footprint stays inside along a sampled path (every ``step`` m or closer)."""
+    def contains_each(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig) -> np.ndarray:
+        """Per pose, whether its footprint lies inside the area (bool array)."""
+        return np.asarray(shapely.contains(self.geom, self.footprints(x, y, h, vehicle, -CONTAIN_TOL)), dtype=bool)
+
+    def contains_each_fast(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig) -> np.ndarray:
+        """Per pose, whether the footprint's corners and edge midpoints lie inside (vectorised points test).
+
+        Cheaper than :meth:`contains_each` and the same for any area whose boundary does
+        not reach into a footprint between those eight points (no spike narrower than a
+        quarter of the car).
+        """
+        cor = footprint_corners(x, y, h, vehicle, -CONTAIN_TOL)
+        mids = 0.5 * (cor + np.roll(cor, -1, axis=1))
+        pts = np.concatenate([cor, mids], axis=1).reshape(-1, 2)
+        inside = shapely.contains_xy(self.geom, pts[:, 0], pts[:, 1])
+        return np.asarray(inside, dtype=bool).reshape(len(cor), -1).all(axis=1)
+
+    def contains_path(self, path: object, vehicle: VehicleConfig) -> bool:
+        """Whether the footprint stays inside at every sample of a path (:meth:`contains_each_fast`)."""
         x, y, h = path.x, path.y, path.heading  # type: ignore[attr-defined]
-        return self.contains(x, y, h, vehicle)
+        return bool(np.all(self.contains_each_fast(x, y, h, vehicle)))
 
     def off_road(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig) -> np.ndarray:
         """Per pose, the footprint's largest distance (m) outside the area (0 inside).

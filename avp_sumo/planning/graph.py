@@ -67,7 +67,8 @@ from avp_sumo.planning.path import Path
 ArcKind = Literal["straight", "left", "right", "change"]
 TURN_MIN_DEG = 30.0  # a junction connection turning less than this is "straight" (successor mode)
 CURVATURE_TOL = 1.03  # an arc may curve up to this multiple of 1/r_min (sampling of SUMO's shapes)
-APPROACH_REACH = 6.5  # m: a turn too tight from the lane end may begin this far before it (and end after)
+WIDE_OFFSETS = (0.0, 0.4, 0.8, 1.2, 1.6)  # m: a tight turn may swing this far to its outside (wide turn)
+APPROACH_REACH = 12.5  # m: a turn too tight from the lane end may begin this far before it (and end after)
 MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal lane is no turn but a loop
 
 
@@ -160,6 +161,69 @@ def hermite_path(poses: list[Pose], spacing: float) -> Path:
     return Path(x, y, h, np.concatenate(ks), np.ones(len(x)), s)
 
 
+def wide_turn(a: Pose, b: Pose, r: float, delta: float, spacing: float) -> Path | None:
+    """A turn from lane pose ``a`` to lane pose ``b`` that swings ``delta`` m to its outside.
+
+    Both lane lines are shifted by ``delta`` away from the turn's centre; the path
+    shifts onto the entry line (a Hermite S-curve), follows the circular arc of
+    radius ``r`` tangent to both shifted lines, and shifts back onto the exit lane
+    line. None when the lines do not meet ahead of a and behind b with room for
+    the shifts (each at least sqrt(6·delta·r) long, so that it curves within 1/r).
+    """
+    phi = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
+    if abs(phi) < math.radians(5.0) or abs(phi) > math.radians(175.0):
+        return None
+    side = 1.0 if phi > 0 else -1.0  # +1: left turn, the outside is to the right
+    ua = np.array([math.cos(a.theta), math.sin(a.theta)])
+    ub = np.array([math.cos(b.theta), math.sin(b.theta)])
+    na = side * np.array([-ua[1], ua[0]])  # towards the turn's centre
+    nb = side * np.array([-ub[1], ub[0]])
+    pa = np.array([a.x, a.y]) - delta * na
+    pb = np.array([b.x, b.y]) - delta * nb
+    # intersection X = pa + s·ua = pb + t·ub
+    m = np.column_stack([ua, -ub])
+    det = float(np.linalg.det(m))
+    if abs(det) < 1e-9:
+        return None
+    sa, tb = np.linalg.solve(m, pb - pa)
+    tang = r * math.tan(0.5 * abs(phi))
+    d_in, d_out = sa - tang, -tb - tang  # room before the arc on the entry line, after it on the exit line
+    need = math.sqrt(6.0 * delta * r) * 1.05 if delta > 0 else 0.0
+    if d_in < need - 1e-9 or d_out < need - 1e-9:
+        return None
+    t1 = pa + (sa - tang) * ua
+    t2 = pb + (tb + tang) * ub
+    parts = []
+    if d_in > 1e-6:
+        parts.append(hermite_path([a, Pose(float(t1[0]), float(t1[1]), a.theta)], spacing))
+    arc = CurvePath(start=Pose(float(t1[0]), float(t1[1]), a.theta),
+                    segments=(Segment("L" if side > 0 else "R", r * abs(phi), 1),), radius=r, word="wide")
+    parts.append(arc.sample(spacing))
+    if d_out > 1e-6:
+        parts.append(hermite_path([Pose(float(t2[0]), float(t2[1]), b.theta), b], spacing))
+    path = Path.concatenate(parts)
+    if math.hypot(path.x[-1] - b.x, path.y[-1] - b.y) > 1e-3:
+        return None
+    return path
+
+
+def _sas_poses(a: Pose, b: Pose, r_min: float, n_arc: int = 5) -> list[tuple[float, float, float]]:
+    """Poses along the S-arc-S turn from a to b (its ends, the arc's ends and n_arc − 2 poses between)."""
+    u, v = a.to_local(b.x, b.y)
+    dth = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
+    r = min(u, abs(v))
+    sign = 1.0 if dth > 0 else -1.0
+    ca, sa = math.cos(a.theta), math.sin(a.theta)
+    t1 = (a.x + (u - r) * ca, a.y + (u - r) * sa)
+    c = (t1[0] - sign * r * sa, t1[1] + sign * r * ca)
+    out = [(a.x, a.y, a.theta)]
+    for f in np.linspace(0.0, 1.0, n_arc):
+        th = a.theta + f * dth
+        out.append((c[0] + sign * r * math.sin(th), c[1] - sign * r * math.cos(th), th))
+    out.append((b.x, b.y, b.theta))
+    return out
+
+
 def hermite_len(wps: tuple, j: int, k: int, via: tuple[int, ...]) -> float:
     """Length (m) of the polyline j → via → k (a cheap bound for SUMO's own connection)."""
     pts = [wps[j], *(wps[i] for i in via), wps[k]]
@@ -188,15 +252,18 @@ class WaypointGraph:
         self.r_min = vehicle.r_min
         wps = msg.waypoints
         self.n = len(wps)
-        self.xy = np.array([[w.x, w.y] for w in wps], dtype=float).reshape(-1, 2)
-        self.heading = np.array([w.heading for w in wps], dtype=float)
-        self.perimeter = np.array([w.perimeter for w in wps], dtype=bool)
+        # arrays without a list per node (thousands of small lists made the cyclic GC scan the caller's heap)
+        self.xy = np.column_stack([np.fromiter((w.x for w in wps), float, self.n),
+                                   np.fromiter((w.y for w in wps), float, self.n)]).reshape(-1, 2)
+        self.heading = np.fromiter((w.heading for w in wps), float, self.n)
+        self.perimeter = np.fromiter((w.perimeter for w in wps), bool, self.n)
         self.arcs: list[Arc] = []
         self.arc_index: dict[tuple[int, int], int] = {}
         self._curves: dict[tuple[int, int], CurvePath | None] = {}
         self._paths: dict[tuple[int, int], Path] = {}
         self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
-        self.drivable = DrivableArea.from_message(msg)
+        self.infeasible: list[tuple[int, int, str]] = []  # SUMO connections no curve can drive (successor mode)
+        self._drivable: DrivableArea | None | bool = False  # built on first use
         self._vehicle = vehicle
         self.penalised: ArcKind = "right" if msg.lefthand else "left"
         if any(w.successors for w in msg.waypoints):
@@ -264,6 +331,13 @@ class WaypointGraph:
         for j, k, kind in turn_arcs:
             self._add_arc(j, k, kind, None, crossing=True)
 
+    @property
+    def drivable(self) -> DrivableArea | None:
+        """The message's drivable area (None when it has none), built on first use."""
+        if self._drivable is False:
+            self._drivable = DrivableArea.from_message(self.msg)
+        return self._drivable  # type: ignore[return-value]
+
     def _build_from_successors(self) -> None:
         """Arcs from the message's successor lists (see the module docstring)."""
         wps = self.msg.waypoints
@@ -302,7 +376,16 @@ class WaypointGraph:
         has_turn = np.zeros(self.n, dtype=bool)
         for j, _k, _kind, _via in turns:
             has_turn[j] = True
+        # a junction's entry node (one with turns) is usable only with the whole car on the road there:
+        # its front reaches into the junction
+        entry_ok = np.ones(self.n, dtype=bool)
+        if self.drivable is not None and has_turn.any():
+            ent = np.nonzero(has_turn)[0]
+            entry_ok[ent] = self.drivable.contains_each_fast(self.xy[ent, 0], self.xy[ent, 1], self.heading[ent],
+                                                             self._vehicle)
         for j, k, u, via in straight:
+            if not entry_ok[j]:
+                continue
             dth = (wps[k].heading - wps[j].heading + math.pi) % (2 * math.pi) - math.pi
             if u > 0 and not via and abs(dth) < math.radians(0.5):
                 # on one straight lane line: the criterion's straight arc, length along j's heading
@@ -323,23 +406,49 @@ class WaypointGraph:
             if not via and u > 0:
                 pred.setdefault(k, j)
                 nxt.setdefault(j, k)
-        for j, k, kind, via in turns:
-            wa, wb = wps[j], wps[k]
-            if _sas_length(wa.x, wa.y, wa.heading, wb.x, wb.y, wb.heading, self.r_min) is not None:
+        # the S-arc-S turn of the criterion stays in its quarter box of the lanes; what may stick out is
+        # the car's front at the lane end, where the turn begins: checked for all such turns in one call
+        sas = [_sas_length(wps[j].x, wps[j].y, wps[j].heading, wps[k].x, wps[k].y, wps[k].heading, self.r_min)
+               is not None for j, k, _kind, _via in turns]
+        start_ok = entry_ok[np.array([t[0] for t in turns], dtype=np.int64)] if turns else np.ones(0, dtype=bool)
+        sas_ok = np.ones(len(turns), dtype=bool)
+        if self.drivable is not None and turns:
+            idx = [i for i, ok in enumerate(sas) if ok]
+            if idx:
+                poses = np.array([_sas_poses(wps[turns[i][0]].pose, wps[turns[i][1]].pose, self.r_min) for i in idx])
+                ok = self.drivable.contains_each_fast(poses[..., 0].ravel(), poses[..., 1].ravel(),
+                                                      poses[..., 2].ravel(), self._vehicle)
+                sas_ok[idx] = ok.reshape(len(idx), -1).all(axis=1)
+        for t, (j, k, kind, via) in enumerate(turns):
+            if sas[t] and start_ok[t] and sas_ok[t]:
                 self._add_arc(j, k, kind, None, crossing=True)  # the S-arc-S turn of the criterion
                 continue
-            path = self._follow(j, k, via)
+            path = self._follow(j, k, via) if start_ok[t] else None
             if path is not None:
                 self._add_fixed(j, k, kind, path, crossing=True)
                 continue
             # tighter than r_min: begin the turn earlier / end it later on the straight approach nodes
             back, fwd = self._chain(j, pred, APPROACH_REACH), self._chain(k, nxt, APPROACH_REACH)
-            for _lead, p, q in sorted((a + b, p, q) for a, p in back for b, q in fwd if (p, q) != (j, k)):
-                path = self._dubins_inside(wps[p].pose, wps[q].pose, MAX_DETOUR * (hermite_len(wps, j, k, via) + _lead))
-                if path is not None:
-                    self._add_fixed(p, q, kind, path, crossing=True)
-                    has_turn[p] = True
+            found = None
+            for lead, p, q in sorted((a + b, p, q) for a, p in back for b, q in fwd if (p, q) != (j, k)):
+                for delta in WIDE_OFFSETS:
+                    path = wide_turn(wps[p].pose, wps[q].pose, self.r_min, delta, self.cfg.path_spacing)
+                    if path is not None and self._feasible(path):
+                        found = (p, q, path)
+                        break
+                if found is None:
+                    limit = MAX_DETOUR * (hermite_len(wps, j, k, via) + lead)
+                    path = self._dubins_inside(wps[p].pose, wps[q].pose, limit)
+                    if path is not None:
+                        found = (p, q, path)
+                if found is not None:
                     break
+            if found is not None:
+                p, q, path = found
+                self._add_fixed(p, q, kind, path, crossing=True)
+                has_turn[p] = True
+            else:
+                self.infeasible.append((j, k, kind))
 
     def _chain(self, start: int, step: dict[int, int], reach: float) -> list[tuple[float, int]]:
         """(distance m, node) along straight lane arcs from ``start`` (``step``: pred or next) up to ``reach``."""
@@ -382,7 +491,7 @@ class WaypointGraph:
         wps = self.msg.waypoints
         poses = [wps[j].pose, *(wps[i].pose for i in via), wps[k].pose]
         own = hermite_path(poses, self.cfg.path_spacing)
-        if float(np.max(np.abs(own.curvature))) <= CURVATURE_TOL / self.r_min:
+        if self._feasible(own):
             return own
         return self._dubins_inside(poses[0], poses[-1], MAX_DETOUR * own.length)
 

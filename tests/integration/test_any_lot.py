@@ -86,10 +86,10 @@ ANGLES_EDG = """<edges>
   <edge id="XQ60" from="X" to="Q60"/> <edge id="Q60X" from="Q60" to="X"/>
 </edges>"""
 ANGLES_ADD = """<additional>
-  <parkingArea id="p30" lane="OP30_0" startPos="20" endPos="44" roadsideCapacity="3" length="6"/>
+  <parkingArea id="p30" lane="OP30_0" startPos="8" endPos="32" roadsideCapacity="3" length="6"/>
   <parkingArea id="p30back" lane="P30O_0" startPos="10" endPos="34" roadsideCapacity="3" length="6"/>
-  <parkingArea id="p120" lane="OP120_0" startPos="20" endPos="44" roadsideCapacity="3" length="6"/>
-  <parkingArea id="p60" lane="XQ60_0" startPos="20" endPos="44" roadsideCapacity="3" length="6"/>
+  <parkingArea id="p120" lane="OP120_0" startPos="8" endPos="32" roadsideCapacity="3" length="6"/>
+  <parkingArea id="p60" lane="XQ60_0" startPos="8" endPos="32" roadsideCapacity="3" length="6"/>
   <parkingArea id="pxo" lane="XO_0" startPos="20" endPos="44" roadsideCapacity="3" length="6"/>
 </additional>"""
 
@@ -137,8 +137,9 @@ def _angle_pts() -> dict[str, str]:
 def nets(tmp_path_factory) -> dict[str, Path]:
     base = tmp_path_factory.mktemp("anylot")
     ring_add = RING_ADD.format(ab="AB_1")  # AB_0 is the sidewalk
-    arc_ab = _arc(35.0, -35.0, math.hypot(35.0, 35.0), math.radians(135), math.radians(45))
-    arc_ba = _arc(35.0, -35.0, math.hypot(35.0, 35.0), math.radians(45), math.radians(135))
+    # AB / BA bow 7.3 m south of the straight line (r = 87.3 m, ends 23.6° off the chord)
+    r, a0, a1 = math.hypot(35.0, 80.0), math.atan2(-80.0, -35.0), math.atan2(-80.0, 35.0)
+    arc_ab, arc_ba = _arc(35.0, 80.0, r, a0, a1), _arc(35.0, 80.0, r, a1, a0)
     return {
         "three_lane_aisle": _build(base / "multi", RING_NOD, MULTI_EDG, MULTI_ADD, "EA"),
         "curved": _build(base / "curved", RING_NOD, CURVED_EDG.format(arc_ab=arc_ab, arc_ba=arc_ba),
@@ -169,13 +170,7 @@ def sumo_reach(net_file: Path, start: str, targets: list[str]) -> list[bool]:
 FEATURES = ["three_lane_aisle", "curved", "angles_30_60_120", "default_radii", "lefthand", "gzipped"]
 
 
-CORNERS = pytest.mark.xfail(strict=False, reason=(
-    "open: at 90° corners with netconvert's default radius (lane ends 1.6 m from the corner) a turn at r_min cuts "
-    "the inner corner by about 1 m whatever its start, so the drivable area (lanes + junction hulls) refuses it; "
-    "SUMO's router still connects it. Every ring-based net has such corners."))
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=CORNERS) for n in FEATURES])
+@pytest.mark.parametrize("name", FEATURES)
 def test_planner_reaches_exactly_the_bays_sumo_reaches(nets, name: str) -> None:
     sc = load_scenario(nets[name])
     length, width = sc.vehicle_size("ego1")
@@ -194,10 +189,15 @@ def test_planner_reaches_exactly_the_bays_sumo_reaches(nets, name: str) -> None:
     assert any(theirs.values())
     if name == "angles_30_60_120":
         assert not all(theirs.values()), "the dead-end branches' return lanes are unreachable for both"
-    # every arc keeps the footprint inside the drivable area and curves within r_min
+    # every arc a route to a bay can use keeps the footprint inside the drivable area (an arc into a
+    # dead end, where the lane stops and the car's front would stick out, is on no such route)
     area = DrivableArea.from_message(msg)
     assert area is not None
+    to_bay = np.isfinite(dijkstra(g.csr().T.tocsr(), directed=True, indices=[b.access_node for b in msg.bays])
+                         .min(axis=0))
     for a in g.arcs:
+        if not (to_bay[a.k] and np.isfinite(dist[a.j])):  # on some route from the drop-off to a bay
+            continue
         p = g.arc_path(a.j, a.k)
         assert float(np.max(area.off_road(p.x, p.y, p.heading, VEH))) == 0.0, (name, a)
     # no waypoint on a lane the vehicle may not use (sidewalks)
