@@ -53,10 +53,13 @@ def _cmd_make_lot(args: argparse.Namespace) -> int:
 
 
 def cmd_v2i(args: argparse.Namespace) -> int:
-    from avp_sumo.infrastructure.netreader import build_message, load_scenario
+    from avp_sumo.infrastructure.netreader import build_message, load_scenario, rejected_bays
 
     sc = load_scenario(args.scenario)
     msg = build_message(sc, args.vehicle)
+    for _sid, why in sorted(rejected_bays(sc, args.vehicle).items()):  # spaces too small: the reason
+        print(f"avp-sumo: note: {why}: not a bay" if not why.endswith("no bays") else f"avp-sumo: note: {why}",
+              file=sys.stderr)
     print(msg.to_json(indent=2))
     return 0
 

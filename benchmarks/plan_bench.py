@@ -13,6 +13,13 @@ holds access nodes only for the assigned bays, so the waypoint map has about
 * ``path`` — the geometric path of the chosen route (arc sampling, concatenation);
 * ``plan`` = search + path (``GlobalPlanner.plan()``), ``total`` = graph + plan.
 
+A second line times the V2I message of a net with many parkingAreas (issue 13): a
+``netgenerate`` grid (``--town-grid`` × ``--town-grid`` junctions, 60 m blocks, one lane per
+direction) with a garage-style ``roadsideCapacity="1000"`` area on 10 m of every lane (spaces of
+1 cm: none is a bay) and a 3-space area beside it: wall clock of ``load_scenario`` (net +
+additional, gzipped) and of the first ``build_message`` (lane layout and drivable area built),
+target < 5 s together.
+
 Target: total < 50 ms. Prints median / p99 / min of wall clock in ms, and for graph / plan /
 total also the thread CPU time (robust against other processes on a shared machine);
 ``--json`` prints one JSON object.
@@ -111,17 +118,64 @@ def run(repeats: int, aisles: int, cross: int, bays_per_side: int) -> dict[str, 
     return out
 
 
+TOWN_TARGET_S = 5.0
+
+
+def run_town(grid: int) -> dict[str, object]:
+    """Time loading + the first V2I message of a generated town with many parkingAreas (gzipped files)."""
+    import gzip
+    import subprocess
+
+    from avp_sumo.infrastructure.lotgen import sumo_binary
+
+    with tempfile.TemporaryDirectory() as d:
+        net = f"{d}/town.net.xml.gz"
+        subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", str(grid), "--grid.length", "60",
+                        "--default.lanenumber", "1", "--no-turnarounds", "true", "-o", net],
+                       check=True, capture_output=True, timeout=300)
+        import sumolib
+
+        lanes = [ln.getID() for e in sumolib.net.readNet(net).getEdges() for ln in e.getLanes()]
+        rows = []
+        for i, lid in enumerate(lanes):
+            rows.append(f'<parkingArea id="g{i}" lane="{lid}" startPos="5" endPos="15" roadsideCapacity="1000"/>')
+            rows.append(f'<parkingArea id="s{i}" lane="{lid}" startPos="20" endPos="38" roadsideCapacity="3" '
+                        'length="6"/>')
+        with gzip.open(f"{d}/town.add.xml.gz", "wt") as fh:
+            fh.write("<additional>\n" + "\n".join(rows) + "\n</additional>\n")
+        with open(f"{d}/town.rou.xml", "w") as fh:
+            fh.write('<routes><vType id="avp" length="4.5" width="1.8"><param key="avp" value="true"/></vType>'
+                     f'<vehicle id="ego1" type="avp" depart="1"><route edges="{lanes[0].rsplit("_", 1)[0]}"/>'
+                     '</vehicle></routes>')
+        with open(f"{d}/town.sumocfg", "w") as fh:
+            fh.write('<configuration><input><net-file value="town.net.xml.gz"/><route-files value="town.rou.xml"/>'
+                     '<additional-files value="town.add.xml.gz"/></input></configuration>')
+        t0 = time.perf_counter()
+        sc = load_scenario(f"{d}/town.sumocfg")
+        t1 = time.perf_counter()
+        msg = build_message(sc, "ego1")
+        t2 = time.perf_counter()
+        import os
+
+        size = os.path.getsize(f"{d}/town.add.xml.gz")
+    return {"areas": len(sc.areas), "spaces": len(sc.bays), "lanes": len(lanes), "add_gz_bytes": size,
+            "waypoints": len(msg.waypoints), "load_s": t1 - t0, "message_s": t2 - t1, "total_s": t2 - t0,
+            "target_s": TOWN_TARGET_S, "meets_target": t2 - t0 < TOWN_TARGET_S}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=50)
     ap.add_argument("--aisles", type=int, default=10)
     ap.add_argument("--cross-aisles", type=int, default=10)
     ap.add_argument("--bays-per-side", type=int, default=12)
+    ap.add_argument("--town-grid", type=int, default=11, help="junctions per side of the many-areas town")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     r = run(a.repeats, a.aisles, a.cross_aisles, a.bays_per_side)
+    town = run_town(a.town_grid)
     if a.json:
-        print(json.dumps(r))
+        print(json.dumps({**r, "town": town}))
         return 0
     lot, route = r["lot"], r["route"]
     print(f"lot {lot['aisles']}x{lot['cross_aisles']}: {lot['bays']} bays, {lot['waypoints']} waypoints, "  # type: ignore[index]
@@ -137,6 +191,10 @@ def main(argv: list[str] | None = None) -> int:
         print(line)
     print(f"target total < {TARGET_MS:.0f} ms: wall clock {'met' if r['meets_target'] else 'MISSED'}, "
           f"thread CPU {'met' if r['meets_target_cpu'] else 'MISSED'}")
+    print(f"town V2I: {town['areas']} parkingAreas ({town['spaces']} spaces) on {town['lanes']} lanes, "
+          f"{town['waypoints']} waypoints: load_scenario {town['load_s']:.2f} s + first build_message "
+          f"{town['message_s']:.2f} s = {town['total_s']:.2f} s (target < {TOWN_TARGET_S:.0f} s: "
+          f"{'met' if town['meets_target'] else 'MISSED'})")
     return 0
 
 

@@ -62,6 +62,7 @@ TIGHT_TURN_RADIUS = 6.3  # m: SUMO turns tighter than this get approach nodes (a
 APPROACH = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)  # m before a lane end / after a lane start: where a turn may begin
 MAX_SAMPLE_DS = 5.0  # m: largest spacing of the samples of a curved lane
 MAX_SAMPLE_DH = math.radians(8.0)  # largest heading change between consecutive samples (tolerance: 10°)
+MIN_SPACE_LENGTH, MIN_SPACE_WIDTH = 2.0, 1.0  # m: roadside spaces below either fit no car (not laid out)
 BAY_MARGIN_LENGTH = 0.0  # m a bay must exceed the vehicle's length by (SUMO parks a 5 m car in a 5 m space)
 BAY_MARGIN_WIDTH = 0.2  # m ... and its width
 _STOP_STATES = {"s", "w"}
@@ -120,7 +121,7 @@ class Scenario:
     vtype_attrs: dict[str, dict[str, str]] = field(default_factory=dict)  # vType XML attributes (vClass, length…)
     lefthand: bool = False  # the net's lefthand="true"
     lane_changes: dict[str, tuple[str | None, str | None]] = field(default_factory=dict)  # changeLeft/Right
-    rejected_bays: dict[str, str] = field(default_factory=dict)  # space id -> why it is no bay
+    rejected_areas: dict[str, str] = field(default_factory=dict)  # area id -> why its spaces are no bays
     _graphs: dict[str, _LaneGraph] = field(default_factory=dict)
 
     @property
@@ -222,6 +223,7 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
     areas: dict[str, tuple[BayInfo, ...]] = {}
     vtypes: dict[str, dict[str, str]] = {}
     vtype_attrs: dict[str, dict[str, str]] = {}
+    rejected_areas: dict[str, str] = {}
     for add in adds:
         root = _read_xml(add, "additional file")
         for vt in root.iter("vType"):  # SUMO also takes vTypes from additional files
@@ -231,7 +233,7 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
             aid = pa.get("id", "")
             if aid in areas:
                 raise ScenarioError(f"{add}: parkingArea id {aid!r} is defined twice")
-            area_bays = _area_bays(net, pa, add, lefthand)
+            area_bays = _area_bays(net, pa, add, lefthand, rejected_areas)
             for b in area_bays:
                 bays[b.id] = b
             areas[aid] = tuple(area_bays)  # linear in the file: no scan of all bays per area
@@ -255,11 +257,12 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
                 raise ScenarioError(f"{rf}: vehicle id {info.id!r} is defined twice")
             vehicles[info.id] = info
     sc = Scenario(sumocfg or net_file, net_file, adds, routes, net, bays, areas, vehicles, vtypes,
-                  vtype_attrs, lefthand, lane_changes)
+                  vtype_attrs, lefthand, lane_changes, rejected_areas)
     return sc
 
 
-def _area_bays(net: object, pa: ET.Element, add: Path, lefthand: bool = False) -> list[BayInfo]:
+def _area_bays(net: object, pa: ET.Element, add: Path, lefthand: bool = False,
+               rejected: dict[str, str] | None = None) -> list[BayInfo]:
     aid = pa.get("id")
     if not aid:
         raise ScenarioError(f"{add}: a parkingArea has no id")
@@ -294,6 +297,13 @@ def _area_bays(net: object, pa: ET.Element, add: Path, lefthand: bool = False) -
         width = 3.2  # SUMO_const_laneWidth
     out: list[BayInfo] = []
     default_len = length if length > 0 else ((end - start) / capacity if capacity > 0 else 7.5)
+    if capacity > 0 and (default_len < MIN_SPACE_LENGTH or width < MIN_SPACE_WIDTH):
+        # a garage-style area (roadsideCapacity 1000 on 10 m): its spaces fit no car; laying out
+        # thousands of centimetre "bays" would only cost time
+        if rejected is not None:
+            rejected[aid] = (f"parkingArea {aid!r}: its {capacity} roadside spaces are {default_len:.2f} m long and "
+                             f"{width:.2f} m wide, too small for any car: no bays")
+        capacity = 0
     if capacity > 0:
         out.extend(_roadside_bays(aid, lane, start, end, capacity, width, default_len, angle, on_road, lefthand))
     for el in pa.iter("space"):
@@ -682,6 +692,14 @@ def _smooth_pose(shape: np.ndarray, cl: np.ndarray, s: float) -> tuple[float, fl
     return float(x[0]), float(y[0]), float(h[0])
 
 
+def _lane_poses(shape: np.ndarray, cl: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions at arc lengths s and the heading of the shape segment there (vectorised _lane_pose_at)."""
+    s = np.clip(s, 0.0, float(cl[-1]))
+    i = np.clip(np.searchsorted(cl, s, side="right") - 1, 0, len(shape) - 2)
+    d = shape[i + 1] - shape[i]
+    return np.interp(s, cl, shape[:, 0]), np.interp(s, cl, shape[:, 1]), np.arctan2(d[:, 1], d[:, 0])
+
+
 def _smooth_poses(shape: np.ndarray, cl: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_smooth_pose` for an array of arc lengths."""
     total = float(cl[-1])
@@ -735,11 +753,15 @@ def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict]:
             if len(ss):
                 xs, ys, hs = _smooth_poses(shape, cl, ss)
                 pts.extend(zip(ss.tolist(), xs.tolist(), ys.tolist(), hs.tolist(), ["sample"] * len(ss), strict=True))
+        appr: list[float] = []
         if lid in lane_graph.tight_end:  # room to start a turn before a tight junction
-            pts.extend((cl[-1] - d, *_lane_pose_at(shape, cl[-1] - d), "approach") for d in APPROACH
-                       if cl[-1] - d > 1.0 + (APPROACH[-1] if lid in lane_graph.tight_start else 0.0))
+            appr.extend(float(cl[-1]) - d for d in APPROACH
+                        if cl[-1] - d > 1.0 + (APPROACH[-1] if lid in lane_graph.tight_start else 0.0))
         if lid in lane_graph.tight_start:
-            pts.extend((d, *_lane_pose_at(shape, d), "approach") for d in APPROACH if d < cl[-1] - 1.0)
+            appr.extend(d for d in APPROACH if d < cl[-1] - 1.0)
+        if appr:
+            xs, ys, hs = _lane_poses(shape, cl, np.array(appr))
+            pts.extend(zip(appr, xs.tolist(), ys.tolist(), hs.tolist(), ["approach"] * len(appr), strict=True))
         if lane_graph.changes[lid]:
             ss = np.arange(LC_STEP, cl[-1] - 0.3, LC_STEP)
             if len(ss):
@@ -1014,9 +1036,12 @@ def parse_bay_list(sc: Scenario, text: str, vehicle_id: str) -> list[BayInfo]:
 
 
 def rejected_bays(sc: Scenario, vehicle_id: str) -> dict[str, str]:
-    """Spaces too small for the vehicle, with the reason (shown by ``avp-sumo v2i``)."""
+    """Spaces too small for the vehicle, with the reason (shown by ``avp-sumo v2i``).
+
+    Keys are space ids, or area ids for areas none of whose spaces fits any car.
+    """
     length, width = sc.vehicle_size(vehicle_id)
-    out = {}
+    out = dict(sc.rejected_areas)
     for b in sc.bays.values():
         why = bay_rejection(b, length, width)
         if why is not None:
@@ -1068,17 +1093,20 @@ def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
     if vclass in cache:
         return cache[vclass]
     import shapely
-    from shapely.geometry import LineString, Polygon
+    from shapely.geometry import Polygon
 
     lg = sc.lane_graph(vclass)
     geoms = []
     nodes: dict[str, object] = {}
 
+    lines: list[object] = []
+    widths: list[float] = []
+
     def add_lane(ln: object) -> None:
         shape = ln.getShape()  # type: ignore[attr-defined]
         if len(shape) >= 2:
-            geoms.append(LineString(shape).buffer(0.5 * ln.getWidth(), cap_style="flat",  # type: ignore[attr-defined]
-                                                  join_style="round", quad_segs=4))
+            lines.append(shapely.linestrings(shape))
+            widths.append(0.5 * ln.getWidth())  # type: ignore[attr-defined]
 
     for lid, ln in lg.lanes.items():
         add_lane(ln)
@@ -1088,6 +1116,9 @@ def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
         for _to, _vl, chain in lg.succ[lid]:
             for vl in chain:
                 add_lane(vl)
+    if lines:  # one vectorised call
+        geoms.extend(shapely.buffer(np.array(lines, dtype=object), np.array(widths), cap_style="flat",
+                                    join_style="round", quad_segs=4).tolist())
     for nd in nodes.values():
         sh = nd.getShape() if hasattr(nd, "getShape") else None
         if sh and len(sh) >= 3:

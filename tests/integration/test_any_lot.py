@@ -50,6 +50,7 @@ RING_ADD = """<additional>
   <parkingArea id="pcd" lane="CD_0" startPos="15" endPos="45" roadsideCapacity="4" length="6"/>
   <parkingArea id="pbc" lane="BC_0" startPos="10" endPos="30" roadsideCapacity="3" length="6"/>
   <parkingArea id="ptiny" lane="DC_0" startPos="10" endPos="30" roadsideCapacity="200"/>
+  <parkingArea id="pshort" lane="DC_0" startPos="35" endPos="47" roadsideCapacity="3"/>
 </additional>"""
 
 MULTI_EDG = """<edges>
@@ -224,8 +225,16 @@ def test_tiny_spaces_are_no_bays_and_say_why(nets) -> None:
 
     sc = load_scenario(nets["default_radii"])
     why = rejected_bays(sc, "ego1")
-    assert {b for b in why} == {f"ptiny:{i}" for i in range(200)}
-    assert "shorter than the vehicle" in why["ptiny:0"]
+    assert set(why) == {"ptiny", "pshort:0", "pshort:1", "pshort:2"}
+    assert "too small for any car" in why["ptiny"] and "ptiny:0" not in sc.bays
+    assert "shorter than the vehicle" in why["pshort:1"]
+    import subprocess as sp
+    import sys
+
+    res = sp.run([sys.executable, "-m", "avp_sumo.cli", "v2i", str(nets["default_radii"]), "--vehicle", "ego1"],
+                 capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "pshort:1" in res.stderr and "not a bay" in res.stderr and "ptiny" in res.stderr
 
 
 def test_gzipped_files_load_like_plain_ones(nets) -> None:
