@@ -72,6 +72,7 @@ class SafetyRecord:
     collisions: int = 0
     last_clearance: float = math.inf
     min_clearance: float = math.inf
+    max_off_road: float | None = None  # m: the footprint's largest distance outside the drivable area
     _contacts: set[str] = field(default_factory=set)
 
     def contact(self, other_ids: list[str]) -> bool:
@@ -86,6 +87,15 @@ class SafetyRecord:
         """The distance (m) to the nearest other footprint now."""
         self.last_clearance = d
         self.min_clearance = min(self.min_clearance, d)
+
+    def off_road(self, d: float) -> None:
+        """How far (m) the footprint reaches outside the drivable area now (0 inside)."""
+        self.max_off_road = d if self.max_off_road is None else max(self.max_off_road, d)
+
+
+def _off(safety: SafetyRecord) -> float | None:
+    """summary.json's max_off_road_m: None when the message had no drivable area to check against."""
+    return None if safety.max_off_road is None else round(safety.max_off_road, 3)
 
 
 @dataclass
@@ -142,13 +152,15 @@ class AgentMetrics:
             return {"distance_m": 0.0, "collisions": safety.collisions, "constraint_violations": 0,
                     "fallbacks": 0, "min_clearance_m": None, "max_speed_kmh": 0.0, "min_speed_kmh": 0.0,
                     "max_abs_accel": 0.0, "max_abs_jerk": 0.0, "max_abs_steer_deg": 0.0,
-                    "max_abs_steer_rate_deg_s": 0.0, "mpc_ms_median": None, "mpc_ms_p99": None}
+                    "max_abs_steer_rate_deg_s": 0.0, "mpc_ms_median": None, "mpc_ms_p99": None,
+                    "max_off_road_m": _off(safety)}
         v = self.column("v").astype(float)
         ms = np.array(self.mpc_ms)
         return {
             "distance_m": round(self.distance, 3),
             "collisions": safety.collisions,
             "min_clearance_m": None if not math.isfinite(safety.min_clearance) else round(safety.min_clearance, 3),
+            "max_off_road_m": _off(safety),
             "max_speed_kmh": round(float(v.max()) * 3.6, 3),
             "min_speed_kmh": round(float(v.min()) * 3.6, 3),
             "max_abs_accel": round(float(np.abs(self.column("a").astype(float)).max()), 4),

@@ -30,11 +30,19 @@ MODE_COLOURS = {
 }
 
 
-def _draw_lanes(ax: plt.Axes, graph: object, lane_width: float) -> None:
-    for a in graph.arcs:  # type: ignore[attr-defined]
+def _draw_lanes(ax: plt.Axes, graph: object, lane_width: float,
+                window: tuple[float, float, float, float] | None = None) -> None:
+    arcs = list(graph.arcs)  # type: ignore[attr-defined]
+    if window is not None:  # only the arcs with an end in (or near) the window: a town has thousands
+        x0, x1, y0, y1 = window
+        xy = graph.xy  # type: ignore[attr-defined]
+        pad = 50.0
+        arcs = [a for a in arcs if any(x0 - pad <= xy[i, 0] <= x1 + pad and y0 - pad <= xy[i, 1] <= y1 + pad
+                                       for i in (a.j, a.k))]
+    for a in arcs:
         p = graph.arc_path(a.j, a.k)  # type: ignore[attr-defined]
         ax.plot(p.x, p.y, color="0.85", lw=lane_width * 2.2, solid_capstyle="butt", zorder=0)
-    for a in graph.arcs:  # type: ignore[attr-defined]
+    for a in arcs:
         p = graph.arc_path(a.j, a.k)  # type: ignore[attr-defined]
         ax.plot(p.x, p.y, color="0.6", lw=0.4, ls=(0, (4, 4)), zorder=1)
 
@@ -183,6 +191,25 @@ def plot_speed_steering(t: np.ndarray, v: np.ndarray, steer: np.ndarray, modes: 
     plt.close(fig)
 
 
+MAP_MARGIN = 15.0  # m around what the AVPs drove
+MAP_SMALL_LOT = 200.0  # m: a lot no wider or taller than this is drawn whole
+
+
+def map_window(lot_xy: np.ndarray, points: np.ndarray, margin: float = MAP_MARGIN,
+               small: float = MAP_SMALL_LOT) -> tuple[float, float, float, float] | None:
+    """(xmin, xmax, ymin, ymax) of map.png: where the AVPs drove (``points``, m) plus ``margin``.
+
+    None (draw everything) when the lot (``lot_xy``: its waypoints) is small or nothing was driven.
+    """
+    if len(lot_xy) == 0 or len(points) == 0:
+        return None
+    lo, hi = lot_xy.min(axis=0), lot_xy.max(axis=0)
+    if float(np.max(hi - lo)) <= small:
+        return None
+    plo, phi = points.min(axis=0) - margin, points.max(axis=0) + margin
+    return float(plo[0]), float(phi[0]), float(plo[1]), float(phi[1])
+
+
 def plot_map(msg: V2IMessage, graph: object, file: str | os.PathLike[str],
              vehicles: Iterable[tuple[float, float, float, float, float, bool]],
              tracks: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
@@ -192,8 +219,12 @@ def plot_map(msg: V2IMessage, graph: object, file: str | os.PathLike[str],
     ``vehicles``: (cx, cy, heading, length, width, parked) of the other cars at the end;
     ``tracks``: AVP id → (x, y, mode) arrays.
     """
+    pts = [np.column_stack([x, y]) for x, y, _m in tracks.values() if len(x)]
+    pts += [np.array([[b.x, b.y]]) for bs in assigned.values() for b in bs]
+    pts += [np.array(j, dtype=float).reshape(-1, 2) for j in jams.values() if j]
+    window = map_window(graph.xy, np.vstack(pts) if pts else np.zeros((0, 2)))  # type: ignore[attr-defined]
     fig, ax = plt.subplots(figsize=(14, 8))
-    _draw_lanes(ax, graph, msg.lane_width)
+    _draw_lanes(ax, graph, msg.lane_width, window)
     veh = list(vehicles)
     draw_obstacles(ax, [v[:5] for v in veh if v[5]], "0.55")
     draw_obstacles(ax, [v[:5] for v in veh if not v[5]], "tab:red", alpha=0.5)
@@ -218,6 +249,9 @@ def plot_map(msg: V2IMessage, graph: object, file: str | os.PathLike[str],
     labels += ["jam (detected position)", "assigned bay (vehicle:k)"]
     ax.legend(handles, labels, loc="upper right", fontsize=8)
     ax.set_aspect("equal")
+    if window is not None:  # a large lot: zoom to where the AVPs drove
+        ax.set_xlim(window[0], window[1])
+        ax.set_ylim(window[2], window[3])
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title("AVP paths by FSM mode (grey: parked cars, red: standing / moving cars, X: jams)")

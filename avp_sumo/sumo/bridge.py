@@ -331,6 +331,11 @@ class SumoBridge:
         """SUMO's own collision list this step (collider, victim)."""
         return [(c.collider, c.victim) for c in self.conn.simulation.getCollisions()]
 
+    def lane_position(self, vid: str) -> tuple[str, float]:
+        """(lane id, lane position of the front bumper in m) where SUMO has ``vid`` now."""
+        veh = self.conn.vehicle
+        return str(veh.getLaneID(vid)), float(veh.getLanePosition(vid))
+
     # -- writing -------------------------------------------------------------------
     def take_over(self, vid: str) -> None:
         """Switch off SUMO's driver for ``vid``: speed mode 0, lane-change mode 0."""

@@ -40,12 +40,14 @@ from avp_sumo.agent import AvpAgent
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.errors import AvpError
-from avp_sumo.infrastructure.netreader import Scenario, build_message
+from avp_sumo.infrastructure.netreader import Scenario, build_message, drop_off_of
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
+from avp_sumo.planning.drivable import DrivableArea
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 
 STEP_EPS = 1e-6
+INSERTION_TOL = 0.5  # m: SUMO's insertion pose replaces the V2I estimate beyond this (see _inserted_at)
 
 
 @dataclass
@@ -109,6 +111,7 @@ class Orchestrator:
         self.bridge = SumoBridge(conn, self.cfg.vehicle.rear_to_front_bumper)
         self.agents: dict[str, AvpAgent] = {}
         self.books: dict[str, VehicleBook] = {}
+        self._areas: dict[str, DrivableArea | None] = {}  # per AVP: drivable area + its bays (off-road check)
         self.failed: dict[str, str] = {}  # AVP ids we could not take over, with the reason
         self.events: list[dict[str, object]] = []
         self.on_event = on_event
@@ -188,7 +191,9 @@ class Orchestrator:
                    for b in ag.msg.bays}
         occ = occupied_spaces(self.bridge.parked_front_positions(), self._spaces) | claimed
         try:
-            msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=self.cfg.vehicle.rear_to_front_bumper)
+            rtf = self.cfg.vehicle.rear_to_front_bumper
+            msg = build_message(self.scenario, vid, occupied=occ, rear_to_front=rtf,
+                                drop_off=self._inserted_at(vid, rtf))
             agent = AvpAgent(msg, self.cfg, t0=self.bridge.time())
         except AvpError as exc:
             self.failed[vid] = str(exc)
@@ -202,6 +207,13 @@ class Orchestrator:
                 self.emit(vid, E.AvpWarning(f"avp.pickup_at {pickup!r} is not a time in s"))
         self.agents[vid] = agent
         self.books[vid] = VehicleBook()
+        area = DrivableArea.from_message(msg)
+        if area is not None:
+            # the AVP may also stand in its assigned bays and on their access strips
+            for b in msg.bays:
+                w = msg.waypoints[b.access_node]
+                area = area.with_bay(b, (w.x, w.y), msg.lane_width)
+        self._areas[vid] = area
         self.bridge.take_over(vid)
         self.emit(vid, E.AvpTakenOver(tuple(b.id for b in msg.bays), agent.plan.bay.id))
 
@@ -295,8 +307,39 @@ class Orchestrator:
                 self.bridge.notify_left(vid, book.bay_left)
                 book.bay_left = None
 
+    def _inserted_at(self, vid: str, rear_to_front: float) -> tuple[str, float] | None:
+        """(lane, rear-axle lane position m) where SUMO inserted ``vid``, when it differs from the
+        estimate from departLane/departPos by more than INSERTION_TOL (else None: the estimate).
+
+        SUMO's ``base`` departPos puts the front at the vehicle length + 0.1 m; the estimate says
+        the length. Starting the paper scenario's AVPs from SUMO's exact pose (0.1 m further) changes
+        ego1's run (a third re-plan, parked 18 s later): the V2I drop-off node is kept within
+        INSERTION_TOL, beyond it (a departPos past the lane end, a departLane SUMO chose) the stack
+        starts where SUMO put the car.
+        """
+        try:
+            lane, front = self.bridge.lane_position(vid)
+            est_lane, est_pos = drop_off_of(self.scenario, vid, rear_to_front)
+        except (AvpError, KeyError):
+            return None
+        pos = max(front - rear_to_front, 0.0)
+        if lane.startswith(":") or (lane == est_lane and abs(pos - est_pos) <= INSERTION_TOL):
+            return None
+        return lane, pos
+
+    def _off_road(self) -> None:
+        """Each AVP's footprint against its drivable area (summary.json max_off_road_m)."""
+        for vid, ag in self.agents.items():
+            area = self._areas.get(vid)
+            if area is None or ag.picked_up:
+                continue
+            st = ag.state
+            off = area.off_road(np.array([st.x]), np.array([st.y]), np.array([st.theta]), self.cfg.vehicle)
+            self.books[vid].safety.off_road(float(off[0]))
+
     def _safety(self, world: Any) -> None:
         """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too)."""
+        self._off_road()
         if not self.agents or len(world) == 0:
             return
         ids = np.array(world.ids)
