@@ -1127,8 +1127,12 @@ def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
             geoms.append(shapely.convex_hull(shapely.multipoints([p[:2] for p in sh])))
     area = shapely.union_all(geoms) if geoms else Polygon()
     polys = list(getattr(area, "geoms", [area]))
+    # rounded to 1 cm; rounding can make a ring touch itself: repaired, so the ego gets valid polygons
+    rounded = shapely.set_precision(shapely.MultiPolygon([pg for pg in polys if pg.geom_type == "Polygon"]), 0.01)
+    if not rounded.is_valid:
+        rounded = shapely.make_valid(rounded)
     out = []
-    for pg in polys:
+    for pg in getattr(rounded, "geoms", [rounded]):
         if pg.geom_type != "Polygon" or pg.is_empty or pg.area < 1e-6:
             continue
         rings = [pg.exterior, *pg.interiors]

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
+import shapely.errors
 from shapely.geometry import Polygon
 
 from avp_sumo.config import VehicleConfig
@@ -72,7 +73,10 @@ class DrivableArea:
         hw, front = 0.5 * bay.width, 0.5 * bay.length
         pts = [(u, v) for u, v in ((-reach, -hw), (front, -hw), (front, hw), (-reach, hw))]
         rect = Polygon([(bay.x + u * c - v * s, bay.y + u * s + v * c) for u, v in pts])
-        return DrivableArea(shapely.union(self.geom, rect))
+        try:
+            return DrivableArea(shapely.union(self.geom, rect))
+        except shapely.errors.GEOSException:  # a message polygon GEOS finds invalid: repair, then add
+            return DrivableArea(shapely.union(shapely.make_valid(self.geom), rect))
 
     def footprints(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig,
                    margin: float = 0.0) -> np.ndarray:

@@ -266,3 +266,37 @@ def test_cli_v2i_on_a_gzipped_net(nets, tmp_path) -> None:
     d = json.loads(res.stdout)
     assert d["bays"] and d["drivable"]
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+# ----------------------------------------------------------------------------- end to end
+E2E = {  # net -> a bay SUMO reaches only through turns (and, on the 3-lane aisle, lane changes)
+    "three_lane_aisle": "pcd:1", "curved": "pab:2", "angles_30_60_120": "p60:1", "default_radii": "pcd:2",
+    "lefthand": "pcd:2", "gzipped": "pcd:2",
+}
+
+
+def _with_bay(cfg: Path, bay: str, tmp: Path) -> Path:
+    """A copy of the scenario whose ego1 is given ``bay`` (avp.bays)."""
+    d = cfg.parent
+    rou = (d / "n.rou.xml").read_text().replace(
+        'departSpeed="0">', f'departSpeed="0"><param key="avp.bays" value="{bay}"/>', 1)
+    (d / f"e_{bay.replace(':', '_')}.rou.xml").write_text(rou)
+    text = cfg.read_text().replace("n.rou.xml", f"e_{bay.replace(':', '_')}.rou.xml")
+    out = d / f"e_{bay.replace(':', '_')}.sumocfg"
+    out.write_text(text)
+    return out
+
+
+@pytest.mark.parametrize("name", list(E2E))
+def test_avp_parks_in_proximity_mode_on_the_road(nets, name: str, tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.sumo.runner import run_isolated
+
+    cfg = _with_bay(nets[name], E2E[name], tmp_path)
+    s = run_isolated(cfg, tmp_path, replace(AvpConfig(), sim=SimConfig(seed=1, end_time=200.0)), plots=False)
+    (a,) = s["avp"]
+    assert a["parked"] and a["bay"] == E2E[name], (a.get("status"), a.get("bay"))
+    assert a["collisions"] == 0 and a["constraint_violations"] == 0
+    assert a["max_off_road_m"] == 0.0
