@@ -21,7 +21,22 @@ criterion so that arcs follow lanes and the junction turns a car can drive:
   Heading changes of 180° (U-turns) are never arcs.
 
 Weights (eq. 1): W = k1·L + k2·S with L the geometric arc length (m) and S = 1
-for a left turn unless both ends lie on the external perimeter, else 0.
+for a left turn (a right turn in a left-hand net: the turn across oncoming
+traffic) unless both ends lie on the external perimeter, else 0.
+
+**Successor mode** (any SUMO net; docs/global_planner.md, "Any SUMO lot"). When
+the message lists each waypoint's successors (SUMO's lanes, connections and
+permitted lane changes), those are the candidate arcs and the criterion decides
+only their kind and geometry: a successor with j's orientation on j's lane line
+is a straight arc along the lane; one with j's orientation beside it is a lane
+change (kept only to the nearest such node whose S-curve curves within 1/r_min);
+a chain through ``internal`` nodes is a junction connection, a turn when its
+heading changes by ``TURN_MIN_DEG`` or more. A connection follows SUMO's
+internal lane (a smooth curve through its samples) where that curves within
+1/r_min; a ±90° turn with room for it keeps the S-arc-S curve below; tighter
+turns take the shortest Dubins curve at r_min whose footprint stays inside the
+message's drivable area (the junction's full area), and otherwise there is no
+arc.
 
 Junction crossings (used by the behavioural logic) are the turn arcs and the
 straight arcs leaving a node that also has turn arcs; the nodes they join are
@@ -45,10 +60,16 @@ from avp_sumo.geometry import Pose
 from avp_sumo.infrastructure.v2i import V2IMessage
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.curves import CurvePath, Segment
-from avp_sumo.planning.dubins import dubins_shortest
+from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.dubins import dubins_all, dubins_shortest
 from avp_sumo.planning.path import Path
 
-ArcKind = Literal["straight", "left", "right"]
+ArcKind = Literal["straight", "left", "right", "change"]
+TURN_MIN_DEG = 30.0  # a junction connection turning less than this is "straight" (successor mode)
+CURVATURE_TOL = 1.03  # an arc may curve up to this multiple of 1/r_min (sampling of SUMO's shapes)
+WIDE_OFFSETS = (0.0, 0.4, 0.8, 1.2, 1.6)  # m: a tight turn may swing this far to its outside (wide turn)
+APPROACH_REACH = 12.5  # m: a turn too tight from the lane end may begin this far before it (and end after)
+MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal lane is no turn but a loop
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +130,106 @@ def straight_path(a: Pose, b: Pose, spacing: float, direction: int = 1) -> Path:
                 np.full(n, float(direction)), t * d)
 
 
+def hermite_path(poses: list[Pose], spacing: float) -> Path:
+    """A smooth forward path through the poses: cubic Hermite pieces, tangents along each pose's heading.
+
+    Each piece's tangent length is its chord, so a piece between two poses on one
+    straight line is that segment. Heading and curvature come from the curve's
+    derivatives; samples at most ``spacing`` m apart.
+    """
+    xs, ys, hs, ks = [], [], [], []
+    for i, (a, b) in enumerate(zip(poses[:-1], poses[1:], strict=True)):
+        d = math.hypot(b.x - a.x, b.y - a.y)
+        n = max(2, int(math.ceil(d / spacing)) + 1)
+        t = np.linspace(0.0, 1.0, n)[(1 if i else 0):]
+        m0 = d * np.array([math.cos(a.theta), math.sin(a.theta)])
+        m1 = d * np.array([math.cos(b.theta), math.sin(b.theta)])
+        p0, p1 = np.array([a.x, a.y]), np.array([b.x, b.y])
+        t2, t3 = t * t, t * t * t
+        h00, h10, h01, h11 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2
+        pos = np.outer(h00, p0) + np.outer(h10, m0) + np.outer(h01, p1) + np.outer(h11, m1)
+        d1 = (np.outer(6 * t2 - 6 * t, p0) + np.outer(3 * t2 - 4 * t + 1, m0) + np.outer(-6 * t2 + 6 * t, p1)
+              + np.outer(3 * t2 - 2 * t, m1))
+        d2 = (np.outer(12 * t - 6, p0) + np.outer(6 * t - 4, m0) + np.outer(-12 * t + 6, p1) + np.outer(6 * t - 2, m1))
+        speed = np.maximum(np.hypot(d1[:, 0], d1[:, 1]), 1e-12)
+        xs.append(pos[:, 0]); ys.append(pos[:, 1])  # noqa: E702
+        hs.append(np.arctan2(d1[:, 1], d1[:, 0]))
+        ks.append((d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed ** 3)
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    h = np.unwrap(np.concatenate(hs))
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    return Path(x, y, h, np.concatenate(ks), np.ones(len(x)), s)
+
+
+def wide_turn(a: Pose, b: Pose, r: float, delta: float, spacing: float) -> Path | None:
+    """A turn from lane pose ``a`` to lane pose ``b`` that swings ``delta`` m to its outside.
+
+    Both lane lines are shifted by ``delta`` away from the turn's centre; the path
+    shifts onto the entry line (a Hermite S-curve), follows the circular arc of
+    radius ``r`` tangent to both shifted lines, and shifts back onto the exit lane
+    line. None when the lines do not meet ahead of a and behind b with room for
+    the shifts (each at least sqrt(6·delta·r) long, so that it curves within 1/r).
+    """
+    phi = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
+    if abs(phi) < math.radians(5.0) or abs(phi) > math.radians(175.0):
+        return None
+    side = 1.0 if phi > 0 else -1.0  # +1: left turn, the outside is to the right
+    ua = np.array([math.cos(a.theta), math.sin(a.theta)])
+    ub = np.array([math.cos(b.theta), math.sin(b.theta)])
+    na = side * np.array([-ua[1], ua[0]])  # towards the turn's centre
+    nb = side * np.array([-ub[1], ub[0]])
+    pa = np.array([a.x, a.y]) - delta * na
+    pb = np.array([b.x, b.y]) - delta * nb
+    # intersection X = pa + s·ua = pb + t·ub
+    m = np.column_stack([ua, -ub])
+    det = float(np.linalg.det(m))
+    if abs(det) < 1e-9:
+        return None
+    sa, tb = np.linalg.solve(m, pb - pa)
+    tang = r * math.tan(0.5 * abs(phi))
+    d_in, d_out = sa - tang, -tb - tang  # room before the arc on the entry line, after it on the exit line
+    need = math.sqrt(6.0 * delta * r) * 1.05 if delta > 0 else 0.0
+    if d_in < need - 1e-9 or d_out < need - 1e-9:
+        return None
+    t1 = pa + (sa - tang) * ua
+    t2 = pb + (tb + tang) * ub
+    parts = []
+    if d_in > 1e-6:
+        parts.append(hermite_path([a, Pose(float(t1[0]), float(t1[1]), a.theta)], spacing))
+    arc = CurvePath(start=Pose(float(t1[0]), float(t1[1]), a.theta),
+                    segments=(Segment("L" if side > 0 else "R", r * abs(phi), 1),), radius=r, word="wide")
+    parts.append(arc.sample(spacing))
+    if d_out > 1e-6:
+        parts.append(hermite_path([Pose(float(t2[0]), float(t2[1]), b.theta), b], spacing))
+    path = Path.concatenate(parts)
+    if math.hypot(path.x[-1] - b.x, path.y[-1] - b.y) > 1e-3:
+        return None
+    return path
+
+
+def _sas_poses(a: Pose, b: Pose, r_min: float, n_arc: int = 5) -> list[tuple[float, float, float]]:
+    """Poses along the S-arc-S turn from a to b (its ends, the arc's ends and n_arc − 2 poses between)."""
+    u, v = a.to_local(b.x, b.y)
+    dth = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
+    r = min(u, abs(v))
+    sign = 1.0 if dth > 0 else -1.0
+    ca, sa = math.cos(a.theta), math.sin(a.theta)
+    t1 = (a.x + (u - r) * ca, a.y + (u - r) * sa)
+    c = (t1[0] - sign * r * sa, t1[1] + sign * r * ca)
+    out = [(a.x, a.y, a.theta)]
+    for f in np.linspace(0.0, 1.0, n_arc):
+        th = a.theta + f * dth
+        out.append((c[0] + sign * r * math.sin(th), c[1] - sign * r * math.cos(th), th))
+    out.append((b.x, b.y, b.theta))
+    return out
+
+
+def hermite_len(wps: tuple, j: int, k: int, via: tuple[int, ...]) -> float:
+    """Length (m) of the polyline j → via → k (a cheap bound for SUMO's own connection)."""
+    pts = [wps[j], *(wps[i] for i in via), wps[k]]
+    return float(sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(pts[:-1], pts[1:], strict=True)))
+
+
 def _sas_length(ax: float, ay: float, ath: float, bx: float, by: float, bth: float, r_min: float) -> float | None:
     """Length (m) of :func:`_straight_arc_straight` from pose a to pose b without building it (same floats)."""
     dx, dy = bx - ax, by - ay
@@ -131,14 +252,24 @@ class WaypointGraph:
         self.r_min = vehicle.r_min
         wps = msg.waypoints
         self.n = len(wps)
-        self.xy = np.array([[w.x, w.y] for w in wps], dtype=float).reshape(-1, 2)
-        self.heading = np.array([w.heading for w in wps], dtype=float)
-        self.perimeter = np.array([w.perimeter for w in wps], dtype=bool)
+        # arrays without a list per node (thousands of small lists made the cyclic GC scan the caller's heap)
+        self.xy = np.column_stack([np.fromiter((w.x for w in wps), float, self.n),
+                                   np.fromiter((w.y for w in wps), float, self.n)]).reshape(-1, 2)
+        self.heading = np.fromiter((w.heading for w in wps), float, self.n)
+        self.perimeter = np.fromiter((w.perimeter for w in wps), bool, self.n)
         self.arcs: list[Arc] = []
         self.arc_index: dict[tuple[int, int], int] = {}
         self._curves: dict[tuple[int, int], CurvePath | None] = {}
         self._paths: dict[tuple[int, int], Path] = {}
-        self._build()
+        self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
+        self.infeasible: list[tuple[int, int, str]] = []  # SUMO connections no curve can drive (successor mode)
+        self._drivable: DrivableArea | None | bool = False  # built on first use
+        self._vehicle = vehicle
+        self.penalised: ArcKind = "right" if msg.lefthand else "left"
+        if any(w.successors for w in msg.waypoints):
+            self._build_from_successors()
+        else:
+            self._build()
         self._weights = np.array([a.weight for a in self.arcs])
         self._rows = np.array([a.j for a in self.arcs], dtype=np.int64)
         self._cols = np.array([a.k for a in self.arcs], dtype=np.int64)
@@ -200,6 +331,180 @@ class WaypointGraph:
         for j, k, kind in turn_arcs:
             self._add_arc(j, k, kind, None, crossing=True)
 
+    @property
+    def drivable(self) -> DrivableArea | None:
+        """The message's drivable area (None when it has none), built on first use."""
+        if self._drivable is False:
+            self._drivable = DrivableArea.from_message(self.msg)
+        return self._drivable  # type: ignore[return-value]
+
+    def _build_from_successors(self) -> None:
+        """Arcs from the message's successor lists (see the module docstring)."""
+        wps = self.msg.waypoints
+        cfg = self.cfg
+        tol = math.radians(cfg.heading_tol_deg)
+        internal = [w.internal for w in wps]
+        straight: list[tuple[int, int, float, tuple[int, ...]]] = []
+        turns: list[tuple[int, int, ArcKind, tuple[int, ...]]] = []
+        changes: dict[tuple[int, int], list[tuple[float, int]]] = {}
+        for j, wj in enumerate(wps):
+            if internal[j]:
+                continue
+            for first in wj.successors:
+                via: list[int] = []
+                k = first
+                while internal[k] and len(via) < 1000:
+                    via.append(k)
+                    if not wps[k].successors:
+                        break
+                    k = wps[k].successors[0]
+                if internal[k] or k == j:
+                    continue  # a dead internal chain or a loop onto itself
+                wk = wps[k]
+                c, s_ = math.cos(wj.heading), math.sin(wj.heading)
+                u = c * (wk.x - wj.x) + s_ * (wk.y - wj.y)
+                v = -s_ * (wk.x - wj.x) + c * (wk.y - wj.y)
+                dth = (wk.heading - wj.heading + math.pi) % (2 * math.pi) - math.pi
+                if not via and abs(dth) < tol and abs(v) <= cfg.lane_tol and u > 1e-6:
+                    straight.append((j, k, u, ()))
+                elif not via and abs(dth) < tol and u > 1e-6:
+                    changes.setdefault((j, 1 if v > 0 else -1), []).append((u, k))
+                elif abs(dth) < math.radians(TURN_MIN_DEG):
+                    straight.append((j, k, -1.0, tuple(via)))
+                else:
+                    turns.append((j, k, "left" if dth > 0 else "right", tuple(via)))
+        has_turn = np.zeros(self.n, dtype=bool)
+        for j, _k, _kind, _via in turns:
+            has_turn[j] = True
+        # a junction's entry node (one with turns) is usable only with the whole car on the road there:
+        # its front reaches into the junction
+        entry_ok = np.ones(self.n, dtype=bool)
+        if self.drivable is not None and has_turn.any():
+            ent = np.nonzero(has_turn)[0]
+            entry_ok[ent] = self.drivable.contains_each_fast(self.xy[ent, 0], self.xy[ent, 1], self.heading[ent],
+                                                             self._vehicle)
+        for j, k, u, via in straight:
+            if not entry_ok[j]:
+                continue
+            dth = (wps[k].heading - wps[j].heading + math.pi) % (2 * math.pi) - math.pi
+            if u > 0 and not via and abs(dth) < math.radians(0.5):
+                # on one straight lane line: the criterion's straight arc, length along j's heading
+                self._add_arc(j, k, "straight", u, crossing=bool(has_turn[j]))
+                continue
+            path = self._follow(j, k, via)
+            if path is not None:
+                self._add_fixed(j, k, "straight", path, crossing=bool(has_turn[j]))
+        for (j, _side), cands in changes.items():
+            for _u, k in sorted(cands):
+                path = hermite_path([wps[j].pose, wps[k].pose], cfg.path_spacing)
+                if self._feasible(path):
+                    self._add_fixed(j, k, "change", path, crossing=False)
+                    break
+        pred: dict[int, int] = {}
+        nxt: dict[int, int] = {}
+        for j, k, u, via in straight:
+            if not via and u > 0:
+                pred.setdefault(k, j)
+                nxt.setdefault(j, k)
+        # the S-arc-S turn of the criterion stays in its quarter box of the lanes; what may stick out is
+        # the car's front at the lane end, where the turn begins: checked for all such turns in one call
+        sas = [_sas_length(wps[j].x, wps[j].y, wps[j].heading, wps[k].x, wps[k].y, wps[k].heading, self.r_min)
+               is not None for j, k, _kind, _via in turns]
+        start_ok = entry_ok[np.array([t[0] for t in turns], dtype=np.int64)] if turns else np.ones(0, dtype=bool)
+        sas_ok = np.ones(len(turns), dtype=bool)
+        if self.drivable is not None and turns:
+            idx = [i for i, ok in enumerate(sas) if ok]
+            if idx:
+                poses = np.array([_sas_poses(wps[turns[i][0]].pose, wps[turns[i][1]].pose, self.r_min) for i in idx])
+                ok = self.drivable.contains_each_fast(poses[..., 0].ravel(), poses[..., 1].ravel(),
+                                                      poses[..., 2].ravel(), self._vehicle)
+                sas_ok[idx] = ok.reshape(len(idx), -1).all(axis=1)
+        for t, (j, k, kind, via) in enumerate(turns):
+            if sas[t] and start_ok[t] and sas_ok[t]:
+                self._add_arc(j, k, kind, None, crossing=True)  # the S-arc-S turn of the criterion
+                continue
+            path = self._follow(j, k, via) if start_ok[t] else None
+            if path is not None:
+                self._add_fixed(j, k, kind, path, crossing=True)
+                continue
+            # tighter than r_min: begin the turn earlier / end it later on the straight approach nodes
+            back, fwd = self._chain(j, pred, APPROACH_REACH), self._chain(k, nxt, APPROACH_REACH)
+            found = None
+            for lead, p, q in sorted((a + b, p, q) for a, p in back for b, q in fwd if (p, q) != (j, k)):
+                for delta in WIDE_OFFSETS:
+                    path = wide_turn(wps[p].pose, wps[q].pose, self.r_min, delta, self.cfg.path_spacing)
+                    if path is not None and self._feasible(path):
+                        found = (p, q, path)
+                        break
+                if found is None:
+                    limit = MAX_DETOUR * (hermite_len(wps, j, k, via) + lead)
+                    path = self._dubins_inside(wps[p].pose, wps[q].pose, limit)
+                    if path is not None:
+                        found = (p, q, path)
+                if found is not None:
+                    break
+            if found is not None:
+                p, q, path = found
+                self._add_fixed(p, q, kind, path, crossing=True)
+                has_turn[p] = True
+            else:
+                self.infeasible.append((j, k, kind))
+
+    def _chain(self, start: int, step: dict[int, int], reach: float) -> list[tuple[float, int]]:
+        """(distance m, node) along straight lane arcs from ``start`` (``step``: pred or next) up to ``reach``."""
+        out = [(0.0, start)]
+        node, d = start, 0.0
+        while node in step:
+            nb = step[node]
+            d += float(np.hypot(*(self.xy[nb] - self.xy[node])))
+            if d > reach:
+                break
+            out.append((d, nb))
+            node = nb
+        return out
+
+    def _dubins_inside(self, a: Pose, b: Pose, max_length: float) -> Path | None:
+        """The shortest Dubins curve at r_min from a to b no longer than max_length with the footprint inside."""
+        if self.drivable is None:
+            return None
+        for curve in sorted(dubins_all(a, b, self.r_min), key=lambda c: c.length):
+            if curve.length > max_length:
+                break
+            path = curve.sample(self.cfg.path_spacing)
+            if self.drivable.contains_path(path, self._vehicle):
+                return path
+        return None
+
+    def _feasible(self, path: Path, check_area: bool = True) -> bool:
+        """Curvature within 1/r_min and, when the message has a drivable area, the footprint inside it."""
+        if float(np.max(np.abs(path.curvature))) > CURVATURE_TOL / self.r_min:
+            return False
+        return not (check_area and self.drivable is not None) or self.drivable.contains_path(path, self._vehicle)
+
+    def _follow(self, j: int, k: int, via: tuple[int, ...]) -> Path | None:
+        """Geometry of a connection j → k through internal nodes ``via``; None if infeasible.
+
+        SUMO's own shape (smoothed) where it curves within 1/r_min; else the shortest
+        Dubins curve at r_min that keeps the footprint inside the drivable area and is
+        no loop (at most MAX_DETOUR times SUMO's length).
+        """
+        wps = self.msg.waypoints
+        poses = [wps[j].pose, *(wps[i].pose for i in via), wps[k].pose]
+        own = hermite_path(poses, self.cfg.path_spacing)
+        if self._feasible(own):
+            return own
+        return self._dubins_inside(poses[0], poses[-1], MAX_DETOUR * own.length)
+
+    def _add_fixed(self, j: int, k: int, kind: ArcKind, path: Path, crossing: bool) -> None:
+        """An arc whose geometry is already built (successor mode)."""
+        left_penalty = 1.0 if kind == self.penalised and not (self.perimeter[j] and self.perimeter[k]) else 0.0
+        w = self.cfg.k1 * path.length + self.cfg.k2 * left_penalty
+        self.arc_index[(j, k)] = len(self.arcs)
+        self.arcs.append(Arc(j, k, kind, float(path.length), float(w), crossing))
+        self._curves[(j, k)] = None
+        self._paths[(j, k)] = path
+        self._fixed.add((j, k))
+
     def _local(self, J: np.ndarray, K: np.ndarray, c: np.ndarray, s: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_k, y_k) in j's frame (m) and heading of k minus heading of j wrapped to [-pi, pi) per pair."""
@@ -253,7 +558,7 @@ class WaypointGraph:
             if length is None:
                 curve = dubins_shortest(wa.pose, wb.pose, self.r_min)
                 length = curve.length
-        left_penalty = 1.0 if kind == "left" and not (self.perimeter[j] and self.perimeter[k]) else 0.0
+        left_penalty = 1.0 if kind == self.penalised and not (self.perimeter[j] and self.perimeter[k]) else 0.0
         w = self.cfg.k1 * length + self.cfg.k2 * left_penalty
         self.arc_index[(j, k)] = len(self.arcs)
         self.arcs.append(Arc(j, k, kind, float(length), float(w), crossing))
@@ -291,7 +596,7 @@ class WaypointGraph:
         # samples join the hull: the area covers the turn's lane band, not the whole corner.
         turns: dict[int, list[Arc]] = {}
         for a in self.arcs:
-            if a.kind != "straight":
+            if a.kind in ("left", "right") or (a.crossing and (a.j, a.k) in self._fixed):
                 turns.setdefault(find(a.j), []).append(a)
         wps = self.msg.waypoints
         for root, members in groups.items():
@@ -301,7 +606,8 @@ class WaypointGraph:
             more: list[np.ndarray] = []
             for a in turns.get(root, ()):
                 wa, wb = wps[a.j], wps[a.k]
-                if self._curves.get((a.j, a.k)) is None and hull is not None and len(hull) >= 3:
+                if (a.j, a.k) not in self._fixed and self._curves.get((a.j, a.k)) is None and hull is not None \
+                        and len(hull) >= 3:
                     # Pose.to_local / to_world inlined
                     c, s = math.cos(wa.heading), math.sin(wa.heading)
                     ub = c * (wb.x - wa.x) + s * (wb.y - wa.y)
@@ -355,8 +661,8 @@ class WaypointGraph:
         out = []
         for a in self.arcs:
             pa, pb = self.xy[a.j], self.xy[a.k]
-            # cheap reject by the bounding box of the two nodes (turns stay inside it)
-            if not (min(pa[0], pb[0]) - radius <= x <= max(pa[0], pb[0]) + radius
+            # cheap reject by the bounding box of the two nodes (criterion turns stay inside it)
+            if (a.j, a.k) not in self._fixed and not (min(pa[0], pb[0]) - radius <= x <= max(pa[0], pb[0]) + radius
                     and min(pa[1], pb[1]) - radius <= y <= max(pa[1], pb[1]) + radius):
                 continue
             p = self.arc_path(a.j, a.k)
