@@ -21,11 +21,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from avp_sumo.behaviour.batch_sensing import SnapshotGrid, perceive_batch  # noqa: E402
+from avp_sumo.behaviour.batch_sensing import perceive_batch  # noqa: E402
 from avp_sumo.behaviour.config import SensorConfig  # noqa: E402
 from avp_sumo.behaviour.sensing import SensorModel  # noqa: E402
 from avp_sumo.config import VehicleConfig  # noqa: E402
 from avp_sumo.control.interface import VehicleState  # noqa: E402
+from avp_sumo.spatial import SnapshotGrid  # noqa: E402
 from avp_sumo.world import WorldSnapshot  # noqa: E402
 
 

@@ -4,9 +4,9 @@
 ``models[k].perceive(egos[k], world.without(ids[k]))`` gives (same visible objects, sensor masks,
 indices, noise draws: ``tests/unit/test_batch_sensing.py``), but instead of one pass per ego it
 
-* finds the candidate pairs with a uniform grid over the snapshot (:class:`SnapshotGrid`, also
-  used by the orchestrator's collision check), so the work grows with the pairs in sensor reach,
-  not with AVPs × vehicles;
+* finds the candidate pairs with a uniform grid over the snapshot
+  (:class:`avp_sumo.spatial.SnapshotGrid`, also used by the batched collision check), so the
+  work grows with the pairs in sensor reach, not with AVPs × vehicles;
 * runs the range / field-of-view / coverage tests on all pairs at once (one row per sensor);
 * does the occlusion of all egos in a few calls of the per-ego code's own multi-scene routine
   (:func:`avp_sumo.behaviour.sensing._occluded`: one scene per ego and sensor group; at most 45
@@ -27,74 +27,11 @@ import numpy as np
 from avp_sumo.behaviour.sensing import N_SAMPLES, Perception, SensorModel, _occluded, _samples
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angles
+from avp_sumo.spatial import SnapshotGrid
 from avp_sumo.world import WorldSnapshot
 
 _ONES = np.ones(N_SAMPLES, dtype=np.uint8)
 _EGOS_PER_OCCLUSION_CALL = 22  # 22 egos × 2 sensor groups = 44 scenes (the routine's limit is 45)
-
-
-class SnapshotGrid:
-    """A uniform grid over the footprint centres of a snapshot (cell size ``cell`` m).
-
-    :meth:`pairs` returns, for query points and a radius, every object whose centre lies in a cell
-    that meets the query square (a superset of the objects within the radius; callers apply
-    their exact test). Built once per snapshot: one sort.
-    """
-
-    def __init__(self, x: np.ndarray, y: np.ndarray, cell: float = 20.0) -> None:
-        self.cell = float(cell)
-        self.n = int(x.size)
-        if self.n == 0:
-            self.order = np.zeros(0, dtype=np.int64)
-            return
-        self.x0 = float(x.min())
-        self.y0 = float(y.min())
-        cx = np.floor((x - self.x0) / self.cell).astype(np.int64)
-        cy = np.floor((y - self.y0) / self.cell).astype(np.int64)
-        self.nx = int(cx.max()) + 1
-        self.ny = int(cy.max()) + 1
-        key = cy * self.nx + cx
-        self.order = np.argsort(key, kind="stable")
-        self.keys = key[self.order]
-
-    def pairs(self, xq: np.ndarray, yq: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """(query index, object index) of the candidate pairs, sorted by query then object."""
-        nq = int(xq.size)
-        if self.n == 0 or nq == 0:
-            z = np.zeros(0, dtype=np.int64)
-            return z, z
-        c = self.cell
-        ix0 = np.clip(np.floor((xq - radius - self.x0) / c).astype(np.int64), 0, self.nx - 1)
-        ix1 = np.clip(np.floor((xq + radius - self.x0) / c).astype(np.int64), 0, self.nx - 1)
-        iy0 = np.floor((yq - radius - self.y0) / c).astype(np.int64)
-        iy1 = np.floor((yq + radius - self.y0) / c).astype(np.int64)
-        # a query square entirely outside the grid gets nothing
-        outside = (xq + radius < self.x0) | (xq - radius > self.x0 + c * self.nx) \
-            | (iy1 < 0) | (iy0 > self.ny - 1)
-        iy0 = np.clip(iy0, 0, self.ny - 1)
-        iy1 = np.clip(iy1, 0, self.ny - 1)
-        nrow = np.where(outside, 0, iy1 - iy0 + 1)
-        q = np.repeat(np.arange(nq), nrow)
-        if q.size == 0:
-            z = np.zeros(0, dtype=np.int64)
-            return z, z
-        first_row = np.cumsum(nrow) - nrow
-        row = iy0[q] + (np.arange(q.size) - first_row[q])
-        # one contiguous run of the sorted keys per (query, grid row)
-        lo = np.searchsorted(self.keys, row * self.nx + ix0[q], side="left")
-        hi = np.searchsorted(self.keys, row * self.nx + ix1[q], side="right")
-        cnt = hi - lo
-        tot = int(cnt.sum())
-        if tot == 0:
-            z = np.zeros(0, dtype=np.int64)
-            return z, z
-        qq = np.repeat(q, cnt)
-        start = np.cumsum(cnt) - cnt
-        pos = np.arange(tot) - np.repeat(start, cnt) + np.repeat(lo, cnt)
-        obj = self.order[pos]
-        key = qq * self.n + obj
-        key.sort()
-        return key // self.n, key % self.n
 
 
 def perceive_batch(models: Sequence[SensorModel], egos: Sequence[VehicleState], world: WorldSnapshot,

@@ -12,10 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from avp_sumo.behaviour.batch_sensing import SnapshotGrid, perceive_batch
+from avp_sumo.behaviour.batch_sensing import perceive_batch
 from avp_sumo.behaviour.sensing import SensorModel
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
+from avp_sumo.spatial import SnapshotGrid
 from avp_sumo.world import WorldSnapshot
 from tests.unit.test_sensing_reference import CONFIGS, assert_same_perception
 
@@ -86,17 +87,3 @@ def test_mixed_configurations_and_empty_world() -> None:
         assert_same_perception(p, m.perceive(ego, world.without(world.ids[o]) if o is not None else world))
     empty = WorldSnapshot.empty(1.0)
     assert [len(p) for p in perceive_batch(single[:2], egos[:2], empty, [None, None])] == [0, 0]
-
-
-def test_grid_pairs_contain_every_object_within_the_radius() -> None:
-    rng = np.random.default_rng(9)
-    x, y = rng.uniform(-200, 300, 2000), rng.uniform(-50, 80, 2000)
-    xq, yq = rng.uniform(-260, 360, 300), rng.uniform(-100, 130, 300)
-    for cell, radius in ((20.0, 15.0), (7.0, 40.0), (50.0, 3.0)):
-        qa, oi = SnapshotGrid(x, y, cell).pairs(xq, yq, radius)
-        got = set(zip(qa.tolist(), oi.tolist(), strict=True))
-        near = (np.abs(x[None, :] - xq[:, None]) <= radius) & (np.abs(y[None, :] - yq[:, None]) <= radius)
-        want = set(zip(*[a.tolist() for a in near.nonzero()], strict=True))
-        assert want <= got
-        key = qa * 2000 + oi
-        assert np.all(np.diff(key) > 0)  # sorted by query, then object, no duplicates
