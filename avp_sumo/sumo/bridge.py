@@ -313,6 +313,67 @@ class SumoBridge:
                              cat(h, st[:, 2]), cat(ln, st[:, 3]), cat(wd, st[:, 4]), cat(spd, st[:, 5]),
                              np.concatenate([stopped[keep], np.ones(len(sids), dtype=bool)])[order])
 
+    def snapshot_batched(self) -> WorldSnapshot:
+        """:meth:`snapshot`, built column by column from the subscription results (issue 17).
+
+        Same arrays, bit for bit (``tests/integration/test_bridge_snapshot.py``), but no
+        per-vehicle numpy element writes: one list comprehension per subscribed variable, the
+        controlled vehicles' true poses written afterwards, and the id order from one sort.
+        """
+        res = self.conn.vehicle.getAllSubscriptionResults()
+        tracked = self._tracked
+        mids = [vid for vid in res if vid in tracked]
+        rs = [res[vid] for vid in mids]
+        n = len(mids)
+        xy = np.array([r[VAR_POSITION] for r in rs], dtype=float).reshape(n, 2)
+        xf, yf = xy[:, 0].copy(), xy[:, 1].copy()
+        ang = np.array([r[VAR_ANGLE] for r in rs], dtype=float)
+        spd = np.array([r[VAR_SPEED] for r in rs], dtype=float)
+        ln = np.array([r[VAR_LENGTH] for r in rs], dtype=float)
+        wd = np.array([r[VAR_WIDTH] for r in rs], dtype=float)
+        stopped = (np.array([int(r[VAR_STOPSTATE]) for r in rs], dtype=np.int64) & _PARKING_BIT) != 0
+        true = self._true
+        if true:
+            for i, vid in enumerate(mids):
+                tv = true.get(vid)
+                if tv is not None:
+                    xf[i], yf[i], ang[i], spd[i] = tv
+        ok = (xf > -1e8) & (yf > -1e8)
+        h = sumo_angles_to_headings(ang)
+        cx, cy = front_bumpers_to_centres(xf, yf, h, ln)
+        sids, st = self._static_arrays()
+        keep = np.nonzero(ok)[0]
+        ids = tuple(mids[i] for i in keep) + sids
+        # the stable sort of the ids, as snapshot()'s argsort of the object array
+        order = np.array(sorted(range(len(ids)), key=ids.__getitem__), dtype=np.int64)
+        cat = lambda a, b: np.concatenate([a[keep], b])[order]  # noqa: E731
+        return WorldSnapshot(self.time(), tuple(ids[i] for i in order), cat(cx, st[:, 0]), cat(cy, st[:, 1]),
+                             cat(h, st[:, 2]), cat(ln, st[:, 3]), cat(wd, st[:, 4]), cat(spd, st[:, 5]),
+                             np.concatenate([stopped[keep], np.ones(len(sids), dtype=bool)])[order])
+
+    def snapshot_from_getters(self) -> WorldSnapshot:
+        """The snapshot rebuilt with one getter call per vehicle and variable (slow; the reference
+        for the subscription-based snapshots in the tests, and the baseline of the benchmark)."""
+        veh = self.conn.vehicle
+        ids, rows = [], []
+        for vid in sorted(veh.getIDList()):
+            if vid not in self._tracked:
+                continue
+            if vid in self._true:
+                xf, yf, ang, spd = self._true[vid]
+            else:
+                xf, yf = veh.getPosition(vid)
+                ang, spd = veh.getAngle(vid), veh.getSpeed(vid)
+            if not (xf > -1e8 and yf > -1e8):
+                continue
+            ids.append(vid)
+            rows.append((xf, yf, ang, spd, veh.getLength(vid), veh.getWidth(vid),
+                         bool(int(veh.getStopState(vid)) & _PARKING_BIT)))
+        a = np.array(rows, dtype=float).reshape(-1, 7)
+        h = sumo_angles_to_headings(a[:, 2])
+        cx, cy = front_bumpers_to_centres(a[:, 0], a[:, 1], h, a[:, 4])
+        return WorldSnapshot(self.time(), tuple(ids), cx, cy, h, a[:, 4], a[:, 5], a[:, 3], a[:, 6] != 0.0)
+
     def parked_front_positions(self) -> np.ndarray:
         """(N, 2) front-bumper positions of SUMO cars parked in bays now."""
         pts = [(x, y) for x, y, _ in self._parked.values()]
