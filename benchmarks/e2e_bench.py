@@ -1,25 +1,37 @@
-"""End-to-end co-simulation benchmark: real-time factor and per-step cost split.
+"""End-to-end co-simulation benchmark: real-time factor, ratio to SUMO alone, cost per AVP per tick.
 
-    python benchmarks/e2e_bench.py [--quick] [--json]
+    python benchmarks/e2e_bench.py [--quick] [--no-big] [--sumo-starts 5] [--json]
 
-1. The paper lot (networks/paper_lot, 3 AVPs).
-2. Scaling: N = 1, 10, 50 AVP vehicles entering one after another on a generated
-   6 × 6-road lot with 200 parked background cars and arriving traffic.
+Cases (each simulation in a fresh process: libsumo runs one simulation per process):
 
-Each simulation runs in a fresh process (libsumo: one simulation per process).
-``real_time_factor`` divides simulated time by the whole wall time of the run
-(from SUMO's start, including building each AVP's stack when it departs);
-``rtf_steady`` leaves out the one-off set-up (agent construction, the MPC's
-compile on the first vehicle of a process). The split is the wall time per
-tick spent in each part of the orchestrator's tick.
+1. the paper scenario (networks/paper_lot, 4 AVPs, 2 jams);
+2. scaling on a generated 6 × 6-road lot with 200 parked cars and arriving traffic:
+   N = 1, 10, 50 AVPs entering 4 s apart;
+3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, half occupied)
+   with arriving background traffic, entering 2 s apart (the one entry admits about that);
+   left out with ``--quick`` or ``--no-big``.
+
+For every case SUMO alone runs the same files for the same simulated time in the same
+benchmark run (the AVPs then drive under SUMO's own driver), ``--sumo-starts`` times (fresh
+process each; first start and median printed), and the ratio RTF(co-simulation) / RTF(SUMO
+alone, median) is printed.
+
+``real_time_factor``: simulated time over the whole wall time of the run (SUMO's start, every
+AVP's stack built when it departs, everything). ``rtf_steady`` leaves out the membership part
+(agent construction: graph, first plan, MPC set-up). Cost per AVP per tick: the orchestrator's
+wall time (everything but SUMO's own step) per AVP-tick, where AVP-ticks are counted from each
+AVP's take-over to its parking (its ``time_to_park_s``; the simulated time left for one that did
+not park) at 0.5 s per tick; the per-part split (ms per tick and µs per AVP-tick) follows.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 import tempfile
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -30,23 +42,75 @@ from avp_sumo.config import AvpConfig, SimConfig  # noqa: E402
 from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot  # noqa: E402
 from avp_sumo.sumo.runner import run_isolated  # noqa: E402
 
+TS = 0.5
+
+
+def _sumo_alone(sumocfg: str, end: float, seed: int) -> dict[str, float]:
+    """SUMO by itself on ``sumocfg`` (same options as the co-simulation) up to ``end`` s."""
+    from avp_sumo.sumo import bridge
+
+    conn = bridge.connection(False)
+    w0 = time.perf_counter()
+    bridge.start(conn, sumocfg, seed=seed)
+    t_step = 0.0
+    sim_t = 0.0
+    try:
+        while sim_t < end and conn.simulation.getMinExpectedNumber() > 0:
+            a = time.perf_counter()
+            conn.simulationStep()
+            t_step += time.perf_counter() - a
+            sim_t = float(conn.simulation.getTime())
+    finally:
+        conn.close()
+    wall = time.perf_counter() - w0
+    return {"sim_time_s": sim_t, "wall_time_s": wall, "rtf": sim_t / wall, "step_s": t_step}
+
+
+def sumo_alone(sumocfg: Path, end: float, seed: int, starts: int) -> dict[str, float]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = multiprocessing.get_context("spawn")
+    runs = []
+    for _ in range(starts):
+        with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+            runs.append(pool.submit(_sumo_alone, str(sumocfg), end, seed).result())
+    rtfs = [r["rtf"] for r in runs]
+    return {"rtf_first": round(rtfs[0], 1), "rtf_median": round(statistics.median(rtfs), 1),
+            "sim_time_s": runs[0]["sim_time_s"],
+            "ms_per_tick_step": round(1e3 * statistics.median(r["step_s"] for r in runs)
+                                      / max(1, runs[0]["sim_time_s"] / TS), 4)}
+
 
 def figures(s: dict) -> dict:
     cost = s.get("tick_cost_s", {})
-    ticks = max(1, int(s["sim_time_s"] / 0.5))
+    sim = float(s["sim_time_s"])
+    ticks = max(1, int(sim / TS))
     setup = cost.get("membership", 0.0)
-    wall = s["wall_time_s"]
+    wall = float(s["wall_time_s"])
     avp = s["avp"]
+    avp_ticks = 0.0
+    for a in avp:
+        t = a.get("time_to_park_s")
+        avp_ticks += (float(t) if t is not None else sim) / TS
+    avp_ticks = max(avp_ticks, 1.0)
+    ours = sum(v for k, v in cost.items() if k != "sumo_step" and not k.startswith("agent."))
     return {
-        "sim_time_s": s["sim_time_s"],
+        "sim_time_s": sim,
         "wall_time_s": wall,
         "real_time_factor": s["real_time_factor"],
-        "rtf_steady": round(s["sim_time_s"] / max(wall - setup, 1e-9), 1),
+        "rtf_steady": round(sim / max(wall - setup, 1e-9), 1),
+        "complete": s.get("complete"),
+        "error": s.get("error"),
         "avp": len(avp),
         "parked": sum(1 for a in avp if a.get("parked")),
         "collisions": sum(a.get("collisions", 0) for a in avp),
         "constraint_violations": sum(a.get("constraint_violations", 0) for a in avp),
+        "avp_ticks": round(avp_ticks),
+        "us_per_avp_tick": round(1e6 * ours / avp_ticks, 1),
+        "us_per_avp_tick_steady": round(1e6 * (ours - setup) / avp_ticks, 1),
         "ms_per_tick": {k: round(1e3 * v / ticks, 4) for k, v in cost.items()},
+        "us_per_avp_tick_parts": {k: round(1e6 * v / avp_ticks, 1) for k, v in cost.items() if k != "sumo_step"},
     }
 
 
@@ -56,30 +120,59 @@ def scaling_lot(tmp: Path, n_avp: int) -> Path:
     return make_lot(p, tmp / f"scale{n_avp}", "lot", avp=avp).sumocfg
 
 
+def big_lot(tmp: Path, n_avp: int = 500, spacing: float = 2.0) -> Path:
+    p = LotParams(aisles=10, cross_aisles=10, occupancy=0.5, seed=12, arrivals_per_hour=120.0, duration=1800.0)
+    avp = [AvpSpec(f"avp{i:03d}", 2.0 + spacing * i) for i in range(n_avp)]
+    return make_lot(p, tmp / f"big{n_avp}", "lot", avp=avp).sumocfg
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="N = 1 and 10 only")
+    ap.add_argument("--quick", action="store_true", help="paper scenario and N = 1, 10 only")
+    ap.add_argument("--no-big", action="store_true", help="leave out the N = 500 case")
+    ap.add_argument("--only", nargs="+", help="run only these cases (paper_lot, scaling_N1, ..., big_N500)")
+    ap.add_argument("--sumo-starts", type=int, default=5, help="SUMO-alone starts per case (median)")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
-    out: dict[str, object] = {}
+    out: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
-        cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=600.0))
-        out["paper_lot"] = figures(run_isolated(ROOT / "networks" / "paper_lot" / "paper_lot.sumocfg", None, cfg,
-                                                plots=False))
+        base = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=600.0))
+        cases: list[tuple[str, Path, AvpConfig]] = [
+            ("paper_lot", ROOT / "networks" / "paper_lot" / "paper_lot.sumocfg", base)]
         for n in (1, 10) if args.quick else (1, 10, 50):
-            cfg_n = replace(cfg, sim=SimConfig(seed=1, end_time=300.0 + 4.0 * n))
-            out[f"scaling_N{n}"] = figures(run_isolated(scaling_lot(tmp, n), None, cfg_n, plots=False))
+            cases.append((f"scaling_N{n}", scaling_lot(tmp, n), replace(base, sim=SimConfig(seed=1,
+                                                                                      end_time=300.0 + 4.0 * n))))
+        if not (args.quick or args.no_big):
+            cases.append(("big_N500", big_lot(tmp), replace(base, sim=SimConfig(seed=1, end_time=2400.0))))
+        for name, sumocfg, cfg in cases:
+            if args.only and name not in args.only:
+                continue
+            f = figures(run_isolated(sumocfg, None, cfg, plots=False))
+            alone = sumo_alone(sumocfg, f["sim_time_s"], cfg.sim.seed, args.sumo_starts)
+            f["sumo_alone"] = alone
+            f["ratio_to_sumo_alone"] = round(f["real_time_factor"] / alone["rtf_median"], 4)
+            f["ratio_to_sumo_alone_steady"] = round(f["rtf_steady"] / alone["rtf_median"], 4)
+            out[name] = f
+            if not args.json:
+                print_case(name, f)
     if args.json:
         print(json.dumps(out))
-        return 0
-    for name, f in out.items():
-        assert isinstance(f, dict)
-        print(f"{name}: sim {f['sim_time_s']} s, wall {f['wall_time_s']} s, RTF {f['real_time_factor']}x "
-              f"(steady {f['rtf_steady']}x), parked {f['parked']}/{f['avp']}, collisions {f['collisions']}, "
-              f"violations {f['constraint_violations']}")
-        print("   ms per tick: " + ", ".join(f"{k} {v}" for k, v in f["ms_per_tick"].items()))
     return 0
+
+
+def print_case(name: str, f: dict) -> None:
+    a = f["sumo_alone"]
+    print(f"{name}: sim {f['sim_time_s']} s, wall {f['wall_time_s']} s, RTF {f['real_time_factor']}x "
+          f"(steady {f['rtf_steady']}x); SUMO alone {a['rtf_median']}x median (first start {a['rtf_first']}x), "
+          f"ratio {f['ratio_to_sumo_alone']} (steady {f['ratio_to_sumo_alone_steady']}); "
+          f"parked {f['parked']}/{f['avp']}, collisions {f['collisions']}, violations {f['constraint_violations']}"
+          + ("" if f["complete"] else f", INCOMPLETE ({f['error']})"))
+    print(f"   per AVP-tick: {f['us_per_avp_tick']} us ({f['us_per_avp_tick_steady']} us without set-up) "
+          f"over {f['avp_ticks']} AVP-ticks; SUMO alone's step {a['ms_per_tick_step']} ms per tick")
+    print("   ms per tick: " + ", ".join(f"{k} {v}" for k, v in f["ms_per_tick"].items()))
+    print("   us per AVP-tick: " + ", ".join(f"{k} {v}" for k, v in f["us_per_avp_tick_parts"].items()))
+    sys.stdout.flush()
 
 
 if __name__ == "__main__":
