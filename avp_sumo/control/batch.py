@@ -10,14 +10,18 @@ once and returns exactly what each one's own :meth:`~avp_sumo.control.mpc.Contro
 * the Gauss–Newton QP data (P, q) of every vehicle comes from **one call** of the problem's
   QP-data Function mapped over the vehicles (``Function.map``, zero-copy buffers), once per SQP
   iteration; so do the predicted trajectories;
-* the QPs are solved per vehicle on the controller's own OSQP workspace (its warm start, duals and
-  adaptive ρ stay per vehicle), through OSQP's extension object, in one tight loop.
+* the QPs are solved either (``solver="loop"``) per vehicle on the controller's own OSQP
+  workspace (its warm start, duals and adaptive ρ stay per vehicle) in one tight loop through
+  OSQP's extension object, or (``solver="block"``) as one block-diagonal OSQP problem: one
+  values-only update, one warm start (assembled from every vehicle's own shifted primal and
+  duals) and one solve per SQP iteration for all vehicles.
 
-Because every vehicle's numbers go through the same compiled code in the same order, the moves
-are bit-identical to the per-vehicle controller (``tests/unit/test_batch_mpc.py``); the
-controllers stay usable on their own between batched steps (the state lives in them).
-A block-diagonal OSQP problem was considered and not used: OSQP's termination test and ρ
-adaptation are global, so one stiff vehicle makes every block iterate (docs/performance.md).
+With ``"loop"`` every vehicle's numbers go through the same compiled code in the same order, so
+the moves are bit-identical to the per-vehicle controller (``tests/unit/test_batch_mpc.py``).
+With ``"block"`` OSQP's termination test and adaptive ρ are global, so the moves agree within
+OSQP's tolerance (the test states the bound); it removes the per-vehicle Python around OSQP
+(docs/performance.md has the figures). Either way the warm starts live in the controllers, which
+stay usable on their own between batched steps.
 """
 
 from __future__ import annotations
@@ -106,21 +110,128 @@ class _Mapped:
         self.pred_buf.set_res(0, memoryview(self.pred))
 
 
+class _Block:
+    """One block-diagonal OSQP problem holding the QPs of ``n`` vehicles (one block each).
+
+    P and A are block-diagonal with the per-vehicle sparsity, so one values-only update per SQP
+    iteration, one warm start and one ``solve`` serve every vehicle. OSQP's termination test and
+    adaptive ρ are global: the solution agrees with the per-vehicle solves within OSQP's
+    tolerance, not bit for bit. Rows of a vehicle that is not solved this step get a trivial
+    block (P = I, q = 0, free bounds).
+    """
+
+    def __init__(self, c0: OsqpController, n: int) -> None:
+        import osqp
+        import scipy.sparse as sp
+
+        prob, cfg = c0.prob, c0.cfg
+        self.n, self.nu, self.m = n, prob.nu, prob.n_con
+        row, colind = c0._P_ind
+        nnz = prob.P_sparsity.nnz()
+        self.diag = np.array([i for j in range(prob.nu) for i in range(colind[j], colind[j + 1]) if row[i] == j])
+        pd = np.zeros(nnz)
+        pd[self.diag] = 1.0
+        blk = sp.csc_matrix((pd + 0.1, row, colind), shape=(prob.nu, prob.nu))
+        P = sp.block_diag([blk] * n, format="csc")
+        P.sort_indices()
+        A = sp.block_diag([c0._A] * n, format="csc")
+        self.l = np.tile(prob.l0.clip(-1e30, 1e30), n)
+        self.u = np.tile(prob.u0.clip(-1e30, 1e30), n)
+        self.solver = osqp.OSQP()
+        self.solver.setup(P, np.zeros(n * prob.nu), A, self.l, self.u, verbose=False, eps_abs=cfg.osqp_eps,
+                          eps_rel=cfg.osqp_eps, max_iter=cfg.osqp_max_iter, polishing=False, warm_starting=True,
+                          adaptive_rho=True, check_termination=5)
+        self.raw = self.solver._solver
+        self.solved = c0._solved
+        self.inacc = c0._inacc
+        self.Px = np.zeros((n, nnz))
+        self.q = np.zeros((n, prob.nu))
+        self.x0 = np.zeros((n, prob.nu))
+        self.y0 = np.zeros((n, prob.n_con))
+        self.free_l = np.full(prob.n_con, -1e30)
+        self.free_u = np.full(prob.n_con, 1e30)
+        self.unit = pd
+
+    def set_bounds(self, m: _Mapped, ok: list[bool]) -> None:
+        L = self.l.reshape(self.n, self.m)
+        U = self.u.reshape(self.n, self.m)
+        np.clip(m.L, -1e30, 1e30, out=L)
+        np.clip(m.Ub, -1e30, 1e30, out=U)
+        for k, good in enumerate(ok):
+            if not good:
+                L[k], U[k] = self.free_l, self.free_u
+        self.raw.update_data_vec(q=None, l=self.l, u=self.u)
+
+    def solve(self, m: _Mapped, ctrls: list[OsqpController], ok: list[bool], status: list[str], ys: list[Any],
+              it: int, owner: BatchMpc) -> bool:
+        """One SQP iteration's QPs of all vehicles in one OSQP solve; False when it did not solve."""
+        Px, q = self.Px, self.q
+        Px[:] = m.Px
+        q[:] = m.q
+        for k, good in enumerate(ok):
+            if not good or not (np.all(np.isfinite(Px[k])) and np.all(np.isfinite(q[k]))):
+                if good:  # non-finite QP data: that vehicle falls back, the others are solved
+                    ok[k] = False
+                    status[k] = "fallback: non-finite QP data"
+                    self.l.reshape(self.n, self.m)[k] = self.free_l
+                    self.u.reshape(self.n, self.m)[k] = self.free_u
+                    self.raw.update_data_vec(q=None, l=self.l, u=self.u)
+                Px[k] = self.unit
+                q[k] = 0.0
+        raw = self.raw
+        raw.update_data_mat(P_x=Px.ravel(), P_i=None, A_x=None, A_i=None)
+        raw.update_data_vec(q=q.ravel(), l=None, u=None)
+        if it == 0:
+            for k, c in enumerate(ctrls):
+                if ok[k]:
+                    self.x0[k] = c._guess
+                    self.y0[k] = c._y_last[c._y_perm]
+                else:
+                    self.x0[k] = 0.0
+                    self.y0[k] = 0.0
+            raw.warm_start(self.x0.ravel(), self.y0.ravel())
+        raw.solve()
+        info = raw.info
+        owner.osqp_own += info.solve_time + info.update_time
+        if info.status_val != self.solved and info.status_val != self.inacc:
+            return False
+        owner.block_solves += 1
+        sol = raw.solution
+        x = sol.x.reshape(self.n, self.nu)
+        y = sol.y.reshape(self.n, self.m)
+        for k, c in enumerate(ctrls):
+            if ok[k]:
+                c.qp_iterations += info.iter
+                m.U[k] = x[k]
+                ys[k] = y[k]
+        return True
+
+
 class BatchMpc:
     """Steps many OSQP controllers in one batched pass; see the module docstring.
 
+    ``solver``: ``"loop"`` (default): each vehicle's QP on its own OSQP workspace, moves
+    bit-identical to ``Controller.step``; ``"block"``: all vehicles' QPs as one block-diagonal
+    OSQP problem (one solve per SQP iteration; moves within OSQP's tolerance of the per-vehicle
+    ones; if the block problem does not solve, that step falls back to the loop).
     ``times``: cumulative wall time (s) of the parts of the batched steps so far
     (``params``, ``bounds``, ``qp_data``, ``osqp``, ``finish``); ``osqp_own``: OSQP's own
-    ``solve_time`` summed over the same solves (its internal timer: the floor).
+    ``solve_time + update_time`` summed over the same solves (its internal timers: the floor).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, solver: str = "loop") -> None:
+        if solver not in ("loop", "block"):
+            raise ValueError(f"unknown batched QP solver {solver!r} (known: loop, block)")
+        self.solver = solver
         self._mapped: dict[tuple[int, int], _Mapped] = {}
+        self._blocks: dict[tuple[int, int], _Block] = {}
         self.times: dict[str, float] = {"params": 0.0, "bounds": 0.0, "qp_data": 0.0, "osqp": 0.0,
                                         "finish": 0.0}
         self.osqp_own = 0.0
         self.solves = 0
         self.vehicle_steps = 0
+        self.block_failures = 0
+        self.block_solves = 0
 
     def _get(self, prob: _Problem, n: int) -> _Mapped:
         key = (id(prob), n)
@@ -154,6 +265,48 @@ class BatchMpc:
                 out[k] = r
         return out  # type: ignore[return-value]
 
+    def _solve_loop(self, m: _Mapped, ctrls: list[OsqpController], ok: list[bool], status: list[str],
+                    ys: list[Any], it: int) -> None:
+        """One SQP iteration's QPs, one per vehicle on its own OSQP workspace (as ``OsqpController._solve``)."""
+        nu = m.U.shape[1]
+        solved, inacc = ctrls[0]._solved, ctrls[0]._inacc
+        own = 0.0
+        for k, c in enumerate(ctrls):
+            if not ok[k]:
+                continue
+            raw = c._raw
+            raw.update_data_mat(P_x=m.Px[k], P_i=None, A_x=None, A_i=None)
+            raw.update_data_vec(q=m.q[k], l=None, u=None)
+            if it == 0:
+                x_ws = c._x_last
+                x_ws[:] = c._guess
+                raw.warm_start(x_ws, c._y_last[c._y_perm])
+            raw.solve()
+            info = raw.info
+            st_val = info.status_val
+            c.qp_iterations += info.iter
+            own += info.solve_time + info.update_time
+            if st_val != solved and st_val != inacc:
+                ok[k] = False
+                status[k] = f"fallback: osqp status {info.status}"[:200]
+                continue
+            sol = raw.solution
+            m.U[k] = sol.x[:nu]
+            ys[k] = sol.y
+        self.osqp_own += own
+
+    def _block_for(self, prob: _Problem, m: _Mapped, c0: OsqpController) -> _Block | None:
+        key = (id(prob), m.n)
+        blk = self._blocks.get(key)
+        if blk is None:
+            if len(self._blocks) > 16:
+                self._blocks.clear()
+            try:
+                blk = self._blocks[key] = _Block(c0, m.n)
+            except Exception:  # noqa: BLE001 - no block problem: the per-vehicle loop is always there
+                return None
+        return blk
+
     def _step_group(self, ctrls: list[OsqpController], states: list[VehicleState],
                     refs: list[MpcReference]) -> list[ControlResult]:
         tm = self.times
@@ -162,7 +315,6 @@ class BatchMpc:
         n = len(ctrls)
         self.vehicle_steps += n
         m = self._get(prob, n)
-        nu = prob.nu
         ok = [True] * n
         status = ["ok"] * n
         # ---- per vehicle: validation and reference data (what Controller.step does first) ----
@@ -192,45 +344,36 @@ class BatchMpc:
         t2 = time.perf_counter()
         tm["bounds"] += t2 - t1
         # ---- SQP iterations: QP data of all vehicles in one mapped call, then the solves ----
-        solved, inacc = ctrls[0]._solved, ctrls[0]._inacc
         t_qp = 0.0
         t_os = 0.0
-        own = 0.0
         ys: list[Any] = [None] * n
-        for k, c in enumerate(ctrls):
-            if ok[k]:
-                c._raw.update_data_vec(q=None, l=m.L[k], u=m.Ub[k])
+        block = self._block_for(prob, m, ctrls[0]) if self.solver == "block" else None
+        if block is None:
+            for k, c in enumerate(ctrls):
+                if ok[k]:
+                    c._raw.update_data_vec(q=None, l=m.L[k], u=m.Ub[k])
+        else:
+            block.set_bounds(m, ok)
+        loop_bounds_set = block is None
         for it in range(ctrls[0].cfg.sqp_iterations):
             ta = time.perf_counter()
             m.qp_eval()
             tb = time.perf_counter()
             t_qp += tb - ta
-            for k, c in enumerate(ctrls):
-                if not ok[k]:
-                    continue
-                raw = c._raw
-                raw.update_data_mat(P_x=m.Px[k], P_i=None, A_x=None, A_i=None)
-                raw.update_data_vec(q=m.q[k], l=None, u=None)
-                if it == 0:
-                    x_ws = c._x_last
-                    x_ws[:] = c._guess
-                    raw.warm_start(x_ws, c._y_last[c._y_perm])
-                raw.solve()
-                info = raw.info
-                st_val = info.status_val
-                c.qp_iterations += info.iter
-                own += info.solve_time
-                if st_val != solved and st_val != inacc:
-                    ok[k] = False
-                    status[k] = f"fallback: osqp status {info.status}"[:200]
-                    continue
-                sol = raw.solution
-                m.U[k] = sol.x[:nu]
-                ys[k] = sol.y
+            if block is not None and block.solve(m, ctrls, ok, status, ys, it, self):
+                t_os += time.perf_counter() - tb
+                continue
+            if not loop_bounds_set:  # the block problem failed: this and the next iterations per vehicle
+                for k, c in enumerate(ctrls):
+                    if ok[k]:
+                        c._raw.update_data_vec(q=None, l=m.L[k], u=m.Ub[k])
+                loop_bounds_set = True
+                block = None
+                self.block_failures += 1
+            self._solve_loop(m, ctrls, ok, status, ys, it)
             t_os += time.perf_counter() - tb
         tm["qp_data"] += t_qp
         tm["osqp"] += t_os
-        self.osqp_own += own
         self.solves += n * ctrls[0].cfg.sqp_iterations
         t3 = time.perf_counter()
         # ---- per vehicle: clip, shift the warm start, prediction (one mapped call) ----

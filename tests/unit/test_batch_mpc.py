@@ -1,7 +1,13 @@
 """The batched MPC (avp_sumo/control/batch.py) against the per-vehicle controller.
 
-The batched pass runs the same compiled code on the same numbers in the same order, so the test
+``solver="loop"`` runs the same compiled code on the same numbers in the same order, so the test
 asks for bit-identical moves and predictions (tolerance 0), not just close ones.
+
+``solver="block"`` solves all vehicles' QPs as one OSQP problem (global termination test and ρ):
+closed loops driven by it must stay within 1 cm and 0.01 m/s of the per-vehicle ones, with
+moves within 0.02 m/s² and 0.005 rad/s per step (measured: 2.2 mm, 1.1e-3 m/s, 2.3e-3 m/s²,
+9e-5 rad/s; OSQP's eps is 1e-5, the closed loop contracts the differences), and the same
+fallbacks.
 """
 
 from __future__ import annotations
@@ -91,6 +97,36 @@ def test_one_vehicle_batch_equals_its_own_step() -> None:
     sc = S.standard_scenarios(VEH, 4)[1]
     steps, bad = _lockstep([sc], 4)
     assert steps == sc.steps and bad == []
+
+
+def test_block_diagonal_solver_stays_within_tolerance_of_per_vehicle_closed_loops() -> None:
+    scs = S.standard_scenarios(VEH, 5) + S.standard_scenarios(VEH, 6)
+    single = [build_controller(VEH, CFG, "osqp") for _ in scs]
+    twin = [build_controller(VEH, CFG, "osqp") for _ in scs]
+    batch = BatchMpc("block")
+    sa = [sc.start for sc in scs]
+    sb = [sc.start for sc in scs]
+    lead = [S.arc_length(sc.path, sc.start.x, sc.start.y) + VEH.rear_to_front_bumper + sc.leader[0]
+            if sc.leader is not None else None for sc in scs]
+    worst = np.zeros(4)
+    for k in range(max(sc.steps for sc in scs)):
+        act = [i for i, sc in enumerate(scs) if k < sc.steps]
+        ra = [single[i].step(sa[i], _refs(scs[i], sa[i], k * TS, None, lead[i])) for i in act]
+        rb = batch.step([twin[i] for i in act], [sb[i] for i in act],
+                        [_refs(scs[i], sb[i], k * TS, None, lead[i]) for i in act])
+        for i, a, b in zip(act, ra, rb, strict=True):
+            assert a.fallback == b.fallback
+            sa[i] = step_model(sa[i], a.a, a.w_delta, TS, VEH)
+            sb[i] = step_model(sb[i], b.a, b.w_delta, TS, VEH)
+            worst = np.maximum(worst, [abs(a.a - b.a), abs(a.w_delta - b.w_delta),
+                                       math.hypot(sa[i].x - sb[i].x, sa[i].y - sb[i].y), abs(sa[i].v - sb[i].v)])
+    assert batch.block_solves == CFG.sqp_iterations * max(sc.steps for sc in scs) and batch.block_failures == 0
+    assert worst[0] <= 0.02 and worst[1] <= 0.005 and worst[2] <= 0.01 and worst[3] <= 0.01, worst
+
+
+def test_unknown_batched_solver_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown batched QP solver"):
+        BatchMpc("simplex")
 
 
 def test_bounds_batch_equals_scalar_bounds_on_random_states() -> None:
