@@ -3,8 +3,9 @@
 :class:`BatchMpc` steps any number of :class:`~avp_sumo.control.mpc.OsqpController` objects at
 once and returns exactly what each one's own :meth:`~avp_sumo.control.mpc.Controller.step` would:
 
-* the reference data p of each vehicle is still built by the controller itself
-  (``_build_params``: path projection, obstacles, weights: per-vehicle data of different sizes);
+* the reference data p of all vehicles is built in one vectorised pass
+  (:mod:`avp_sumo.control.batch_params`: projection, progress and path samples for all at once;
+  target, leader and obstacle slots in a scalar loop);
 * the constraint bounds of all vehicles are computed in one vectorised pass (:func:`bounds_batch`,
   the same arithmetic as :meth:`~avp_sumo.control.mpc._Problem.bounds`);
 * the Gauss–Newton QP data (P, q) of every vehicle comes from **one call** of the problem's
@@ -33,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from avp_sumo.control.batch_params import PathBank, build_params_batch
 from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState
 from avp_sumo.control.model import NU, NX
 from avp_sumo.control.mpc import OsqpController, _Problem
@@ -225,6 +227,7 @@ class BatchMpc:
         self.solver = solver
         self._mapped: dict[tuple[int, int], _Mapped] = {}
         self._blocks: dict[tuple[int, int], _Block] = {}
+        self._bank = PathBank()
         self.times: dict[str, float] = {"params": 0.0, "bounds": 0.0, "qp_data": 0.0, "osqp": 0.0,
                                         "finish": 0.0}
         self.osqp_own = 0.0
@@ -232,6 +235,7 @@ class BatchMpc:
         self.vehicle_steps = 0
         self.block_failures = 0
         self.block_solves = 0
+        self.params_fallbacks = 0  # batched reference passes that raised (then done per vehicle)
 
     def _get(self, prob: _Problem, n: int) -> _Mapped:
         key = (id(prob), n)
@@ -264,6 +268,31 @@ class BatchMpc:
             for k, r in zip(idx, res, strict=True):
                 out[k] = r
         return out  # type: ignore[return-value]
+
+    def _params(self, prob: _Problem, m: _Mapped, good: list[int], ctrls: list[OsqpController],
+                refs: list[MpcReference], ok: list[bool], status: list[str]) -> None:
+        """The reference data of the vehicles ``good`` into ``m.P`` (one vectorised pass; per vehicle
+        as ``_build_params`` if that pass raises, so a bad reference costs only its own vehicle)."""
+        allk = len(good) == m.n
+        try:
+            if allk:
+                m.direction[:] = build_params_batch(ctrls, m.z0, m.a_prev, refs, m.P, self._bank)
+            else:
+                sub = np.zeros((len(good), m.P.shape[1]))
+                d = build_params_batch(ctrls, m.z0[good], m.a_prev[good], refs, sub, self._bank)
+                m.P[good] = sub
+                m.direction[good] = d
+            return
+        except Exception:  # noqa: BLE001 - redo per vehicle: exactly the per-vehicle behaviour
+            self.params_fallbacks += 1
+        for k, c, ref in zip(good, ctrls, refs, strict=True):
+            try:
+                c._build_params(c._z0, float(m.a_prev[k]), ref)
+                m.P[k] = c.p
+                m.direction[k] = c._direction
+            except Exception as exc:  # noqa: BLE001 - as Controller.step: never raise
+                ok[k] = False
+                status[k] = f"fallback: {exc}"[:200]
 
     def _solve_loop(self, m: _Mapped, ctrls: list[OsqpController], ok: list[bool], status: list[str],
                     ys: list[Any], it: int) -> None:
@@ -317,27 +346,24 @@ class BatchMpc:
         m = self._get(prob, n)
         ok = [True] * n
         status = ["ok"] * n
-        # ---- per vehicle: validation and reference data (what Controller.step does first) ----
-        for k, (c, st, ref) in enumerate(zip(ctrls, states, refs, strict=True)):
+        # ---- validation (what Controller.step does first), then the reference data of all ----
+        for k, (c, st) in enumerate(zip(ctrls, states, strict=True)):
             c.steps += 1
-            try:
-                vals = (st.x, st.y, st.theta, st.v, st.delta)
-                if not all(map(math.isfinite, vals)) or not math.isfinite(st.a):
-                    raise ValueError("non-finite state")
-                z0 = c._z0
-                z0[:] = vals
-                if not c._warm:
-                    c._guess[:] = 0.0
-                    c._guess[0::NU] = min(max(st.a, c.vehicle.a_min), c.vehicle.a_max)
-                c._build_params(z0, st.a, ref)
-                m.P[k] = c.p
-                m.z0[k] = z0
-                m.a_prev[k] = st.a
-                m.direction[k] = c._direction
-                m.U[k] = c._guess
-            except Exception as exc:  # noqa: BLE001 - as Controller.step: never raise
+            vals = (st.x, st.y, st.theta, st.v, st.delta)
+            if not all(map(math.isfinite, vals)) or not math.isfinite(st.a):
                 ok[k] = False
-                status[k] = f"fallback: {exc}"[:200]
+                status[k] = "fallback: non-finite state"
+                continue
+            c._z0[:] = vals
+            m.z0[k] = c._z0
+            m.a_prev[k] = st.a
+            if not c._warm:
+                c._guess[:] = 0.0
+                c._guess[0::NU] = min(max(st.a, c.vehicle.a_min), c.vehicle.a_max)
+            m.U[k] = c._guess
+        good = [k for k in range(n) if ok[k]]
+        if good:
+            self._params(prob, m, good, [ctrls[k] for k in good], [refs[k] for k in good], ok, status)
         t1 = time.perf_counter()
         tm["params"] += t1 - t_start
         bounds_batch(prob, m.z0, m.a_prev, m.direction, m.L, m.Ub)

@@ -24,6 +24,7 @@ from avp_sumo.control.config import MpcConfig, WeightTable
 from avp_sumo.control.interface import MpcReference, VehicleState
 from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller, get_problem
+from avp_sumo.planning.path import Path
 
 VEH = VehicleConfig()
 CFG = MpcConfig()
@@ -56,6 +57,10 @@ def _lockstep(scs: list[S.Scenario], seed: int, bad_at: int | None = None) -> tu
     bad: list[str] = []
     steps = 0
     for k in range(max(sc.steps for sc in scs)):
+        if k == 12:  # a replan: vehicle 0 gets a new path object (the path bank is rebuilt)
+            p = scs[0].path
+            scs[0].path = Path(p.x + 0.2, p.y - 0.1, p.heading, p.curvature, p.direction, p.s)
+            hints[0] = None
         act = [i for i, sc in enumerate(scs) if k < sc.steps]
         refs = [_refs(scs[i], states[i], k * TS, hints[i], s_lead[i]) for i in act]
         sts = [states[i] for i in act]
@@ -76,6 +81,7 @@ def _lockstep(scs: list[S.Scenario], seed: int, bad_at: int | None = None) -> tu
             states[i] = VehicleState(nxt.x + rng.normal(0, 0.05), nxt.y + rng.normal(0, 0.05),
                                      nxt.theta + rng.normal(0, 0.02), nxt.v, nxt.delta, nxt.a)
     assert [c.fallbacks for c in single] == [c.fallbacks for c in batched]
+    assert batch.params_fallbacks == 0  # the vectorised reference pass did the work
     return steps, bad
 
 
