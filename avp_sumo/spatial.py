@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from avp_sumo.world import WorldSnapshot
+
 
 class SnapshotGrid:
     """A uniform grid over the footprint centres of a snapshot (cell size ``cell`` m).
@@ -86,3 +88,22 @@ def near_pairs(grid: SnapshotGrid, x: np.ndarray, y: np.ndarray, xq: np.ndarray,
     qa, oi = grid.pairs(xq, yq, half)
     keep = (np.abs(x[oi] - xq[qa]) < half) & (np.abs(y[oi] - yq[qa]) < half) & (oi != own[qa])
     return qa[keep], oi[keep]
+
+
+def clearance_pairs_near(grid: SnapshotGrid, world: WorldSnapshot, xs: np.ndarray, ys: np.ndarray,
+                         corners: np.ndarray, own: np.ndarray,
+                         half: float = 15.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The orchestrator's collision check of K AVPs, on the grid: pairs and their clearances.
+
+    AVP k (rear axle at ``xs[k]``, ``ys[k]``, footprint ``corners[k]`` (4, 2) from
+    :func:`avp_sumo.metrics.footprint`, snapshot row ``own[k]`` or −1) is checked against every
+    snapshot vehicle whose centre lies in the ``half`` box around its rear axle. Returns the
+    pairs (AVP k, row j) sorted by AVP then row, and the clearance of each (m, 0 = overlap):
+    the same pairs and the same arithmetic as the dense (K, N) version.
+    """
+    from avp_sumo.metrics import clearances_pairs
+
+    ii, jj = near_pairs(grid, world.x, world.y, xs, ys, half, own)
+    d = clearances_pairs(corners[ii, :, 0].T, corners[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
+                         world.length[jj], world.width[jj])
+    return ii, jj, d

@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from avp_sumo.spatial import SnapshotGrid, near_pairs
+from avp_sumo.config import VehicleConfig
+from avp_sumo.metrics import clearances_pairs, footprint
+from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near, near_pairs
+from avp_sumo.world import WorldSnapshot
+
+VEH = VehicleConfig()
 
 
 def test_grid_pairs_contain_every_object_within_the_radius() -> None:
@@ -40,3 +45,28 @@ def test_near_pairs_equal_the_dense_box_test_of_the_collision_check() -> None:
         qa, oi = near_pairs(SnapshotGrid(x, y, cell), x, y, xq, yq, 15.0, own)
         assert np.array_equal(qa, ii) and np.array_equal(oi, jj)
     assert ii.size > 200
+
+
+def test_clearance_pairs_near_equal_the_orchestrators_dense_check() -> None:
+    rng = np.random.default_rng(4)
+    n = 600
+    x, y = rng.uniform(0, 200, n), rng.uniform(0, 120, n)
+    h = rng.uniform(-np.pi, np.pi, n)
+    world = WorldSnapshot(0.0, tuple(f"v{i:03d}" for i in range(n)), x, y, h, np.full(n, 4.5), np.full(n, 1.8),
+                          np.zeros(n), np.zeros(n, dtype=bool))
+    avp = rng.choice(n, 60, replace=False)
+    states = [(float(x[i]) - VEH.rear_to_centre * np.cos(h[i]), float(y[i]) - VEH.rear_to_centre * np.sin(h[i]),
+               float(h[i])) for i in avp]
+    xs = np.array([s[0] for s in states])
+    ys = np.array([s[1] for s in states])
+    fp = np.array([footprint(sx, sy, th, VEH) for sx, sy, th in states])
+    ids = np.array(world.ids)
+    vids = np.array([world.ids[i] for i in avp])
+    near = (np.abs(world.x[None, :] - xs[:, None]) < 15.0) & (np.abs(world.y[None, :] - ys[:, None]) < 15.0) \
+        & (ids[None, :] != vids[:, None])
+    ii, jj = near.nonzero()
+    d = clearances_pairs(fp[ii, :, 0].T, fp[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
+                         world.length[jj], world.width[jj])
+    gi, gj, gd = clearance_pairs_near(SnapshotGrid(world.x, world.y), world, xs, ys, fp, avp.astype(np.int64))
+    assert np.array_equal(gi, ii) and np.array_equal(gj, jj) and np.array_equal(gd, d)
+    assert (d <= 0.0).any() and ii.size > 100  # overlaps and plenty of pairs: not vacuous
