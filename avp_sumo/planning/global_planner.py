@@ -31,7 +31,7 @@ from avp_sumo.infrastructure.v2i import Bay, V2IMessage
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.curves import CurvePath
 from avp_sumo.planning.dubins import dubins_shortest
-from avp_sumo.planning.graph import WaypointGraph
+from avp_sumo.planning.graph import shared_graph
 from avp_sumo.planning.path import Path
 from avp_sumo.planning.plan import JunctionCrossing, Plan, Unreachable
 from avp_sumo.planning.reeds_shepp import reeds_shepp_all
@@ -53,7 +53,7 @@ class GlobalPlanner:
         self.msg = msg
         self.vehicle = vehicle
         self.cfg = cfg or PlannerConfig()
-        self.graph = WaypointGraph(msg, vehicle, self.cfg)
+        self.graph = shared_graph(msg, vehicle, self.cfg)  # built once per road network (issue 17)
         self.blocked: set[tuple[int, int]] = set()
         self.excluded_bays: set[str] = set()
         self._road_tree: cKDTree | None = None

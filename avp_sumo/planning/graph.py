@@ -32,6 +32,7 @@ Dubins fallbacks) so that it contains the junction's turn paths.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -120,6 +121,30 @@ def _sas_length(ax: float, ay: float, ath: float, bx: float, by: float, bth: flo
         if r >= r_min - 1e-9:
             return math.fsum((u - r, r * abs(dth), abs(v) - r))
     return None
+
+
+_SHARED: dict[tuple[object, ...], WaypointGraph] = {}
+_SHARED_MAX = 8
+
+
+def shared_graph(msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig) -> WaypointGraph:
+    """The waypoint graph of ``msg``'s road network, built once per network in a process.
+
+    Every AVP of a scenario gets the same waypoints (only its bays differ), and the graph depends
+    on nothing else (waypoints, 4-way nodes, lane width, r_min, planner configuration): the build
+    (≈ 20–80 ms) is done for the first AVP only. Each caller gets its own shallow copy whose
+    ``msg`` is its own message; the arcs, arrays and the lazily built arc paths are shared (they
+    are pure functions of the network).
+    """
+    key = (msg.waypoints, msg.four_way, msg.lane_width, vehicle.r_min, cfg)
+    g = _SHARED.get(key)
+    if g is None:
+        if len(_SHARED) >= _SHARED_MAX:
+            _SHARED.clear()
+        g = _SHARED[key] = WaypointGraph(msg, vehicle, cfg)
+    out = copy.copy(g)
+    out.msg = msg
+    return out
 
 
 class WaypointGraph:

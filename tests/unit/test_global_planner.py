@@ -146,3 +146,27 @@ def test_connect_starts_at_the_pose_not_on_an_arc_beside_it() -> None:
         new = gp.connect(pose)
         assert isinstance(new, Plan)
         assert math.hypot(new.path.x[0] - pose.x, new.path.y[0] - pose.y) <= tol
+
+
+def test_graph_is_shared_per_network_and_plans_do_not_change() -> None:
+    """Two AVPs of one lot with different bays: one graph build, each planner with its own message."""
+    from dataclasses import replace
+
+    from avp_sumo.planning import graph as graph_mod
+
+    graph_mod._SHARED.clear()
+    msg, _ = grid_message(3, 3, bays=BAYS, drop=((0, 0), (0, 1), 0.1))
+    other = replace(msg, vehicle_id="other", bays=msg.bays[1:])
+    a, b = GlobalPlanner(msg, VEH, PlannerConfig(k2=0.0)), GlobalPlanner(other, VEH, PlannerConfig(k2=0.0))
+    assert len(graph_mod._SHARED) == 1
+    assert a.graph.arcs is b.graph.arcs and a.graph.msg is msg and b.graph.msg is other
+    fresh = graph_mod.WaypointGraph(other, VEH, PlannerConfig(k2=0.0))
+    pb = b.plan()
+    graph_mod._SHARED.clear()
+    pf = GlobalPlanner(other, VEH, PlannerConfig(k2=0.0)).plan()
+    assert isinstance(pb, Plan) and isinstance(pf, Plan)
+    assert pb.bay.id == pf.bay.id and np.array_equal(pb.path.x, pf.path.x) and np.array_equal(pb.path.y, pf.path.y)
+    assert [(x.j, x.k, x.weight) for x in fresh.arcs] == [(x.j, x.k, x.weight) for x in a.graph.arcs]
+    # a different planner configuration is another graph
+    GlobalPlanner(msg, VEH, PlannerConfig(k2=1.0))
+    assert len(graph_mod._SHARED) == 2
