@@ -395,6 +395,12 @@ class _LaneGraph:
 
     def __init__(self, sc: Scenario) -> None:
         net = sc.net
+        # per-scenario caches of the V2I message building (issue 17: one-off costs once per
+        # scenario, not once per AVP); the values are exactly what the per-call code computed
+        self.wp_base: dict[str, list[tuple[float, float, float, float, str]]] | None = None
+        self.wp_meta: dict[str, tuple[object, object, bool, bool, bool, bool]] = {}
+        self.bay_pose: dict[str, tuple[float, float, float, float]] = {}
+        self.dist_cache: dict[tuple[str, float], dict[str, float]] = {}
         self.lanes: dict[str, object] = {}
         for e in net.getEdges(withInternal=False):  # type: ignore[attr-defined]
             if e.getFunction() != "":
@@ -472,7 +478,16 @@ class _LaneGraph:
         return _on_segments(mid, self._hull)
 
     def driving_distances(self, lane: str, pos: float) -> dict[str, float]:
-        """Driving distance (m) from lane position ``pos`` to the *start* of every reachable lane."""
+        """Driving distance (m) from lane position ``pos`` to the *start* of every reachable lane.
+
+        Cached per (lane, pos): the result is read-only for callers (a copy is not made)."""
+        key = (lane, float(pos))
+        hit = self.dist_cache.get(key)
+        if hit is None:
+            hit = self.dist_cache[key] = self._driving_distances(lane, pos)
+        return hit
+
+    def _driving_distances(self, lane: str, pos: float) -> dict[str, float]:
         dist: dict[str, float] = {}
         start_len = self.lanes[lane].getLength()  # type: ignore[attr-defined]
         heap: list[tuple[float, str]] = []
@@ -533,8 +548,36 @@ class _MapBuild:
     drop_off: int
 
 
+def _bay_on_lane(lane_graph: _LaneGraph, b: BayInfo) -> tuple[float, float, float, float]:
+    """(s, x, y, heading) of bay ``b``'s projection on its lane (cached per scenario)."""
+    hit = lane_graph.bay_pose.get(b.id)
+    if hit is None:
+        shape = np.asarray(lane_graph.lanes[b.lane].getShape(), dtype=float)  # type: ignore[attr-defined]
+        s, _ = _project(shape, b.x, b.y)
+        x, y, h = _lane_pose_at(shape, s)
+        hit = lane_graph.bay_pose[b.id] = (s, x, y, h)
+    return hit
+
+
+def _base_points(lane_graph: _LaneGraph) -> dict[str, list[tuple[float, float, float, float, str]]]:
+    """Per lane, the waypoints every message has (start, bends, end); built once per scenario."""
+    if lane_graph.wp_base is None:
+        lane_graph.wp_base = _lane_base_points(lane_graph)
+    return lane_graph.wp_base
+
+
 def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInfo],
                      drop_lane: str, drop_pos: float) -> _MapBuild:
+    per_lane = {lid: list(pts) for lid, pts in _base_points(lane_graph).items()}  # s, x, y, heading, tag
+    for b in bays:
+        if b.lane not in per_lane:
+            continue
+        s, x, y, h = _bay_on_lane(lane_graph, b)
+        per_lane[b.lane].append((s, x, y, h, "bay:" + b.id))
+    return _finish_waypoints(lane_graph, per_lane, drop_lane, drop_pos)
+
+
+def _lane_base_points(lane_graph: _LaneGraph) -> dict[str, list[tuple[float, float, float, float, str]]]:
     per_lane: dict[str, list[tuple[float, float, float, float, str]]] = {}  # s, x, y, heading, tag
     for lid, ln in lane_graph.lanes.items():
         shape = np.asarray(ln.getShape(), dtype=float)  # type: ignore[attr-defined]
@@ -549,13 +592,11 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
         h_end = math.atan2(*(shape[-1] - shape[-2])[::-1])
         pts.append((cl[-1], end[0], end[1], h_end, "end"))
         per_lane[lid] = pts
-    for b in bays:
-        if b.lane not in per_lane:
-            continue
-        shape = np.asarray(lane_graph.lanes[b.lane].getShape(), dtype=float)  # type: ignore[attr-defined]
-        s, _ = _project(shape, b.x, b.y)
-        x, y, h = _lane_pose_at(shape, s)
-        per_lane[b.lane].append((s, x, y, h, "bay:" + b.id))
+    return per_lane
+
+
+def _finish_waypoints(lane_graph: _LaneGraph, per_lane: dict[str, list[tuple[float, float, float, float, str]]],
+                      drop_lane: str, drop_pos: float) -> _MapBuild:
     if drop_lane in per_lane:
         shape = np.asarray(lane_graph.lanes[drop_lane].getShape(), dtype=float)  # type: ignore[attr-defined]
         x, y, h = _lane_pose_at(shape, drop_pos)
@@ -565,11 +606,14 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
     four_way: list[int] = []
     drop_id = -1
     for lid in sorted(per_lane):
-        ln = lane_graph.lanes[lid]
-        edge = ln.getEdge()  # type: ignore[attr-defined]
-        fn, tn = edge.getFromNode(), edge.getToNode()
-        perim = lane_graph.on_perimeter(edge)
-        stop = _lane_stop_flag(ln, tn)
+        meta = lane_graph.wp_meta.get(lid)
+        if meta is None:
+            ln = lane_graph.lanes[lid]
+            edge = ln.getEdge()  # type: ignore[attr-defined]
+            fn, tn = edge.getFromNode(), edge.getToNode()
+            meta = lane_graph.wp_meta[lid] = (fn, tn, lane_graph.on_perimeter(edge), _lane_stop_flag(ln, tn),
+                                              _is_four_way(fn), _is_four_way(tn))
+        fn, tn, perim, stop, fn4, tn4 = meta
         # merge points closer than 5 cm (a bay exactly at a lane end shares the node)
         pts = sorted(per_lane[lid], key=lambda p: (p[0], p[4] != "start"))
         merged: list[tuple[float, float, float, float, list[str]]] = []
@@ -589,8 +633,7 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
                     access[t[4:]] = wid
                 elif t == "drop":
                     drop_id = wid
-            node = tn if is_end else (fn if is_start else None)
-            if node is not None and _is_four_way(node):
+            if (tn4 if is_end else (fn4 if is_start else False)):
                 four_way.append(wid)
     return _MapBuild(waypoints, access, four_way, drop_id)
 
@@ -710,8 +753,7 @@ def assign_bays(sc: Scenario, vehicle_id: str, occupied: set[str] | None = None,
     for b in sc.bays.values():
         if b.id in occ or b.lane not in dist:
             continue
-        shape = np.asarray(lg.lanes[b.lane].getShape(), dtype=float)  # type: ignore[attr-defined]
-        s, _ = _project(shape, b.x, b.y)
+        s = _bay_on_lane(lg, b)[0]
         cand.append((dist[b.lane] + s, b.id))
     if not cand:
         raise NoFreeBayError(f"no free bay reachable for AVP vehicle {vehicle_id!r}")
