@@ -98,9 +98,18 @@ def _perceive_group(models: list[SensorModel], egos: list[VehicleState], world: 
     if pre.size:
         uo = u - m0._apex_col
         r = np.hypot(uo, v)
-        half_angle = np.arcsin(np.minimum(1.0, rad / np.maximum(r, 1e-9)))
-        off = np.abs(np.arctan2(v, uo)) - half_angle
-        cand = (r - rad < m0._range_col) & ((off <= m0._fov_col) | (r <= rad))
+        # the per-ego test is (r − rad < range) & ((off ≤ fov) | (r ≤ rad)) with off = |bearing| −
+        # half angle; off ≤ π always holds (|atan2| ≤ π), so all-round sensors need r only, and
+        # the bearing is computed only where it decides: the same booleans, far fewer atan2/asin
+        inr = r - rad < m0._range_col
+        close = r <= rad
+        cand = inr & (close | (m0._fov_col >= math.pi))
+        si, pj = (inr & ~cand).nonzero()
+        if si.size:
+            rr = r[si, pj]
+            half_angle = np.arcsin(np.minimum(1.0, rad[pj] / np.maximum(rr, 1e-9)))
+            off = np.abs(np.arctan2(v[pj], uo[si, pj])) - half_angle
+            cand[si, pj] = off <= m0._fov_col[si, 0]
         cand = np.logical_or.reduceat(cand, m0._group_starts, axis=0)  # (groups, pairs)
         pi, gi = cand.T.nonzero()  # candidates ordered by ego, object, group
         if pi.size:
