@@ -7,9 +7,9 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
 1. the paper scenario (networks/paper_lot, 4 AVPs, 2 jams);
 2. scaling on a generated 6 × 6-road lot with 200 parked cars and arriving traffic:
    N = 1, 10, 50 AVPs entering 4 s apart;
-3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, half occupied)
-   with arriving background traffic, entering 2 s apart (the one entry admits about that);
-   left out with ``--quick`` or ``--no-big``.
+3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, half occupied),
+   entering 5 s apart through the lot's one entry (about what it admits), arriving background
+   traffic after them; 3200 s simulated. Left out with ``--quick`` or ``--no-big``.
 
 For every case SUMO alone runs the same files for the same simulated time in the same
 benchmark run (the AVPs then drive under SUMO's own driver), ``--sumo-starts`` times (fresh
@@ -120,8 +120,12 @@ def scaling_lot(tmp: Path, n_avp: int) -> Path:
     return make_lot(p, tmp / f"scale{n_avp}", "lot", avp=avp).sumocfg
 
 
-def big_lot(tmp: Path, n_avp: int = 500, spacing: float = 2.0) -> Path:
-    p = LotParams(aisles=10, cross_aisles=10, occupancy=0.5, seed=12, arrivals_per_hour=120.0, duration=1800.0)
+def big_lot(tmp: Path, n_avp: int = 500, spacing: float = 5.0) -> Path:
+    # the lot's one entry admits an AVP about every 4–5 s (it starts from standstill at the drop-off);
+    # lotgen keeps background arrivals 8 s away from every AVP departure, so with AVPs 5 s apart the
+    # arriving background cars come after the AVP stream (the 970 parked cars are there throughout)
+    p = LotParams(aisles=10, cross_aisles=10, occupancy=0.5, seed=12, arrivals_per_hour=120.0,
+                  duration=2.0 + spacing * n_avp + 600.0)
     avp = [AvpSpec(f"avp{i:03d}", 2.0 + spacing * i) for i in range(n_avp)]
     return make_lot(p, tmp / f"big{n_avp}", "lot", avp=avp).sumocfg
 
@@ -144,7 +148,7 @@ def main() -> int:
             cases.append((f"scaling_N{n}", scaling_lot(tmp, n), replace(base, sim=SimConfig(seed=1,
                                                                                       end_time=300.0 + 4.0 * n))))
         if not (args.quick or args.no_big):
-            cases.append(("big_N500", big_lot(tmp), replace(base, sim=SimConfig(seed=1, end_time=2400.0))))
+            cases.append(("big_N500", big_lot(tmp), replace(base, sim=SimConfig(seed=1, end_time=3200.0))))
         for name, sumocfg, cfg in cases:
             if args.only and name not in args.only:
                 continue
