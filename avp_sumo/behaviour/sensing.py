@@ -326,6 +326,13 @@ class SensorModel:
         self._s_fov = np.array([sen.half_fov if sen.half_fov < math.pi else math.inf
                                 for _, _, sen in order])[:, None, None]
         self._s_bits = np.array([sen.bit for _, _, sen in order], dtype=np.uint8)
+        self._prepared: tuple[VehicleState, WorldSnapshot, Perception] | None = None
+
+    def prepare(self, ego: VehicleState, world: WorldSnapshot, perception: Perception) -> None:
+        """Hand in the result of the next :meth:`perceive` call, computed elsewhere (the batched
+        tick's one pass for all AVPs, :mod:`avp_sumo.behaviour.batch_sensing`). It is used only if
+        that call is for these very ``ego`` and ``world`` objects, and only once."""
+        self._prepared = (ego, world, perception)
 
     @property
     def max_range(self) -> float:
@@ -339,6 +346,11 @@ class SensorModel:
         as a safeguard, an object whose centre lies within half a car width of the
         ego's footprint centre is taken to be the ego and ignored.
         """
+        pre = self._prepared
+        if pre is not None:
+            self._prepared = None
+            if pre[0] is ego and pre[1] is world:
+                return pre[2]
         n = len(world)
         if n == 0:
             return Perception.empty(world.t, ego)

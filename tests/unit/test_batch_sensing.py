@@ -87,3 +87,19 @@ def test_mixed_configurations_and_empty_world() -> None:
         assert_same_perception(p, m.perceive(ego, world.without(world.ids[o]) if o is not None else world))
     empty = WorldSnapshot.empty(1.0)
     assert [len(p) for p in perceive_batch(single[:2], egos[:2], empty, [None, None])] == [0, 0]
+
+
+def test_a_prepared_perception_is_used_once_and_only_for_its_own_call() -> None:
+    rng = np.random.default_rng(8)
+    world = _lot(rng, 60, 10)
+    egos, own = _egos(rng, world, 2, 0)
+    m = SensorModel(CONFIGS[0], VEH)
+    w0 = world.without(world.ids[own[0]])
+    fake = perceive_batch([SensorModel(CONFIGS[0], VEH)], [egos[1]], world, [own[1]])[0]
+    m.prepare(egos[0], w0, fake)
+    assert m.perceive(egos[0], w0) is fake
+    assert_same_perception(m.perceive(egos[0], w0), SensorModel(CONFIGS[0], VEH).perceive(egos[0], w0))
+    m.prepare(egos[0], w0, fake)
+    other = world.without(world.ids[own[0]])  # an equal snapshot, but not the object it was prepared for
+    assert m.perceive(egos[0], other) is not fake
+    assert m.perceive(egos[0], w0) is not fake  # dropped by the call it did not match
