@@ -170,16 +170,16 @@ class _Block:
         Px, q = self.Px, self.q
         Px[:] = m.Px
         q[:] = m.q
-        for k, good in enumerate(ok):
-            if not good or not (np.all(np.isfinite(Px[k])) and np.all(np.isfinite(q[k]))):
-                if good:  # non-finite QP data: that vehicle falls back, the others are solved
-                    ok[k] = False
-                    status[k] = "fallback: non-finite QP data"
-                    self.l.reshape(self.n, self.m)[k] = self.free_l
-                    self.u.reshape(self.n, self.m)[k] = self.free_u
-                    self.raw.update_data_vec(q=None, l=self.l, u=self.u)
-                Px[k] = self.unit
-                q[k] = 0.0
+        finite = np.isfinite(Px).all(axis=1) & np.isfinite(q).all(axis=1)
+        for k in (~finite | ~np.array(ok)).nonzero()[0].tolist():
+            if ok[k]:  # non-finite QP data: that vehicle falls back, the others are solved
+                ok[k] = False
+                status[k] = "fallback: non-finite QP data"
+                self.l.reshape(self.n, self.m)[k] = self.free_l
+                self.u.reshape(self.n, self.m)[k] = self.free_u
+                self.raw.update_data_vec(q=None, l=self.l, u=self.u)
+            Px[k] = self.unit
+            q[k] = 0.0
         raw = self.raw
         raw.update_data_mat(P_x=Px.ravel(), P_i=None, A_x=None, A_i=None)
         raw.update_data_vec(q=q.ravel(), l=None, u=None)

@@ -149,3 +149,19 @@ def test_bounds_batch_equals_scalar_bounds_on_random_states() -> None:
     for i in range(k):
         l1, u1 = prob.bounds(z0[i], float(a_prev[i]), float(direction[i]))
         assert np.array_equal(l1, L[i]) and np.array_equal(u1, U[i]), i
+
+
+def test_block_solver_with_a_bad_vehicle_solves_the_others() -> None:
+    scs = S.standard_scenarios(VEH, 8)
+    ctrls = [build_controller(VEH, CFG, "osqp") for _ in scs]
+    batch = BatchMpc("block")
+    states = [sc.start for sc in scs]
+    states[2] = VehicleState(0.0, math.inf, 0.0)
+    refs = [_refs(sc, st, 0.0, None, None) if i != 2 else _refs(sc, sc.start, 0.0, None, None)
+            for i, (sc, st) in enumerate(zip(scs, states, strict=True))]
+    res = batch.step(ctrls, states, refs)
+    assert res[2].fallback and res[2].status == "fallback: non-finite state"
+    assert not any(r.fallback for i, r in enumerate(res) if i != 2)
+    assert batch.block_solves == CFG.sqp_iterations and batch.block_failures == 0
+    single = build_controller(VEH, CFG, "osqp").step(states[0], refs[0])
+    assert abs(single.a - res[0].a) < 0.02 and abs(single.w_delta - res[0].w_delta) < 0.005
