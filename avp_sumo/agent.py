@@ -55,7 +55,7 @@ from avp_sumo.behaviour.parking import (
 )
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
-from avp_sumo.control.interface import MpcReference
+from avp_sumo.control.interface import ControlResult, MpcReference
 from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage
@@ -212,24 +212,40 @@ class AvpAgent:
         """One control step at time ``t`` (s): the phase's reference → controller → model → metrics.
 
         ``world``: every other vehicle (not this one); ``clearance``: what the runner measured
-        for this vehicle (telemetry only).
+        for this vehicle (telemetry only). The same as :meth:`begin_step`, the controller's
+        ``step`` on its reference, then :meth:`finish_step` (how the batched tick runs it).
         """
+        move = self.begin_step(t, world)
+        res_c = None
+        if move is not None:
+            c0 = _time.perf_counter()
+            res_c = self.controller.step(self.state, move.ref)
+            self._tick("mpc", c0)
+        return self.finish_step(t, world, clearance, move, res_c)
+
+    def begin_step(self, t: float, world: WorldSnapshot) -> _Move | None:
+        """First half of :meth:`step`: the mission phase's handler (sense, decide, plan). Returns the
+        move whose ``ref`` the controller must track this step, or None when the vehicle does not
+        move. The batched tick (:mod:`avp_sumo.sumo.batch_tick`) solves every agent's move at once."""
         self._events, self._route_changed, self._notice, self._bay_left = [], False, None, None
         handler = self._handlers.get(self.mission.phase)
-        move = handler(t, world) if handler is not None else None
-        if move is not None:
-            self._apply(t, move, clearance)
+        return handler(t, world) if handler is not None else None
+
+    def finish_step(self, t: float, world: WorldSnapshot, clearance: Clearance, move: _Move | None,
+                    res_c: ControlResult | None) -> StepResult:
+        """Second half of :meth:`step`: ``res_c`` (the controller's result for ``move.ref``, from
+        this agent's own controller) → model → metrics → the phase's follow-up; the step result."""
+        if move is not None and res_c is not None:
+            self._apply(t, move, clearance, res_c)
             if move.then is not None:
                 move.then(t + self.cfg.mpc.ts, world)
         return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
                           self.off_lanes, self._notice, self._bay_left)
 
-    def _apply(self, t: float, move: _Move, clearance: Clearance) -> None:
-        """Controller → model → metrics for one Ts."""
-        c0 = _time.perf_counter()
+    def _apply(self, t: float, move: _Move, clearance: Clearance, res_c: ControlResult) -> None:
+        """Model → metrics for one Ts, with the controller's result ``res_c`` for ``move.ref``."""
+        c1 = _time.perf_counter()
         ref = move.ref
-        res_c = self.controller.step(self.state, ref)
-        c1 = self._tick("mpc", c0)
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
         s, i = move.where(new)

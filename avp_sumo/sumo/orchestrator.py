@@ -43,9 +43,12 @@ from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import Scenario, build_message
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
+from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near
+from avp_sumo.sumo.batch_tick import BatchStepper
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 
 STEP_EPS = 1e-6
+TICKS = ("per_vehicle", "batched", "batched_block")
 
 
 @dataclass
@@ -103,7 +106,15 @@ class Orchestrator:
     """Controls every AVP-tagged vehicle of one running SUMO simulation."""
 
     def __init__(self, conn: Any, scenario: Scenario, config: AvpConfig | None = None,
-                 on_event: Callable[[dict[str, object]], None] | None = None) -> None:
+                 on_event: Callable[[dict[str, object]], None] | None = None, tick: str = "per_vehicle") -> None:
+        """``tick``: ``"per_vehicle"`` (each agent's ``step`` in turn), ``"batched"`` (one batched
+        pass for all agents: :mod:`avp_sumo.sumo.batch_tick`, the same results) or
+        ``"batched_block"`` (batched, the MPC's QPs as one block-diagonal OSQP problem: results
+        within OSQP's tolerance)."""
+        if tick not in TICKS:
+            raise AvpError(f"unknown tick {tick!r} (known: {', '.join(TICKS)})")
+        self.tick = tick
+        self._stepper = BatchStepper("block" if tick == "batched_block" else "loop") if tick != "per_vehicle" else None
         self.cfg = config or AvpConfig()
         self.scenario = scenario
         self.bridge = SumoBridge(conn, self.cfg.vehicle.rear_to_front_bumper)
@@ -149,24 +160,36 @@ class Orchestrator:
             self._reposition_all()
             return
         t = self.bridge.time()
-        world = self.bridge.snapshot()
+        batched = self._stepper is not None
+        world = self.bridge.snapshot_batched() if batched else self.bridge.snapshot()
+        grid = SnapshotGrid(world.x, world.y) if batched and len(world) else None
         t2 = _time.perf_counter()
         c.snapshot += t2 - t1
         # the snapshot holds everyone where SUMO has them now, our vehicles included
-        self._safety(world)
+        self._safety(world, grid)
         t2b = _time.perf_counter()
         c.safety += t2b - t2
         t2 = t2b
-        for vid in sorted(self.agents):
-            ag = self.agents[vid]
-            if ag.done:
-                continue
-            book = self.books[vid]
-            res = ag.step(t, world.without(vid),
-                          Clearance(book.safety.last_clearance, book.safety.min_clearance))
-            book.take(res)
-            for e in res.events:
-                self.emit(vid, e)
+        if self._stepper is not None:
+            vids = [v for v in sorted(self.agents) if not self.agents[v].done]
+            books = [self.books[v] for v in vids]
+            results = self._stepper.step(t, world, grid, vids, [self.agents[v] for v in vids],
+                                         [Clearance(b.safety.last_clearance, b.safety.min_clearance) for b in books])
+            for vid, book, res in zip(vids, books, results, strict=True):
+                book.take(res)
+                for e in res.events:
+                    self.emit(vid, e)
+        else:
+            for vid in sorted(self.agents):
+                ag = self.agents[vid]
+                if ag.done:
+                    continue
+                book = self.books[vid]
+                res = ag.step(t, world.without(vid),
+                              Clearance(book.safety.last_clearance, book.safety.min_clearance))
+                book.take(res)
+                for e in res.events:
+                    self.emit(vid, e)
         t3 = _time.perf_counter()
         c.agents += t3 - t2
         self._reposition_all()
@@ -295,8 +318,11 @@ class Orchestrator:
                 self.bridge.notify_left(vid, book.bay_left)
                 book.bay_left = None
 
-    def _safety(self, world: Any) -> None:
-        """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too)."""
+    def _safety(self, world: Any, grid: SnapshotGrid | None = None) -> None:
+        """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too).
+
+        With ``grid`` (the batched tick) the pairs come from the grid index: the same pairs in the
+        same order as the dense box test (:func:`avp_sumo.spatial.clearance_pairs_near`)."""
         if not self.agents or len(world) == 0:
             return
         ids = np.array(world.ids)
@@ -306,12 +332,16 @@ class Orchestrator:
         ags = [self.agents[v] for v in vids]
         xs = np.array([ag.state.x for ag in ags])
         ys = np.array([ag.state.y for ag in ags])
-        near = (np.abs(world.x[None, :] - xs[:, None]) < 15.0) & (np.abs(world.y[None, :] - ys[:, None]) < 15.0) \
-            & (ids[None, :] != np.array(vids)[:, None])
-        ii, jj = near.nonzero()  # row-major: pairs grouped by AVP
         fp = np.array([footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle) for ag in ags])
-        d = clearances_pairs(fp[ii, :, 0].T, fp[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
-                             world.length[jj], world.width[jj])
+        if grid is not None:
+            own = np.array([-1 if (i := world.index(v)) is None else i for v in vids], dtype=np.int64)
+            ii, jj, d = clearance_pairs_near(grid, world, xs, ys, fp, own)
+        else:
+            near = (np.abs(world.x[None, :] - xs[:, None]) < 15.0) & (np.abs(world.y[None, :] - ys[:, None]) < 15.0) \
+                & (ids[None, :] != np.array(vids)[:, None])
+            ii, jj = near.nonzero()  # row-major: pairs grouped by AVP
+            d = clearances_pairs(fp[ii, :, 0].T, fp[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
+                                 world.length[jj], world.width[jj])
         bounds = np.searchsorted(ii, np.arange(len(ags) + 1))
         for k, vid in enumerate(vids):
             lo, hi = bounds[k], bounds[k + 1]

@@ -32,11 +32,12 @@ def _write_json(path: Path, obj: object) -> None:
 
 def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | None, config: AvpConfig,
                  gui: bool = False, fcd: bool = False, progress: bool = False,
-                 plots: bool = True, conn: Any = None) -> dict[str, object]:
+                 plots: bool = True, conn: Any = None, tick: str = "per_vehicle") -> dict[str, object]:
     """Run ``sumocfg`` to the end (all AVPs parked or rejected, or ``config.sim.end_time``).
 
     Returns the summary dict (also written to ``out/summary.json`` when ``out`` is given).
-    ``conn``: the TraCI-like connection to use (default: libsumo, or traci with ``gui``).
+    ``conn``: the TraCI-like connection to use (default: libsumo, or traci with ``gui``); ``tick``:
+    the orchestrator's tick (``"per_vehicle"``, ``"batched"``, ``"batched_block"``, see :class:`Orchestrator`).
     """
     scenario = load_scenario(sumocfg)
     out_dir = Path(out) if out is not None else None
@@ -58,7 +59,7 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     error: str | None = None
     sim_t = 0.0
     try:
-        orch = Orchestrator(conn, scenario, config, on_event=on_event)
+        orch = Orchestrator(conn, scenario, config, on_event=on_event, tick=tick)
         avp_ids = set(scenario.avp_ids)
         end = config.sim.end_time
         last_print = 0.0
