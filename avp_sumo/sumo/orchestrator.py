@@ -106,9 +106,11 @@ class Orchestrator:
     """Controls every AVP-tagged vehicle of one running SUMO simulation."""
 
     def __init__(self, conn: Any, scenario: Scenario, config: AvpConfig | None = None,
-                 on_event: Callable[[dict[str, object]], None] | None = None, tick: str = "per_vehicle") -> None:
-        """``tick``: ``"per_vehicle"`` (each agent's ``step`` in turn), ``"batched"`` (one batched
-        pass for all agents: :mod:`avp_sumo.sumo.batch_tick`, the same results) or
+                 on_event: Callable[[dict[str, object]], None] | None = None, tick: str = "batched") -> None:
+        """``tick``: ``"batched"`` (default: one batched pass for all agents,
+        :mod:`avp_sumo.sumo.batch_tick`; the same results as the per-vehicle tick, tested on the
+        paper scenario, a generated lot and the golden runs), ``"per_vehicle"`` (each agent's
+        ``step`` in turn) or
         ``"batched_block"`` (batched, the MPC's QPs as one block-diagonal OSQP problem: results
         within OSQP's tolerance)."""
         if tick not in TICKS:

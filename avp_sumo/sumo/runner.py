@@ -32,7 +32,7 @@ def _write_json(path: Path, obj: object) -> None:
 
 def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | None, config: AvpConfig,
                  gui: bool = False, fcd: bool = False, progress: bool = False,
-                 plots: bool = True, conn: Any = None, tick: str = "per_vehicle") -> dict[str, object]:
+                 plots: bool = True, conn: Any = None, tick: str = "batched") -> dict[str, object]:
     """Run ``sumocfg`` to the end (all AVPs parked or rejected, or ``config.sim.end_time``).
 
     Returns the summary dict (also written to ``out/summary.json`` when ``out`` is given).
