@@ -1,6 +1,6 @@
 """End-to-end co-simulation benchmark: real-time factor, ratio to SUMO alone, cost per AVP per tick.
 
-    python benchmarks/e2e_bench.py [--quick] [--no-big] [--sumo-starts 5] [--json]
+    python benchmarks/e2e_bench.py [--quick] [--no-big] [--tick batched] [--compare] [--sumo-starts 5] [--json]
 
 Cases (each simulation in a fresh process: libsumo runs one simulation per process):
 
@@ -11,6 +11,8 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
    entering 5 s apart through the lot's one entry (about what it admits), arriving background
    traffic after them; 3200 s simulated. Left out with ``--quick`` or ``--no-big``.
 
+Each case runs with the orchestrator's ``--tick`` (default ``batched``, the default tick);
+``--compare`` runs the per-vehicle tick on the same case too and prints the speed-up.
 For every case SUMO alone runs the same files for the same simulated time in the same
 benchmark run (the AVPs then drive under SUMO's own driver), ``--sumo-starts`` times (fresh
 process each; first start and median printed), and the ratio RTF(co-simulation) / RTF(SUMO
@@ -136,6 +138,9 @@ def main() -> int:
     ap.add_argument("--no-big", action="store_true", help="leave out the N = 500 case")
     ap.add_argument("--only", nargs="+", help="run only these cases (paper_lot, scaling_N1, ..., big_N500)")
     ap.add_argument("--sumo-starts", type=int, default=5, help="SUMO-alone starts per case (median)")
+    ap.add_argument("--tick", default="batched", choices=("batched", "batched_block", "per_vehicle"),
+                    help="the orchestrator's tick (default: batched)")
+    ap.add_argument("--compare", action="store_true", help="also run the per-vehicle tick on every case")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
     out: dict[str, dict] = {}
@@ -152,16 +157,34 @@ def main() -> int:
         for name, sumocfg, cfg in cases:
             if args.only and name not in args.only:
                 continue
-            f = figures(run_isolated(sumocfg, None, cfg, plots=False))
+            f = figures(run_isolated(sumocfg, None, cfg, plots=False, tick=args.tick))
+            f["tick"] = args.tick
             alone = sumo_alone(sumocfg, f["sim_time_s"], cfg.sim.seed, args.sumo_starts)
             f["sumo_alone"] = alone
             f["ratio_to_sumo_alone"] = round(f["real_time_factor"] / alone["rtf_median"], 4)
             f["ratio_to_sumo_alone_steady"] = round(f["rtf_steady"] / alone["rtf_median"], 4)
             out[name] = f
             if not args.json:
-                print_case(name, f)
+                print_case(f"{name} [{args.tick}]", f)
+            if args.compare and args.tick != "per_vehicle":
+                g = figures(run_isolated(sumocfg, None, cfg, plots=False, tick="per_vehicle"))
+                g["tick"] = "per_vehicle"
+                g["sumo_alone"] = alone
+                g["ratio_to_sumo_alone"] = round(g["real_time_factor"] / alone["rtf_median"], 4)
+                g["ratio_to_sumo_alone_steady"] = round(g["rtf_steady"] / alone["rtf_median"], 4)
+                out[name + "_per_vehicle"] = g
+                if not args.json:
+                    print_case(f"{name} [per_vehicle]", g)
+                    print(f"   batched / per-vehicle: RTF {f['real_time_factor'] / g['real_time_factor']:.2f}x, "
+                          f"cost per AVP-tick {g['us_per_avp_tick'] / f['us_per_avp_tick']:.2f}x lower")
     if args.json:
         print(json.dumps(out))
+        return 0
+    rows = [(n, f) for n, f in out.items() if n.startswith(("scaling_", "big_")) and f.get("tick") == args.tick]
+    if rows:
+        print(f"cost per AVP-tick by N [{args.tick}]: " + ", ".join(
+            f"N = {f['avp']}: {f['us_per_avp_tick']} us ({f['us_per_avp_tick_steady']} us without set-up)"
+            for _, f in rows))
     return 0
 
 
