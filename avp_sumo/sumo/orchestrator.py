@@ -202,6 +202,8 @@ class Orchestrator:
             for k, v in ag.cost.items():
                 c.agent_parts[k] = c.agent_parts.get(k, 0.0) + v
             ag.cost.clear()
+        if self._stepper is not None:  # the batched stages outside the agents (perception of all)
+            c.agent_parts["batch.perceive"] = self._stepper.cost["perceive"]
 
     def _adopt(self, vid: str) -> None:
         # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
