@@ -12,6 +12,9 @@ from dataclasses import dataclass
 from avp_sumo.configtools import check_range
 from avp_sumo.errors import ConfigError
 
+#: The sensors of :class:`SensorConfig` (the keys of ``avp_sumo.behaviour.sensing.SENSOR_BITS``).
+SENSOR_NAMES = ("long_radar", "short_radar", "camera", "surround")
+
 
 @dataclass(frozen=True)
 class SensorConfig:
@@ -40,6 +43,10 @@ class SensorConfig:
     speed (``speed_noise_std``, m/s); ``dropout`` is the per-step probability that
     a visible object is lost. Noise and dropout draw from a numpy Generator
     seeded with ``seed``.
+
+    Fault injection (addition to the paper, issue 15): the sensors named in
+    ``blind`` (``long_radar``, ``short_radar``, ``camera``, ``surround``) run
+    but return no detections, silently; their free-space output reports 0 m.
     """
 
     long_radar_range: float = 80.0
@@ -59,6 +66,7 @@ class SensorConfig:
     speed_noise_std: float = 0.0  # m/s
     dropout: float = 0.0  # probability a detection is lost in a step
     seed: int = 0
+    blind: tuple[str, ...] = ()  # sensors that see nothing (fault injection)
 
     def __post_init__(self) -> None:
         for name in ("long_radar_range", "short_radar_range", "camera_range", "surround_range"):
@@ -75,6 +83,11 @@ class SensorConfig:
         check_range(self, "seed", 0, 2**63 - 1)
         if not isinstance(self.occlusion, bool):
             raise ConfigError(f"SensorConfig.occlusion must be true or false, got {self.occlusion!r}")
+        if not isinstance(self.blind, tuple):
+            raise ConfigError(f"SensorConfig.blind must be a list of sensor names, got {self.blind!r}")
+        for name in self.blind:
+            if name not in SENSOR_NAMES:
+                raise ConfigError(f"SensorConfig.blind: unknown sensor {name!r} (known: {', '.join(SENSOR_NAMES)})")
 
 
 @dataclass(frozen=True)
@@ -204,3 +217,83 @@ class BehaviourConfig:
             raise ConfigError(f"BehaviourConfig.jam_both_lanes must be true or false, got {self.jam_both_lanes!r}")
         if self.v_stopped > self.v_still:
             raise ConfigError(f"BehaviourConfig.v_stopped = {self.v_stopped} exceeds v_still = {self.v_still}")
+
+
+@dataclass(frozen=True)
+class TrackingConfig:
+    """Object tracking, sensor-health monitoring and the minimal-risk stop (addition to the paper, issue 15).
+
+    Tracking: one constant-velocity Kalman filter per object (state x, y, vx, vy
+    in m and m/s, internal frame), white-acceleration process noise
+    ``accel_std`` (m/s²); heading is filtered separately (random walk,
+    ``heading_rate_std_deg`` °/s). Measurements are associated to tracks by
+    minimum total Mahalanobis distance (Hungarian method); a pair is admissible
+    within ``gate_sigma`` σ or within ``gate_min`` m. The measurement noise is
+    the sensor configuration's (``SensorConfig.noise_std`` …): with noise-free
+    sensors the filter passes measurements through unchanged. A track unseen
+    while it should be visible (dropout) for ``coast_time`` s is dropped;
+    until then it is reported at its predicted pose. A track out of view
+    (occluded, out of range) is not reported but kept, for ``hold_time`` s if
+    it stands (so that it is recognised when it reappears), else ``coast_time``.
+
+    Margins: a track's footprint is grown by ``margin_sigma`` × its position σ
+    on each side (at most ``margin_max`` m); its speed is shrunk towards 0 by
+    ``speed_margin_sigma`` × its velocity σ.
+
+    Sensor health: a track is *expected* by a sensor when at least
+    ``min(9, min_visible_points + 2)`` of its sample points lie inside the
+    sensor's sector shrunk to ``coverage_shrink`` of its range and by
+    ``fov_margin_deg``, with lines of sight clear of the other tracks grown by
+    ``occlusion_margin`` m. Over the last ``health_window`` s, with at least
+    ``health_min_expected`` expectations, a hit ratio below ``health_min`` makes
+    the sensor *degraded* (0 hits: *blind*); the same ratio over all sensors
+    together (a track expected by some sensor, seen by any) is the fused health.
+
+    Minimal-risk stop: when the fused health is degraded, or the healthy
+    sensors see less than ``seen_min`` m beyond the bumper in the direction of
+    travel, the AVP brakes to a stop (v_des = 0, stop pose on a braking profile
+    of ``mrs_decel`` m/s²) and resumes after ``resume_time`` s of healthy
+    perception. In every mode |v_des| ≤ √(2·b_comf·(seen − stop_standoff)).
+    """
+
+    enabled: bool = True
+    accel_std: float = 1.0  # m/s²
+    heading_rate_std_deg: float = 30.0  # °/s
+    gate_sigma: float = 3.5
+    gate_min: float = 1.5  # m
+    coast_time: float = 1.5  # s
+    hold_time: float = 10.0  # s
+    margin_sigma: float = 2.0
+    margin_max: float = 2.0  # m
+    speed_margin_sigma: float = 1.0
+    coverage_shrink: float = 0.9
+    fov_margin_deg: float = 5.0
+    occlusion_margin: float = 0.3  # m
+    health_window: float = 4.0  # s
+    health_min_expected: int = 3
+    health_min: float = 0.6
+    seen_min: float = 4.0  # m
+    resume_time: float = 2.0  # s
+    mrs_decel: float = 2.0  # m/s²
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.enabled, bool):
+            raise ConfigError(f"TrackingConfig.enabled must be true or false, got {self.enabled!r}")
+        check_range(self, "accel_std", 0.0, 20.0, lo_open=True)
+        check_range(self, "heading_rate_std_deg", 0.0, 360.0, lo_open=True)
+        check_range(self, "gate_sigma", 0.5, 20.0)
+        check_range(self, "gate_min", 0.0, 10.0)
+        check_range(self, "coast_time", 0.0, 30.0)
+        check_range(self, "hold_time", 0.0, 600.0)
+        check_range(self, "margin_sigma", 0.0, 10.0)
+        check_range(self, "margin_max", 0.0, 10.0)
+        check_range(self, "speed_margin_sigma", 0.0, 10.0)
+        check_range(self, "coverage_shrink", 0.1, 1.0)
+        check_range(self, "fov_margin_deg", 0.0, 45.0)
+        check_range(self, "occlusion_margin", 0.0, 5.0)
+        check_range(self, "health_window", 0.1, 60.0)
+        check_range(self, "health_min_expected", 1, 1000)
+        check_range(self, "health_min", 0.0, 1.0)
+        check_range(self, "seen_min", 0.0, 100.0)
+        check_range(self, "resume_time", 0.0, 600.0)
+        check_range(self, "mrs_decel", 0.1, 10.0)

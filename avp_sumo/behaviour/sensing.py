@@ -90,7 +90,9 @@ class Perception:
     (m, internal frame); ``heading`` (rad); ``length``, ``width`` (m);
     ``speed`` (m/s, signed along heading); ``parked``: classified as parked in a
     bay; ``sensors``: bit mask of the sensors that saw it (:data:`SENSOR_BITS`).
-    ``ego``: the ego state the perception was computed for.
+    ``ego``: the ego state the perception was computed for. ``coverage``: the
+    free-space range each sensor reports (m, in :data:`SENSOR_BITS` order: its
+    configured range, 0 for a blind one), or None when unknown.
     """
 
     t: float
@@ -105,6 +107,7 @@ class Perception:
     speed: np.ndarray
     parked: np.ndarray
     sensors: np.ndarray
+    coverage: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -125,10 +128,10 @@ class Perception:
             return None
 
     @staticmethod
-    def empty(t: float, ego: VehicleState) -> Perception:
+    def empty(t: float, ego: VehicleState, coverage: np.ndarray | None = None) -> Perception:
         z = np.zeros(0)
         return Perception(t, ego, np.zeros(0, dtype=int), (), z, z, z, z, z, z,
-                          np.zeros(0, dtype=bool), np.zeros(0, dtype=np.uint8))
+                          np.zeros(0, dtype=bool), np.zeros(0, dtype=np.uint8), coverage)
 
 
 def footprint_samples(x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: np.ndarray,
@@ -325,7 +328,13 @@ class SensorModel:
         self._s_range = np.array([sen.range for _, _, sen in order])[:, None, None]
         self._s_fov = np.array([sen.half_fov if sen.half_fov < math.pi else math.inf
                                 for _, _, sen in order])[:, None, None]
-        self._s_bits = np.array([sen.bit for _, _, sen in order], dtype=np.uint8)
+        # a blind sensor (fault injection) contributes no bit: it sees nothing
+        blind = {SENSOR_BITS[name] for name in cfg.blind}
+        self._s_bits = np.array([0 if sen.bit in blind else sen.bit for _, _, sen in order], dtype=np.uint8)
+        by_name = {sen.name: sen for sen in self.sensors}
+        self.coverage = np.array([0.0 if SENSOR_BITS[name] in blind else by_name[name].range
+                                  for name in SENSOR_BITS])
+        self.coverage.setflags(write=False)
 
     @property
     def max_range(self) -> float:
@@ -341,7 +350,7 @@ class SensorModel:
         """
         n = len(world)
         if n == 0:
-            return Perception.empty(world.t, ego)
+            return Perception.empty(world.t, ego, self.coverage)
         cth, sth = math.cos(ego.theta), math.sin(ego.theta)
         # object centres and headings in the ego frame (rear axle origin, x forward)
         dxw = world.x - ego.x
@@ -355,7 +364,7 @@ class SensorModel:
         self_like = dist_c < 0.5 * np.minimum(self.vehicle.width, width)
         pre = ((dist_c - rad < self._reach) & ~self_like).nonzero()[0]
         if pre.size == 0:
-            return Perception.empty(world.t, ego)
+            return Perception.empty(world.t, ego, self.coverage)
         if pre.size < n:
             u, v, h, rad = u[pre], v[pre], h[pre], rad[pre]
             length, width = length[pre], width[pre]
@@ -368,7 +377,7 @@ class SensorModel:
         cand = np.logical_or.reduceat(cand, self._group_starts, axis=0)  # (groups, n)
         gi, oi = cand.nonzero()  # candidate rows, grouped, each group in snapshot order
         if oi.size == 0:
-            return Perception.empty(world.t, ego)
+            return Perception.empty(world.t, ego, self.coverage)
         cu, cv, chh = u[oi] - self._group_origin[gi], v[oi], h[oi]
         cl, cw = length[oi], width[oi]
         cc, sc = np.cos(chh), np.sin(chh)
@@ -400,7 +409,7 @@ class SensorModel:
             keep = self.rng.random(idx.size) >= self.cfg.dropout
             idx, mask = idx[keep], mask[keep]
         if idx.size == 0:
-            return Perception.empty(world.t, ego)
+            return Perception.empty(world.t, ego, self.coverage)
         x = world.x[idx]  # fancy indexing copies
         y = world.y[idx]
         hd = world.heading[idx]
@@ -414,7 +423,7 @@ class SensorModel:
             sp += self.rng.normal(0.0, self.cfg.speed_noise_std, idx.size)
         ids = world.ids
         return Perception(world.t, ego, idx, tuple([ids[i] for i in idx.tolist()]), x, y, hd, world.length[idx],
-                          world.width[idx], sp, world.parked[idx], mask)
+                          world.width[idx], sp, world.parked[idx], mask, self.coverage)
 
 
 def _half_fov(fov_deg: float) -> float:

@@ -1,0 +1,462 @@
+"""Object tracking and sensor-health monitoring (addition to the paper, issue 15).
+
+Between the sensor model (:mod:`avp_sumo.behaviour.sensing`) and the detections
+(:mod:`avp_sumo.behaviour.detections`) of one AVP:
+
+* :class:`Tracker` keeps one constant-velocity Kalman filter per object (state
+  x, y, vx, vy: m, m/s, internal frame), associates each step's measurements to
+  the predicted tracks by minimum total Mahalanobis distance
+  (``scipy.optimize.linear_sum_assignment``), and outputs a
+  :class:`~avp_sumo.behaviour.sensing.Perception` of the tracks: filtered
+  poses, footprints grown by the position uncertainty, speeds shrunk towards 0
+  by the velocity uncertainty. A track missed although it should have been
+  visible (dropout) is reported at its predicted pose until ``coast_time``;
+  one that left the sensors' view (occluded, out of range) is not, exactly as
+  the raw sensor model behaves.
+* :class:`SensorHealth` compares, per sensor, the tracks it should have seen
+  (predicted inside its sector, line of sight clear of the other tracks) with
+  those it did see, over a sliding window, and reports how far the healthy
+  sensors see ahead / behind (:class:`PerceptionHealth`).
+
+With noise-free sensors (the paper scenario) the filter passes measurements
+through unchanged and no margin is added, so the stack behaves as without it.
+
+Association uses positions only; the ids carried by the measurements are kept
+as the tracks' labels (bookkeeping for events and logs, never for decisions).
+Everything is per vehicle and works on the arrays of one Perception, so it can
+be batched over AVPs later.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from avp_sumo.behaviour.config import SensorConfig, TrackingConfig
+from avp_sumo.behaviour.sensing import SENSOR_BITS, Perception, Sensor, SensorModel, footprint_samples, points_occluded
+from avp_sumo.config import VehicleConfig
+from avp_sumo.control.interface import VehicleState
+from avp_sumo.geometry import wrap_angles
+
+_BIG = 1e12  # cost of an inadmissible pair in the assignment
+_EYE4 = np.eye(4)
+_V_STAND = 0.3  # m/s; a track slower than this is kept while out of view for hold_time
+
+
+@dataclass(frozen=True, eq=False)
+class TrackedPerception:
+    """The tracker's output at one instant.
+
+    ``perception``: the tracks as a Perception (ids = track labels; length and
+    width include the margins; ``sensors`` = 0 for a coasted track);
+    ``sigma_pos``/``sigma_vel``: 1-σ position (m) and velocity (m/s)
+    uncertainty per row; ``coasted``: reported at its predicted pose (missed
+    this step); ``margin``: the footprint growth per side (m).
+    """
+
+    perception: Perception
+    sigma_pos: np.ndarray
+    sigma_vel: np.ndarray
+    coasted: np.ndarray
+    margin: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class SensorStatus:
+    """One sensor over the health window: ``state`` ok / degraded / blind / unknown (too few expectations)."""
+
+    name: str
+    state: str
+    expected: int
+    hits: int
+    range: float  # m, the free-space range it reports
+
+    @property
+    def ratio(self) -> float | None:
+        return None if self.expected == 0 else self.hits / self.expected
+
+    @property
+    def usable(self) -> bool:
+        """Trusted for free space: not degraded or blind (unknown counts as usable: no evidence against it)."""
+        return self.state in ("ok", "unknown")
+
+
+@dataclass(frozen=True, slots=True)
+class PerceptionHealth:
+    """Sensor health at one instant.
+
+    ``sensors`` in :data:`SENSOR_BITS` order; ``fused``: the all-sensor status
+    (a track expected by any sensor, seen by any); ``seen_ahead`` /
+    ``seen_behind``: how far (m) beyond the front / rear bumper the usable
+    sensors reach along the vehicle axis.
+    """
+
+    t: float
+    sensors: tuple[SensorStatus, ...]
+    fused: SensorStatus
+    seen_ahead: float
+    seen_behind: float
+
+    def fault(self, direction: int, seen_min: float) -> str | None:
+        """Why the path in ``direction`` (+1 forward, −1 reverse) cannot be seen as free, or None."""
+        if self.fused.state in ("degraded", "blind"):
+            return (f"detections missing: {self.fused.hits} of {self.fused.expected} expected returns "
+                    f"in the last window")
+        seen = self.seen_ahead if direction >= 0 else self.seen_behind
+        if seen < seen_min:
+            bad = [s.name for s in self.sensors if not s.usable]
+            why = f" ({', '.join(bad)} {'is' if len(bad) == 1 else 'are'} not healthy)" if bad else ""
+            return f"path {'ahead' if direction >= 0 else 'behind'} visible for {seen:.1f} m only{why}"
+        return None
+
+    def as_dict(self) -> dict[str, object]:
+        return {"fused": self.fused.state, "seen_ahead_m": round(self.seen_ahead, 2),
+                "seen_behind_m": round(self.seen_behind, 2),
+                "sensors": {s.name: s.state for s in self.sensors}}
+
+
+class Tracker:
+    """Multi-object tracker of one AVP: :meth:`update` once per step with the step's Perception."""
+
+    def __init__(self, cfg: TrackingConfig, sensors: SensorConfig) -> None:
+        self.cfg = cfg
+        self.r_pos = sensors.noise_std ** 2
+        self.r_speed = sensors.speed_noise_std ** 2
+        self.r_head = math.radians(sensors.heading_noise_std_deg) ** 2
+        self._next = 0
+        self._t: float | None = None
+        z = np.zeros(0)
+        self.X = np.zeros((0, 4))  # x, y, vx, vy
+        self.P = np.zeros((0, 4, 4))
+        self.h = z  # heading (rad)
+        self.ph = z  # heading variance (rad²)
+        self.length = z
+        self.width = z
+        self.parked = np.zeros(0, dtype=bool)
+        self.last_seen = z
+        self.hits = np.zeros(0, dtype=int)
+        self.missed = z  # s missed while it should have been seen
+        self.labels: list[str] = []
+        self.last_keep = np.zeros(0, dtype=bool)
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    def reset(self) -> None:
+        """Forget every track."""
+        keep = np.zeros(len(self), dtype=bool)
+        self._select(keep)
+        self._t = None
+
+    # -- the filter ------------------------------------------------------------------------
+    def predict(self, t: float) -> None:
+        """Propagate every track to time ``t`` (s) at constant velocity."""
+        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        self._t = t
+        if dt <= 0.0 or len(self) == 0:
+            return
+        F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=float)
+        q = self.cfg.accel_std ** 2
+        a, b, c = q * dt ** 4 / 4.0, q * dt ** 3 / 2.0, q * dt ** 2
+        Q = np.array([[a, 0, b, 0], [0, a, 0, b], [b, 0, c, 0], [0, b, 0, c]])
+        self.X = self.X @ F.T
+        self.P = F @ self.P @ F.T + Q
+        self.ph = self.ph + (math.radians(self.cfg.heading_rate_std_deg) * dt) ** 2
+
+    def _meas(self, p: Perception) -> tuple[np.ndarray, np.ndarray]:
+        """Measurement vectors (K, 4) and their covariances (K, 4, 4) from the sensors' noise figures."""
+        z = np.column_stack([p.x, p.y, p.speed * np.cos(p.heading), p.speed * np.sin(p.heading)])
+        rv = self.r_speed + p.speed ** 2 * self.r_head  # velocity variance: speed and heading noise
+        R = np.zeros((len(p), 4, 4))
+        R[:, 0, 0] = R[:, 1, 1] = self.r_pos
+        R[:, 2, 2] = R[:, 3, 3] = rv
+        return z, R
+
+    def associate(self, p: Perception) -> tuple[np.ndarray, np.ndarray]:
+        """(track rows, measurement rows) of the admissible minimum-cost assignment."""
+        n, k = len(self), len(p)
+        if n == 0 or k == 0:
+            return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+        dx = p.x[None, :] - self.X[:, 0:1]
+        dy = p.y[None, :] - self.X[:, 1:2]
+        # position innovation covariance S = P_pos + R_pos (2x2 per track), inverted in closed form
+        sxx = self.P[:, 0, 0][:, None] + self.r_pos
+        syy = self.P[:, 1, 1][:, None] + self.r_pos
+        sxy = self.P[:, 0, 1][:, None]
+        det = np.maximum(sxx * syy - sxy * sxy, 1e-12)
+        d2 = (syy * dx * dx - 2.0 * sxy * dx * dy + sxx * dy * dy) / det
+        e2 = dx * dx + dy * dy
+        ok = (d2 <= self.cfg.gate_sigma ** 2) | (e2 <= self.cfg.gate_min ** 2)
+        cost = np.where(ok, d2, _BIG)
+        rows, cols = linear_sum_assignment(cost)
+        good = ok[rows, cols]
+        return rows[good], cols[good]
+
+    def update(self, t: float, p: Perception, expected: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Predict to ``t``, associate ``p``, correct, start and drop tracks.
+
+        ``expected`` (N,): the tracks that should have been seen now (see
+        :meth:`SensorHealth.expected`); only missing those counts towards
+        ``coast_time``, a track out of view (occluded) is kept for
+        ``hold_time`` if it stands, else ``coast_time``. Returns (track row of
+        each measurement (K,), hit mask of the tracks (N,), sensor mask of the
+        tracks this step (N,)), rows of the track arrays after the update.
+        """
+        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        self.predict(t)
+        if expected is not None and expected.size == len(self):
+            self.missed = self.missed + np.where(expected, dt, 0.0)
+        ti, mi = self.associate(p)
+        z, R = self._meas(p)
+        if ti.size:
+            if self.r_pos == 0.0 and self.r_speed == 0.0 and self.r_head == 0.0:
+                # exact sensors: the estimate is the measurement (K = I, P = 0)
+                self.X[ti] = z[mi]
+                self.P[ti] = 0.0
+                self.h[ti] = p.heading[mi]
+                self.ph[ti] = 0.0
+            else:
+                Pp = self.P[ti]
+                S = Pp + R[mi]
+                K = np.linalg.solve(S.transpose(0, 2, 1), Pp.transpose(0, 2, 1)).transpose(0, 2, 1)  # P S⁻¹
+                innov = z[mi] - self.X[ti]
+                self.X[ti] = self.X[ti] + np.einsum("kij,kj->ki", K, innov)
+                IK = _EYE4 - K
+                # Joseph form: stays symmetric positive semi-definite
+                self.P[ti] = IK @ Pp @ IK.transpose(0, 2, 1) + K @ R[mi] @ K.transpose(0, 2, 1)
+                ph = self.ph[ti]
+                g = ph / np.maximum(ph + self.r_head, 1e-12)
+                self.h[ti] = wrap_angles(self.h[ti] + g * wrap_angles(p.heading[mi] - self.h[ti]))
+                self.ph[ti] = (1.0 - g) * ph
+            self.length[ti] = p.length[mi]
+            self.width[ti] = p.width[mi]
+            self.parked[ti] = p.parked[mi]
+            self.last_seen[ti] = t
+            self.missed[ti] = 0.0
+            self.hits[ti] += 1
+        n_old = len(self)
+        hit = np.zeros(n_old, dtype=bool)
+        hit[ti] = True
+        smask = np.zeros(n_old, dtype=np.uint8)
+        smask[ti] = p.sensors[mi]
+        row_of = np.full(len(p), -1, dtype=int)
+        row_of[mi] = ti
+        new = np.setdiff1d(np.arange(len(p)), mi)
+        if new.size:
+            P0 = np.zeros((new.size, 4, 4))
+            P0[:, :, :] = R[new]
+            self.X = np.vstack([self.X, z[new]])
+            self.P = np.concatenate([self.P, P0])
+            self.h = np.concatenate([self.h, p.heading[new]])
+            self.ph = np.concatenate([self.ph, np.full(new.size, self.r_head)])
+            self.length = np.concatenate([self.length, p.length[new]])
+            self.width = np.concatenate([self.width, p.width[new]])
+            self.parked = np.concatenate([self.parked, p.parked[new]])
+            self.last_seen = np.concatenate([self.last_seen, np.full(new.size, t)])
+            self.hits = np.concatenate([self.hits, np.ones(new.size, dtype=int)])
+            self.missed = np.concatenate([self.missed, np.zeros(new.size)])
+            used = set(self.labels)
+            for m in new.tolist():
+                self.labels.append(self._label(p.ids[m], used))
+            row_of[new] = np.arange(n_old, n_old + new.size)
+            hit = np.concatenate([hit, np.ones(new.size, dtype=bool)])
+            smask = np.concatenate([smask, p.sensors[new]])
+        unseen = t - self.last_seen
+        standing = np.hypot(self.X[:, 2], self.X[:, 3]) < _V_STAND
+        keep = (self.missed <= self.cfg.coast_time + 1e-9) & \
+            (unseen <= np.where(standing, self.cfg.hold_time, self.cfg.coast_time) + 1e-9)
+        self.last_keep = keep  # over the rows before the update, then the new tracks
+        if not keep.all():
+            remap = np.cumsum(keep) - 1
+            row_of = np.where(row_of >= 0, remap[np.maximum(row_of, 0)], -1)
+            hit, smask = hit[keep], smask[keep]
+            self._select(keep)
+        return row_of, hit, smask
+
+    def _label(self, oid: str, used: set[str]) -> str:
+        """A unique label for a new track: the measurement's id, suffixed when a track already has it."""
+        label = oid
+        while label in used:
+            self._next += 1
+            label = f"{oid}#{self._next}"
+        used.add(label)
+        return label
+
+    def _select(self, keep: np.ndarray) -> None:
+        self.X, self.P, self.h, self.ph = self.X[keep], self.P[keep], self.h[keep], self.ph[keep]
+        self.length, self.width, self.parked = self.length[keep], self.width[keep], self.parked[keep]
+        self.last_seen, self.hits, self.missed = self.last_seen[keep], self.hits[keep], self.missed[keep]
+        self.labels = [lb for lb, k in zip(self.labels, keep.tolist(), strict=True) if k]
+
+    # -- uncertainty -------------------------------------------------------------------------
+    def sigma_pos(self) -> np.ndarray:
+        """1-σ position uncertainty (m) per track: √ of the larger eigenvalue of the 2x2 block."""
+        a, b, c = self.P[:, 0, 0], self.P[:, 0, 1], self.P[:, 1, 1]
+        return np.sqrt(np.maximum(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b), 0.0))
+
+    def sigma_vel(self) -> np.ndarray:
+        a, b, c = self.P[:, 2, 2], self.P[:, 2, 3], self.P[:, 3, 3]
+        return np.sqrt(np.maximum(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b), 0.0))
+
+    def output(self, p: Perception, row_of: np.ndarray, report: np.ndarray) -> TrackedPerception:
+        """The tracks as a Perception: the measured ones in measurement order, then the ``report``-ed coasted ones.
+
+        ``report`` (N,) marks the missed tracks to report at their predicted pose.
+        """
+        cfg = self.cfg
+        rows = row_of[row_of >= 0]
+        seen = np.zeros(len(self), dtype=bool)
+        seen[rows] = True
+        extra = (report & ~seen).nonzero()[0]
+        order = np.concatenate([rows, extra]).astype(int)
+        sp_all, sv_all = self.sigma_pos(), self.sigma_vel()
+        sp, sv = sp_all[order], sv_all[order]
+        margin = np.minimum(cfg.margin_sigma * sp, cfg.margin_max)
+        h = self.h[order]
+        c, s = np.cos(h), np.sin(h)
+        speed = self.X[order, 2] * c + self.X[order, 3] * s
+        if cfg.speed_margin_sigma > 0.0:
+            speed = np.sign(speed) * np.maximum(np.abs(speed) - cfg.speed_margin_sigma * sv, 0.0)
+        sensors = np.zeros(order.size, dtype=np.uint8)
+        sensors[: rows.size] = p.sensors[row_of >= 0]
+        index = np.full(order.size, -1, dtype=int)
+        index[: rows.size] = p.index[row_of >= 0]
+        coasted = np.zeros(order.size, dtype=bool)
+        coasted[rows.size:] = True
+        out = Perception(p.t, p.ego, index, tuple(self.labels[i] for i in order.tolist()),
+                         self.X[order, 0].copy(), self.X[order, 1].copy(), h.copy(),
+                         self.length[order] + 2.0 * margin, self.width[order] + 2.0 * margin, speed,
+                         self.parked[order].copy(), sensors, p.coverage)
+        return TrackedPerception(out, sp, sv, coasted, margin)
+
+
+class SensorHealth:
+    """Expected vs actual returns per sensor over a sliding window (see :class:`TrackingConfig`)."""
+
+    def __init__(self, cfg: TrackingConfig, sensors: SensorConfig, vehicle: VehicleConfig,
+                 model: SensorModel | None = None) -> None:
+        self.cfg = cfg
+        self.vehicle = vehicle
+        self.min_points = min(9, sensors.min_visible_points + 2)
+        self.occlusion = sensors.occlusion
+        sm = model if model is not None else SensorModel(sensors, vehicle)
+        self.sensors: tuple[Sensor, ...] = tuple(sorted(sm.sensors, key=lambda sen: list(SENSOR_BITS).index(sen.name)))
+        front = [sen.origin for sen in self.sensors if sen.half_fov < math.pi]
+        self.front_origin = max(front) if front else vehicle.rear_to_centre
+        self._hist: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+        self._judged: dict[str, str] = {}
+        self.last: PerceptionHealth | None = None
+
+    def expected(self, ego: VehicleState, tr: Tracker, ranges: np.ndarray) -> np.ndarray:
+        """(S, N) which tracks each sensor should see now (predicted poses, ``ranges`` per sensor in m)."""
+        n = len(tr)
+        out = np.zeros((len(self.sensors), n), dtype=bool)
+        if n == 0:
+            return out
+        cfg = self.cfg
+        c, s = math.cos(ego.theta), math.sin(ego.theta)
+        dx, dy = tr.X[:, 0] - ego.x, tr.X[:, 1] - ego.y
+        u, v = c * dx + s * dy, -s * dx + c * dy
+        h = tr.h - ego.theta
+        px, py = footprint_samples(u, v, h, tr.length, tr.width)  # (N, 9) in the ego frame, rear axle origin
+        grow = cfg.occlusion_margin + tr.sigma_pos()
+        hl, hw = 0.5 * tr.length + grow, 0.5 * tr.width + grow
+        owner = np.repeat(np.arange(n), px.shape[1])
+        hidden = {}
+        for origin in {self.front_origin, self.vehicle.rear_to_centre}:
+            if not self.occlusion:
+                hidden[origin] = np.zeros(px.shape, dtype=bool)
+                continue
+            hidden[origin] = points_occluded(px.ravel() - origin, py.ravel(), owner, u - origin, v, h,
+                                             hl, hw).reshape(px.shape)
+        fov_m = math.radians(cfg.fov_margin_deg)
+        for i, sen in enumerate(self.sensors):
+            qx = px - sen.origin
+            r = np.hypot(qx, py)
+            inside = r < cfg.coverage_shrink * ranges[i]
+            if sen.half_fov < math.pi:
+                inside &= np.abs(np.arctan2(py, qx)) <= sen.half_fov - fov_m
+                los = self.front_origin
+            else:
+                los = self.vehicle.rear_to_centre
+            vis = inside & ~hidden[los]
+            out[i] = vis.sum(axis=1) >= self.min_points
+        return out
+
+    def update(self, t: float, ego: VehicleState, tr: Tracker, hit: np.ndarray, smask: np.ndarray,
+               expected: np.ndarray, ranges: np.ndarray) -> PerceptionHealth:
+        """Record this step's expectations (``expected`` (S, N) from :meth:`expected` before the update,
+        re-indexed to the tracks after it) against the hits and sensor masks of the update."""
+        cfg = self.cfg
+        bits = np.array([SENSOR_BITS[sen.name] for sen in self.sensors], dtype=np.uint8)
+        got = (smask[None, :] & bits[:, None]) != 0  # (S, N) seen by each sensor
+        exp_n = expected.sum(axis=1)
+        hit_n = (expected & got).sum(axis=1)
+        any_exp = expected.any(axis=0)
+        fused = np.array([any_exp.sum(), (any_exp & hit).sum()])
+        self._hist.append((t, np.concatenate([exp_n, fused[:1]]), np.concatenate([hit_n, fused[1:]])))
+        while self._hist and self._hist[0][0] < t - cfg.health_window + 1e-9:
+            self._hist.popleft()
+        e = np.sum([h[1] for h in self._hist], axis=0)
+        g = np.sum([h[2] for h in self._hist], axis=0)
+
+        def status(name: str, i: int, rng: float) -> SensorStatus:
+            ei, gi = int(e[i]), int(g[i])
+            if rng <= 0.0:
+                state = "blind"
+            elif ei < cfg.health_min_expected:
+                state = self._judged.get(name, "unknown")  # too little evidence: the last judgement stands
+            elif gi == 0:
+                state = "blind"
+            elif gi < cfg.health_min * ei:
+                state = "degraded"
+            else:
+                state = "ok"
+            if rng > 0.0:
+                self._judged[name] = state
+            return SensorStatus(name, state, ei, gi, rng)
+
+        sts = tuple(status(sen.name, i, float(ranges[i])) for i, sen in enumerate(self.sensors))
+        fz = status("fused", len(self.sensors), math.inf)  # judged on the counts alone
+        ahead, behind = 0.0, 0.0
+        front = self.vehicle.rear_to_front_bumper
+        rear = self.vehicle.rear_overhang
+        for sen, st in zip(self.sensors, sts, strict=True):
+            if not st.usable:
+                continue
+            ahead = max(ahead, sen.origin + st.range - front)
+            if sen.half_fov >= math.pi:
+                behind = max(behind, st.range - sen.origin - rear)
+        self.last = PerceptionHealth(t, sts, fz, max(ahead, 0.0), max(behind, 0.0))
+        return self.last
+
+
+class PerceptionPipeline:
+    """Tracker + sensor health of one AVP: raw Perception in, tracked Perception and health out."""
+
+    def __init__(self, cfg: TrackingConfig, sensors: SensorConfig, vehicle: VehicleConfig,
+                 model: SensorModel | None = None) -> None:
+        self.cfg = cfg
+        self.tracker = Tracker(cfg, sensors)
+        self.health = SensorHealth(cfg, sensors, vehicle, model)
+        nominal = model.coverage if model is not None else SensorModel(sensors, vehicle).coverage
+        self._nominal = np.asarray(nominal, dtype=float)
+
+    def step(self, t: float, ego: VehicleState, p: Perception) -> tuple[TrackedPerception, PerceptionHealth]:
+        tr = self.tracker
+        ranges = self._nominal if p.coverage is None else np.asarray(p.coverage, dtype=float)
+        tr.predict(t)
+        exp = self.health.expected(ego, tr, ranges)  # before the update: what should be seen now
+        row_of, hit, smask = tr.update(t, p, exp.any(axis=0))
+        # onto the tracks after the update: tracks are only appended (new ones: not expected) and
+        # filtered (tr.last_keep), so the survivors keep their order
+        n_new = tr.last_keep.size - exp.shape[1]
+        exp_now = np.concatenate([exp, np.zeros((exp.shape[0], n_new), dtype=bool)], axis=1)[:, tr.last_keep]
+        health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges)
+        missed = exp_now.any(axis=0) & ~hit
+        return tr.output(p, row_of, missed), health

@@ -1,0 +1,188 @@
+"""Tracker (association + constant-velocity Kalman filter) and sensor-health monitor."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from avp_sumo.behaviour.config import SensorConfig, TrackingConfig
+from avp_sumo.behaviour.sensing import Perception, SensorModel
+from avp_sumo.behaviour.tracking import PerceptionPipeline, Tracker
+from avp_sumo.config import VehicleConfig
+from avp_sumo.control.interface import VehicleState
+from avp_sumo.errors import ConfigError
+from avp_sumo.world import WorldSnapshot
+
+VEH = VehicleConfig()
+
+
+def world(t: float, rows: list[tuple[float, float, float, float]], parked: bool = False) -> WorldSnapshot:
+    """Objects (x, y, heading, speed) with ids o0, o1, …"""
+    a = np.array(rows, dtype=float).reshape(len(rows), 4)
+    n = len(rows)
+    return WorldSnapshot(t, tuple(f"o{i}" for i in range(n)), a[:, 0], a[:, 1], a[:, 2], np.full(n, 4.5),
+                         np.full(n, 1.8), a[:, 3], np.full(n, parked))
+
+
+def parked_row(n: int = 8) -> list[tuple[float, float, float, float]]:
+    """Cars standing side by side 6 m to the left of the ego's lane, 2.6 m apart."""
+    return [(8.0 + 2.6 * i, 6.0, math.pi / 2, 0.0) for i in range(n)]
+
+
+def meas(t: float, xy: list[tuple[float, float]], speed=0.0, heading=0.0) -> Perception:
+    """Measurements at (x, y) with speed(s) and heading(s) (scalars or one per row)."""
+    n = len(xy)
+    a = np.array(xy, dtype=float).reshape(n, 2)
+    return Perception(t, VehicleState(0, 0, 0), np.arange(n), tuple(f"m{i}" for i in range(n)), a[:, 0], a[:, 1],
+                      np.broadcast_to(np.asarray(heading, dtype=float), n).copy(), np.full(n, 4.5), np.full(n, 1.8),
+                      np.broadcast_to(np.asarray(speed, dtype=float), n).copy(), np.zeros(n, dtype=bool),
+                      np.full(n, 15, dtype=np.uint8))
+
+
+def run(sensors: SensorConfig, steps: int, rows=None, ego_v: float = 0.0):
+    model = SensorModel(sensors, VEH)
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, model)
+    out = []
+    for k in range(steps):
+        t = 0.5 * k
+        ego = VehicleState(ego_v * t, 0.0, 0.0, ego_v)
+        raw = model.perceive(ego, world(t, rows if rows is not None else parked_row()))
+        out.append((raw, *pipe.step(t, ego, raw)))
+    return out
+
+
+def test_noise_free_sensors_pass_through_unchanged() -> None:
+    # moving ego, moving and standing objects: the tracked perception is the raw one, row by row
+    rows = parked_row() + [(30.0, 3.2, math.pi, 2.0), (20.0, -3.2, 0.0, 3.0), (40.0, 0.0, 0.0, 1.0)]
+    sensors = SensorConfig()
+    model = SensorModel(sensors, VEH)
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, model)
+    for k in range(20):
+        t = 0.5 * k
+        ego = VehicleState(1.5 * t, 0.0, 0.0, 1.5)
+        w = world(t, [(x + v * math.cos(h) * t, y + v * math.sin(h) * t, h, v) for x, y, h, v in rows])
+        raw = model.perceive(ego, w)
+        tp, health = pipe.step(t, ego, raw)
+        p = tp.perception
+        assert p.ids == raw.ids
+        for name in ("x", "y", "heading", "length", "width", "speed", "parked", "sensors"):
+            np.testing.assert_array_equal(getattr(p, name), getattr(raw, name), err_msg=name)
+        assert not tp.coasted.any()
+        assert health.fused.state in ("ok", "unknown")
+        assert health.fault(1, TrackingConfig().seen_min) is None
+
+
+def test_dropout_0_99_is_reported_and_stops() -> None:
+    out = run(SensorConfig(dropout=0.99, seed=4), 40)
+    states = [h.fused.state for _, _, h in out]
+    assert states[-1] in ("degraded", "blind")
+    assert out[-1][2].fault(1, 4.0) is not None and "detections missing" in out[-1][2].fault(1, 4.0)
+
+
+def test_dropout_0_9_coasts_tracks_and_degrades() -> None:
+    out = run(SensorConfig(dropout=0.9, seed=2), 40)
+    assert any(tp.coasted.any() for _, tp, _ in out)
+    assert out[-1][2].fused.state in ("degraded", "blind")
+
+
+def test_one_blind_sensor_is_found_by_the_others() -> None:
+    # the camera sees nothing; the radars and the surround view see the car ahead
+    out = run(SensorConfig(blind=("camera",)), 12, rows=[(15.0, 0.0, 0.0, 0.0), (12.0, 3.2, 0.0, 0.0)])
+    h = out[-1][2]
+    st_ = {s.name: s.state for s in h.sensors}
+    assert st_["camera"] == "blind"
+    assert st_["short_radar"] == "ok"
+    assert h.fused.state == "ok"
+    assert h.fault(1, 4.0) is None  # the radars still see the path ahead
+
+
+def test_all_sensors_blind_or_tiny_ranges_cannot_see_the_path() -> None:
+    blind = SensorConfig(blind=("long_radar", "short_radar", "camera", "surround"))
+    h = run(blind, 3)[-1][2]
+    assert h.seen_ahead == 0.0 and "visible for 0.0 m" in h.fault(1, 4.0)
+    tiny = SensorConfig(long_radar_range=0.01, short_radar_range=0.01, camera_range=0.01, surround_range=0.01)
+    h = run(tiny, 3)[-1][2]
+    assert h.fault(1, 4.0) is not None and h.fault(-1, 4.0) is not None
+
+
+def test_noise_is_filtered_and_margins_grow_with_uncertainty() -> None:
+    sensors = SensorConfig(noise_std=0.5, heading_noise_std_deg=10.0, speed_noise_std=1.0, seed=9)
+    out = run(sensors, 30, rows=[(15.0, 0.0, 0.0, 0.0)])
+    errs_raw = [math.hypot(r.x[0] - 15.0, r.y[0]) for r, _, _ in out[10:] if len(r)]
+    errs_trk = [math.hypot(tp.perception.x[0] - 15.0, tp.perception.y[0]) for _, tp, _ in out[10:]]
+    assert np.mean(errs_trk) < 0.7 * np.mean(errs_raw)
+    tp = out[-1][1]
+    assert tp.margin[0] > 0.0 and tp.perception.length[0] > 4.5 + 2 * 0.9 * tp.margin[0]
+    # the standing car's speed is shrunk towards 0 by its uncertainty
+    assert abs(np.mean([tp.perception.speed[0] for _, tp, _ in out[10:]])) < 0.3
+    # one track only, all along
+    assert len({tp.perception.ids[0] for _, tp, _ in out}) == 1
+
+
+def test_association_follows_crossing_objects_by_kinematics_not_ids() -> None:
+    tr = Tracker(TrackingConfig(), SensorConfig(noise_std=0.05))
+    # two cars driving towards each other along y = 0 and y = 1.5; the measurement order swaps each step
+    labels = {}
+    for k in range(12):
+        t = 0.5 * k
+        a = (2.0 * t, 0.0)
+        b = (20.0 - 2.0 * t, 1.5)
+        xy, sp, hd = ([a, b], [2.0, 2.0], [0.0, math.pi]) if k % 2 == 0 else ([b, a], [2.0, 2.0], [math.pi, 0.0])
+        p = meas(t, xy, sp, hd)
+        row_of, hit, _ = tr.update(t, p)
+        ia, ib = (0, 1) if k % 2 == 0 else (1, 0)
+        labels.setdefault("a", row_of[ia])
+        labels.setdefault("b", row_of[ib])
+        assert row_of[ia] == labels["a"] and row_of[ib] == labels["b"]
+    assert len(tr) == 2
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-20, 20), st.floats(-20, 20), st.floats(-3, 3), st.floats(-3, 3), st.floats(0.05, 1.0))
+def test_kalman_filter_tracks_constant_velocity_and_stays_psd(x0, y0, vx, vy, sigma) -> None:
+    cfg = TrackingConfig()
+    tr = Tracker(cfg, SensorConfig(noise_std=sigma, speed_noise_std=0.3, seed=1))
+    rng = np.random.default_rng(5)
+    for k in range(30):
+        t = 0.5 * k
+        x, y = x0 + vx * t, y0 + vy * t
+        sp = math.hypot(vx, vy)
+        h = math.atan2(vy, vx) if sp > 0 else 0.0
+        p = meas(t, [(x + rng.normal(0, sigma), y + rng.normal(0, sigma))], speed=sp + rng.normal(0, 0.3),
+                 heading=h)
+        tr.update(t, p)
+        assert len(tr) == 1
+        ev = np.linalg.eigvalsh(0.5 * (tr.P[0] + tr.P[0].T))
+        assert ev.min() > -1e-9
+    assert math.hypot(tr.X[0, 0] - x, tr.X[0, 1] - y) < 4.0 * tr.sigma_pos()[0] + 0.05
+    assert tr.sigma_pos()[0] < sigma  # averaging beats a single measurement
+
+
+def test_missed_tracks_are_dropped_after_coast_time_occluded_ones_after_hold_time() -> None:
+    tr = Tracker(TrackingConfig(coast_time=1.0, hold_time=3.0), SensorConfig())
+    tr.update(0.0, meas(0.0, [(5.0, 0.0)]))
+    for t in (0.5, 1.0):  # should have been seen, was not (dropout)
+        tr.update(t, meas(t, []), np.array([True]))
+        assert len(tr) == 1
+    tr.update(1.5, meas(1.5, []), np.array([True]))
+    assert len(tr) == 0
+    # out of view (not expected): a standing track is kept for hold_time, then dropped
+    tr.update(2.0, meas(2.0, [(5.0, 0.0)]))
+    for t in (2.5, 3.5, 4.5, 5.0):
+        tr.update(t, meas(t, []), np.array([False]))
+        assert len(tr) == 1
+    tr.update(5.5, meas(5.5, []), np.array([False]))
+    assert len(tr) == 0
+
+
+def test_config_validation() -> None:
+    with pytest.raises(ConfigError, match="blind"):
+        SensorConfig(blind=("lidar",))
+    with pytest.raises(ConfigError, match="health_min"):
+        TrackingConfig(health_min=1.5)
+    with pytest.raises(ConfigError, match="enabled"):
+        TrackingConfig(enabled=1)  # type: ignore[arg-type]
