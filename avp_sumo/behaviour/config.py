@@ -7,6 +7,7 @@ where the name says ``_deg``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from avp_sumo.configtools import check_range
@@ -297,3 +298,63 @@ class TrackingConfig:
         check_range(self, "seen_min", 0.0, 100.0)
         check_range(self, "resume_time", 0.0, 600.0)
         check_range(self, "mrs_decel", 0.1, 10.0)
+
+
+@dataclass(frozen=True)
+class LocalisationConfig:
+    """Ego localisation as the paper lists it: DGPS plus IMU/odometry, fused by an EKF (issue 15).
+
+    Off by default (``enabled = false``): the stack then uses the exact model
+    state, as the paper's scenario does. On, the stack (behavioural logic,
+    MPC, parking) uses the EKF's estimate, never the true state.
+
+    Sensors (simulated from the true motion, seeded from ``SensorConfig.seed``
+    and the vehicle id): DGPS fixes of the rear-axle position at ``gps_rate``
+    Hz with Gaussian noise ``gps_std`` (m), none during the ``gps_outages``
+    intervals ([start, end] pairs, s of simulation time); wheel odometry (speed,
+    noise ``odo_std`` m/s, scale error ``odo_scale``); a yaw-rate gyro (noise
+    ``gyro_std_deg`` °/s, constant bias ``gyro_bias_deg`` °/s that the filter
+    estimates). The EKF state is (x, y, θ, v, gyro bias).
+
+    When the estimate's position σ exceeds ``sigma_max`` (m) the AVP makes a
+    minimal-risk stop until it is back below ``sigma_resume``; the ego's σ also
+    grows the safety margins like a track's.
+    """
+
+    enabled: bool = False
+    gps_std: float = 0.05  # m
+    gps_rate: float = 5.0  # Hz
+    gps_outages: tuple[tuple[float, ...], ...] = ()
+    odo_std: float = 0.02  # m/s
+    odo_scale: float = 0.0  # fraction
+    gyro_std_deg: float = 0.2  # °/s
+    gyro_bias_deg: float = 0.1  # °/s
+    gyro_bias_walk_deg: float = 0.01  # °/s per √s (filter's model)
+    init_std: float = 0.05  # m, position σ at the drop-off (the V2I pose)
+    sigma_max: float = 0.5  # m
+    sigma_resume: float = 0.25  # m
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.enabled, bool):
+            raise ConfigError(f"LocalisationConfig.enabled must be true or false, got {self.enabled!r}")
+        check_range(self, "gps_std", 0.0, 50.0, lo_open=True)
+        check_range(self, "gps_rate", 0.01, 100.0)
+        check_range(self, "odo_std", 0.0, 5.0, lo_open=True)
+        check_range(self, "odo_scale", -0.5, 0.5)
+        check_range(self, "gyro_std_deg", 0.0, 90.0, lo_open=True)
+        check_range(self, "gyro_bias_deg", -90.0, 90.0)
+        check_range(self, "gyro_bias_walk_deg", 0.0, 10.0)
+        check_range(self, "init_std", 0.0, 50.0, lo_open=True)
+        check_range(self, "sigma_max", 0.0, 100.0, lo_open=True)
+        check_range(self, "sigma_resume", 0.0, 100.0, lo_open=True)
+        if self.sigma_resume > self.sigma_max:
+            raise ConfigError(f"LocalisationConfig.sigma_resume = {self.sigma_resume} exceeds "
+                              f"sigma_max = {self.sigma_max}")
+        if not isinstance(self.gps_outages, tuple):
+            raise ConfigError(f"LocalisationConfig.gps_outages must be a list of [start, end] pairs, "
+                              f"got {self.gps_outages!r}")
+        for iv in self.gps_outages:
+            if (not isinstance(iv, tuple) or len(iv) != 2 or not all(isinstance(v, (int, float)) for v in iv)
+                    or not all(math.isfinite(v) for v in iv) or not 0.0 <= iv[0] < iv[1]):
+                raise ConfigError(f"LocalisationConfig.gps_outages: {list(iv) if isinstance(iv, tuple) else iv!r} "
+                                  f"is not a [start, end] pair with 0 <= start < end (s)")
