@@ -233,7 +233,10 @@ class TrackingConfig:
     the sensor configuration's (``SensorConfig.noise_std`` …): with noise-free
     sensors the filter passes measurements through unchanged. A track unseen
     while it should be visible (dropout) for ``coast_time`` s is dropped;
-    until then it is reported at its predicted pose. A track out of view
+    until then it is reported at its predicted pose. A missed track with a new
+    measurement of its size within ``jump_gate`` m (SUMO places a parking car
+    into its bay in one step), or one that duplicates an updated track, is
+    dropped without counting as a miss. A track out of view
     (occluded, out of range) is not reported but kept, for ``hold_time`` s if
     it stands (so that it is recognised when it reappears), else ``coast_time``.
 
@@ -245,7 +248,11 @@ class TrackingConfig:
     ``min(9, min_visible_points + 2)`` of its sample points lie inside the
     sensor's sector shrunk to ``coverage_shrink`` of its range and by
     ``fov_margin_deg``, with lines of sight clear of the other tracks grown by
-    ``occlusion_margin`` m. Over the last ``health_window`` s, with at least
+    ``occlusion_margin`` m; it is evidence only if it was expected at every
+    step since it was last seen (a track back in view may have moved meanwhile).
+    A new track that the sensor should already have seen at the previous step
+    (it appeared inside its view) counts as a miss. Over the last
+    ``health_window`` s, with at least
     ``health_min_expected`` expectations, a hit ratio below ``health_min`` makes
     the sensor *degraded* (0 hits: *blind*); the same ratio over all sensors
     together (a track expected by some sensor, seen by any) is the fused health.
@@ -255,6 +262,10 @@ class TrackingConfig:
     travel, the AVP brakes to a stop (v_des = 0, stop pose on a braking profile
     of ``mrs_decel`` m/s²) and resumes after ``resume_time`` s of healthy
     perception. In every mode |v_des| ≤ √(2·b_comf·(seen − stop_standoff)).
+    Start-up check: from its second perception step until some track has been
+    seen again where it was expected (at most ``startup_time`` s: a scene with
+    nothing in view cannot confirm anything) the AVP holds too; healthy
+    sensors confirm at the second step, before the car has moved 5 cm.
     """
 
     enabled: bool = True
@@ -262,6 +273,7 @@ class TrackingConfig:
     heading_rate_std_deg: float = 30.0  # °/s
     gate_sigma: float = 3.5
     gate_min: float = 1.5  # m
+    jump_gate: float = 10.0  # m
     coast_time: float = 1.5  # s
     hold_time: float = 10.0  # s
     margin_sigma: float = 2.0
@@ -275,6 +287,7 @@ class TrackingConfig:
     health_min: float = 0.6
     seen_min: float = 4.0  # m
     resume_time: float = 2.0  # s
+    startup_time: float = 3.0  # s
     mrs_decel: float = 2.0  # m/s²
 
     def __post_init__(self) -> None:
@@ -284,6 +297,7 @@ class TrackingConfig:
         check_range(self, "heading_rate_std_deg", 0.0, 360.0, lo_open=True)
         check_range(self, "gate_sigma", 0.5, 20.0)
         check_range(self, "gate_min", 0.0, 10.0)
+        check_range(self, "jump_gate", 0.0, 50.0)
         check_range(self, "coast_time", 0.0, 30.0)
         check_range(self, "hold_time", 0.0, 600.0)
         check_range(self, "margin_sigma", 0.0, 10.0)
@@ -297,6 +311,7 @@ class TrackingConfig:
         check_range(self, "health_min", 0.0, 1.0)
         check_range(self, "seen_min", 0.0, 100.0)
         check_range(self, "resume_time", 0.0, 600.0)
+        check_range(self, "startup_time", 0.0, 600.0)
         check_range(self, "mrs_decel", 0.1, 10.0)
 
 

@@ -30,6 +30,7 @@ import zlib
 import numpy as np
 
 from avp_sumo.behaviour.config import LocalisationConfig
+from avp_sumo.behaviour.sensing import Perception
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angle
 
@@ -165,3 +166,22 @@ class Localiser:
         """(position error m, heading error rad) of the estimate against the true state (for metrics only)."""
         e, s = self.estimate, self._truth
         return math.hypot(e.x - s.x, e.y - s.y), abs(wrap_angle(e.theta - s.theta))
+
+
+def reexpress(p: Perception, true: VehicleState, est: VehicleState) -> Perception:
+    """``p`` (perceived from the true pose, objects in the world frame) as the stack sees it.
+
+    The sensors measure relative to the car; the stack places what they measure with its
+    estimated pose. Every object is moved by the rigid transform that takes the true rear-axle
+    pose to the estimated one, so relative geometry is kept and the localisation error becomes
+    a common offset of the whole scene.
+    """
+    if len(p) == 0:
+        return Perception.empty(p.t, est, p.coverage)
+    dth = wrap_angle(est.theta - true.theta)
+    c, s = math.cos(dth), math.sin(dth)
+    dx, dy = p.x - true.x, p.y - true.y
+    x = est.x + c * dx - s * dy
+    y = est.y + s * dx + c * dy
+    h = (p.heading + dth + math.pi) % (2.0 * math.pi) - math.pi
+    return Perception(p.t, est, p.index, p.ids, x, y, h, p.length, p.width, p.speed, p.parked, p.sensors, p.coverage)

@@ -92,7 +92,8 @@ class PerceptionHealth:
     ``sensors`` in :data:`SENSOR_BITS` order; ``fused``: the all-sensor status
     (a track expected by any sensor, seen by any); ``seen_ahead`` /
     ``seen_behind``: how far (m) beyond the front / rear bumper the usable
-    sensors reach along the vehicle axis.
+    sensors reach along the vehicle axis; ``starting``: the start-up check is
+    pending (see :class:`~avp_sumo.behaviour.config.TrackingConfig`).
     """
 
     t: float
@@ -100,9 +101,12 @@ class PerceptionHealth:
     fused: SensorStatus
     seen_ahead: float
     seen_behind: float
+    starting: bool = False
 
     def fault(self, direction: int, seen_min: float) -> str | None:
         """Why the path in ``direction`` (+1 forward, −1 reverse) cannot be seen as free, or None."""
+        if self.starting:
+            return "start-up check: no object seen again where it was expected yet"
         if self.fused.state in ("degraded", "blind"):
             return (f"detections missing: {self.fused.hits} of {self.fused.expected} expected returns "
                     f"in the last window")
@@ -140,6 +144,10 @@ class Tracker:
         self.last_seen = z
         self.hits = np.zeros(0, dtype=int)
         self.missed = z  # s missed while it should have been seen
+        self.in_view = np.zeros(0, dtype=bool)  # expected at every step since its last hit
+        self.last_evidence = np.zeros(0, dtype=bool)
+        self.last_born = np.zeros(0, dtype=int)  # measurement rows that started a track in the last update
+        self.last_born_excused = np.zeros(0, dtype=bool)
         self.labels: list[str] = []
         self.last_keep = np.zeros(0, dtype=bool)
 
@@ -209,8 +217,16 @@ class Tracker:
         """
         dt = 0.0 if self._t is None else max(0.0, t - self._t)
         self.predict(t)
-        if expected is not None and expected.size == len(self):
-            self.missed = self.missed + np.where(expected, dt, 0.0)
+        n0 = len(self)
+        if expected is None or expected.size != n0:
+            expected = np.zeros(n0, dtype=bool)
+        # evidence: expected now and in view at every step since its last hit (a track that was out of
+        # view may have moved meanwhile: seeing it again or not says nothing about the sensors)
+        evidence = self.in_view & expected
+        stale = expected & ~self.in_view
+        self.in_view = self.in_view & expected
+        self.missed = self.missed + np.where(evidence, dt, 0.0)
+        self.last_evidence = evidence
         ti, mi = self.associate(p)
         z, R = self._meas(p)
         if ti.size:
@@ -238,6 +254,7 @@ class Tracker:
             self.parked[ti] = p.parked[mi]
             self.last_seen[ti] = t
             self.missed[ti] = 0.0
+            self.in_view[ti] = True
             self.hits[ti] += 1
         n_old = len(self)
         hit = np.zeros(n_old, dtype=bool)
@@ -247,6 +264,17 @@ class Tracker:
         row_of = np.full(len(p), -1, dtype=int)
         row_of[mi] = ti
         new = np.setdiff1d(np.arange(len(p)), mi)
+        vanished = self._vanished(ti, new, p, n0)
+        self.last_born = new
+        self.last_born_excused = np.zeros(new.size, dtype=bool)
+        if vanished.any() and new.size:  # the other half of a jump
+            d = np.hypot(p.x[new][:, None] - self.X[:n0][vanished, 0][None, :],
+                         p.y[new][:, None] - self.X[:n0][vanished, 1][None, :])
+            self.last_born_excused = (d <= self.cfg.jump_gate).any(axis=1)
+        if vanished.any():
+            # not a missed return: the object moved off its prediction (parked into its bay, a
+            # duplicate of another track); no evidence about the sensors, and the track goes
+            self.last_evidence = evidence = evidence & ~vanished
         if new.size:
             P0 = np.zeros((new.size, 4, 4))
             P0[:, :, :] = R[new]
@@ -260,6 +288,7 @@ class Tracker:
             self.last_seen = np.concatenate([self.last_seen, np.full(new.size, t)])
             self.hits = np.concatenate([self.hits, np.ones(new.size, dtype=int)])
             self.missed = np.concatenate([self.missed, np.zeros(new.size)])
+            self.in_view = np.concatenate([self.in_view, np.ones(new.size, dtype=bool)])
             used = set(self.labels)
             for m in new.tolist():
                 self.labels.append(self._label(p.ids[m], used))
@@ -268,7 +297,9 @@ class Tracker:
             smask = np.concatenate([smask, p.sensors[new]])
         unseen = t - self.last_seen
         standing = np.hypot(self.X[:, 2], self.X[:, 3]) < _V_STAND
-        keep = (self.missed <= self.cfg.coast_time + 1e-9) & \
+        gone = np.concatenate([(stale & ~hit[:n0]) | vanished,  # back in view and not there / moved away
+                               np.zeros(len(self) - n0, dtype=bool)])
+        keep = (self.missed <= self.cfg.coast_time + 1e-9) & ~gone & \
             (unseen <= np.where(standing, self.cfg.hold_time, self.cfg.coast_time) + 1e-9)
         self.last_keep = keep  # over the rows before the update, then the new tracks
         if not keep.all():
@@ -277,6 +308,31 @@ class Tracker:
             hit, smask = hit[keep], smask[keep]
             self._select(keep)
         return row_of, hit, smask
+
+    def _vanished(self, ti: np.ndarray, new: np.ndarray, p: Perception, n0: int) -> np.ndarray:
+        """Missed tracks (of the first ``n0``) explained without a missed return (N0,) boolean.
+
+        A duplicate: its centre within half a car width of a track updated this step. A jump: a
+        new measurement of the same size within ``jump_gate`` m (SUMO places a parking car into its
+        bay in one step, as our instant placement does).
+        """
+        out = np.zeros(n0, dtype=bool)
+        missed = np.ones(n0, dtype=bool)
+        missed[ti] = False
+        cand = missed.nonzero()[0]
+        if cand.size == 0:
+            return out
+        cx, cy = self.X[cand, 0], self.X[cand, 1]
+        if ti.size:
+            d = np.hypot(cx[:, None] - self.X[ti, 0][None, :], cy[:, None] - self.X[ti, 1][None, :])
+            lim = 0.5 * np.minimum(self.width[cand][:, None], self.width[ti][None, :])
+            out[cand[(d < lim).any(axis=1)]] = True
+        if new.size and self.cfg.jump_gate > 0.0:
+            d = np.hypot(cx[:, None] - p.x[new][None, :], cy[:, None] - p.y[new][None, :])
+            same = (np.abs(self.length[cand][:, None] - p.length[new][None, :]) < 0.5) & \
+                (np.abs(self.width[cand][:, None] - p.width[new][None, :]) < 0.3)
+            out[cand[((d <= self.cfg.jump_gate) & same).any(axis=1)]] = True
+        return out
 
     def _label(self, oid: str, used: set[str]) -> str:
         """A unique label for a new track: the measurement's id, suffixed when a track already has it."""
@@ -291,6 +347,7 @@ class Tracker:
         self.X, self.P, self.h, self.ph = self.X[keep], self.P[keep], self.h[keep], self.ph[keep]
         self.length, self.width, self.parked = self.length[keep], self.width[keep], self.parked[keep]
         self.last_seen, self.hits, self.missed = self.last_seen[keep], self.hits[keep], self.missed[keep]
+        self.in_view = self.in_view[keep]
         self.labels = [lb for lb, k in zip(self.labels, keep.tolist(), strict=True) if k]
 
     # -- uncertainty -------------------------------------------------------------------------
@@ -303,10 +360,12 @@ class Tracker:
         a, b, c = self.P[:, 2, 2], self.P[:, 2, 3], self.P[:, 3, 3]
         return np.sqrt(np.maximum(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b), 0.0))
 
-    def output(self, p: Perception, row_of: np.ndarray, report: np.ndarray) -> TrackedPerception:
+    def output(self, p: Perception, row_of: np.ndarray, report: np.ndarray, ego_sigma: float = 0.0
+               ) -> TrackedPerception:
         """The tracks as a Perception: the measured ones in measurement order, then the ``report``-ed coasted ones.
 
-        ``report`` (N,) marks the missed tracks to report at their predicted pose.
+        ``report`` (N,) marks the missed tracks to report at their predicted pose; ``ego_sigma``
+        (m): the ego's own position σ (localisation), which adds to every track's in the margins.
         """
         cfg = self.cfg
         rows = row_of[row_of >= 0]
@@ -316,7 +375,7 @@ class Tracker:
         order = np.concatenate([rows, extra]).astype(int)
         sp_all, sv_all = self.sigma_pos(), self.sigma_vel()
         sp, sv = sp_all[order], sv_all[order]
-        margin = np.minimum(cfg.margin_sigma * sp, cfg.margin_max)
+        margin = np.minimum(cfg.margin_sigma * np.sqrt(sp * sp + ego_sigma * ego_sigma), cfg.margin_max)
         h = self.h[order]
         c, s = np.cos(h), np.sin(h)
         speed = self.X[order, 2] * c + self.X[order, 3] * s
@@ -350,29 +409,50 @@ class SensorHealth:
         self.front_origin = max(front) if front else vehicle.rear_to_centre
         self._hist: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
         self._judged: dict[str, str] = {}
+        self._t_first: float | None = None
+        self._steps = 0
+        self.confirmed = False  # a track seen again where it was expected (the start-up check)
+        self.total_expected = 0  # fused expectations since the start (a track expected by some sensor)
+        self.total_missed = 0  # of which seen by none
         self.last: PerceptionHealth | None = None
 
     def expected(self, ego: VehicleState, tr: Tracker, ranges: np.ndarray) -> np.ndarray:
         """(S, N) which tracks each sensor should see now (predicted poses, ``ranges`` per sensor in m)."""
-        n = len(tr)
+        return self.visible(ego, tr.X[:, 0], tr.X[:, 1], tr.h, tr.length, tr.width, ranges,
+                            (tr.X[:, 0], tr.X[:, 1], tr.h, tr.length, tr.width, tr.sigma_pos()), owned=True)
+
+    def visible(self, ego: VehicleState, x: np.ndarray, y: np.ndarray, h: np.ndarray, length: np.ndarray,
+                width: np.ndarray, ranges: np.ndarray, occluders: tuple[np.ndarray, ...], owned: bool = False
+                ) -> np.ndarray:
+        """(S, N) which of N footprints (centres x, y, headings h, sizes; internal frame) each sensor
+        surely sees from ``ego``: ≥ ``min_points`` sample points inside its shrunk sector with lines
+        of sight clear of the ``occluders`` (x, y, h, length, width, σ; grown by
+        ``occlusion_margin`` + σ). ``owned``: the footprints are the occluders themselves (each
+        one's own footprint does not hide it)."""
+        n = len(x)
         out = np.zeros((len(self.sensors), n), dtype=bool)
         if n == 0:
             return out
         cfg = self.cfg
         c, s = math.cos(ego.theta), math.sin(ego.theta)
-        dx, dy = tr.X[:, 0] - ego.x, tr.X[:, 1] - ego.y
-        u, v = c * dx + s * dy, -s * dx + c * dy
-        h = tr.h - ego.theta
-        px, py = footprint_samples(u, v, h, tr.length, tr.width)  # (N, 9) in the ego frame, rear axle origin
-        grow = cfg.occlusion_margin + tr.sigma_pos()
-        hl, hw = 0.5 * tr.length + grow, 0.5 * tr.width + grow
-        owner = np.repeat(np.arange(n), px.shape[1])
+
+        def to_ego(px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            dx, dy = px - ego.x, py - ego.y
+            return c * dx + s * dy, -s * dx + c * dy
+
+        u, v = to_ego(x, y)
+        px, py = footprint_samples(u, v, h - ego.theta, length, width)  # (N, 9) ego frame, rear axle origin
+        ox, oy, oh, ol, ow, osig = occluders
+        ou, ov = to_ego(ox, oy)
+        grow = cfg.occlusion_margin + osig
+        hl, hw = 0.5 * ol + grow, 0.5 * ow + grow
+        owner = np.repeat(np.arange(n) if owned else np.full(n, -1), px.shape[1])
         hidden = {}
         for origin in {self.front_origin, self.vehicle.rear_to_centre}:
-            if not self.occlusion:
+            if not self.occlusion or len(ox) == 0:
                 hidden[origin] = np.zeros(px.shape, dtype=bool)
                 continue
-            hidden[origin] = points_occluded(px.ravel() - origin, py.ravel(), owner, u - origin, v, h,
+            hidden[origin] = points_occluded(px.ravel() - origin, py.ravel(), owner, ou - origin, ov, oh - ego.theta,
                                              hl, hw).reshape(px.shape)
         fov_m = math.radians(cfg.fov_margin_deg)
         for i, sen in enumerate(self.sensors):
@@ -389,9 +469,11 @@ class SensorHealth:
         return out
 
     def update(self, t: float, ego: VehicleState, tr: Tracker, hit: np.ndarray, smask: np.ndarray,
-               expected: np.ndarray, ranges: np.ndarray) -> PerceptionHealth:
+               expected: np.ndarray, ranges: np.ndarray, births: np.ndarray | None = None) -> PerceptionHealth:
         """Record this step's expectations (``expected`` (S, N) from :meth:`expected` before the update,
-        re-indexed to the tracks after it) against the hits and sensor masks of the update."""
+        re-indexed to the tracks after it) against the hits and sensor masks of the update;
+        ``births`` (S, B): new tracks that should have been seen before (misses, see
+        :meth:`PerceptionPipeline._births`)."""
         cfg = self.cfg
         bits = np.array([SENSOR_BITS[sen.name] for sen in self.sensors], dtype=np.uint8)
         got = (smask[None, :] & bits[:, None]) != 0  # (S, N) seen by each sensor
@@ -399,6 +481,15 @@ class SensorHealth:
         hit_n = (expected & got).sum(axis=1)
         any_exp = expected.any(axis=0)
         fused = np.array([any_exp.sum(), (any_exp & hit).sum()])
+        if births is not None and births.size:
+            exp_n = exp_n + births.sum(axis=1)
+            fused[0] += int(births.any(axis=0).sum())
+        if self._t_first is None:
+            self._t_first = t
+        self._steps += 1
+        self.confirmed = self.confirmed or bool(fused[1] > 0)
+        self.total_expected += int(fused[0])
+        self.total_missed += int(fused[0] - fused[1])
         self._hist.append((t, np.concatenate([exp_n, fused[:1]]), np.concatenate([hit_n, fused[1:]])))
         while self._hist and self._hist[0][0] < t - cfg.health_window + 1e-9:
             self._hist.popleft()
@@ -432,7 +523,11 @@ class SensorHealth:
             ahead = max(ahead, sen.origin + st.range - front)
             if sen.half_fov >= math.pi:
                 behind = max(behind, st.range - sen.origin - rear)
-        self.last = PerceptionHealth(t, sts, fz, max(ahead, 0.0), max(behind, 0.0))
+        # start-up check: from the second step on, until a track has been seen again where it was
+        # expected, for at most startup_time (an empty scene cannot confirm anything)
+        t_first = t if self._t_first is None else self._t_first
+        starting = not self.confirmed and self._steps >= 2 and t - t_first < cfg.startup_time - 1e-9
+        self.last = PerceptionHealth(t, sts, fz, max(ahead, 0.0), max(behind, 0.0), starting)
         return self.last
 
 
@@ -446,17 +541,42 @@ class PerceptionPipeline:
         self.health = SensorHealth(cfg, sensors, vehicle, model)
         nominal = model.coverage if model is not None else SensorModel(sensors, vehicle).coverage
         self._nominal = np.asarray(nominal, dtype=float)
+        self._prev: tuple[VehicleState, float, np.ndarray, tuple[np.ndarray, ...]] | None = None
 
-    def step(self, t: float, ego: VehicleState, p: Perception) -> tuple[TrackedPerception, PerceptionHealth]:
+    def step(self, t: float, ego: VehicleState, p: Perception, ego_sigma: float = 0.0
+             ) -> tuple[TrackedPerception, PerceptionHealth]:
+        """Track ``p`` (perceived from ``ego`` at ``t``); ``ego_sigma``: the ego's position σ (m)."""
         tr = self.tracker
         ranges = self._nominal if p.coverage is None else np.asarray(p.coverage, dtype=float)
         tr.predict(t)
         exp = self.health.expected(ego, tr, ranges)  # before the update: what should be seen now
         row_of, hit, smask = tr.update(t, p, exp.any(axis=0))
+        exp &= tr.last_evidence[None, :]  # only tracks in view all along are evidence
         # onto the tracks after the update: tracks are only appended (new ones: not expected) and
         # filtered (tr.last_keep), so the survivors keep their order
         n_new = tr.last_keep.size - exp.shape[1]
         exp_now = np.concatenate([exp, np.zeros((exp.shape[0], n_new), dtype=bool)], axis=1)[:, tr.last_keep]
-        health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges)
+        births = self._births(t, p)
+        health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges, births)
+        self._prev = (ego, t, ranges, (tr.X[:, 0].copy(), tr.X[:, 1].copy(), tr.h.copy(), tr.length.copy(),
+                                       tr.width.copy(), tr.sigma_pos()))
         missed = exp_now.any(axis=0) & ~hit
-        return tr.output(p, row_of, missed), health
+        return tr.output(p, row_of, missed, ego_sigma), health
+
+    def _births(self, t: float, p: Perception) -> np.ndarray:
+        """(S, B) new tracks each sensor should already have seen at the previous step (a missed return).
+
+        A healthy sensor starts a track where an object enters its view (range, field of view,
+        from behind another car); one that appears in the middle of its view was missed before.
+        The object's previous pose is its present one moved back at its measured velocity.
+        """
+        tr = self.tracker
+        k = tr.last_born[~tr.last_born_excused]
+        if self._prev is None or k.size == 0:
+            return np.zeros((len(self.health.sensors), 0), dtype=bool)
+        ego0, t0, ranges0, occl = self._prev
+        dt = t - t0
+        c, s = np.cos(p.heading[k]), np.sin(p.heading[k])
+        bx = p.x[k] - p.speed[k] * c * dt
+        by = p.y[k] - p.speed[k] * s * dt
+        return self.health.visible(ego0, bx, by, p.heading[k], p.length[k], p.width[k], ranges0, occl)

@@ -102,11 +102,33 @@ def test_one_blind_sensor_is_found_by_the_others() -> None:
 
 def test_all_sensors_blind_or_tiny_ranges_cannot_see_the_path() -> None:
     blind = SensorConfig(blind=("long_radar", "short_radar", "camera", "surround"))
-    h = run(blind, 3)[-1][2]
+    h = run(blind, 8)[-1][2]  # past the start-up check (3 s)
     assert h.seen_ahead == 0.0 and "visible for 0.0 m" in h.fault(1, 4.0)
     tiny = SensorConfig(long_radar_range=0.01, short_radar_range=0.01, camera_range=0.01, surround_range=0.01)
-    h = run(tiny, 3)[-1][2]
+    h = run(tiny, 8)[-1][2]
     assert h.fault(1, 4.0) is not None and h.fault(-1, 4.0) is not None
+
+
+def test_start_up_check_holds_until_a_track_is_confirmed() -> None:
+    # healthy sensors confirm at the second step; none of the first step is held
+    out = run(SensorConfig(), 3)
+    assert [h.starting for _, _, h in out] == [False, False, False]
+    # nothing in view: held from the second step for startup_time, then no evidence against the sensors
+    out = run(SensorConfig(), 10, rows=[(300.0, 300.0, 0.0, 0.0)])
+    starting = [h.starting for _, _, h in out]
+    assert starting[0] is False and all(starting[1:6]) and not any(starting[6:])
+    assert "start-up check" in out[1][2].fault(1, 4.0)
+    assert out[-1][2].fault(1, 4.0) is None
+
+
+def test_new_tracks_inside_the_view_count_as_misses() -> None:
+    # dropout 0.99 with many cars in view: tracks keep being born in the middle of the view; the
+    # births alone (few tracks survive to be expected) show the sensors are missing returns
+    rows = [(10.0 + 3.0 * i, y, 0.0, 0.0) for i in range(10) for y in (-3.5, 3.5)]
+    out = run(SensorConfig(dropout=0.99, seed=1), 60, rows=rows)
+    pipe_exp = sum(h.fused.expected for _, _, h in out)
+    assert pipe_exp > 0
+    assert out[-1][2].fused.state in ("degraded", "blind")
 
 
 def test_noise_is_filtered_and_margins_grow_with_uncertainty() -> None:
