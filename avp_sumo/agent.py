@@ -45,6 +45,7 @@ from dataclasses import dataclass, replace
 from avp_sumo import events as E
 from avp_sumo.basetypes import Pose, VehicleState, wrap_angle
 from avp_sumo.behaviour.fsm import BehaviourLogic, Mode, ReplanRequest
+from avp_sumo.behaviour.localisation import Localiser, reexpress
 from avp_sumo.behaviour.parking import (
     Objects,
     ParkingReference,
@@ -53,6 +54,7 @@ from avp_sumo.behaviour.parking import (
     standing_near,
     with_standing,
 )
+from avp_sumo.behaviour.sensing import Perception
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.interface import MpcReference
@@ -115,11 +117,20 @@ class AvpAgent:
         self.plan: Plan = self.planner.plan_or_raise()
         self.first_bay = self.plan.bay.id
         self.behaviour = BehaviourLogic(cfg.behaviour, cfg.sensors, cfg.vehicle, cfg.mpc.weights,
-                                        lane_width=msg.lane_width)
+                                        lane_width=msg.lane_width, tracking=cfg.tracking)
         self.behaviour.set_plan(self.plan, t0)
         self.controller = build_controller(cfg.vehicle, cfg.mpc, solver)
         d = msg.drop_off
-        self.state = VehicleState(d.x, d.y, d.theta)
+        self.state = VehicleState(d.x, d.y, d.theta)  # the true state (the plant); the stack uses `sensed`
+        # localisation (issue 15): DGPS + IMU/odometry EKF, seeded like the sensors; None = exact state
+        self.localiser = Localiser(cfg.localisation, self.state, cfg.sensors.seed, self.id) \
+            if cfg.localisation.enabled else None
+        self.loc_error_max = 0.0  # m, largest true error of the estimate (metrics only)
+        self.proximity_error: float | None = None  # m, true distance from the proximity pose on arrival
+        self.last_motion: tuple[VehicleState, float, float] | None = None  # (state, a, w_delta) of the last Ts
+        self.minimal_risk_stops = 0
+        self._mrs_t: float | None = None
+        self._seen: tuple[float, Perception] | None = None
         self.metrics = AgentMetrics(cfg.vehicle, cfg.mpc.ts)
         self.mission = Mission(t0)
         # what the Global Planner is asked against (the agent's, never the planner's)
@@ -202,6 +213,31 @@ class AvpAgent:
     def bay_id(self) -> str:
         return self.plan.bay.id
 
+    @property
+    def sensed(self) -> VehicleState:
+        """The state the stack uses: the EKF's estimate with localisation on, else the exact state."""
+        return self.state if self.localiser is None else self.localiser.estimate
+
+    def _perceive(self, world: WorldSnapshot) -> Perception:
+        """What the stack perceives of ``world``: the sensors sit on the real car; with localisation on
+        their data are placed with the estimated pose; then the tracker (once per snapshot)."""
+        if self._seen is not None and self._seen[0] == world.t:
+            return self._seen[1]
+        p = self.behaviour.sensor_model.perceive(self.state, world)
+        if self.localiser is not None:
+            p = reexpress(p, self.state, self.localiser.estimate)
+        p = self.behaviour.track(world.t, self.sensed, p)
+        self._seen = (world.t, p)
+        return p
+
+    def _place(self, state: VehicleState) -> None:
+        """Put the car at ``state`` without driving there (placed in / taken out of a bay, as SUMO
+        parks its cars): the localiser starts again from the known pose."""
+        self.state = state
+        self.last_motion = None
+        if self.localiser is not None:
+            self.localiser.reset(state)
+
     def _tick(self, key: str, t0: float) -> float:
         t1 = _time.perf_counter()
         self.cost[key] = self.cost.get(key, 0.0) + (t1 - t0)
@@ -215,6 +251,7 @@ class AvpAgent:
         for this vehicle (telemetry only).
         """
         self._events, self._route_changed, self._notice, self._bay_left = [], False, None, None
+        self.last_motion = None  # set by a move of this step (the runner's swept check reads it)
         handler = self._handlers.get(self.mission.phase)
         move = handler(t, world) if handler is not None else None
         if move is not None:
@@ -228,9 +265,11 @@ class AvpAgent:
         """Controller → model → metrics for one Ts."""
         c0 = _time.perf_counter()
         ref = move.ref
-        res_c = self.controller.step(self.state, ref)
+        res_c = self.controller.step(self.sensed, ref)
         c1 = self._tick("mpc", c0)
+        # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
+        self.last_motion = (self.state, res_c.a, res_c.w_delta)
         new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
         s, i = move.where(new)
         p = ref.path
@@ -241,7 +280,23 @@ class AvpAgent:
             clearance.last if move.fsm_mode else clearance.least, res_c.solve_time_s * 1e3, res_c.fallback))
         (self.modes_time if move.fsm_mode else self.phases_time)[move.label] += 1
         self.state = new
+        if self.localiser is not None:
+            self._localise(t + self.cfg.mpc.ts, res_c.a)
         self._tick("model", c1)
+
+    def _localise(self, t: float, a_cmd: float) -> None:
+        """The EKF after the car moved to ``self.state`` over Ts; its σ feeds the FSM (margins, stop)."""
+        loc = self.localiser
+        assert loc is not None
+        lc = self.cfg.localisation
+        loc.step(t, self.cfg.mpc.ts, self.state, a_cmd)
+        sig = loc.sigma_pos
+        if sig > lc.sigma_max:
+            self.behaviour.localisation_fault = f"localisation uncertain: position sigma {sig:.2f} m"
+        elif sig <= lc.sigma_resume:
+            self.behaviour.localisation_fault = None
+        self.behaviour.ego_sigma = sig
+        self.loc_error_max = max(self.loc_error_max, loc.error()[0])
 
     def _emit(self, *evs: E.Event) -> None:
         self._events.extend(evs)
@@ -250,17 +305,23 @@ class AvpAgent:
     def _drive(self, t: float, world: WorldSnapshot) -> _Move:
         """Behavioural logic (and global-in-the-loop when it asks) → the FSM's MPC reference."""
         c0 = _time.perf_counter()
-        perception = self.behaviour.sensor_model.perceive(self.state, world)
-        dec = self.behaviour.decide(t, self.state, perception)
+        perception = self._perceive(world)
+        dec = self.behaviour.decide(t, self.sensed, perception)
         c1 = self._tick("sense_decide", c0)
         for tr in self.behaviour.transitions[self._n_transitions:]:
             self._emit(E.Transition(tr.src.value, tr.dst.value, tr.number, tr.reason))
+            if tr.dst is Mode.MINIMAL_RISK:
+                self.minimal_risk_stops += 1
+                self._mrs_t = tr.t
+                self._emit(E.MinimalRiskStop(tr.src.value, tr.reason))
+            elif tr.src is Mode.MINIMAL_RISK:
+                self._emit(E.MinimalRiskResume(tr.dst.value, round(tr.t - (self._mrs_t or tr.t), 2)))
         self._n_transitions = len(self.behaviour.transitions)
         req = dec.replan_request
         if req is not None and self._replan_t != req.t:
             self._replan_t = req.t
             self._replan(t, req)
-            dec = self.behaviour.decide(t, self.state, perception)
+            dec = self.behaviour.decide(t, self.sensed, perception)
         self._tick("plan", c1)
         self.last_decision = dec
         self.last_mode = dec.mode
@@ -276,7 +337,7 @@ class AvpAgent:
         if self.behaviour.recently_failed(t, req.jam_xy):
             self.behaviour.replan_failed(t, req.jam_xy, new=False)
             return
-        pose = Pose(self.state.x, self.state.y, self.state.theta)
+        pose = Pose(self.sensed.x, self.sensed.y, self.sensed.theta)
         arcs, bays = self.planner.jam_blocks(req.jam_xy, self._targets)
         blocked, excluded = self._blocked | arcs, self._excluded | bays
         res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
@@ -297,6 +358,8 @@ class AvpAgent:
         """After a driving step (``t`` = its end): at the proximity pose, park; at the pick-up point, stop."""
         if not self._at_proximity():
             return
+        end = self.plan.path.end
+        self.proximity_error = math.hypot(self.state.x - end.x, self.state.y - end.y)  # the true one
         if self.phase is Phase.TO_PICKUP:
             self._arrive_pickup(t)
         elif self.cfg.parking.enabled:
@@ -308,7 +371,7 @@ class AvpAgent:
 
     def _at_proximity(self) -> bool:
         end = self.plan.path.end
-        s = self.state
+        s = self.sensed
         return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
                 and abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL and abs(s.v) <= PARK_SPEED_TOL)
 
@@ -327,7 +390,7 @@ class AvpAgent:
         elif how == "proximity":
             # instant placement in the bay (as SUMO parks): rear axle so the footprint centre is the bay centre
             rc = self.cfg.vehicle.rear_to_centre
-            self.state = VehicleState(b.x - rc * math.cos(b.heading), b.y - rc * math.sin(b.heading), b.heading)
+            self._place(VehicleState(b.x - rc * math.cos(b.heading), b.y - rc * math.sin(b.heading), b.heading))
 
     def _take_plan(self, plan: Plan, t: float, replan: bool = True) -> None:
         """Drive ``plan`` from now on (a new bay or the pick-up): FSM, simulator route and a cold MPC start."""
@@ -343,7 +406,7 @@ class AvpAgent:
         (``ParkingConfig.perception = "sensors"``), or the ground-truth snapshot."""
         if self.cfg.parking.perception == "ground_truth":
             return world
-        return self.behaviour.sensor_model.perceive(self.state, world)
+        return self._perceive(world)
 
     def parking_scene(self, bay: Bay, objects: Objects) -> ParkingScene:
         """The bay's surroundings (:func:`avp_sumo.behaviour.parking.parking_scene`)."""
@@ -353,8 +416,8 @@ class AvpAgent:
         """At the proximity pose: plan the manoeuvre into the bay (around everything standing near,
         e.g. a car queued behind); on failure try the next bay."""
         bay = self.plan.bay
-        scene, _ = with_standing(self.state, self.parking_scene(bay, view), view, self.cfg.parking)
-        start = Pose(self.state.x, self.state.y, self.state.theta)
+        scene, _ = with_standing(self.sensed, self.parking_scene(bay, view), view, self.cfg.parking)
+        start = Pose(self.sensed.x, self.sensed.y, self.sensed.theta)
         m = plan_parking(start, scene, self.cfg.vehicle, self.cfg.parking, bay_mode(self.msg, bay, self.cfg))
         if isinstance(m, ParkingFailure):
             self._parking_failed(t, bay, m.reason, start)
@@ -422,8 +485,8 @@ class AvpAgent:
         """Held too long by a blocker: plan the manoeuvre again from here around everything standing."""
         bay = self.plan.bay
         base = self.parking_scene(bay, view)
-        scene, extra = with_standing(self.state, base, view, self.cfg.parking)
-        here = Pose(self.state.x, self.state.y, self.state.theta)
+        scene, extra = with_standing(self.sensed, base, view, self.cfg.parking)
+        here = Pose(self.sensed.x, self.sensed.y, self.sensed.theta)
         # with the run-time margin: the blocker stands close, and the neighbours' exact boxes are known
         pc = replace(self.cfg.parking, margin=min(self.cfg.parking.margin, self.cfg.parking.block_margin),
                      max_cusps=self.cfg.parking.max_cusps + 2)
@@ -453,7 +516,7 @@ class AvpAgent:
         assert tr is not None
         c0 = _time.perf_counter()
         view = self._view(world)
-        ref = tr.reference(t, self.state, view)  # type: ignore[arg-type]
+        ref = tr.reference(t, self.sensed, view)  # type: ignore[arg-type]
         if tr.done:
             self._end_manoeuvre(t)
             return None
@@ -478,7 +541,7 @@ class AvpAgent:
         """Held (parking only): re-plan the manoeuvre after ``replan_after`` s (backing off), give the
         bay up after ``max_replans`` and ``abandon_after`` s; True when the step ends here."""
         pc = self.cfg.parking
-        if self.phase is not Phase.PARKING or abs(self.state.v) > pc.v_stopped:
+        if self.phase is not Phase.PARKING or abs(self.sensed.v) > pc.v_stopped:
             return False
         # a re-plan may need the full search (up to ~1 s): failed ones back off exponentially and
         # stop after max_replans, so a car blocked for good costs a bounded amount of planning
@@ -503,7 +566,7 @@ class AvpAgent:
         waiting; False)."""
         bay = self.plan.bay
         reason = f"manoeuvre blocked for {self._held:.0f} s"
-        res = self._ask(Pose(self.state.x, self.state.y, self.state.theta), excluded=self._excluded | {bay.id})
+        res = self._ask(Pose(self.sensed.x, self.sensed.y, self.sensed.theta), excluded=self._excluded | {bay.id})
         if isinstance(res, Unreachable):
             self._held = 0.0  # ask again after another abandon_after
             return False
@@ -603,7 +666,7 @@ class AvpAgent:
 
     def _way_out(self, t: float, bay: Bay, world: WorldSnapshot) -> ParkingManoeuvre | str:
         """The manoeuvre out of the bay to its proximity pose, or why it cannot start now."""
-        here = Pose(self.state.x, self.state.y, self.state.theta)
+        here = Pose(self.sensed.x, self.sensed.y, self.sensed.theta)
         view = self._view(world)
         pc = self.cfg.parking
         scene = self.parking_scene(bay, view)
@@ -611,8 +674,8 @@ class AvpAgent:
         if isinstance(m, ParkingFailure):
             return m.reason
         # start only when nothing moves close by and nothing stands on the way out
-        obs = standing_near(self.state, view, exclude=scene.obstacles)
-        if moving_too_close(self.state, view, self.cfg.vehicle, pc, pc.summon_clearance) or footprints_hit(
+        obs = standing_near(self.sensed, view, exclude=scene.obstacles)
+        if moving_too_close(self.sensed, view, self.cfg.vehicle, pc, pc.summon_clearance) or footprints_hit(
                 m.path.x[::3], m.path.y[::3], m.path.heading[::3], obs, self.cfg.vehicle,
                 self.cfg.parking.block_margin).any():
             return "the way out is blocked by a vehicle on the aisle"
@@ -643,7 +706,7 @@ class AvpAgent:
         elif self.parked_in == "proximity":
             # placed in the bay instantly (no manoeuvre): leave it the same way, to the proximity pose
             a = self.msg.waypoints[bay.access_node]
-            self.state = VehicleState(a.x, a.y, a.heading)
+            self._place(VehicleState(a.x, a.y, a.heading))
         self._excluded = frozenset()
         if self.parked_in not in ("bay", "proximity"):
             # an abandoned manoeuvre left the car between bay and aisle: no collision-checked way
@@ -679,6 +742,17 @@ class AvpAgent:
         self._emit(E.PickedUp(self._pickup_node, round(t - req, 2)))
 
     # -- results ----------------------------------------------------------------------------
+    def _fault_summary(self) -> dict[str, object]:
+        """Issue 15's figures: minimal-risk stops, the tracker's expected / missed returns, localisation."""
+        h = self.behaviour.pipeline.health if self.behaviour.pipeline is not None else None
+        return {
+            "minimal_risk_stops": self.minimal_risk_stops,
+            "perception_expected": None if h is None else h.total_expected,
+            "perception_missed": None if h is None else h.total_missed,
+            "localisation_error_max_m": None if self.localiser is None else round(self.loc_error_max, 3),
+            "proximity_error_m": None if self.proximity_error is None else round(self.proximity_error, 3),
+        }
+
     def summary(self, safety: SafetyRecord | None = None) -> dict[str, object]:
         """The vehicle's entry of ``summary.json``; collisions and clearance from ``safety`` (the runner's)."""
         m = self.metrics.summary(safety)
@@ -709,6 +783,7 @@ class AvpAgent:
             "jams": [[round(x, 2), round(y, 2)] for x, y in self.jams],
             "modes_visited": visited,
             "transitions": tr,
+            **self._fault_summary(),
             **m,
         }
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from avp_sumo.basetypes import VehicleConfig
-from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig
+from avp_sumo.behaviour.config import BehaviourConfig, LocalisationConfig, SensorConfig, TrackingConfig
 from avp_sumo.configtools import check_range, from_mapping
 from avp_sumo.control.config import MpcConfig
 from avp_sumo.errors import ConfigError
@@ -52,6 +52,8 @@ class AvpConfig:
     behaviour: BehaviourConfig = field(default_factory=BehaviourConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     parking: ParkingConfig = field(default_factory=ParkingConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    localisation: LocalisationConfig = field(default_factory=LocalisationConfig)
 
 
 def load_config(path: str | Path | None) -> AvpConfig:

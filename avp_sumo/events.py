@@ -22,6 +22,9 @@ class EventKind(StrEnum):
     TRANSITION = "transition"
     REPLAN = "replan"
     REPLAN_FAILED = "replan_failed"
+    # the minimal-risk stop (issue 15, an addition to the paper)
+    MINIMAL_RISK_STOP = "minimal_risk_stop"
+    MINIMAL_RISK_RESUME = "minimal_risk_resume"
     # parking (into the bay)
     PARKING_MANOEUVRE = "parking_manoeuvre"
     PARKING_REPLANNED = "parking_replanned"
@@ -42,6 +45,7 @@ class EventKind(StrEnum):
     AVP_WARNING = "avp_warning"
     AVP_LOST = "avp_lost"
     COLLISION = "collision"
+    SUMO_COLLISION = "sumo_collision"
     BACKGROUND_REROUTED = "background_rerouted"
     RESERVATION_AT_RISK = "reservation_at_risk"
 
@@ -78,6 +82,24 @@ class Transition(Event):
     to: str
     number: int
     reason: str
+
+
+@dataclass(frozen=True)
+class MinimalRiskStop(Event):
+    """The FSM entered the minimal-risk stop (transition 9) from ``from_``, for ``reason``."""
+
+    kind: ClassVar[EventKind] = EventKind.MINIMAL_RISK_STOP
+    from_: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class MinimalRiskResume(Event):
+    """Perception and localisation are healthy again: back to ``to`` (transition 10) after ``stopped_s`` s."""
+
+    kind: ClassVar[EventKind] = EventKind.MINIMAL_RISK_RESUME
+    to: str
+    stopped_s: float
 
 
 @dataclass(frozen=True)
@@ -258,9 +280,19 @@ class AvpLost(Event):
 
 @dataclass(frozen=True)
 class Collision(Event):
-    """Our footprint check found contact with these vehicles (once per contact episode)."""
+    """Our footprint check found contact with these vehicles (once per contact episode);
+    ``between_instants``: those of them found only by the swept check between two control instants."""
 
     kind: ClassVar[EventKind] = EventKind.COLLISION
+    others: tuple[str, ...]
+    between_instants: tuple[str, ...] | None = _opt()
+
+
+@dataclass(frozen=True)
+class SumoCollision(Event):
+    """SUMO's own collision report involving this AVP (once per contact episode of the pair)."""
+
+    kind: ClassVar[EventKind] = EventKind.SUMO_COLLISION
     others: tuple[str, ...]
 
 

@@ -72,7 +72,10 @@ class SafetyRecord:
     collisions: int = 0
     last_clearance: float = math.inf
     min_clearance: float = math.inf
+    between_instants: int = 0  # of the collisions, those only the swept check found (issue 15)
+    sumo_collisions: int = 0  # SUMO's own collision reports involving this vehicle, per contact episode
     _contacts: set[str] = field(default_factory=set)
+    _sumo_contacts: set[str] = field(default_factory=set)
 
     def contact(self, other_ids: list[str]) -> bool:
         """Count a collision once per contact episode with each other vehicle; True if a new one began."""
@@ -81,6 +84,14 @@ class SafetyRecord:
         self.collisions += new
         self._contacts = now
         return new > 0
+
+    def sumo_contact(self, other_ids: list[str]) -> list[str]:
+        """SUMO's collision reports with these vehicles this SUMO step; the ones that began now."""
+        now = set(other_ids)
+        new = sorted(now - self._sumo_contacts)
+        self.sumo_collisions += len(new)
+        self._sumo_contacts = now
+        return new
 
     def clearance(self, d: float) -> None:
         """The distance (m) to the nearest other footprint now."""
@@ -139,7 +150,9 @@ class AgentMetrics:
         """The per-vehicle figures of ``summary.json`` (collisions and clearance from ``safety``)."""
         safety = safety or SafetyRecord()
         if not self.rows:
-            return {"distance_m": 0.0, "collisions": safety.collisions, "constraint_violations": 0,
+            return {"distance_m": 0.0, "collisions": safety.collisions,
+                    "collisions_between_instants": safety.between_instants,
+                    "sumo_collisions": safety.sumo_collisions, "constraint_violations": 0,
                     "fallbacks": 0, "min_clearance_m": None, "max_speed_kmh": 0.0, "min_speed_kmh": 0.0,
                     "max_abs_accel": 0.0, "max_abs_jerk": 0.0, "max_abs_steer_deg": 0.0,
                     "max_abs_steer_rate_deg_s": 0.0, "mpc_ms_median": None, "mpc_ms_p99": None}
@@ -148,6 +161,8 @@ class AgentMetrics:
         return {
             "distance_m": round(self.distance, 3),
             "collisions": safety.collisions,
+            "collisions_between_instants": safety.between_instants,
+            "sumo_collisions": safety.sumo_collisions,
             "min_clearance_m": None if not math.isfinite(safety.min_clearance) else round(safety.min_clearance, 3),
             "max_speed_kmh": round(float(v.max()) * 3.6, 3),
             "min_speed_kmh": round(float(v.min()) * 3.6, 3),

@@ -73,7 +73,7 @@ from enum import Enum
 import numpy as np
 
 from avp_sumo.basetypes import VehicleConfig
-from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig
+from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig, TrackingConfig
 from avp_sumo.behaviour.detections import (
     Detections,
     Detector,
@@ -83,6 +83,7 @@ from avp_sumo.behaviour.detections import (
     points_in_polygon,
 )
 from avp_sumo.behaviour.sensing import Perception, SensorModel
+from avp_sumo.behaviour.tracking import PerceptionHealth, PerceptionPipeline
 from avp_sumo.control.config import ModeWeights, WeightTable
 from avp_sumo.control.interface import MpcReference, Obstacle, VehicleState
 from avp_sumo.planning.path import Path
@@ -98,6 +99,7 @@ class Mode(Enum):
     STOP = "stop"
     PRECEDENCE = "precedence"
     PATH_RECOMPUTATION = "path_recomputation"
+    MINIMAL_RISK = "minimal_risk"  # addition to the paper (issue 15): perception or localisation degraded
 
 
 @dataclass(frozen=True, slots=True)
@@ -258,14 +260,37 @@ def _g8_connection_tracked(bl: BehaviourLogic, c: _Ctx) -> str | None:
     return None
 
 
+def _g9_degraded(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    return bl._fault
+
+
+def _g10_healthy(bl: BehaviourLogic, c: _Ctx) -> str | None:
+    if bl._healthy_since is None or c.t - bl._healthy_since < bl.tracking.resume_time - 1e-9:
+        return None
+    return "perception and localisation healthy again"
+
+
+def _resume_to(mode: Mode) -> Guard:
+    """Transition 10 back to ``mode``: the mode the minimal-risk stop interrupted."""
+    def guard(bl: BehaviourLogic, c: _Ctx) -> str | None:
+        return _g10_healthy(bl, c) if bl._mrs_from is mode else None
+    return guard
+
+
 CUSP_TOL = 0.15  # m before a cusp / the connection end where v_des becomes 0 in path re-computation
 
 STALL_V_DES = 0.3  # m/s; a connection run asking at least this much is expected to move
 
 N, A, S, P, R = Mode.NOMINAL, Mode.ACC, Mode.STOP, Mode.PRECEDENCE, Mode.PATH_RECOMPUTATION
+M = Mode.MINIMAL_RISK
+_MRS_LABEL = "the path in the direction of travel cannot be seen as free / localisation uncertain"
 
-#: The transition table of Fig. 3 / Table I (priority = order within a source state).
+#: The transition table of Fig. 3 / Table I (priority = order within a source state). Rows 9 and 10,
+#: the minimal-risk stop, are an addition to the paper (docs/behaviour.md) and come first.
 TRANSITIONS: tuple[Transition, ...] = (
+    *(Transition(src, M, 9, _g9_degraded, _MRS_LABEL) for src in (N, A, S, P, R)),
+    *(Transition(M, dst, 10, _resume_to(dst), "perception and localisation healthy again")
+      for dst in (N, A, S, P, R)),
     Transition(P, N, 1, _g1_crossing_free, "no further detection in the crossing area"),
     Transition(N, S, 5, _g5_stop_cause, "jam detection / parking leading vehicle / close-range obstacle"),
     Transition(N, P, 2, _g2_precedence, "LH turn must be performed / next route node is a precedence node"),
@@ -310,17 +335,35 @@ def junction_stop_s(path: Path, jc: JunctionCrossing, vehicle: VehicleConfig, ma
 class BehaviourLogic:
     """Sensing, detections and FSM of one AVP vehicle; build once, then :meth:`set_plan` / :meth:`step`.
 
-    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value).
+    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value). ``tracking``:
+    the tracker, sensor-health monitor and minimal-risk stop (:class:`TrackingConfig`, issue 15);
+    None (the default) runs the paper's FSM on the raw perception, as the unit tests of Table I do.
+    With it, :meth:`step` tracks what the sensor model perceives; callers of :meth:`decide` pass
+    it through :meth:`track` first.
     """
 
     def __init__(self, cfg: BehaviourConfig, sensors: SensorConfig, vehicle: VehicleConfig,
-                 weights: WeightTable, lane_width: float | None = None) -> None:
+                 weights: WeightTable, lane_width: float | None = None,
+                 tracking: TrackingConfig | None = None) -> None:
         self.cfg = cfg
         self.vehicle = vehicle
         self.weights = weights
         self.lane_width = cfg.lane_width if lane_width is None else lane_width
         self.sensor_model = SensorModel(sensors, vehicle)
         self.detector = Detector(cfg, vehicle, self.lane_width)
+        # tracking, sensor health and the minimal-risk stop (issue 15): off when ``tracking`` is None
+        # (the paper's FSM on the raw perception) or disabled
+        self.tracking = tracking if tracking is not None else TrackingConfig(enabled=False)
+        self.pipeline = PerceptionPipeline(self.tracking, sensors, vehicle, self.sensor_model) \
+            if self.tracking.enabled else None
+        self.health: PerceptionHealth | None = None
+        self.localisation_fault: str | None = None  # set by the agent from its localiser
+        self.ego_sigma = 0.0  # m, the ego's own position σ (localisation): grows the margins
+        self._fault: str | None = None
+        self._healthy_since: float | None = 0.0
+        self._mrs_from: Mode | None = None
+        self._mrs_prec: int | None = None
+        self._mrs_target_s: float | None = None
         self.mode = Mode.NOMINAL
         self.precedence_type: int | None = None
         self._records: list[TransitionRecord] = []
@@ -382,7 +425,15 @@ class BehaviourLogic:
     def step(self, t: float, ego: VehicleState, world: WorldSnapshot) -> Decision:
         """One behavioural-logic step at time ``t`` (s) for the ego state and the world without the ego
         (the sensor model perceives it, then :meth:`decide`)."""
-        return self.decide(t, ego, self.sensor_model.perceive(ego, world))
+        return self.decide(t, ego, self.track(t, ego, self.sensor_model.perceive(ego, world)))
+
+    def track(self, t: float, ego: VehicleState, perception: Perception) -> Perception:
+        """The tracker's view of ``perception`` (raw sensor model output, perceived from ``ego`` at
+        ``t``) and this step's sensor health; ``perception`` itself when tracking is off."""
+        if self.pipeline is None:
+            return perception
+        tp, self.health = self.pipeline.step(t, ego, perception, self.ego_sigma)
+        return tp.perception
 
     def reference(self, t: float, state: VehicleState, perception: Perception) -> MpcReference:
         """:class:`~avp_sumo.behaviour.reference.ReferenceSource`: the MPC reference of :meth:`decide`."""
@@ -399,6 +450,7 @@ class BehaviourLogic:
         self._v_now = ego.v
         self._update_junctions()
         self.last_perception = perception
+        self._update_fault(t)
         scan = self._prec_junction if self.mode is Mode.PRECEDENCE else self._pending
         limit = None if self._pending is None else plan.junctions[self._pending].s_entry
         det = self.detector.detect(t, ego, perception, plan.path, self.s_ego, self.path_index, plan.junctions,
@@ -415,6 +467,32 @@ class BehaviourLogic:
         return self._output(ctx)
 
     # -- internals ------------------------------------------------------------------------------
+    def _direction(self) -> int:
+        path = self.plan.path
+        return 1 if path.direction[min(self.path_index, len(path) - 1)] >= 0 else -1
+
+    def _update_fault(self, t: float) -> None:
+        """Why the AVP must make a minimal-risk stop now (None: perception and localisation healthy)."""
+        fault = None
+        if self.health is not None:
+            fault = self.health.fault(self._direction(), self.tracking.seen_min)
+        if fault is None:
+            fault = self.localisation_fault
+        self._fault = fault
+        if fault is None:
+            if self._healthy_since is None:
+                self._healthy_since = t
+        else:
+            self._healthy_since = None
+
+    def _seen_speed(self) -> float:
+        """Highest speed (m/s) from which the car stops within what its usable sensors see, less the standoff."""
+        h = self.health
+        if h is None:
+            return math.inf
+        seen = h.seen_ahead if self._direction() > 0 else h.seen_behind
+        return math.sqrt(2.0 * self.cfg.b_comf * max(0.0, seen - self.cfg.stop_standoff))
+
     def _reset_plan_state(self) -> None:
         self._stalled = 0.0  # s standing still although v_des asks for motion (connection runs)
         self._blocked = 0.0  # s a connection run has been held by something standing on it
@@ -536,6 +614,16 @@ class BehaviourLogic:
 
     def _take(self, tr: Transition, reason: str, c: _Ctx) -> None:
         self._records.append(TransitionRecord(c.t, tr.src, tr.dst, tr.number, reason))
+        if tr.dst is Mode.MINIMAL_RISK:  # (9) keep the interrupted mode's state for the way back
+            self._mrs_from, self._mrs_prec, self._mrs_target_s = tr.src, self.precedence_type, None
+            self.mode, self.precedence_type = tr.dst, None
+            return
+        if tr.src is Mode.MINIMAL_RISK:  # (10) back to the interrupted mode
+            self.mode, self._mrs_from = tr.dst, None
+            self.precedence_type = self._mrs_prec if tr.dst is Mode.PRECEDENCE else None
+            if tr.dst is Mode.STOP:
+                self._stop_target_s = None
+            return
         if tr.src is Mode.PRECEDENCE and self._prec_junction is not None:
             self._handled.add(self._prec_junction)
             self._prec_junction = None
@@ -646,6 +734,17 @@ class BehaviourLogic:
             weights, v_des = self.weights.stop, 0.0
             s_t = self._stop_target(c)
             target = path_pose_at(path, s_t)
+        elif mode is Mode.MINIMAL_RISK:
+            # brake to a stop on a profile of mrs_decel (constraints (3) hold: the MPC enforces them),
+            # never beyond what stands on the path; the stop pose only moves back (arc length grows in
+            # the direction of travel, reverse runs included)
+            weights, v_des = self.weights.stop, 0.0
+            s_t = min(self.s_ego + c.ego.v * c.ego.v / (2.0 * self.tracking.mrs_decel), self._free_s(det))
+            if self._mrs_target_s is not None:
+                s_t = min(s_t, self._mrs_target_s)
+            s_t = max(s_t, self.s_ego)
+            self._mrs_target_s = s_t
+            target = path_pose_at(path, s_t)
         elif mode is Mode.PRECEDENCE:
             weights = self.weights.precedence
             assert self._prec_junction is not None
@@ -685,6 +784,8 @@ class BehaviourLogic:
                 # both ways: on a reverse run the detections look along the path too (behind the car)
                 v_des = math.copysign(min(abs(v_des), self._free_speed(det)), v_des)
                 target = path_pose_at(path, s_end)
+        # what the usable sensors see bounds the speed in every mode (issue 15; unbounded without tracking)
+        v_des = math.copysign(min(abs(v_des), self._seen_speed()), v_des)
         self._last_v_des = float(v_des)
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,

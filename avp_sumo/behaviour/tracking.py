@@ -131,6 +131,7 @@ class Tracker:
         self.r_pos = sensors.noise_std ** 2
         self.r_speed = sensors.speed_noise_std ** 2
         self.r_head = math.radians(sensors.heading_noise_std_deg) ** 2
+        self.exact = self.r_pos == 0.0 and self.r_speed == 0.0 and self.r_head == 0.0
         self._next = 0
         self._t: float | None = None
         z = np.zeros(0)
@@ -230,7 +231,7 @@ class Tracker:
         ti, mi = self.associate(p)
         z, R = self._meas(p)
         if ti.size:
-            if self.r_pos == 0.0 and self.r_speed == 0.0 and self.r_head == 0.0:
+            if self.exact:
                 # exact sensors: the estimate is the measurement (K = I, P = 0)
                 self.X[ti] = z[mi]
                 self.P[ti] = 0.0
@@ -379,6 +380,8 @@ class Tracker:
         h = self.h[order]
         c, s = np.cos(h), np.sin(h)
         speed = self.X[order, 2] * c + self.X[order, 3] * s
+        if self.exact:  # exact sensors: the measured speed itself (the projection rounds it)
+            speed[: rows.size] = p.speed[row_of >= 0]
         if cfg.speed_margin_sigma > 0.0:
             speed = np.sign(speed) * np.maximum(np.abs(speed) - cfg.speed_margin_sigma * sv, 0.0)
         sensors = np.zeros(order.size, dtype=np.uint8)

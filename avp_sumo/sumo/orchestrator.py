@@ -39,13 +39,16 @@ from avp_sumo import events as E
 from avp_sumo.agent import AvpAgent
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
+from avp_sumo.control.model import step_model
 from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import Scenario, build_message
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
+from avp_sumo.safety import swept_contacts
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
 
 STEP_EPS = 1e-6
+SWEEP_SUBSTEPS = 5  # poses of an AVP's move per Ts in the swept collision check
 
 
 @dataclass
@@ -121,6 +124,7 @@ class Orchestrator:
             raise AvpError(f"SUMO step length {dt} s does not divide the MPC sample time {self.ts} s")
         self.act_every = max(1, round(self.ts / dt))
         self._steps = 0
+        self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
 
     # -- events ---------------------------------------------------------------------
     def emit(self, vehicle: str, event: E.Event) -> None:
@@ -143,6 +147,7 @@ class Orchestrator:
             self._guard_reservations()
         t1 = _time.perf_counter()
         c.membership += t1 - t0
+        self._sumo_collisions()
         self._steps += 1
         if self._steps % self.act_every and not departed:
             # between control instants (SUMO step shorter than Ts) keep moving our vehicles
@@ -154,6 +159,7 @@ class Orchestrator:
         c.snapshot += t2 - t1
         # the snapshot holds everyone where SUMO has them now, our vehicles included
         self._safety(world)
+        self._prev_world = world
         t2b = _time.perf_counter()
         c.safety += t2b - t2
         t2 = t2b
@@ -295,6 +301,65 @@ class Orchestrator:
                 self.bridge.notify_left(vid, book.bay_left)
                 book.bay_left = None
 
+    def _sumo_collisions(self) -> None:
+        """SUMO's own collision reports (every SUMO step), counted per AVP and contact episode."""
+        if not self.agents:
+            return
+        others: dict[str, list[str]] = {v: [] for v in self.agents}
+        for a, b in self.bridge.collisions():
+            if a in others:
+                others[a].append(b)
+            if b in others:
+                others[b].append(a)
+        for vid, oth in others.items():
+            new = self.books[vid].safety.sumo_contact(oth)
+            if new:
+                self.emit(vid, E.SumoCollision(tuple(new)))
+
+    def _swept(self, world: Any, vids: list[str], ids: np.ndarray) -> dict[str, set[str]]:
+        """Contacts between the last two control instants (:func:`avp_sumo.safety.swept_contacts`).
+
+        Each AVP's footprint follows the kinematic model through its last move (``SWEEP_SUBSTEPS``
+        poses, from the state and controls of that step); every other vehicle in both snapshots
+        moves linearly from where SUMO had it at the last instant to where it has it now. An AVP
+        that did not drive (parked, placed in its bay) has nothing swept: the instant check covers it.
+        """
+        out: dict[str, set[str]] = {}
+        prev = self._prev_world
+        if prev is None or len(prev) == 0:
+            return out
+        veh, rc, m = self.cfg.vehicle, self.cfg.vehicle.rear_to_centre, SWEEP_SUBSTEPS
+        rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
+        jn: list[int] = []
+        jp: list[int] = []
+        for k, vid in enumerate(vids):
+            mo = self.agents[vid].last_motion
+            if mo is None:
+                continue
+            s0, a, w = mo
+            poses = [s0] + [step_model(s0, a, w, self.ts * i / m, veh) for i in range(1, m + 1)]
+            hs = np.array([p.theta for p in poses])
+            xs = np.array([p.x for p in poses]) + rc * np.cos(hs)
+            ys = np.array([p.y for p in poses]) + rc * np.sin(hs)
+            cx, cy = float(xs.mean()), float(ys.mean())
+            for j in ((np.abs(world.x - cx) < 15.0) & (np.abs(world.y - cy) < 15.0) & (ids != vid)).nonzero()[0]:
+                i0 = prev.index(world.ids[j])
+                if i0 is not None:
+                    rows.append((k, xs, ys, hs))
+                    jn.append(int(j))
+                    jp.append(i0)
+        if not rows:
+            return out
+        n = len(rows)
+        a_n, a_p = np.array(jn), np.array(jp)
+        res = swept_contacts(np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+                             np.array([r[3] for r in rows]), np.full(n, veh.length), np.full(n, veh.width),
+                             prev.x[a_p], prev.y[a_p], prev.heading[a_p], world.x[a_n], world.y[a_n],
+                             world.heading[a_n], world.length[a_n], world.width[a_n])
+        for q in res.contact.nonzero()[0]:
+            out.setdefault(vids[rows[q][0]], set()).add(str(world.ids[a_n[q]]))
+        return out
+
     def _safety(self, world: Any) -> None:
         """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too)."""
         if not self.agents or len(world) == 0:
@@ -309,6 +374,7 @@ class Orchestrator:
         near = (np.abs(world.x[None, :] - xs[:, None]) < 15.0) & (np.abs(world.y[None, :] - ys[:, None]) < 15.0) \
             & (ids[None, :] != np.array(vids)[:, None])
         ii, jj = near.nonzero()  # row-major: pairs grouped by AVP
+        swept = self._swept(world, vids, ids)
         fp = np.array([footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle) for ag in ags])
         d = clearances_pairs(fp[ii, :, 0].T, fp[ii, :, 1].T, world.x[jj], world.y[jj], world.heading[jj],
                              world.length[jj], world.width[jj])
@@ -316,15 +382,23 @@ class Orchestrator:
         for k, vid in enumerate(vids):
             lo, hi = bounds[k], bounds[k + 1]
             safety = self.books[vid].safety
+            between = sorted(swept.get(vid, set()))
             if lo == hi:
-                safety.contact([])
+                self._contact(vid, safety, [], between)
                 safety.last_clearance = math.inf
                 continue
             dk = d[lo:hi]
             hit = [str(ids[j]) for j, di in zip(jj[lo:hi], dk, strict=True) if di <= 0.0]
-            if safety.contact(hit):
-                self.emit(vid, E.Collision(tuple(hit)))
+            self._contact(vid, safety, hit, [b for b in between if b not in hit])
             safety.clearance(float(dk.min()))
+
+    def _contact(self, vid: str, safety: SafetyRecord, hit: list[str], between: list[str]) -> None:
+        """Count the contacts (``hit`` at this instant, ``between`` only in the swept interval before it)."""
+        begun = sorted(set(hit + between) - safety._contacts)
+        if safety.contact(hit + between):
+            only = tuple(b for b in begun if b in between)
+            safety.between_instants += len(only)
+            self.emit(vid, E.Collision(tuple(begun) if only else tuple(hit), only or None))
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:

@@ -27,6 +27,10 @@ ROOT = HERE.parents[1]
 # wall-clock fields: they differ from run to run
 _DROP_SUMMARY = {"wall_time_s", "real_time_factor", "tick_cost_s"}
 _DROP_AVP = {"mpc_ms_median", "mpc_ms_p99"}
+# fields added to summary.json after the recording (issue 15: faults, localisation, SUMO's collisions);
+# their values in these fault-free runs are checked by tests/integration/test_faults.py
+_NEW_AVP = {"collisions_between_instants", "sumo_collisions", "minimal_risk_stops", "perception_expected",
+            "perception_missed", "localisation_error_max_m", "proximity_error_m"}
 _DROP_EVENT = {"plan_ms"}
 _DROP_COLUMN = "mpc_ms"
 
@@ -73,7 +77,8 @@ def run_case(case: Case, out: Path) -> dict[str, object]:
     s = run_isolated(case.sumocfg, out, config(case), plots=False)
     s = {k: v for k, v in s.items() if k not in _DROP_SUMMARY}
     s["scenario"] = Path(str(s["scenario"])).relative_to(ROOT).as_posix()
-    s["avp"] = [{k: v for k, v in a.items() if k not in _DROP_AVP} for a in s["avp"]]  # type: ignore[union-attr]
+    s["avp"] = [{k: v for k, v in a.items() if k not in _DROP_AVP | _NEW_AVP}
+                for a in s["avp"]]  # type: ignore[union-attr]
     ev = [json.loads(line) for line in (out / "events.jsonl").read_text(encoding="utf-8").splitlines()]
     ev = [{k: v for k, v in e.items() if k not in _DROP_EVENT} for e in ev]
     tel = {p.parent.name: _telemetry_digest(p) for p in sorted(out.glob("*/telemetry.csv"))}

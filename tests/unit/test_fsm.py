@@ -43,10 +43,16 @@ def numbers(bl: BehaviourLogic) -> list[int]:
 
 
 def test_transition_table_is_exactly_fig3() -> None:
-    rows = {(t.src, t.dst, t.number) for t in TRANSITIONS}
+    rows = {(t.src, t.dst, t.number) for t in TRANSITIONS if t.number <= 8}
     n, a, s, p, r = Mode.NOMINAL, Mode.ACC, Mode.STOP, Mode.PRECEDENCE, Mode.PATH_RECOMPUTATION
     assert rows == {(p, n, 1), (n, p, 2), (n, a, 3), (a, n, 4), (n, s, 5), (a, s, 5), (s, n, 6), (s, r, 7),
                     (r, n, 8)}
+    # the addition (issue 15): the minimal-risk stop from every mode (9) and back to it (10), tried first
+    m = Mode.MINIMAL_RISK
+    extra = {(t.src, t.dst, t.number) for t in TRANSITIONS if t.number > 8}
+    assert extra == {(x, m, 9) for x in (n, a, s, p, r)} | {(m, x, 10) for x in (n, a, s, p, r)}
+    for x in (n, a, s, p, r):
+        assert next(t for t in TRANSITIONS if t.src is x).number == 9
 
 
 # -- 3 and 4 ---------------------------------------------------------------------------------------
