@@ -263,8 +263,9 @@ class TrackingConfig:
     of ``mrs_decel`` m/s²) and resumes after ``resume_time`` s of healthy
     perception. In every mode |v_des| ≤ √(2·b_comf·(seen − stop_standoff)).
     Start-up check: from its second perception step until some track has been
-    seen again where it was expected (at most ``startup_time`` s: a scene with
-    nothing in view cannot confirm anything) the AVP holds too; healthy
+    seen again where it was expected (at most ``startup_time`` s while nothing
+    at all has been seen: a scene with nothing in view cannot confirm anything)
+    the AVP holds too; healthy
     sensors confirm at the second step, before the car has moved 5 cm.
     """
 
@@ -287,7 +288,7 @@ class TrackingConfig:
     health_min: float = 0.6
     seen_min: float = 4.0  # m
     resume_time: float = 2.0  # s
-    startup_time: float = 3.0  # s
+    startup_time: float = 120.0  # s
     mrs_decel: float = 2.0  # m/s²
 
     def __post_init__(self) -> None:

@@ -415,6 +415,7 @@ class SensorHealth:
         self._t_first: float | None = None
         self._steps = 0
         self.confirmed = False  # a track seen again where it was expected (the start-up check)
+        self._seen_any = False  # anything detected since the start
         self.total_expected = 0  # fused expectations since the start (a track expected by some sensor)
         self.total_missed = 0  # of which seen by none
         self.last: PerceptionHealth | None = None
@@ -528,8 +529,11 @@ class SensorHealth:
                 behind = max(behind, st.range - sen.origin - rear)
         # start-up check: from the second step on, until a track has been seen again where it was
         # expected, for at most startup_time (an empty scene cannot confirm anything)
+        # (once anything was seen, only a confirmation ends it: dropout shows single returns, never pairs)
         t_first = t if self._t_first is None else self._t_first
-        starting = not self.confirmed and self._steps >= 2 and t - t_first < cfg.startup_time - 1e-9
+        self._seen_any = self._seen_any or bool(smask.any())
+        starting = not self.confirmed and self._steps >= 2 and (
+            t - t_first < cfg.startup_time - 1e-9 or self._seen_any)
         self.last = PerceptionHealth(t, sts, fz, max(ahead, 0.0), max(behind, 0.0), starting)
         return self.last
 

@@ -32,6 +32,9 @@ _DROP_AVP = {"mpc_ms_median", "mpc_ms_p99"}
 _NEW_AVP = {"collisions_between_instants", "sumo_collisions", "minimal_risk_stops", "perception_expected",
             "perception_missed", "localisation_error_max_m", "proximity_error_m"}
 _DROP_EVENT = {"plan_ms"}
+# event kinds added after the recording (issue 15): SUMO's own collision reports, which the runner
+# did not read before (docs/safety.md explains the one in lot_multi)
+_NEW_EVENT_KINDS = {"sumo_collision"}
 _DROP_COLUMN = "mpc_ms"
 
 
@@ -80,7 +83,7 @@ def run_case(case: Case, out: Path) -> dict[str, object]:
     s["avp"] = [{k: v for k, v in a.items() if k not in _DROP_AVP | _NEW_AVP}
                 for a in s["avp"]]  # type: ignore[union-attr]
     ev = [json.loads(line) for line in (out / "events.jsonl").read_text(encoding="utf-8").splitlines()]
-    ev = [{k: v for k, v in e.items() if k not in _DROP_EVENT} for e in ev]
+    ev = [{k: v for k, v in e.items() if k not in _DROP_EVENT} for e in ev if e["event"] not in _NEW_EVENT_KINDS]
     tel = {p.parent.name: _telemetry_digest(p) for p in sorted(out.glob("*/telemetry.csv"))}
     return {"summary": s, "events": ev, "telemetry": tel}
 

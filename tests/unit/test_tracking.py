@@ -43,9 +43,9 @@ def meas(t: float, xy: list[tuple[float, float]], speed=0.0, heading=0.0) -> Per
                       np.full(n, 15, dtype=np.uint8))
 
 
-def run(sensors: SensorConfig, steps: int, rows=None, ego_v: float = 0.0):
+def run(sensors: SensorConfig, steps: int, rows=None, ego_v: float = 0.0, tracking: TrackingConfig | None = None):
     model = SensorModel(sensors, VEH)
-    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, model)
+    pipe = PerceptionPipeline(tracking or TrackingConfig(), sensors, VEH, model)
     out = []
     for k in range(steps):
         t = 0.5 * k
@@ -102,10 +102,10 @@ def test_one_blind_sensor_is_found_by_the_others() -> None:
 
 def test_all_sensors_blind_or_tiny_ranges_cannot_see_the_path() -> None:
     blind = SensorConfig(blind=("long_radar", "short_radar", "camera", "surround"))
-    h = run(blind, 8)[-1][2]  # past the start-up check (3 s)
+    h = run(blind, 8, tracking=TrackingConfig(startup_time=3.0))[-1][2]  # past the start-up check
     assert h.seen_ahead == 0.0 and "visible for 0.0 m" in h.fault(1, 4.0)
     tiny = SensorConfig(long_radar_range=0.01, short_radar_range=0.01, camera_range=0.01, surround_range=0.01)
-    h = run(tiny, 8)[-1][2]
+    h = run(tiny, 8, tracking=TrackingConfig(startup_time=3.0))[-1][2]
     assert h.fault(1, 4.0) is not None and h.fault(-1, 4.0) is not None
 
 
@@ -114,7 +114,7 @@ def test_start_up_check_holds_until_a_track_is_confirmed() -> None:
     out = run(SensorConfig(), 3)
     assert [h.starting for _, _, h in out] == [False, False, False]
     # nothing in view: held from the second step for startup_time, then no evidence against the sensors
-    out = run(SensorConfig(), 10, rows=[(300.0, 300.0, 0.0, 0.0)])
+    out = run(SensorConfig(), 10, rows=[(300.0, 300.0, 0.0, 0.0)], tracking=TrackingConfig(startup_time=3.0))
     starting = [h.starting for _, _, h in out]
     assert starting[0] is False and all(starting[1:6]) and not any(starting[6:])
     assert "start-up check" in out[1][2].fault(1, 4.0)
