@@ -568,6 +568,10 @@ class PerceptionPipeline:
         self._prev = (ego, t, ranges, (tr.X[:, 0].copy(), tr.X[:, 1].copy(), tr.h.copy(), tr.length.copy(),
                                        tr.width.copy(), tr.sigma_pos()))
         missed = exp_now.any(axis=0) & ~hit
+        if health.fused.state not in ("degraded", "blind"):
+            # a single miss of healthy sensors is more likely our visibility estimate than the
+            # sensor (an object hidden by something we do not track): no phantom at its prediction
+            missed[:] = False
         return tr.output(p, row_of, missed, ego_sigma), health
 
     def _births(self, t: float, p: Perception) -> np.ndarray:

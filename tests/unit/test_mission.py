@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import pytest
 
+from avp_sumo.behaviour.config import TrackingConfig
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import StepResult
 from avp_sumo.events import EventKind, Parked, Transition
@@ -25,7 +26,10 @@ IN_FRONT = (22.4, -1.6)
 
 
 def config(**parking: object) -> AvpConfig:
-    return replace(AvpConfig(), parking=ParkingConfig(**parking))  # type: ignore[arg-type]
+    # these worlds are (nearly) empty: nothing can confirm the sensors, and the start-up check of
+    # the tracker (issue 15) would hold the car; the mission is tested on the raw perception
+    return replace(AvpConfig(), parking=ParkingConfig(**parking),  # type: ignore[arg-type]
+                   tracking=TrackingConfig(enabled=False))
 
 
 def phases(w: AgentWorld, vid: str = "ego") -> list[tuple[Phase, Phase]]:
