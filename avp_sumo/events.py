@@ -22,6 +22,9 @@ class EventKind(StrEnum):
     TRANSITION = "transition"
     REPLAN = "replan"
     REPLAN_FAILED = "replan_failed"
+    # the minimal-risk stop (issue 15, an addition to the paper)
+    MINIMAL_RISK_STOP = "minimal_risk_stop"
+    MINIMAL_RISK_RESUME = "minimal_risk_resume"
     # parking (into the bay)
     PARKING_MANOEUVRE = "parking_manoeuvre"
     PARKING_REPLANNED = "parking_replanned"
@@ -44,6 +47,7 @@ class EventKind(StrEnum):
     COLLISION = "collision"
     PEDESTRIAN_COLLISION = "pedestrian_collision"
     TRAFFIC_HELD = "traffic_held"
+    SUMO_COLLISION = "sumo_collision"
     BACKGROUND_REROUTED = "background_rerouted"
     RESERVATION_AT_RISK = "reservation_at_risk"
 
@@ -84,6 +88,20 @@ class Transition(Event, kind=EventKind.TRANSITION):
     to: str
     number: int
     reason: str
+
+
+class MinimalRiskStop(Event, kind=EventKind.MINIMAL_RISK_STOP):
+    """The FSM entered the minimal-risk stop (transition 9) from ``from_``, for ``reason``."""
+
+    from_: str
+    reason: str
+
+
+class MinimalRiskResume(Event, kind=EventKind.MINIMAL_RISK_RESUME):
+    """Perception and localisation are healthy again: back to ``to`` (transition 10) after ``stopped_s`` s."""
+
+    to: str
+    stopped_s: float
 
 
 class Replan(Event, kind=EventKind.REPLAN):
@@ -227,7 +245,15 @@ class AvpLost(Event, kind=EventKind.AVP_LOST):
 
 
 class Collision(Event, kind=EventKind.COLLISION):
-    """Our footprint check found contact with these vehicles (once per contact episode)."""
+    """Our footprint check found contact with these vehicles (once per contact episode);
+    ``between_instants``: those of them found only by the swept check between two control instants."""
+
+    others: tuple[str, ...]
+    between_instants: tuple[str, ...] | None = _opt()
+
+
+class SumoCollision(Event, kind=EventKind.SUMO_COLLISION):
+    """SUMO's own collision report involving this AVP (once per contact episode of the pair)."""
 
     others: tuple[str, ...]
 

@@ -158,7 +158,7 @@ def _perceive_group(models: list[SensorModel], egos: list[VehicleState], world: 
             sp += m.rng.normal(0.0, cfg.speed_noise_std, idx.size)
         out.append(Perception(world.t, ego, idx, tuple([ids[i] for i in idx_w.tolist()]), x, y, hd,
                               world.length[idx_w], world.width[idx_w], sp, world.parked[idx_w], mk,
-                              world.person[idx_w]))
+                              world.person[idx_w], m.coverage))
     return out
 
 

@@ -45,12 +45,14 @@ from avp_sumo import events as E
 from avp_sumo.agent import AvpAgent
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
+from avp_sumo.control.model import step_model
 from avp_sumo.errors import AvpError
 from avp_sumo.infrastructure.netreader import Scenario, build_message, drop_off_of
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
 from avp_sumo.pedestrians import PedestrianMetrics
 from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.safety import swept_contacts
 from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near
 from avp_sumo.sumo.batch_tick import BatchStepper
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
@@ -60,6 +62,7 @@ STEP_EPS = 1e-6
 INSERTION_TOL = 0.5  # m: SUMO's insertion pose replaces the V2I estimate beyond this (see _inserted_at)
 TICKS = ("per_vehicle", "batched", "batched_block")
 log = logging.getLogger(__name__)
+SWEEP_SUBSTEPS = 5  # poses of an AVP's move per Ts in the swept collision check
 
 
 @dataclass
@@ -150,6 +153,7 @@ class Orchestrator:
         self.act_every = max(1, round(self.ts / dt))
         self._steps = 0
         self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
+        self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
 
     # -- events ---------------------------------------------------------------------
     def emit(self, vehicle: str, event: E.Event) -> None:
@@ -172,6 +176,7 @@ class Orchestrator:
             self._guard_reservations()
         t1 = _time.perf_counter()
         c.membership += t1 - t0
+        self._sumo_collisions()
         self._steps += 1
         if self._steps % self.act_every and not departed:
             # between control instants (SUMO step shorter than Ts) keep moving our vehicles
@@ -186,6 +191,7 @@ class Orchestrator:
         c.snapshot += t2 - t1
         # the snapshot holds everyone where SUMO has them now, our vehicles included
         self._safety(world, grid)
+        self._prev_world = world
         self._pedestrian_safety(persons)
         # the agents see vehicles and persons (their sensors decide what is visible)
         if len(persons):
@@ -385,6 +391,65 @@ class Orchestrator:
             off = area.off_road(np.array([st.x]), np.array([st.y]), np.array([st.theta]), self.cfg.vehicle)
             self.books[vid].safety.off_road(float(off[0]))
 
+    def _sumo_collisions(self) -> None:
+        """SUMO's own collision reports (every SUMO step), counted per AVP and contact episode."""
+        if not self.agents:
+            return
+        others: dict[str, list[str]] = {v: [] for v in self.agents}
+        for a, b in self.bridge.collisions():
+            if a in others:
+                others[a].append(b)
+            if b in others:
+                others[b].append(a)
+        for vid, oth in others.items():
+            new = self.books[vid].safety.sumo_contact(oth)
+            if new:
+                self.emit(vid, E.SumoCollision(tuple(new)))
+
+    def _swept(self, world: Any, vids: list[str], ids: np.ndarray) -> dict[str, set[str]]:
+        """Contacts between the last two control instants (:func:`avp_sumo.safety.swept_contacts`).
+
+        Each AVP's footprint follows the kinematic model through its last move (``SWEEP_SUBSTEPS``
+        poses, from the state and controls of that step); every other vehicle in both snapshots
+        moves linearly from where SUMO had it at the last instant to where it has it now. An AVP
+        that did not drive (parked, placed in its bay) has nothing swept: the instant check covers it.
+        """
+        out: dict[str, set[str]] = {}
+        prev = self._prev_world
+        if prev is None or len(prev) == 0:
+            return out
+        veh, rc, m = self.cfg.vehicle, self.cfg.vehicle.rear_to_centre, SWEEP_SUBSTEPS
+        rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
+        jn: list[int] = []
+        jp: list[int] = []
+        for k, vid in enumerate(vids):
+            mo = self.agents[vid].last_motion
+            if mo is None:
+                continue
+            s0, a, w = mo
+            poses = [s0] + [step_model(s0, a, w, self.ts * i / m, veh) for i in range(1, m + 1)]
+            hs = np.array([p.theta for p in poses])
+            xs = np.array([p.x for p in poses]) + rc * np.cos(hs)
+            ys = np.array([p.y for p in poses]) + rc * np.sin(hs)
+            cx, cy = float(xs.mean()), float(ys.mean())
+            for j in ((np.abs(world.x - cx) < 15.0) & (np.abs(world.y - cy) < 15.0) & (ids != vid)).nonzero()[0]:
+                i0 = prev.index(world.ids[j])
+                if i0 is not None:
+                    rows.append((k, xs, ys, hs))
+                    jn.append(int(j))
+                    jp.append(i0)
+        if not rows:
+            return out
+        n = len(rows)
+        a_n, a_p = np.array(jn), np.array(jp)
+        res = swept_contacts(np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+                             np.array([r[3] for r in rows]), np.full(n, veh.length), np.full(n, veh.width),
+                             prev.x[a_p], prev.y[a_p], prev.heading[a_p], world.x[a_n], world.y[a_n],
+                             world.heading[a_n], world.length[a_n], world.width[a_n])
+        for q in res.contact.nonzero()[0]:
+            out.setdefault(vids[rows[q][0]], set()).add(str(world.ids[a_n[q]]))
+        return out
+
     def _safety(self, world: Any, grid: SnapshotGrid | None = None) -> None:
         """Our footprint collision check: every AVP against every vehicle within 15 m (parked ones too).
 
@@ -400,6 +465,7 @@ class Orchestrator:
         ags = [self.agents[v] for v in vids]
         xs = np.array([ag.state.x for ag in ags])
         ys = np.array([ag.state.y for ag in ags])
+        swept = self._swept(world, vids, ids)
         fp = np.array([footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle) for ag in ags])
         if grid is not None:
             own = np.array([-1 if (i := world.index(v)) is None else i for v in vids], dtype=np.int64)
@@ -414,14 +480,14 @@ class Orchestrator:
         for k, vid in enumerate(vids):
             lo, hi = bounds[k], bounds[k + 1]
             safety = self.books[vid].safety
+            between = sorted(swept.get(vid, set()))
             if lo == hi:
-                safety.contact([])
+                self._contact(vid, safety, [], between)
                 safety.last_clearance = math.inf
                 continue
             dk = d[lo:hi]
             hit = [str(ids[j]) for j, di in zip(jj[lo:hi], dk, strict=True) if di <= 0.0]
-            if safety.contact(hit):
-                self.emit(vid, E.Collision(tuple(hit)))
+            self._contact(vid, safety, hit, [b for b in between if b not in hit])
             safety.clearance(float(dk.min()))
 
     def _pedestrian_safety(self, persons: WorldSnapshot) -> None:
@@ -447,6 +513,14 @@ class Orchestrator:
         self._held = self.bridge.hold_traffic(corridors)
         for car in sorted(set(self._held) - before):
             self.emit(car, E.TrafficHeld(tuple(corridors), round(self._held[car], 3)))
+
+    def _contact(self, vid: str, safety: SafetyRecord, hit: list[str], between: list[str]) -> None:
+        """Count the contacts (``hit`` at this instant, ``between`` only in the swept interval before it)."""
+        begun = sorted(set(hit + between) - safety._contacts)
+        if safety.contact(hit + between):
+            only = tuple(b for b in begun if b in between)
+            safety.between_instants += len(only)
+            self.emit(vid, E.Collision(tuple(begun) if only else tuple(hit), only or None))
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:
