@@ -69,7 +69,7 @@ class BatchStepper:
         act = [k for k, m in enumerate(moves) if m is not None]
         res: list[ControlResult | None] = [None] * len(agents)
         if act:
-            out = self.mpc.step([agents[k].controller for k in act], [agents[k].state for k in act],
+            out = self.mpc.step([agents[k].controller for k in act], [agents[k].sensed for k in act],
                                 [moves[k].ref for k in act])  # type: ignore[union-attr]
             for k, r in zip(act, out, strict=True):
                 res[k] = r
