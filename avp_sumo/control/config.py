@@ -5,6 +5,24 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from avp_sumo.configtools import check_range
+from avp_sumo.errors import ConfigError
+
+#: the only C compiler flags ``MpcConfig.jit_flags`` may hold: optimisation levels and tuning for
+#: this CPU. Anything else (``-o FILE``, ``-fplugin=…``, ``@file``, ``-B DIR``, shell syntax) could
+#: write files or run code, and the flags come from a user's configuration file.
+ALLOWED_JIT_FLAGS: tuple[str, ...] = ("-O0", "-O1", "-O2", "-O3", "-Os", "-march=native", "-mtune=native")
+
+
+def check_jit_flags(flags: object) -> tuple[str, ...]:
+    """The whitespace-separated flags of ``flags`` if each is in :data:`ALLOWED_JIT_FLAGS`, else ConfigError."""
+    if not isinstance(flags, str):
+        raise ConfigError(f"MpcConfig.jit_flags must be a string, got {flags!r}")
+    toks = tuple(flags.split())
+    bad = [t for t in toks if t not in ALLOWED_JIT_FLAGS]
+    if bad:
+        raise ConfigError(f"MpcConfig.jit_flags: compiler flag {bad[0]!r} is not allowed "
+                          f"(allowed: {' '.join(ALLOWED_JIT_FLAGS)})")
+    return toks
 
 
 @dataclass(frozen=True)
@@ -77,7 +95,7 @@ class MpcConfig:
     sink_sigma: float = 5.0  # m, scale of P_sink
     # --- solvers ---
     jit: bool = True  # compile the QP-data function with the C compiler (falls back to the VM)
-    jit_flags: str = "-O1"
+    jit_flags: str = "-O1"  # whitespace-separated, each one of ALLOWED_JIT_FLAGS
     sqp_iterations: int = 3  # Gauss–Newton SQP iterations per step on OSQP (1 = RTI)
     gn_regularisation: float = 1e-6  # proximal term added to the Gauss–Newton Hessian
     osqp_eps: float = 1e-5  # OSQP eps_abs = eps_rel
@@ -117,12 +135,10 @@ class MpcConfig:
         check_range(self, "ipopt_tol", 1e-12, 1e-1)
         check_range(self, "ipopt_max_iter", 1, 100000)
         check_range(self, "fallback_decel", 0.01, 10.0)
+        check_jit_flags(self.jit_flags)
         if self.obs_power % 2:
-            from avp_sumo.errors import ConfigError
             raise ConfigError(f"MpcConfig.obs_power must be even, got {self.obs_power}")
         if self.hc > self.hp:
-            from avp_sumo.errors import ConfigError
             raise ConfigError(f"MpcConfig.hc = {self.hc} exceeds hp = {self.hp}")
         if self.solver not in ("osqp", "ipopt"):
-            from avp_sumo.errors import ConfigError
             raise ConfigError(f"MpcConfig.solver must be 'osqp' or 'ipopt', got {self.solver!r}")

@@ -39,7 +39,7 @@ import scipy.sparse as sp
 
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control import potentials as apf
-from avp_sumo.control.config import ModeWeights, MpcConfig
+from avp_sumo.control.config import ModeWeights, MpcConfig, check_jit_flags
 from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState
 from avp_sumo.control.model import CA, NU, NX, rk4
 from avp_sumo.planning.path import Path
@@ -287,26 +287,34 @@ def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool, tuple[str, str]
 
     The compiled library is cached on disk (see :func:`_jit_cache_dir`), keyed by a hash of
     the generated C code, the flags and the CasADi version, so a fresh process loads it in
-    milliseconds instead of compiling for seconds. Without a usable cache (or compiler) it
-    falls back to CasADi's in-memory JIT, then to the interpreted function. Returns the function,
-    whether it is compiled, and (name, library path) when it came from the disk cache.
+    milliseconds instead of compiling for seconds. Without a usable cache directory it is
+    compiled into a private temporary directory for this process; without a compiler the
+    interpreted function is used. Returns the function, whether it is compiled, and (name,
+    library path) when it came from the disk cache.
+
+    The compiler always runs as an argument list without a shell (never CasADi's ``"shell"``
+    compiler plugin, which hands one command string to ``system()``), and ``flags`` must pass
+    :func:`~avp_sumo.control.config.check_jit_flags`: they come from a configuration file.
     """
+    argv_flags = check_jit_flags(flags)
     cache = _jit_cache_dir()
     if cache is not None:
         try:
-            fn, lib = _jit_cached(f, flags, cache)
+            fn, lib = _jit_cached(f, argv_flags, cache)
             return fn, True, lib
-        except Exception:  # noqa: BLE001 - any cache problem: compile in memory as before
+        except Exception:  # noqa: BLE001 - any cache problem: compile privately instead
             pass
     try:
-        fj = ca.Function(f.name() + "_jit", f.sx_in(), f.call(f.sx_in()),
-                         {"cse": True, "jit": True, "compiler": "shell",
-                          # temporaries in a private directory, never in the user's working directory
-                          "jit_options": {"flags": flags.split(), "verbose": False,
-                                          "directory": tempfile.mkdtemp(prefix="avp_sumo_jit_") + os.sep}})
-        return fj, True, None
+        tmp = tempfile.TemporaryDirectory(prefix="avp_sumo_jit_")
+        fn, _ = _jit_cached(f, argv_flags, pathlib.Path(tmp.name))
+        _PRIVATE_JIT_DIRS.append(tmp)  # the library stays loadable until the process ends
+        return fn, True, None
     except Exception:  # noqa: BLE001 - no compiler: the interpreted function is still correct
         return f, False, None
+
+
+#: temporary directories of libraries compiled without a cache (removed when the process ends)
+_PRIVATE_JIT_DIRS: list[tempfile.TemporaryDirectory[str]] = []
 
 
 def _jit_cache_dir() -> pathlib.Path | None:
@@ -328,7 +336,16 @@ def _jit_cache_dir() -> pathlib.Path | None:
     return d
 
 
-def _jit_cached(f: ca.Function, flags: str, cache: pathlib.Path) -> tuple[ca.Function, tuple[str, str]]:
+def _c_compiler() -> str | None:
+    """Absolute path of the C compiler: ``$CC`` if it names one executable, else ``cc``, else ``gcc``."""
+    for name in (os.environ.get("CC", ""), "cc", "gcc"):
+        path = shutil.which(name) if name and not name.startswith("-") else None
+        if path is not None:
+            return path
+    return None
+
+
+def _jit_cached(f: ca.Function, flags: tuple[str, ...], cache: pathlib.Path) -> tuple[ca.Function, tuple[str, str]]:
     """``f`` as an external function compiled from generated C, through the on-disk cache.
 
     The key hashes exactly what determines the binary (C source, flags, compiler, CasADi
@@ -341,18 +358,20 @@ def _jit_cached(f: ca.Function, flags: str, cache: pathlib.Path) -> tuple[ca.Fun
     cg = ca.CodeGenerator(name + ".c", {"with_header": False})
     cg.add(fx)
     code = cg.dump()
-    cc = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+    cc = _c_compiler()
     if cc is None:
         raise RuntimeError("no C compiler")
-    key = hashlib.sha256("\0".join((code, flags, cc, ca.__version__, platform.machine())).encode()).hexdigest()
+    key = hashlib.sha256("\0".join((code, " ".join(flags), cc, ca.__version__, platform.machine())).encode()
+                         ).hexdigest()
     lib = cache / f"{name}_{key[:24]}.so"
     if not lib.is_file():
         with tempfile.TemporaryDirectory(dir=cache) as tmp:
             src = pathlib.Path(tmp) / (name + ".c")
             src.write_text(code, encoding="utf-8")
             out = pathlib.Path(tmp) / "lib.so"
-            subprocess.run([cc, *flags.split(), "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
-                           check=True, capture_output=True, timeout=600)
+            # an argument list, no shell: nothing in flags or paths is ever interpreted
+            subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
+                           check=True, capture_output=True, timeout=600, shell=False)
             os.replace(out, lib)
     return ca.external(name, str(lib)), (name, str(lib))
 
