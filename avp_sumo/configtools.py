@@ -33,6 +33,22 @@ def check_range(obj: object, name: str, lo: float | None = None, hi: float | Non
         raise ConfigError(f"{label} = {value} is out of range (must be {'<' if hi_open else '<='} {hi})")
 
 
+#: SUMO's spellings of a boolean (``StringUtils::toBool``, any case)
+SUMO_TRUE = frozenset({"true", "1", "yes", "on", "x"})
+SUMO_FALSE = frozenset({"false", "0", "no", "off", "-"})
+
+
+def parse_sumo_bool(text: str) -> bool | None:
+    """A SUMO boolean attribute or param value (true/false, 1/0, yes/no, on/off, x/-; any case,
+    surrounding blanks ignored); None when ``text`` is none of them."""
+    t = text.strip().lower()
+    if t in SUMO_TRUE:
+        return True
+    if t in SUMO_FALSE:
+        return False
+    return None
+
+
 def from_mapping(cls: type[T], data: dict[str, Any], prefix: str = "") -> T:
     """Build dataclass ``cls`` from a mapping, recursing into nested dataclasses.
 

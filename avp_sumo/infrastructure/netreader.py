@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from avp_sumo.configtools import parse_sumo_bool
 from avp_sumo.errors import NoFreeBayError, ScenarioError, UnknownIdError
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
 
@@ -342,7 +343,7 @@ def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[
     vtype = v.get("type", "DEFAULT_VEHTYPE")
     params = {p.get("key", ""): p.get("value", "") for p in v.findall("param")}
     tparams = vtypes.get(vtype, {})
-    is_avp = (params.get("avp", tparams.get("avp", "false")).lower() == "true")
+    is_avp = _avp_tag(vid, vtype, params, tparams, rf)
     try:
         depart = float(v.get("depart", "0"))
     except ValueError:
@@ -377,8 +378,39 @@ def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[
                 until = depart + float(stop.get("duration", "0"))
         except ValueError:
             raise ScenarioError(f"{rf}: vehicle {vid!r} has a stop with a non-numeric until/duration") from None
+    if is_avp:
+        _check_avp_departure(vid, rf, dl, dp, edges[0], net)
     return VehicleInfo(vid, vtype, depart, edges[0], int(dl) if dl.isdigit() else 0,
                        float(dp) if dp is not None and _is_number(dp) else None, params, is_avp, area, until)
+
+
+def _avp_tag(vid: str, vtype: str, params: dict[str, str], tparams: dict[str, str], rf: Path) -> bool:
+    """The ``avp`` param of the vehicle (else of its vType) as SUMO reads a boolean; ScenarioError otherwise."""
+    where, raw = (f"vehicle {vid!r}", params["avp"]) if "avp" in params else (f"vType {vtype!r}", tparams.get("avp"))
+    if raw is None:
+        return False
+    val = parse_sumo_bool(raw)
+    if val is None:
+        raise ScenarioError(f"{rf}: {where}: param avp={raw!r} is not a boolean (true/false, 1/0, yes/no)")
+    return val
+
+
+def _check_avp_departure(vid: str, rf: Path, lane: str, pos: str | None, edge_id: str, net: object) -> None:
+    """An AVP's drop-off comes from departLane / departPos: only values that name one place are accepted."""
+    edge = net.getEdge(edge_id)  # type: ignore[attr-defined]
+    n = len(edge.getLanes())
+    if lane not in ("first",) and not (lane.isdigit() and int(lane) < n):
+        raise ScenarioError(f"{rf}: AVP vehicle {vid!r}: departLane={lane!r} is not supported "
+                            f"(a lane index 0..{n - 1} of edge {edge_id!r}, or 'first')")
+    if pos is None or pos == "base":
+        return
+    length = float(edge.getLength())
+    if not _is_number(pos) or not math.isfinite(float(pos)):
+        raise ScenarioError(f"{rf}: AVP vehicle {vid!r}: departPos={pos!r} is not supported "
+                            f"(a position in m on edge {edge_id!r}, or 'base')")
+    if not -length <= float(pos) <= length:
+        raise ScenarioError(f"{rf}: AVP vehicle {vid!r}: departPos={pos} is off edge {edge_id!r} "
+                            f"(length {length:.2f} m)")
 
 
 def _is_number(s: str) -> bool:

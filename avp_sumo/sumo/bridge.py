@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from avp_sumo.configtools import parse_sumo_bool
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.errors import ScenarioError
 from avp_sumo.frames import (
@@ -122,9 +123,17 @@ def merge_options(user: Sequence[str], forced: dict[str, str]) -> list[str]:
 
 
 def start(conn: Any, sumocfg: str | os.PathLike[str], extra: Sequence[str] = (), gui: bool = False,
-          seed: int | None = None, fcd_file: str | None = None) -> None:
-    """Start SUMO on ``conn`` from a sumocfg with the co-simulation's safe options."""
+          seed: int | None = None, fcd_file: str | None = None, step_length: float | None = None) -> None:
+    """Start SUMO on ``conn`` from a sumocfg with the co-simulation's safe options.
+
+    ``step_length`` (s) replaces the default 0.5 s. With ``gui`` (``conn`` is the traci module)
+    sumo-gui is launched here and a sumo-gui that exits before TraCI connects (no display, a
+    broken installation) is one :class:`ScenarioError` with its first message, not a minute of
+    retries (traci.start restarts a dying server up to 60 times).
+    """
     forced = dict(SAFE_OPTIONS)
+    if step_length is not None:
+        forced["--step-length"] = f"{float(step_length):g}"
     if seed is not None:
         forced["--seed"] = str(int(seed))
     if fcd_file is not None:
@@ -132,11 +141,48 @@ def start(conn: Any, sumocfg: str | os.PathLike[str], extra: Sequence[str] = (),
     cmd = [sumo_binary(gui), "-c", str(sumocfg), *merge_options(list(extra), forced)]
     if gui:
         cmd += ["--start", "true", "--quit-on-end", "true"]
+        _start_gui(conn, cmd, sumocfg)
+        return
     try:
         conn.start(cmd)
     except Exception as exc:  # libsumo raises TraCIException / FatalTraCIError with SUMO's message
         raise ScenarioError(f"SUMO refused {sumocfg}: {str(exc).strip().splitlines()[-1] if str(exc) else exc}") \
             from None
+
+
+GUI_CONNECT_TIMEOUT_S = 60.0  # s a starting sumo-gui may take to accept the TraCI connection
+
+
+def _start_gui(traci: Any, cmd: list[str], sumocfg: str | os.PathLike[str]) -> None:
+    """Launch sumo-gui (an argument list, no shell) and connect TraCI to it, or fail in one line."""
+    import contextlib
+    import io
+    import subprocess
+    import tempfile
+
+    port = int(traci.getFreeSocketPort()) if hasattr(traci, "getFreeSocketPort") else 8813
+    err = tempfile.TemporaryFile(mode="w+")  # a file, not a pipe: a long GUI session cannot block on it
+    try:
+        proc = subprocess.Popen([*cmd, "--remote-port", str(port)], stdout=subprocess.DEVNULL, stderr=err)
+    except OSError as exc:
+        err.close()
+        raise ScenarioError(f"cannot start sumo-gui: {exc.strerror or exc}") from None
+    tries = int(GUI_CONNECT_TIMEOUT_S)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):  # traci prints every retry
+            traci.init(port=port, numRetries=tries, proc=proc)
+    except Exception:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+            why = f"no TraCI connection within {GUI_CONNECT_TIMEOUT_S:g} s"
+        else:
+            err.seek(0)
+            lines = [ln.strip() for ln in err.read().splitlines() if ln.strip()]
+            why = f"it exited with status {proc.returncode}" + (f": {lines[0]}" if lines else "")
+        raise ScenarioError(f"sumo-gui could not start for {sumocfg}: {why}") from None
+    finally:
+        err.close()
 
 
 @dataclass
@@ -251,12 +297,13 @@ class SumoBridge:
         return True
 
     def is_avp(self, vid: str) -> bool:
-        """AVP-tagged: ``avp=true`` on the vehicle or on its vType."""
+        """AVP-tagged: ``avp`` true (any SUMO boolean spelling) on the vehicle, else on its vType."""
         veh = self.conn.vehicle
-        if str(veh.getParameter(vid, "avp")).lower() == "true":
-            return True
+        own = str(veh.getParameter(vid, "avp"))
+        if own:  # the vehicle's own param decides (avp=false on it overrides its vType)
+            return parse_sumo_bool(own) is True
         vt = veh.getTypeID(vid)
-        return str(self.conn.vehicletype.getParameter(vt, "avp")).lower() == "true"
+        return parse_sumo_bool(str(self.conn.vehicletype.getParameter(vt, "avp"))) is True
 
     # -- reading -------------------------------------------------------------------
     def _static_arrays(self) -> tuple[tuple[str, ...], np.ndarray]:

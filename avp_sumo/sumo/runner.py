@@ -2,26 +2,118 @@
 
 Outputs in DIR: ``summary.json``, ``events.jsonl``, ``<vehicle>/telemetry.csv``,
 ``<vehicle>/speed_steering.png`` (Fig. 7 style), ``map.png`` (Fig. 4 style)
-and, with ``--fcd``, ``fcd.xml``. If SUMO fails mid-run the summary is still
-written, with ``"complete": false`` and everything measured so far.
+and, with ``--fcd``, ``fcd.xml``.
+
+Honest runs (issue 15):
+
+* everything about the input that can be checked is checked before SUMO starts
+  (:mod:`avp_sumo.preflight`): bad input is one line ``avp-sumo: error: …``, exit 2;
+* if SUMO fails mid-run, or the run is interrupted (SIGINT, SIGTERM), the summary is still
+  written, with ``"complete": false``, the reason in ``"error"`` / ``"interrupted"`` and
+  everything measured so far, and every vehicle's telemetry is written;
+* all randomness comes from the one seed ``sim.seed`` (``--seed``): SUMO's, and every other
+  ``seed`` of the configuration is mixed with it (:func:`resolve_seeds`);
+* the exit status says how the AVPs fared (:data:`EXIT_CODES`); the last line names only
+  files that were written.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import dataclasses
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
+import zlib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from avp_sumo.config import AvpConfig, SimConfig, load_config
-from avp_sumo.errors import AvpError
+from avp_sumo.errors import AvpError, ScenarioError
 from avp_sumo.infrastructure.netreader import load_scenario
+from avp_sumo.preflight import check_run
 from avp_sumo.sumo import bridge
 from avp_sumo.sumo.orchestrator import Orchestrator
+
+#: exit status of ``avp-sumo run`` (README "Exit status")
+EXIT_OK = 0  # every AVP of the scenario parked (and, when summoned, was picked up)
+EXIT_FAILED = 1  # SUMO failed mid-run (summary written with complete = false)
+EXIT_BAD_INPUT = 2  # bad input, refused before SUMO started
+EXIT_AVP_NOT_HANDLED = 3  # some AVP was rejected, lost, gave up or had not finished by the end time
+EXIT_CODES = {EXIT_OK: "all AVPs handled", EXIT_FAILED: "the simulation failed mid-run",
+              EXIT_BAD_INPUT: "bad input", EXIT_AVP_NOT_HANDLED: "some AVP rejected, lost, failed or unfinished",
+              128 + signal.SIGINT: "interrupted (SIGINT)", 128 + signal.SIGTERM: "terminated (SIGTERM)"}
+
+#: AVP statuses that end its mission as asked
+_HANDLED = ("parked", "picked_up")
+
+
+class RunInterrupted(BaseException):
+    """SIGINT or SIGTERM arrived during a run (a BaseException: no ``except Exception`` swallows it)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _signals_interrupt() -> Iterator[dict[str, int]]:
+    """While active, the first SIGINT / SIGTERM raises :class:`RunInterrupted` in the run loop;
+    further ones (while the outputs are written) are noted and ignored. Main thread only (signal
+    handlers cannot be installed elsewhere); the previous handlers are restored on exit."""
+    got: dict[str, int] = {}
+    if threading.current_thread() is not threading.main_thread():
+        yield got
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        if "signum" in got or "finishing" in got:
+            got.setdefault("late", signum)
+            return
+        got["signum"] = signum
+        raise RunInterrupted(signum)
+
+    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield got
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+
+
+def derive_seed(master: int, name: str, own: int = 0) -> int:
+    """A seed for the random stream ``name``, determined by the run's seed ``master`` and the
+    stream's own configured seed ``own`` (0..2**63-1): same inputs, same seed; any change, another."""
+    ss = np.random.SeedSequence([int(master) & (2**64 - 1), zlib.crc32(name.encode()), int(own)])
+    return int(ss.generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def resolve_seeds(config: AvpConfig) -> AvpConfig:
+    """``config`` with every ``seed`` field of its sections (sensors, …; not ``sim``) replaced by
+    :func:`derive_seed` of ``sim.seed``, the section name and that field: all randomness of a
+    run then follows ``--seed``, and a section's own ``seed`` still picks another draw."""
+    changes = {}
+    for f in dataclasses.fields(config):
+        sec = getattr(config, f.name)
+        if f.name == "sim" or not dataclasses.is_dataclass(sec) or not hasattr(sec, "seed"):
+            continue
+        changes[f.name] = dataclasses.replace(sec, seed=derive_seed(config.sim.seed, f.name, sec.seed))
+    return dataclasses.replace(config, **changes)
+
+
+def check_gui() -> None:
+    """Refuse ``--gui`` where no display exists (sumo-gui would fail to open one)."""
+    if sys.platform.startswith(("linux", "freebsd", "openbsd")) and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ScenarioError("--gui needs a display, but DISPLAY is not set (run without --gui for a headless run)")
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -37,14 +129,24 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
 
     Returns the summary dict (also written to ``out/summary.json`` when ``out`` is given).
     ``conn``: the TraCI-like connection to use (default: libsumo, or traci with ``gui``).
+    Raises :class:`~avp_sumo.errors.AvpError` for bad input, before SUMO starts. SIGINT /
+    SIGTERM during the run end it early: the summary (``"complete": false``, ``"interrupted"``:
+    the signal's name) and the telemetry are written, then the summary is returned.
     """
     scenario = load_scenario(sumocfg)
+    config = resolve_seeds(config)
+    check_run(scenario, config)
+    if gui:
+        check_gui()
     out_dir = Path(out) if out is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
+        for stale in ("summary.json", "map.png", "fcd.xml"):  # a file from an earlier run would lie
+            with contextlib.suppress(FileNotFoundError):
+                (out_dir / stale).unlink()
     conn = bridge.connection(gui) if conn is None else conn
     seed = config.sim.seed
-    bridge.start(conn, sumocfg, gui=gui, seed=seed,
+    bridge.start(conn, sumocfg, gui=gui, seed=seed, step_length=config.sim.step_length,
                  fcd_file=str(out_dir / "fcd.xml") if (fcd and out_dir is not None) else None)
     events_f = open(out_dir / "events.jsonl", "w", encoding="utf-8") if out_dir is not None else None  # noqa: SIM115
 
@@ -56,35 +158,49 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     wall0 = time.perf_counter()
     orch: Orchestrator | None = None
     error: str | None = None
+    interrupted: str | None = None
     sim_t = 0.0
-    try:
-        orch = Orchestrator(conn, scenario, config, on_event=on_event)
-        avp_ids = set(scenario.avp_ids)
-        end = config.sim.end_time
-        last_print = 0.0
-        while True:
-            t_step = time.perf_counter()
-            conn.simulationStep()
-            orch.cost.sumo_step += time.perf_counter() - t_step
-            orch.after_sumo_step()
-            sim_t = float(conn.simulation.getTime())
-            finished = {v for v, a in orch.agents.items() if a.done} | set(orch.failed)
-            if avp_ids and avp_ids <= finished:
-                break
-            if sim_t >= end or conn.simulation.getMinExpectedNumber() == 0:
-                break
-            if progress and time.perf_counter() - last_print > 2.0:
-                last_print = time.perf_counter()
-                modes = ", ".join(f"{v}:{'parked' if a.parked else a.behaviour.mode.value}"
-                                  for v, a in sorted(orch.agents.items()))
-                print(f"  t={sim_t:7.1f} s  {modes}", file=sys.stderr, flush=True)
-    except AvpError as exc:
-        error = str(exc)
-    except Exception as exc:  # SUMO died mid-run: keep what was measured
-        error = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else exc}"
-    wall = time.perf_counter() - wall0
+    with _signals_interrupt() as sig:
+        try:
+            orch = Orchestrator(conn, scenario, config, on_event=on_event)
+            avp_ids = set(scenario.avp_ids)
+            end = config.sim.end_time
+            last_print = 0.0
+            while True:
+                t_step = time.perf_counter()
+                conn.simulationStep()
+                orch.cost.sumo_step += time.perf_counter() - t_step
+                orch.after_sumo_step()
+                sim_t = float(conn.simulation.getTime())
+                finished = {v for v, a in orch.agents.items() if a.done} | set(orch.failed)
+                if avp_ids and avp_ids <= finished:
+                    break
+                if sim_t >= end or conn.simulation.getMinExpectedNumber() == 0:
+                    break
+                if progress and time.perf_counter() - last_print > 2.0:
+                    last_print = time.perf_counter()
+                    modes = ", ".join(f"{v}:{'parked' if a.parked else a.behaviour.mode.value}"
+                                      for v, a in sorted(orch.agents.items()))
+                    print(f"  t={sim_t:7.1f} s  {modes}", file=sys.stderr, flush=True)
+        except RunInterrupted as exc:
+            interrupted = str(exc)
+            with contextlib.suppress(Exception):
+                sim_t = float(conn.simulation.getTime())
+        except AvpError as exc:
+            error = str(exc)
+        except Exception as exc:  # SUMO died mid-run: keep what was measured
+            error = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else exc}"
+        sig["finishing"] = 1  # from here on a signal no longer interrupts: the outputs are being written
+        return _finish(sumocfg, scenario, config, conn, orch, out_dir, events_f, error, interrupted, sim_t,
+                       time.perf_counter() - wall0, plots and interrupted is None)
+
+
+def _finish(sumocfg: str | os.PathLike[str], scenario: Any, config: AvpConfig, conn: Any, orch: Orchestrator | None,
+            out_dir: Path | None, events_f: Any, error: str | None, interrupted: str | None, sim_t: float,
+            wall: float, plots: bool) -> dict[str, object]:
+    """Close SUMO and write the summary and the outputs (also after a failure or an interrupt)."""
     world_end = None
-    if orch is not None and error is None:
+    if orch is not None and error is None and interrupted is None:
         try:
             world_end = orch.bridge.snapshot()
         except Exception:
@@ -97,48 +213,91 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
         events_f.close()
     avp = orch.summaries() if orch is not None else []
     expected = set(scenario.avp_ids)
-    complete = error is None and bool(expected) and all(
-        any(a.get("id") == v and (a.get("parked") or a.get("error") or a.get("picked_up")
-                                  or a.get("status") == "no_bay") for a in avp) for v in expected)
+    by_id = {a.get("id"): a for a in avp}
+    terminal = all(v in by_id and (by_id[v].get("parked") or by_id[v].get("error") or by_id[v].get("picked_up")
+                                   or by_id[v].get("status") in ("no_bay", "lost", "summon_failed")) for v in expected)
+    rejected = [{"id": a["id"], "reason": a["error"]} for a in avp if a.get("error")]
+    lost = [{"id": a["id"], "reason": "the vehicle left the SUMO simulation"} for a in avp if a.get("status") == "lost"]
+    not_handled = [{"id": v, "status": _status_of(by_id.get(v))} for v in sorted(expected)
+                   if _status_of(by_id.get(v)) not in _HANDLED]
+    complete = error is None and interrupted is None and bool(expected) and terminal and not rejected and not lost
     summary: dict[str, object] = {
         "scenario": str(sumocfg),
-        "seed": seed,
+        "seed": config.sim.seed,
+        "seeds": {"sumo": config.sim.seed,
+                  **{f.name: getattr(config, f.name).seed for f in dataclasses.fields(config)
+                     if f.name != "sim" and hasattr(getattr(config, f.name), "seed")}},
         "sim_time_s": round(sim_t, 3),
         "wall_time_s": round(wall, 3),
         "real_time_factor": round(sim_t / wall, 1) if wall > 0 else None,
         "complete": complete,
         "error": error,
+        "interrupted": interrupted,
+        "rejected": rejected,
+        "lost": lost,
+        "not_handled": not_handled,
         "avp": avp,
     }
     if orch is not None:
         summary["tick_cost_s"] = {k: round(v, 4) for k, v in orch.cost.as_dict().items()}
     if out_dir is not None:
-        _write_json(out_dir / "summary.json", summary)
+        # the telemetry first: a second signal while the figures are drawn loses only figures
         if orch is not None:
-            _write_outputs(out_dir, orch, world_end, config, plots)
+            _write_telemetry(out_dir, orch)
+        _write_json(out_dir / "summary.json", summary)
+        if orch is not None and plots:
+            _write_plots(out_dir, orch, world_end, config)
     return summary
 
 
-def _write_outputs(out: Path, orch: Orchestrator, world: Any, config: AvpConfig, plots: bool) -> None:
+def _status_of(a: dict[str, object] | None) -> str:
+    """One word for how an AVP ended: parked, picked_up, rejected, lost, not_departed, or its status."""
+    if a is None:
+        return "not_departed"
+    if a.get("error"):
+        return "rejected"
+    if a.get("picked_up"):
+        return "picked_up"
+    status = str(a.get("status") or "")
+    if a.get("parked") and status == "parked" and a.get("parked_in") in ("bay", "proximity"):
+        return "parked"
+    return status or "unknown"
+
+
+def exit_status(summary: dict[str, object]) -> int:
+    """The exit status of ``avp-sumo run`` for ``summary`` (see :data:`EXIT_CODES`)."""
+    if summary.get("interrupted"):
+        return 128 + int(signal.Signals[str(summary["interrupted"])])
+    if summary.get("error"):
+        return EXIT_FAILED
+    if summary.get("not_handled") or summary.get("rejected") or summary.get("lost"):
+        return EXIT_AVP_NOT_HANDLED
+    return EXIT_OK
+
+
+def _write_telemetry(out: Path, orch: Orchestrator) -> None:
+    for vid, ag in sorted(orch.agents.items()):
+        d = out / vid
+        d.mkdir(exist_ok=True)
+        ag.metrics.write_csv(d / "telemetry.csv")
+
+
+def _write_plots(out: Path, orch: Orchestrator, world: Any, config: AvpConfig) -> None:
     from avp_sumo.plotting import plot_map, plot_speed_steering
 
     veh = config.vehicle
     tracks = {}
     for vid, ag in sorted(orch.agents.items()):
-        d = out / vid
-        d.mkdir(exist_ok=True)
-        ag.metrics.write_csv(d / "telemetry.csv")
         m = ag.metrics
         if not m.rows:
             continue
         t = m.column("t").astype(float)
         modes = m.column("mode")
         tracks[vid] = (m.column("x").astype(float), m.column("y").astype(float), modes)
-        if plots:
-            plot_speed_steering(t, m.column("v").astype(float), m.column("steer").astype(float), modes,
-                                d / "speed_steering.png", f"{vid}: speed and wheel steering angle",
-                                (veh.v_min_kmh, veh.v_max_kmh), veh.max_steer_deg)
-    if plots and orch.agents:
+        plot_speed_steering(t, m.column("v").astype(float), m.column("steer").astype(float), modes,
+                            out / vid / "speed_steering.png", f"{vid}: speed and wheel steering angle",
+                            (veh.v_min_kmh, veh.v_max_kmh), veh.max_steer_deg)
+    if orch.agents:
         first = orch.agents[sorted(orch.agents)[0]]
         others = []
         if world is not None:
@@ -155,6 +314,17 @@ def _write_outputs(out: Path, orch: Orchestrator, world: Any, config: AvpConfig,
         plot_map(first.msg, first.planner.graph, out / "map.png", others, tracks,
                  {v: list(a.msg.bays) for v, a in orch.agents.items()},
                  {v: a.jams for v, a in orch.agents.items()})
+
+
+def written_files(out: Path) -> list[str]:
+    """The outputs of a run in ``out`` that exist, for the last line of ``avp-sumo run``."""
+    names = [p for p in ("summary.json", "events.jsonl", "map.png", "fcd.xml") if (out / p).is_file()]
+    subs = sorted(d for d in out.iterdir() if d.is_dir()) if out.is_dir() else []
+    for kind in ("telemetry.csv", "speed_steering.png"):
+        n = sum(1 for d in subs if (d / kind).is_file())
+        if n:
+            names.append(f"<vehicle>/{kind} ({n})")
+    return [str(out / n) for n in names]
 
 
 def run_isolated(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | None, config: AvpConfig,
@@ -209,11 +379,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.seed is not None or args.end is not None:
         if args.end is not None and not (args.end > 0 and math.isfinite(args.end)):
             raise AvpError(f"--end must be a positive number of seconds, got {args.end}")
-        from dataclasses import replace
-
+        if args.seed is not None and not 0 <= args.seed < 2**31:
+            raise AvpError(f"--seed must be in 0..{2**31 - 1} (SUMO's seed range), got {args.seed}")
         sim = SimConfig(step_length=sim.step_length, seed=sim.seed if args.seed is None else args.seed,
                         end_time=sim.end_time if args.end is None else args.end)
-        cfg = replace(cfg, sim=sim)
+        cfg = dataclasses.replace(cfg, sim=sim)
     s = run_scenario(args.scenario, args.out, cfg, gui=args.gui, fcd=args.fcd, progress=not args.quiet,
                      plots=not args.no_plots)
     for a in s["avp"]:  # type: ignore[union-attr]
@@ -222,11 +392,17 @@ def cmd_run(args: argparse.Namespace) -> int:
             continue
         print(f"{a['id']}: parked={a['parked']} bay={a['bay']} (first {a['first_bay']}) replans={a['replans']} "
               f"t_park={a['time_to_park_s']} collisions={a['collisions']} "
-              f"violations={a['constraint_violations']} fallbacks={a['fallbacks']}")
+              f"violations={a['constraint_violations']} fallbacks={a['fallbacks']} status={_status_of(a)}")
+    rc = exit_status(s)
+    files = written_files(Path(args.out))
     print(f"complete={s['complete']} sim={s['sim_time_s']} s wall={s['wall_time_s']} s "
-          f"RTF={s['real_time_factor']}x -> {args.out}/summary.json, {args.out}/map.png, "
-          f"{args.out}/<vehicle>/speed_steering.png")
-    if s.get("error"):
+          f"RTF={s['real_time_factor']}x exit={rc} ({EXIT_CODES.get(rc, '')}) -> "
+          f"{', '.join(files) if files else 'no files written'}")
+    if s.get("interrupted"):
+        print(f"avp-sumo: interrupted by {s['interrupted']}: summary written with complete=false", file=sys.stderr)
+    elif s.get("error"):
         print(f"avp-sumo: error: {s['error']}", file=sys.stderr)
-        return 1
-    return 0
+    elif rc == EXIT_AVP_NOT_HANDLED:
+        bad = ", ".join(f"{a['id']} {a['status']}" for a in s["not_handled"])  # type: ignore[union-attr]
+        print(f"avp-sumo: not every AVP was handled: {bad}", file=sys.stderr)
+    return rc
