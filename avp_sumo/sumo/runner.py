@@ -259,8 +259,9 @@ def _status_of(a: dict[str, object] | None) -> str:
     if a.get("picked_up"):
         return "picked_up"
     status = str(a.get("status") or "")
-    if a.get("parked") and status == "parked" and a.get("parked_in") in ("bay", "proximity"):
-        return "parked"
+    if status == "parked" and a.get("parked_in") not in ("bay", "proximity"):
+        # stopped short of its bay (e.g. a parking manoeuvre that timed out): not parked
+        return str(a.get("parked_in") or "not_in_bay")
     return status or "unknown"
 
 
