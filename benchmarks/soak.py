@@ -59,12 +59,14 @@ FAULTS: dict[str, dict[str, dict[str, Any]]] = {
                           "surround_range": 0.01}},
     "short_range": {"sensors": {"long_radar_range": 10.0, "short_radar_range": 5.0, "camera_range": 8.0,
                                 "surround_range": 3.0}},
-    # localisation faults (issue 15 item 2): used only when AvpConfig has a ``localisation`` section
-    "dgps_noise": {"localisation": {"enabled": True}},
-    "dgps_outage": {"localisation": {"enabled": True, "outage_start": 20.0, "outage_duration": 30.0}},
+    # faults of configuration fields that newer versions have (skipped where AvpConfig lacks them):
+    # SensorConfig.blind, the localisation EKF (issue 15 items 1 and 2)
+    "blind_all": {"sensors": {"blind": ["long_radar", "short_radar", "camera", "surround"]}},
+    "dgps_noise": {"localisation": {"enabled": True, "gps_std": 0.5}},
+    "dgps_outage": {"localisation": {"enabled": True, "gps_outages": [[20.0, 50.0]]}},
 }
 DEFAULT_FAULTS = ("none", "dropout_0.5", "dropout_0.99", "noise_0.1", "noise_0.5", "noise_2", "blind",
-                  "short_range")
+                  "short_range", "blind_all", "dgps_noise", "dgps_outage")
 CI_FAULTS = ("none", "dropout_0.99", "noise_0.5", "blind", "noise_2")
 
 #: the small generated lot (3 x 3 roads, 6 bays a side)
@@ -72,13 +74,19 @@ SMALL_LOT = {"aisles": 3, "cross_aisles": 3, "bays_per_side": 6, "aisle_length":
 
 
 def available_faults() -> list[str]:
-    """The faults whose configuration sections exist in this version of AvpConfig."""
-    import dataclasses
-
+    """The faults this version of AvpConfig accepts (its overrides load without a ConfigError)."""
     from avp_sumo.config import AvpConfig
+    from avp_sumo.configtools import from_mapping
+    from avp_sumo.errors import ConfigError
 
-    sections = {f.name for f in dataclasses.fields(AvpConfig)}
-    return [k for k, v in FAULTS.items() if set(v) <= sections]
+    ok = []
+    for k, v in FAULTS.items():
+        try:
+            from_mapping(AvpConfig, v)
+        except ConfigError:
+            continue
+        ok.append(k)
+    return ok
 
 
 # ----------------------------------------------------------------------------- lots and tasks
