@@ -23,6 +23,7 @@ import argparse
 import contextlib
 import dataclasses
 import json
+import logging
 import math
 import os
 import signal
@@ -116,6 +117,9 @@ def check_gui() -> None:
         raise ScenarioError("--gui needs a display, but DISPLAY is not set (run without --gui for a headless run)")
 
 
+log = logging.getLogger(__name__)
+
+
 def _write_json(path: Path, obj: object) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(obj, indent=2), encoding="utf-8")
@@ -156,6 +160,7 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
             events_f.flush()
 
     wall0 = time.perf_counter()
+    sumo_err = bridge.sumo_errors(conn)
     orch: Orchestrator | None = None
     error: str | None = None
     interrupted: str | None = None
@@ -184,11 +189,12 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
                     print(f"  t={sim_t:7.1f} s  {modes}", file=sys.stderr, flush=True)
         except RunInterrupted as exc:
             interrupted = str(exc)
-            with contextlib.suppress(Exception):
+            with contextlib.suppress(*sumo_err):
                 sim_t = float(conn.simulation.getTime())
         except AvpError as exc:
             error = str(exc)
-        except Exception as exc:  # SUMO died mid-run: keep what was measured
+        except sumo_err as exc:  # SUMO died mid-run: keep what was measured
+            log.warning("SUMO failed at t=%.1f s: %s", sim_t, exc)
             error = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else exc}"
         sig["finishing"] = 1  # from here on a signal no longer interrupts: the outputs are being written
         return _finish(sumocfg, scenario, config, conn, orch, out_dir, events_f, error, interrupted, sim_t,
@@ -199,16 +205,18 @@ def _finish(sumocfg: str | os.PathLike[str], scenario: Any, config: AvpConfig, c
             out_dir: Path | None, events_f: Any, error: str | None, interrupted: str | None, sim_t: float,
             wall: float, plots: bool) -> dict[str, object]:
     """Close SUMO and write the summary and the outputs (also after a failure or an interrupt)."""
+    sumo_err = bridge.sumo_errors(conn)
     world_end = None
     if orch is not None and error is None and interrupted is None:
         try:
             world_end = orch.bridge.snapshot()
-        except Exception:
+        except sumo_err as exc:
+            log.warning("no final snapshot for the map: %s", exc)
             world_end = None
     try:
         conn.close()
-    except Exception:
-        pass
+    except sumo_err as exc:  # already closed (e.g. SUMO died)
+        log.debug("close: %s", exc)
     if events_f is not None:
         events_f.close()
     avp = orch.summaries() if orch is not None else []
