@@ -53,6 +53,7 @@ from avp_sumo.behaviour.parking import (
     standing_near,
     with_standing,
 )
+from avp_sumo.behaviour.watchdog import Action, Watchdog
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.interface import MpcReference
@@ -122,6 +123,8 @@ class AvpAgent:
         self.state = VehicleState(d.x, d.y, d.theta)
         self.metrics = AgentMetrics(cfg.vehicle, cfg.mpc.ts)
         self.mission = Mission(t0)
+        self.watchdog = Watchdog(cfg.behaviour.watchdog)  # no silent standstill (issue 15)
+        self._watched_plan: Plan | None = None
         # what the Global Planner is asked against (the agent's, never the planner's)
         self._targets: tuple[Bay, ...] = msg.bays
         self._blocked: frozenset[tuple[int, int]] = frozenset()
@@ -247,8 +250,11 @@ class AvpAgent:
         self._events.extend(evs)
 
     # -- driving (to a bay, or to the pick-up) --------------------------------------------
-    def _drive(self, t: float, world: WorldSnapshot) -> _Move:
-        """Behavioural logic (and global-in-the-loop when it asks) → the FSM's MPC reference."""
+    def _drive(self, t: float, world: WorldSnapshot) -> _Move | None:
+        """Behavioural logic (and global-in-the-loop when it asks) → the FSM's MPC reference
+        (None: the watchdog gave up, the mission has failed)."""
+        if self._watch(t):
+            return None
         c0 = _time.perf_counter()
         perception = self.behaviour.sensor_model.perceive(self.state, world)
         dec = self.behaviour.decide(t, self.state, perception)
@@ -268,6 +274,37 @@ class AvpAgent:
         return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
                      self._arrived)
 
+    def _watch(self, t: float) -> bool:
+        """Feed the watchdog one driving step (before it is taken); True when it gave up.
+
+        Progress is the remaining path length to the plan's end; a new plan starts a new
+        window. A recovery re-plans from where the vehicle stands (the current blocked arcs and
+        excluded bays); a give-up (only while standing) ends the mission ``failed`` with the reason.
+        """
+        wd = self.watchdog
+        if self._watched_plan is not self.plan:
+            self._watched_plan = self.plan
+            wd.new_plan(t)
+        remaining = max(0.0, float(self.plan.path.s[-1]) - self.behaviour.s_ego)
+        verdict = wd.step(t, remaining, abs(self.state.v) <= self.cfg.behaviour.v_stopped)
+        if verdict.action is Action.NONE:
+            return False
+        if verdict.action is Action.RECOVER:
+            res = self._ask(Pose(self.state.x, self.state.y, self.state.theta))
+            if isinstance(res, Unreachable):
+                outcome = f"re-plan from here failed: {res.reason}"
+            else:
+                self._take_plan(res, t)
+                self._watched_plan = self.plan
+                outcome = f"re-planned from here to {res.bay.id}"
+            self._emit(E.Watchdog("recover", verdict.reason, verdict.recoveries, outcome))
+            return False
+        s = self.state
+        self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
+        self.mission.go(Phase.FAILED, t, verdict.reason)
+        self._emit(E.Watchdog("give_up", verdict.reason, verdict.recoveries))
+        return True
+
     def _replan(self, t: float, req: ReplanRequest) -> None:
         """Global-in-the-loop (section III-C) for the FSM's request; a failure is the FSM's to handle
         (:meth:`BehaviourLogic.replan_failed`), and one within ``replan_retry_time`` s and 3 m of the
@@ -283,6 +320,7 @@ class AvpAgent:
         if isinstance(res, Unreachable):
             self._emit(E.ReplanFailed(res.reason, req.jam_xy))
             self.behaviour.replan_failed(t, req.jam_xy)
+            self.watchdog.replan_failed(res.reason, req.jam_xy)
             return
         self._blocked, self._excluded = blocked, excluded
         old = self.plan.bay.id
@@ -685,17 +723,22 @@ class AvpAgent:
         tr = [{"t": round(r.t, 2), "from": r.src.value, "to": r.dst.value, "number": r.number, "reason": r.reason}
               for r in self.behaviour.transitions]
         visited = sorted({"nominal", *(r["to"] for r in tr)})  # type: ignore[misc]
+        # parked only in its bay (or placed there from the proximity pose): a manoeuvre that timed
+        # out left the car short of it (issue 15)
+        in_bay = self.time_parked is not None and self.parked_in in ("bay", "proximity")
+        status = "manoeuvre_timeout" if self.parked_in == "manoeuvre_timeout" and self.status == "parked" \
+            else self.status
         return {
             "id": self.id,
             "assigned_bays": [b.id for b in self.msg.bays],
             "first_bay": self.first_bay,
-            "parked": self.time_parked is not None,
+            "parked": in_bay,
             "parked_in": self.parked_in or None,
             "bay": (self._parked_bay.id if self._parked_bay is not None else None) if self.parked or self.picked_up
             else None,
             "target_bay": self.plan.bay.id,
-            "status": self.status,
-            "time_to_park_s": None if self.time_parked is None else round(self.time_parked - self.t0, 2),
+            "status": status,
+            "time_to_park_s": None if not in_bay or self.time_parked is None else round(self.time_parked - self.t0, 2),
             "replans": self.metrics.replans,
             "parking": None if self.manoeuvre is None and not self.parking_failures else {
                 "failures": self.parking_failures,

@@ -22,6 +22,7 @@ class EventKind(StrEnum):
     TRANSITION = "transition"
     REPLAN = "replan"
     REPLAN_FAILED = "replan_failed"
+    WATCHDOG = "watchdog"
     # parking (into the bay)
     PARKING_MANOEUVRE = "parking_manoeuvre"
     PARKING_REPLANNED = "parking_replanned"
@@ -99,6 +100,19 @@ class ReplanFailed(Event):
     kind: ClassVar[EventKind] = EventKind.REPLAN_FAILED
     reason: str
     jam: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Watchdog(Event):
+    """The watchdog tripped (:mod:`avp_sumo.behaviour.watchdog`): ``action`` ``"recover"`` (a re-plan
+    from where the vehicle stands; ``outcome`` says how it went) or ``"give_up"`` (the mission
+    failed with ``reason``); ``recoveries`` so far."""
+
+    kind: ClassVar[EventKind] = EventKind.WATCHDOG
+    action: str
+    reason: str
+    recoveries: int
+    outcome: str | None = _opt()
 
 
 # -- parking -----------------------------------------------------------------------------------

@@ -17,6 +17,8 @@ with its time and reason (:attr:`Mission.history`).
  parking      driving      bay abandoned (blocked for good): to the next assigned bay
  parked       unparking    summoned: the way out is planned
  parked       to_pickup    summoned: placed on the aisle (it was placed in the bay)
+ driving      failed       the watchdog gave up (no progress, or the same re-plan failing)
+ to_pickup    failed       the watchdog gave up
  parked       failed       summon given up
  unparking    to_pickup    out of the bay, on the aisle
  unparking    failed       way out not completed in time
@@ -83,6 +85,8 @@ MISSION_TRANSITIONS: tuple[MissionTransition, ...] = (
     MissionTransition(D, Phase.NO_BAY, "no assigned bay left and no way to the pick-up point"),
     MissionTransition(PK, PD, "manoeuvre done or timed out"),
     MissionTransition(PK, D, "bay abandoned: to the next assigned bay"),
+    MissionTransition(D, Phase.FAILED, "the watchdog gave up"),
+    MissionTransition(TP, Phase.FAILED, "the watchdog gave up"),
     MissionTransition(PD, U, "summoned: way out planned"),
     MissionTransition(PD, TP, "summoned: placed on the aisle"),
     MissionTransition(PD, Phase.FAILED, "summon given up"),
@@ -147,6 +151,8 @@ class Mission:
         """The ``status`` of ``summary.json``."""
         if self._phase is TP and self.came_from is D:
             return "returning_no_bay"
+        if self._phase is Phase.FAILED and self.came_from in (D, TP):
+            return "failed"  # the watchdog gave up while it drove
         return _STATUS[self._phase]
 
     def to_dicts(self) -> list[dict[str, object]]:

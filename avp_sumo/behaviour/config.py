@@ -7,8 +7,9 @@ where the name says ``_deg``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from avp_sumo.behaviour.watchdog import WatchdogConfig
 from avp_sumo.configtools import check_range
 from avp_sumo.errors import ConfigError
 
@@ -146,6 +147,8 @@ class BehaviourConfig:
     connection_blocked_time: float = 15.0  # s a connection run may be held by what stands on it
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
     mpc_max_obstacles: int = 8
+    # -- watchdog (issue 15): no silent standstill, no endless re-plan loop ([behaviour.watchdog]) --
+    watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
 
     def __post_init__(self) -> None:
         check_range(self, "v_cruise", 0.0, 10.0, lo_open=True)

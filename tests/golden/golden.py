@@ -25,7 +25,9 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 
 # wall-clock fields: they differ from run to run
-_DROP_SUMMARY = {"wall_time_s", "real_time_factor", "tick_cost_s"}
+_DROP_SUMMARY = {"wall_time_s", "real_time_factor", "tick_cost_s",
+                 # added after the recording (issue 15, honest runs; tests/integration/test_honest_runs.py)
+                 "seeds", "interrupted", "rejected", "lost", "not_handled"}
 _DROP_AVP = {"mpc_ms_median", "mpc_ms_p99"}
 _DROP_EVENT = {"plan_ms"}
 _DROP_COLUMN = "mpc_ms"
@@ -49,13 +51,18 @@ CASES = (
 
 
 def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
+    from avp_sumo.behaviour.config import BehaviourConfig
+    from avp_sumo.behaviour.watchdog import WatchdogConfig
     from avp_sumo.config import AvpConfig, SimConfig
     from avp_sumo.planning.parking_config import ParkingConfig
 
     # parking watched the ground truth before the redesign; it watches the sensor model's
     # perception by default since (ParkingConfig.perception): the golden runs keep the old view
+    # the watchdog (issue 15) ends the re-plan loops of lot_multi and lot_narrow on purpose; the
+    # golden runs record the behaviour before it (tests/integration/test_watchdog_sumo.py has it on)
     return replace(AvpConfig(), sim=SimConfig(seed=case.seed, end_time=case.end),
-                   parking=ParkingConfig(enabled=case.parking, perception="ground_truth"))
+                   parking=ParkingConfig(enabled=case.parking, perception="ground_truth"),
+                   behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)))
 
 
 def _telemetry_digest(csv_path: Path) -> dict[str, object]:
