@@ -238,8 +238,10 @@ class AvpAgent:
         s, i = move.where(new)
         p = ref.path
         lat = -(new.x - p.x[i]) * math.sin(p.heading[i]) + (new.y - p.y[i]) * math.cos(p.heading[i])
+        # stamped on SUMO's clock: the state integrated to t + Ts is written to SUMO at this tick, and
+        # SUMO shows it (FCD, other vehicles) from time t on (docs/reliability.md, "Telemetry clock")
         self.metrics.record(StepRecord(
-            t + self.cfg.mpc.ts, new.x, new.y, new.theta, new.v, res_c.a, new.delta, res_c.w_delta, self.state.a,
+            t, new.x, new.y, new.theta, new.v, res_c.a, new.delta, res_c.w_delta, self.state.a,
             move.label, move.precedence, self.plan.bay.id, ref.v_des, s, float(lat),
             clearance.last if move.fsm_mode else clearance.least, res_c.solve_time_s * 1e3, res_c.fallback))
         (self.modes_time if move.fsm_mode else self.phases_time)[move.label] += 1

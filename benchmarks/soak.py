@@ -314,6 +314,18 @@ def _norm(reason: str) -> str:
     return re.sub(r"\d+(\.\d+)?", "N", r)
 
 
+#: mission phases an AVP may still be in when the horizon ends the run
+_LIVE = ("driving", "parking", "unparking", "to_pickup", "returning_no_bay")
+
+
+def _label(reason: str) -> str:
+    """A readable failure label: a live phase alone means the run's end time came first."""
+    head, _, rest = reason.partition(" ")
+    if head in _LIVE:
+        return f"unfinished at the end time ({head}{' ' + rest if rest else ''})"
+    return reason
+
+
 def table(records: list[dict[str, Any]]) -> str:
     """The soak table: per fault and in total, then failures by reason."""
     rows: dict[str, Counter[str]] = {}
@@ -338,7 +350,7 @@ def table(records: list[dict[str, Any]]) -> str:
             reasons[f"run error: {_norm(str(rec['error']))}"] += 1
         for a in rec["avps"]:
             if a["reason"] is not None:
-                reasons[_norm(str(a["reason"]))] += 1
+                reasons[_norm(_label(str(a["reason"])))] += 1
     cols = ["runs", "run errors", "AVPs", "parked", "collisions", "AVPs colliding", "SUMO collisions", "violations",
             "MRM stops", "stalls", "not handled"]
     order = [k for k in FAULTS if k in rows] + [k for k in rows if k not in FAULTS and k != "TOTAL"] + ["TOTAL"]

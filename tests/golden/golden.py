@@ -65,11 +65,22 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
                    behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)))
 
 
+#: telemetry rows are stamped on SUMO's clock since issue 15 (row t = SUMO's FCD at t); the
+#: golden runs were recorded with the model's (t + Ts): the digest restores that stamp
+_CLOCK_SHIFT_S = 0.5
+
+
 def _telemetry_digest(csv_path: Path) -> dict[str, object]:
     lines = csv_path.read_text(encoding="utf-8").splitlines()
     cols = lines[0].split(",")
     k = cols.index(_DROP_COLUMN)
-    rows = [",".join(c for i, c in enumerate(line.split(",")) if i != k) for line in lines]
+    kt = cols.index("t")
+
+    def cell(i: int, c: str, header: bool) -> str:
+        return c if header or i != kt else f"{float(c) + _CLOCK_SHIFT_S:.6g}"
+
+    rows = [",".join(cell(i, c, n == 0) for i, c in enumerate(line.split(",")) if i != k)
+            for n, line in enumerate(lines)]
     return {"rows": len(rows) - 1, "sha256": hashlib.sha256("\n".join(rows).encode()).hexdigest()}
 
 

@@ -251,3 +251,33 @@ def test_gui_without_display_fails_in_one_line(tmp_path: Path, display: str | No
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert r.returncode == 2 and len(lines) == 1 and lines[0].startswith("avp-sumo: error: "), r.stderr
     assert ("DISPLAY" in lines[0]) if display is None else ("sumo-gui" in lines[0] and display in lines[0])
+
+
+# ----------------------------------------------------------------------------- telemetry clock
+def test_telemetry_is_on_sumos_clock(tmp_path: Path) -> None:
+    """Row t of telemetry.csv is where SUMO's FCD has the vehicle at t (front bumper, to 1 cm)."""
+    import csv
+    import math
+
+    from avp_sumo.sumo.runner import run_isolated
+
+    cfg = AvpConfig(sim=SimConfig(end_time=40.0))
+    s = run_isolated(PAPER / "paper_lot.sumocfg", tmp_path, cfg, plots=False, fcd=True)
+    fcd: dict[tuple[float, str], tuple[float, float]] = {}
+    for ts in ET.parse(tmp_path / "fcd.xml").getroot().iter("timestep"):
+        for v in ts.iter("vehicle"):
+            fcd[(float(ts.get("time", "nan")), v.get("id", ""))] = (float(v.get("x", "nan")), float(v.get("y", "nan")))
+    r2f = cfg.vehicle.rear_to_front_bumper
+    n = 0
+    for vid in ("ego1", "ego2"):
+        with (tmp_path / vid / "telemetry.csv").open(newline="") as f:
+            for row in csv.DictReader(f):
+                t, th = float(row["t"]), float(row["heading"])
+                key = (t, vid)
+                if t == s["sim_time_s"]:  # the last tick: SUMO closes before it writes that time step
+                    continue
+                assert key in fcd, f"no FCD row of {vid} at t = {t}"
+                fx, fy = float(row["x"]) + r2f * math.cos(th), float(row["y"]) + r2f * math.sin(th)
+                assert math.hypot(fcd[key][0] - fx, fcd[key][1] - fy) < 0.01, (vid, t)
+                n += 1
+    assert n > 60
