@@ -14,9 +14,25 @@ from typing import Any, TypeVar
 
 from avp_sumo.basetypes import ConfigError, check_range
 
-__all__ = ["check_range", "from_mapping", "to_mapping"]
+__all__ = ["check_range", "from_mapping", "parse_sumo_bool", "to_mapping"]
 
 T = TypeVar("T")
+
+
+#: SUMO's spellings of a boolean (``StringUtils::toBool``, any case)
+SUMO_TRUE = frozenset({"true", "1", "yes", "on", "x"})
+SUMO_FALSE = frozenset({"false", "0", "no", "off", "-"})
+
+
+def parse_sumo_bool(text: str) -> bool | None:
+    """A SUMO boolean attribute or param value (true/false, 1/0, yes/no, on/off, x/-; any case,
+    surrounding blanks ignored); None when ``text`` is none of them."""
+    t = text.strip().lower()
+    if t in SUMO_TRUE:
+        return True
+    if t in SUMO_FALSE:
+        return False
+    return None
 
 
 def from_mapping(cls: type[T], data: dict[str, Any], prefix: str = "") -> T:

@@ -25,6 +25,7 @@ class EventKind(StrEnum):
     # the minimal-risk stop (issue 15, an addition to the paper)
     MINIMAL_RISK_STOP = "minimal_risk_stop"
     MINIMAL_RISK_RESUME = "minimal_risk_resume"
+    WATCHDOG = "watchdog"
     # parking (into the bay)
     PARKING_MANOEUVRE = "parking_manoeuvre"
     PARKING_REPLANNED = "parking_replanned"
@@ -119,6 +120,19 @@ class ReplanFailed(Event, kind=EventKind.REPLAN_FAILED):
 
     reason: str
     jam: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Watchdog(Event):
+    """The watchdog tripped (:mod:`avp_sumo.behaviour.watchdog`): ``action`` ``"recover"`` (a re-plan
+    from where the vehicle stands; ``outcome`` says how it went) or ``"give_up"`` (the mission
+    failed with ``reason``); ``recoveries`` so far."""
+
+    kind: ClassVar[EventKind] = EventKind.WATCHDOG
+    action: str
+    reason: str
+    recoveries: int
+    outcome: str | None = _opt()
 
 
 # -- parking -----------------------------------------------------------------------------------

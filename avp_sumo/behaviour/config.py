@@ -8,8 +8,9 @@ where the name says ``_deg``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from avp_sumo.behaviour.watchdog import WatchdogConfig
 from avp_sumo.configtools import check_range
 from avp_sumo.errors import ConfigError
 
@@ -165,6 +166,8 @@ class BehaviourConfig:
     pedestrian_mpc_margin: float = 0.5  # m added on every side of a person's footprint in the MPC's obstacle field
     mpc_obstacle_range: float = 25.0  # m around the ego within which obstacles go to the MPC
     mpc_max_obstacles: int = 8
+    # -- watchdog (issue 15): no silent standstill, no endless re-plan loop ([behaviour.watchdog]) --
+    watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
 
     def __post_init__(self) -> None:
         check_range(self, "v_cruise", 0.0, 10.0, lo_open=True)

@@ -25,7 +25,9 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 
 # wall-clock fields: they differ from run to run
-_DROP_SUMMARY = {"wall_time_s", "real_time_factor", "tick_cost_s"}
+_DROP_SUMMARY = {"wall_time_s", "real_time_factor", "tick_cost_s",
+                 # added after the recording (issue 15, honest runs; tests/integration/test_honest_runs.py)
+                 "seeds", "interrupted", "rejected", "lost", "not_handled"}
 _DROP_AVP = {"mpc_ms_median", "mpc_ms_p99"}
 # fields added to summary.json after the recording (issue 15: faults, localisation, SUMO's collisions);
 # their values in these fault-free runs are checked by tests/integration/test_faults.py
@@ -56,20 +58,36 @@ CASES = (
 
 
 def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
+    from avp_sumo.behaviour.config import BehaviourConfig
+    from avp_sumo.behaviour.watchdog import WatchdogConfig
     from avp_sumo.config import AvpConfig, SimConfig
     from avp_sumo.planning.parking_config import ParkingConfig
 
     # parking watched the ground truth before the redesign; it watches the sensor model's
     # perception by default since (ParkingConfig.perception): the golden runs keep the old view
+    # the watchdog (issue 15) ends the re-plan loops of lot_multi and lot_narrow on purpose; the
+    # golden runs record the behaviour before it (tests/integration/test_watchdog_sumo.py has it on)
     return replace(AvpConfig(), sim=SimConfig(seed=case.seed, end_time=case.end),
-                   parking=ParkingConfig(enabled=case.parking, perception="ground_truth"))
+                   parking=ParkingConfig(enabled=case.parking, perception="ground_truth"),
+                   behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)))
+
+
+#: telemetry rows are stamped on SUMO's clock since issue 15 (row t = SUMO's FCD at t); the
+#: golden runs were recorded with the model's (t + Ts): the digest restores that stamp
+_CLOCK_SHIFT_S = 0.5
 
 
 def _telemetry_digest(csv_path: Path) -> dict[str, object]:
     lines = csv_path.read_text(encoding="utf-8").splitlines()
     cols = lines[0].split(",")
     k = cols.index(_DROP_COLUMN)
-    rows = [",".join(c for i, c in enumerate(line.split(",")) if i != k) for line in lines]
+    kt = cols.index("t")
+
+    def cell(i: int, c: str, header: bool) -> str:
+        return c if header or i != kt else f"{float(c) + _CLOCK_SHIFT_S:.6g}"
+
+    rows = [",".join(cell(i, c, n == 0) for i, c in enumerate(line.split(",")) if i != k)
+            for n, line in enumerate(lines)]
     return {"rows": len(rows) - 1, "sha256": hashlib.sha256("\n".join(rows).encode()).hexdigest()}
 
 
