@@ -122,13 +122,11 @@ class ReplanFailed(Event, kind=EventKind.REPLAN_FAILED):
     jam: tuple[float, float]
 
 
-@dataclass(frozen=True)
-class Watchdog(Event):
+class Watchdog(Event, kind=EventKind.WATCHDOG):
     """The watchdog tripped (:mod:`avp_sumo.behaviour.watchdog`): ``action`` ``"recover"`` (a re-plan
     from where the vehicle stands; ``outcome`` says how it went) or ``"give_up"`` (the mission
     failed with ``reason``); ``recoveries`` so far."""
 
-    kind: ClassVar[EventKind] = EventKind.WATCHDOG
     action: str
     reason: str
     recoveries: int
