@@ -167,29 +167,8 @@ def build_params_batch(ctrls: Sequence[OsqpController], z0: np.ndarray, a_prev: 
         q4 = max(wts.Q4, cfg.q4_floor)
         q4_over = cfg.acc_overspeed_weight if acc_on else 0.0
         wcols[k] = (wts.W_L, cfg.W_o, wts.W_ACC, wts.Q1, wts.Q2, wts.Q3, q4, wts.Q5, wts.R1, wts.R2, q4_over)
-        p[lay.v_des] = ref.v_des
-        p[lay.v_des + 1] = 1.0 if ref.v_des >= 0.0 else -1.0
-        p[lay.half_free] = max(0.5 * ref.lane_width - 0.5 * veh.width, cfg.lane_min_half_free)
         x0, y0, th0 = float(z0[k, 0]), float(z0[k, 1]), float(z0[k, 2])
-        path = ref.path
-        if ref.target is not None:
-            xt, yt, tht = ref.target
-            p[lay.target] = xt
-            p[lay.target + 1] = yt
-            p[lay.target + 2] = z0[k, 2] + math.remainder(tht - z0[k, 2], 2.0 * math.pi)
-            key = (id(path), (float(xt), float(yt), float(tht)))
-            if key != c._tar_key:
-                j = path.project(xt, yt)
-                hj = path.heading[j]
-                dj = float(path.direction[j]) or 1.0
-                c._tar_s = path.s[j] + dj * (math.cos(hj) * (xt - path.x[j]) + math.sin(hj) * (yt - path.y[j]))
-                c._tar_key = key
-            p[lay.sink] = c._tar_s - s0_l[k]
-            p[lay.sink + 1] = 1.0
-        else:
-            p[lay.target:lay.target + 3] = (x0, y0, th0)
-            p[lay.sink] = 0.0
-            p[lay.sink + 1] = 0.0
+        c._set_goal_params(p, ref, x0, y0, th0, s0_l[k])
         if acc_on:
             gap, vl = ref.leader  # type: ignore[misc]
             p[lay.leader:lay.leader + 3] = (gap, vl, 1.0)

@@ -608,6 +608,37 @@ class Controller:
         except Exception:  # noqa: BLE001
             return 0.0, 0.0, np.full((self.cfg.hp + 1, NX), np.nan)
 
+    def _set_goal_params(self, p: np.ndarray, ref: MpcReference, x0: float, y0: float, th0: float,
+                         s0: float) -> None:
+        """Write the speed, lane and target parts of the parameter vector ``p`` for ``ref``.
+
+        ``x0, y0, th0`` is the initial state's pose (m, rad, internal frame), ``s0`` its arc
+        length on ``ref.path`` (m). Shared by :meth:`_build_params` and the batched tick
+        (:mod:`avp_sumo.control.batch_params`); the target's arc length is cached per path and target.
+        """
+        lay, cfg, veh, path = self.lay, self.cfg, self.vehicle, ref.path
+        p[lay.v_des] = ref.v_des
+        p[lay.v_des + 1] = 1.0 if ref.v_des >= 0.0 else -1.0
+        p[lay.half_free] = max(0.5 * ref.lane_width - 0.5 * veh.width, cfg.lane_min_half_free)
+        if ref.target is not None:
+            xt, yt, tht = ref.target
+            p[lay.target] = xt
+            p[lay.target + 1] = yt
+            p[lay.target + 2] = th0 + math.remainder(tht - th0, 2.0 * math.pi)
+            key = (id(path), (float(xt), float(yt), float(tht)))
+            if key != self._tar_key:
+                j = path.project(xt, yt)
+                hj = path.heading[j]
+                dj = float(path.direction[j]) or 1.0
+                self._tar_s = path.s[j] + dj * (math.cos(hj) * (xt - path.x[j]) + math.sin(hj) * (yt - path.y[j]))
+                self._tar_key = key
+            p[lay.sink] = self._tar_s - s0
+            p[lay.sink + 1] = 1.0
+        else:
+            p[lay.target:lay.target + 3] = (x0, y0, th0)
+            p[lay.sink] = 0.0
+            p[lay.sink + 1] = 0.0
+
     def _build_params(self, z0: np.ndarray, a_prev: float, ref: MpcReference) -> None:
         lay, cfg, veh, p = self.lay, self.cfg, self.vehicle, self.p
         hp, ts = cfg.hp, cfg.ts
@@ -651,28 +682,8 @@ class Controller:
         p[lay.w:lay.w + _N_WEIGHTS] = (wts.W_L, cfg.W_o, wts.W_ACC, wts.Q1, wts.Q2, wts.Q3, q4, wts.Q5,
                                       wts.R1, wts.R2, q4_over)
         np.sqrt(p[lay.w:lay.w + _N_WEIGHTS], out=p[lay.w:lay.w + _N_WEIGHTS])
-        p[lay.v_des] = ref.v_des
-        p[lay.v_des + 1] = 1.0 if ref.v_des >= 0.0 else -1.0
-        p[lay.half_free] = max(0.5 * ref.lane_width - 0.5 * veh.width, cfg.lane_min_half_free)
         p[lay.dir0] = dir0
-        if ref.target is not None:
-            xt, yt, tht = ref.target
-            p[lay.target] = xt
-            p[lay.target + 1] = yt
-            p[lay.target + 2] = z0[2] + math.remainder(tht - z0[2], 2.0 * math.pi)
-            key = (id(path), (float(xt), float(yt), float(tht)))
-            if key != self._tar_key:
-                j = path.project(xt, yt)
-                hj = path.heading[j]
-                dj = float(path.direction[j]) or 1.0
-                self._tar_s = path.s[j] + dj * (math.cos(hj) * (xt - path.x[j]) + math.sin(hj) * (yt - path.y[j]))
-                self._tar_key = key
-            p[lay.sink] = self._tar_s - s0
-            p[lay.sink + 1] = 1.0
-        else:
-            p[lay.target:lay.target + 3] = (z0[0], z0[1], z0[2])
-            p[lay.sink] = 0.0
-            p[lay.sink + 1] = 0.0
+        self._set_goal_params(p, ref, z0[0], z0[1], z0[2], s0)
         if acc_on:
             gap, vl = ref.leader  # type: ignore[misc]
             p[lay.leader:lay.leader + 3] = (gap, vl, 1.0)

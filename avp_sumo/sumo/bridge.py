@@ -340,6 +340,31 @@ class SumoBridge:
             self._static = (ids, rows)
         return self._static
 
+    def _compose_snapshot(self, mids: list[str], xf: np.ndarray, yf: np.ndarray, ang: np.ndarray,
+                          spd: np.ndarray, ln: np.ndarray, wd: np.ndarray, stopped: np.ndarray,
+                          *, batched: bool) -> WorldSnapshot:
+        """The snapshot of the moving vehicles ``mids`` (SUMO front bumpers ``xf, yf`` in m, SUMO
+        angles ``ang`` in degrees, speed, length, width, parked flag) and the parked ones, sorted by id.
+
+        Shared by :meth:`snapshot` and :meth:`snapshot_batched`; ``batched`` picks how the ids are
+        sorted (both stable sorts of the same ids, so the same order).
+        """
+        # vehicles off the map report −1073741824: drop them from what sensors can see
+        ok = (xf > -1e8) & (yf > -1e8)
+        h = sumo_angles_to_headings(ang)
+        cx, cy = front_bumpers_to_centres(xf, yf, h, ln)
+        sids, st = self._static_arrays()
+        keep = np.nonzero(ok)[0]
+        ids = tuple(mids[i] for i in keep) + sids
+        if batched:  # the stable sort of the ids, as snapshot()'s argsort of the object array
+            order = np.array(sorted(range(len(ids)), key=ids.__getitem__), dtype=np.int64)
+        else:
+            order = np.argsort(np.array(ids, dtype=object), kind="stable") if ids else np.zeros(0, dtype=int)
+        cat = lambda a, b: np.concatenate([a[keep], b])[order]  # noqa: E731
+        return WorldSnapshot(self.time(), tuple(ids[i] for i in order), cat(cx, st[:, 0]), cat(cy, st[:, 1]),
+                             cat(h, st[:, 2]), cat(ln, st[:, 3]), cat(wd, st[:, 4]), cat(spd, st[:, 5]),
+                             np.concatenate([stopped[keep], np.ones(len(sids), dtype=bool)])[order])
+
     def snapshot(self) -> WorldSnapshot:
         """Every tracked vehicle (footprint centre, heading, size, speed, parked flag)."""
         res = self.conn.vehicle.getAllSubscriptionResults()
@@ -365,18 +390,7 @@ class SumoBridge:
             ln[i] = r[VAR_LENGTH]
             wd[i] = r[VAR_WIDTH]
             stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
-        # vehicles off the map report −1073741824: drop them from what sensors can see
-        ok = (xf > -1e8) & (yf > -1e8)
-        h = sumo_angles_to_headings(ang)
-        cx, cy = front_bumpers_to_centres(xf, yf, h, ln)
-        sids, st = self._static_arrays()
-        keep = np.nonzero(ok)[0]
-        ids = tuple(mids[i] for i in keep) + sids
-        order = np.argsort(np.array(ids, dtype=object), kind="stable") if ids else np.zeros(0, dtype=int)
-        cat = lambda a, b: np.concatenate([a[keep], b])[order]  # noqa: E731
-        return WorldSnapshot(self.time(), tuple(ids[i] for i in order), cat(cx, st[:, 0]), cat(cy, st[:, 1]),
-                             cat(h, st[:, 2]), cat(ln, st[:, 3]), cat(wd, st[:, 4]), cat(spd, st[:, 5]),
-                             np.concatenate([stopped[keep], np.ones(len(sids), dtype=bool)])[order])
+        return self._compose_snapshot(mids, xf, yf, ang, spd, ln, wd, stopped, batched=False)
 
     def snapshot_batched(self) -> WorldSnapshot:
         """:meth:`snapshot`, built column by column from the subscription results (issue 17).
@@ -403,18 +417,7 @@ class SumoBridge:
                 tv = true.get(vid)
                 if tv is not None:
                     xf[i], yf[i], ang[i], spd[i] = tv
-        ok = (xf > -1e8) & (yf > -1e8)
-        h = sumo_angles_to_headings(ang)
-        cx, cy = front_bumpers_to_centres(xf, yf, h, ln)
-        sids, st = self._static_arrays()
-        keep = np.nonzero(ok)[0]
-        ids = tuple(mids[i] for i in keep) + sids
-        # the stable sort of the ids, as snapshot()'s argsort of the object array
-        order = np.array(sorted(range(len(ids)), key=ids.__getitem__), dtype=np.int64)
-        cat = lambda a, b: np.concatenate([a[keep], b])[order]  # noqa: E731
-        return WorldSnapshot(self.time(), tuple(ids[i] for i in order), cat(cx, st[:, 0]), cat(cy, st[:, 1]),
-                             cat(h, st[:, 2]), cat(ln, st[:, 3]), cat(wd, st[:, 4]), cat(spd, st[:, 5]),
-                             np.concatenate([stopped[keep], np.ones(len(sids), dtype=bool)])[order])
+        return self._compose_snapshot(mids, xf, yf, ang, spd, ln, wd, stopped, batched=True)
 
     def snapshot_from_getters(self) -> WorldSnapshot:
         """The snapshot rebuilt with one getter call per vehicle and variable (slow; the reference
