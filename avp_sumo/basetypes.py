@@ -1,8 +1,8 @@
 """The ground floor: the basic types every layer shares, importing nothing else of avp_sumo.
 
 * errors — :class:`AvpError` and its subclasses (also importable from :mod:`avp_sumo.errors`);
-* :func:`check_range` — the range check of every frozen configuration dataclass
-  (also in :mod:`avp_sumo.configtools`);
+* :func:`check_range`, :func:`check_bool`, :func:`check_int` — the value checks of every frozen
+  configuration dataclass (also in :mod:`avp_sumo.configtools`);
 * :class:`Pose`, :func:`wrap_angle` (also in :mod:`avp_sumo.geometry`);
 * :class:`VehicleState`, :class:`Obstacle` (also in :mod:`avp_sumo.control.interface`);
 * :class:`VehicleConfig` (also in :mod:`avp_sumo.config`);
@@ -23,7 +23,8 @@ import numpy as np
 
 __all__ = ["AvpError", "ConfigError", "ModeWeights", "NoFreeBayError", "Obstacle", "Pose", "ScenarioError",
            "UnknownIdError",
-           "UnreachableError", "VehicleConfig", "VehicleState", "check_range", "wrap_angle", "wrap_angles"]
+           "UnreachableError", "VehicleConfig", "VehicleState", "check_bool", "check_int", "check_range", "wrap_angle",
+           "wrap_angles"]
 
 
 # -- errors ------------------------------------------------------------------------------------
@@ -65,6 +66,20 @@ def check_range(obj: object, name: str, lo: float | None = None, hi: float | Non
         raise ConfigError(f"{label} = {value} is out of range (must be {'>' if lo_open else '>='} {lo})")
     if hi is not None and (value > hi or (hi_open and value == hi)):
         raise ConfigError(f"{label} = {value} is out of range (must be {'<' if hi_open else '<='} {hi})")
+
+
+def check_bool(obj: object, name: str) -> None:
+    """Raise ConfigError unless ``obj.name`` is a bool (``true`` or ``false`` in TOML)."""
+    value = getattr(obj, name)
+    if not isinstance(value, bool):
+        raise ConfigError(f"{type(obj).__name__}.{name} must be true or false, got {value!r}")
+
+
+def check_int(obj: object, name: str) -> None:
+    """Raise ConfigError unless ``obj.name`` is an integer (a bool is not one)."""
+    value = getattr(obj, name)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{type(obj).__name__}.{name} must be an integer, got {value!r}")
 
 
 # -- geometry ----------------------------------------------------------------------------------

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.behaviour.config import BehaviourConfig, LocalisationConfig, SensorConfig, TrackingConfig
-from avp_sumo.configtools import check_range, from_mapping
+from avp_sumo.configtools import check_bool, check_range, from_mapping
 from avp_sumo.control.config import MpcConfig
 from avp_sumo.errors import ConfigError
 from avp_sumo.planning.config import PlannerConfig
@@ -42,9 +42,7 @@ class SimConfig:
     def __post_init__(self) -> None:
         check_range(self, "step_length", 0.01, 5.0)
         check_range(self, "end_time", 0.0, 1e7, lo_open=True)
-        if not isinstance(self.traffic_yield, bool):
-            from avp_sumo.errors import ConfigError
-            raise ConfigError(f"SimConfig.traffic_yield must be true or false, got {self.traffic_yield!r}")
+        check_bool(self, "traffic_yield")
 
 
 @dataclass(frozen=True)

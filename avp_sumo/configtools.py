@@ -12,9 +12,9 @@ import dataclasses
 import typing
 from typing import Any, TypeVar
 
-from avp_sumo.basetypes import ConfigError, check_range
+from avp_sumo.basetypes import ConfigError, check_bool, check_int, check_range
 
-__all__ = ["check_range", "from_mapping", "parse_sumo_bool", "to_mapping"]
+__all__ = ["check_bool", "check_int", "check_range", "from_mapping", "parse_sumo_bool", "to_mapping"]
 
 T = TypeVar("T")
 

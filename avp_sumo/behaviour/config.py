@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 from avp_sumo.behaviour.watchdog import WatchdogConfig
-from avp_sumo.configtools import check_range
+from avp_sumo.configtools import check_bool, check_range
 from avp_sumo.errors import ConfigError
 
 #: The sensors of :class:`SensorConfig` (the keys of ``avp_sumo.behaviour.sensing.SENSOR_BITS``).
@@ -83,8 +83,7 @@ class SensorConfig:
         check_range(self, "speed_noise_std", 0.0, 10.0)
         check_range(self, "dropout", 0.0, 1.0, hi_open=True)
         check_range(self, "seed", 0, 2**63 - 1)
-        if not isinstance(self.occlusion, bool):
-            raise ConfigError(f"SensorConfig.occlusion must be true or false, got {self.occlusion!r}")
+        check_bool(self, "occlusion")
         if not isinstance(self.blind, tuple):
             raise ConfigError(f"SensorConfig.blind must be a list of sensor names, got {self.blind!r}")
         for name in self.blind:
@@ -226,8 +225,7 @@ class BehaviourConfig:
         check_range(self, "pedestrian_mpc_margin", 0.0, 5.0)
         check_range(self, "mpc_obstacle_range", 0.0, 500.0)
         check_range(self, "mpc_max_obstacles", 0, 64)
-        if not isinstance(self.jam_both_lanes, bool):
-            raise ConfigError(f"BehaviourConfig.jam_both_lanes must be true or false, got {self.jam_both_lanes!r}")
+        check_bool(self, "jam_both_lanes")
         if self.v_stopped > self.v_still:
             raise ConfigError(f"BehaviourConfig.v_stopped = {self.v_stopped} exceeds v_still = {self.v_still}")
 
@@ -305,8 +303,7 @@ class TrackingConfig:
     mrs_decel: float = 2.0  # m/s²
 
     def __post_init__(self) -> None:
-        if not isinstance(self.enabled, bool):
-            raise ConfigError(f"TrackingConfig.enabled must be true or false, got {self.enabled!r}")
+        check_bool(self, "enabled")
         check_range(self, "accel_std", 0.0, 20.0, lo_open=True)
         check_range(self, "heading_rate_std_deg", 0.0, 360.0, lo_open=True)
         check_range(self, "gate_sigma", 0.5, 20.0)
@@ -364,8 +361,7 @@ class LocalisationConfig:
     sigma_resume: float = 0.25  # m
 
     def __post_init__(self) -> None:
-        if not isinstance(self.enabled, bool):
-            raise ConfigError(f"LocalisationConfig.enabled must be true or false, got {self.enabled!r}")
+        check_bool(self, "enabled")
         check_range(self, "gps_std", 0.0, 50.0, lo_open=True)
         check_range(self, "gps_rate", 0.01, 100.0)
         check_range(self, "odo_std", 0.0, 5.0, lo_open=True)

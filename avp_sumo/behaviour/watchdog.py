@@ -25,8 +25,7 @@ import math
 from dataclasses import dataclass
 from enum import StrEnum
 
-from avp_sumo.configtools import check_range
-from avp_sumo.errors import ConfigError
+from avp_sumo.configtools import check_bool, check_range
 
 
 @dataclass(frozen=True)
@@ -41,8 +40,7 @@ class WatchdogConfig:
     max_recoveries: int = 2  # re-plans from where the car stands before giving up
 
     def __post_init__(self) -> None:
-        if not isinstance(self.enabled, bool):
-            raise ConfigError(f"WatchdogConfig.enabled must be true or false, got {self.enabled!r}")
+        check_bool(self, "enabled")
         check_range(self, "no_progress_time", 1.0, 1e5)
         check_range(self, "progress_distance", 0.01, 100.0)
         check_range(self, "replan_repeats", 2, 1000)

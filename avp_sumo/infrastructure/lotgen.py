@@ -73,7 +73,7 @@ from pathlib import Path
 
 from avp_sumo.basetypes import VehicleConfig
 from avp_sumo.binaries import sumo_binary
-from avp_sumo.configtools import check_range
+from avp_sumo.configtools import check_int, check_range
 from avp_sumo.errors import AvpError, ConfigError, ScenarioError
 
 JUNCTION_TYPES = ("priority", "right_before_left", "allway_stop", "priority_stop")
@@ -119,9 +119,7 @@ class LotParams:
 
     def __post_init__(self) -> None:
         for name in ("aisles", "cross_aisles", "bays_per_side", "seed", "entry_row"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise ConfigError(f"LotParams.{name} must be an integer, got {v!r}")
+            check_int(self, name)
         check_range(self, "aisles", 3, 50)
         check_range(self, "cross_aisles", 2, 50)
         check_range(self, "bays_per_side", 1, 200)
