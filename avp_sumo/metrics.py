@@ -111,7 +111,10 @@ def _off(safety: SafetyRecord) -> float | None:
 
 @dataclass
 class AgentMetrics:
-    """Accumulates what one AVP did, step by step."""
+    """Accumulates what one AVP did, step by step.
+
+    Just over the limit: the accumulators and the summary built from them stay together.
+    """
 
     vehicle: VehicleConfig
     ts: float

@@ -22,6 +22,8 @@ class WorldSnapshot:
     from east); ``length``, ``width`` (m); ``speed`` (m/s, signed along
     heading); ``parked``: True for cars standing in a parking bay. ``ids`` are
     opaque strings (SUMO ids), used only for bookkeeping, never for decisions.
+
+    Long class: the accessors of its parallel arrays, one frozen type that every layer reads.
     """
 
     t: float

@@ -61,6 +61,12 @@ def perceive_batch(models: Sequence[SensorModel], egos: Sequence[VehicleState], 
 
 def _perceive_group(models: list[SensorModel], egos: list[VehicleState], world: WorldSnapshot,
                     own: list[int | None], grid: SnapshotGrid | None) -> list[Perception]:
+    """Perceive for a group of egos with the same sensor set: the pre-filter of all (ego, object) pairs, then each
+    ego's visible objects in snapshot order.
+
+    One pass on purpose: it repeats :meth:`SensorModel.perceive` stage by stage on the pairs' arrays, built once, so
+    that the results stay bit-identical to it (see the module docstring).
+    """
     m0 = models[0]
     veh = m0.vehicle
     na = len(models)

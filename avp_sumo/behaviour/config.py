@@ -99,6 +99,9 @@ class BehaviourConfig:
     bumper to the nearest point of the other footprint. "On the path" means the
     footprint's lateral interval w.r.t. the path intersects
     ±(lane_width/2 + ``path_margin``).
+
+    Long because it is a flat list of parameters, each with its range check; a split would change the
+    ``[behaviour]`` keys users write.
     """
 
     # -- reference speeds --------------------------------------------------------------------------
@@ -278,6 +281,9 @@ class TrackingConfig:
     at all has been seen: a scene with nothing in view cannot confirm anything)
     the AVP holds too; healthy
     sensors confirm at the second step, before the car has moved 5 cm.
+
+    Long because it is a flat list of parameters, each with its range check; a split would change the keys users
+    write.
     """
 
     enabled: bool = True

@@ -300,6 +300,8 @@ class Detector:
     """Turns perceptions into :class:`Detections`; keeps the per-object tracks (standing times).
 
     ``lane_width`` (m) overrides ``cfg.lane_width`` (the V2I message gives it).
+
+    Long class: every detection kind reads the per-object tracks it keeps; :meth:`detect` says why it is one pass.
     """
 
     def __init__(self, cfg: BehaviourConfig, vehicle: VehicleConfig, lane_width: float | None = None) -> None:
@@ -347,6 +349,9 @@ class Detector:
         nearest sample; ``junction``: index into ``junctions`` to scan (crossing
         area, and the opposite lane when it is a left turn); ``leader_limit_s``: arc
         length beyond which an object no longer counts as the leading vehicle.
+
+        One pass on purpose: the sample points and path projections computed once for the objects near the path
+        serve every detection kind (leader, obstacles, jam, crossing area, opposite lane, persons).
         """
         cfg = self.cfg
         tracks = self._update_tracks(t, perception)

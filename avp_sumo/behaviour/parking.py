@@ -113,6 +113,8 @@ class ManoeuvreTracker:
     limit would otherwise cost a metre of path at every cusp. When the car stands within
     ``switch_distance`` of a cusp the next segment starts (:attr:`switched` is True for that call:
     reset the MPC's warm start). :attr:`done` once it stands at the end of the last segment.
+
+    Just over the limit: the segment bookkeeping and the references built from it share one state.
     """
 
     def __init__(self, manoeuvre: ParkingManoeuvre, vehicle: VehicleConfig, cfg: ParkingConfig | None = None

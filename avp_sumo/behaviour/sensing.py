@@ -204,6 +204,9 @@ def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarra
     in the one-scene case, so the result equals one call per scene; the scenes
     share the numpy call overhead. ``c``, ``s``: cos and sin of ``ch`` when the
     caller has them already. At most 45 scenes (bins are int16).
+
+    One function on purpose: the bearing-bin tables are built and consumed in the same pass; split, the intermediate
+    (intervals, points) arrays would be handed from call to call.
     """
     k = px.size
     out = np.zeros(k, dtype=bool)
@@ -294,6 +297,8 @@ class SensorModel:
     ``cfg``: ranges, fields of view, mountings, noise; ``vehicle``: the ego's
     geometry (the front sensors are mounted relative to its front bumper, the
     surround view at its footprint centre).
+
+    Long class because :meth:`perceive` is one pass (see there); the rest is the per-vehicle set-up it reuses.
     """
 
     def __init__(self, cfg: SensorConfig, vehicle: VehicleConfig) -> None:
@@ -360,6 +365,9 @@ class SensorModel:
         ``world`` must not contain the ego itself (use ``WorldSnapshot.without``);
         as a safeguard, an object whose centre lies within half a car width of the
         ego's footprint centre is taken to be the ego and ignored.
+
+        One pass on purpose: the ego-frame coordinates, candidate rows and sample-point coverage are computed once
+        for all sensors, and :func:`avp_sumo.behaviour.batch_sensing.perceive_batch` mirrors it stage by stage.
         """
         pre = self._prepared
         if pre is not None:

@@ -124,7 +124,11 @@ class PerceptionHealth:
 
 
 class Tracker:
-    """Multi-object tracker of one AVP: :meth:`update` once per step with the step's Perception."""
+    """Multi-object tracker of one AVP: :meth:`update` once per step with the step's Perception.
+
+    Long class: predict, associate, update and output work on the same track arrays (a struct of arrays);
+    :meth:`update` says why it is one pass.
+    """
 
     def __init__(self, cfg: TrackingConfig, sensors: SensorConfig) -> None:
         self.cfg = cfg
@@ -216,6 +220,9 @@ class Tracker:
         ``hold_time`` if it stands, else ``coast_time``. Returns (track row of
         each measurement (K,), hit mask of the tracks (N,), sensor mask of the
         tracks this step (N,)), rows of the track arrays after the update.
+
+        One pass on purpose: predict, associate, correct, start and drop act in this order on the same track arrays
+        and masks of one step.
         """
         dt = 0.0 if self._t is None else max(0.0, t - self._t)
         self.predict(t)
@@ -402,7 +409,10 @@ class Tracker:
 
 
 class SensorHealth:
-    """Expected vs actual returns per sensor over a sliding window (see :class:`TrackingConfig`)."""
+    """Expected vs actual returns per sensor over a sliding window (see :class:`TrackingConfig`).
+
+    Long class: its methods share the sliding-window bookkeeping of every sensor.
+    """
 
     def __init__(self, cfg: TrackingConfig, sensors: SensorConfig, vehicle: VehicleConfig,
                  model: SensorModel | None = None) -> None:

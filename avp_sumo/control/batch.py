@@ -120,6 +120,8 @@ class _Block:
     adaptive ρ are global: the solution agrees with the per-vehicle solves within OSQP's
     tolerance, not bit for bit. Rows of a vehicle that is not solved this step get a trivial
     block (P = I, q = 0, free bounds).
+
+    Just over the limit: building, updating and solving one block-diagonal problem share its index maps.
     """
 
     def __init__(self, c0: OsqpController, n: int) -> None:
@@ -219,6 +221,9 @@ class BatchMpc:
     ``times``: cumulative wall time (s) of the parts of the batched steps so far
     (``params``, ``bounds``, ``qp_data``, ``osqp``, ``finish``); ``osqp_own``: OSQP's own
     ``solve_time + update_time`` summed over the same solves (its internal timers: the floor).
+
+    Long class because :meth:`_step_group` mirrors :meth:`Controller.step` (see there); the rest groups the
+    controllers and caches the blocks.
     """
 
     def __init__(self, solver: str = "loop") -> None:
@@ -338,6 +343,12 @@ class BatchMpc:
 
     def _step_group(self, ctrls: list[OsqpController], states: list[VehicleState],
                     refs: list[MpcReference]) -> list[ControlResult]:
+        """One :meth:`OsqpController.step` for each of ``ctrls`` (one shared problem), batched: validation and
+        reference data, SQP iterations, clipping, warm-start shift, prediction.
+
+        One pass on purpose: it mirrors :meth:`Controller.step` stage by stage (the comments mark the stages), so
+        that the two can be read side by side (their results agree within OSQP's tolerance, see :class:`_Block`).
+        """
         tm = self.times
         t_start = time.perf_counter()
         prob = ctrls[0].prob

@@ -93,6 +93,9 @@ def build_params_batch(ctrls: Sequence[OsqpController], z0: np.ndarray, a_prev: 
 
     ``z0`` (K, NX) states, ``a_prev`` (K,) applied accelerations; the controllers' guesses are
     their current ``_guess``. All controllers share one problem.
+
+    Long on purpose: it follows :meth:`Controller._build_params` stage by stage, vectorised over the vehicles, so
+    that the two can be compared and stay bit for bit the same.
     """
     c0 = ctrls[0]
     lay, cfg, veh = c0.lay, c0.cfg, c0.vehicle

@@ -46,7 +46,11 @@ class WeightTable:
 
 @dataclass(frozen=True)
 class MpcConfig:
-    """MPC horizons and solver choice. Ts = 0.5 s, Hp = 6, Hc = 2 (paper section IV)."""
+    """MPC horizons and solver choice. Ts = 0.5 s, Hp = 6, Hc = 2 (paper section IV).
+
+    Long because it is a flat list of parameters, each with its range check; a split would change the keys users
+    write.
+    """
 
     ts: float = 0.5
     hp: int = 6

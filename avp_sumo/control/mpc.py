@@ -72,7 +72,11 @@ class _Layout:
 
 
 class _Problem:
-    """The symbolic MPC problem for one vehicle and configuration (built once)."""
+    """The symbolic MPC problem for one vehicle and configuration (built once).
+
+    Long class: the symbolic problem (costs, constraints, bounds) is built once, in one place; each method builds
+    one part of it.
+    """
 
     def __init__(self, vehicle: VehicleConfig, cfg: MpcConfig, cached: dict[str, Any] | None = None) -> None:
         """Build the problem, or restore its functions from ``cached`` (see :func:`get_problem`)."""
@@ -468,6 +472,8 @@ class Controller:
     ``step`` never raises: any failure (exception, non-finite or infeasible solve) applies the
     comfortable-braking fallback, increments ``fallbacks`` and continues. ``solve_times`` holds
     the wall time (s) of the last steps (parameter work + QP build + solve).
+
+    Long class: reference building, fallback and bookkeeping are what both controllers share.
     """
 
     name = "base"
@@ -710,7 +716,10 @@ def _buffer(f: ca.Function) -> tuple[Any, Any]:
 
 
 class OsqpController(Controller):
-    """Production controller: Gauss–Newton SQP (``cfg.sqp_iterations``) on OSQP, values-only updates."""
+    """Production controller: Gauss–Newton SQP (``cfg.sqp_iterations``) on OSQP, values-only updates.
+
+    Just over the limit: the SQP loop and its warm-start bookkeeping share the solver state.
+    """
 
     name = "osqp"
 

@@ -255,7 +255,11 @@ def _occupancy(info: LotInfo, occupancy: float, rng: random.Random) -> dict[str,
 
 def build_point(info: LotInfo, spec: PointSpec, out_dir: str | os.PathLike[str],
                 output_dir: str | os.PathLike[str]) -> PointFiles:
-    """Write the files of one point into ``out_dir``; SUMO writes its outputs into ``output_dir/<mode>``."""
+    """Write the files of one point into ``out_dir``; SUMO writes its outputs into ``output_dir/<mode>``.
+
+    One script on purpose: its sections (egos, initial occupancy, arrivals, files) draw from the point's seeded
+    random streams in a fixed order, which keeps a point reproducible.
+    """
     sc = info.scenario
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)

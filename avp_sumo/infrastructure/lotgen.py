@@ -89,7 +89,11 @@ _DEFAULT_R_MIN = VehicleConfig().r_min
 
 @dataclass(frozen=True)
 class LotParams:
-    """Parameters of a generated lot (m, s; counts are numbers of roads / bays)."""
+    """Parameters of a generated lot (m, s; counts are numbers of roads / bays).
+
+    Long because it is a flat list of parameters, each with its range check; a split would change the names callers
+    pass and the ``params.json`` files.
+    """
 
     aisles: int = 4  # horizontal roads, including the two perimeter ones
     cross_aisles: int = 4  # vertical roads, including the two perimeter ones
@@ -481,6 +485,12 @@ def _vehicle(vid: str, vtype: str, depart: float, edges: Sequence[str], **attrs:
 def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], path: Path,
                   scripted: Sequence[ScriptedSpec] = ()) -> None:
     # AVP bays: validated free, and reserved against background arrivals.
+    """Write the ``.rou.xml`` of a generated lot: the AVPs (bays validated free and reserved), the background arrivals
+    and the scripted vehicles.
+
+    One function on purpose: it writes the file in the order its elements stand, and generated files must stay byte-
+    identical (``tests/integration/test_lotgen.py``).
+    """
     areas = {a.id: a for a in layout.areas}
     reserved_min: dict[str, int] = {}
     for spec in avp:

@@ -502,6 +502,8 @@ class _LaneGraph:
     internal lane chain); ``changes``: per lane the neighbour lanes of the same
     edge a car may change to (both allow ``vclass`` and the lane's
     ``changeLeft``/``changeRight`` permits it).
+
+    Long class: its topology queries share the index maps built once from the net.
     """
 
     def __init__(self, sc: Scenario, vclass: str = "passenger") -> None:
@@ -834,6 +836,9 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
     Successors: the next node along the lane; from a lane end, the first node of
     each connection (internal samples, then the target lane's start); from each
     lane node, the nodes of each permitted neighbour lane LC_MIN..LC_MAX ahead.
+
+    One pass on purpose: the node numbering follows the order in which lanes and internal lanes are sampled, so
+    sampling and successors stay together.
     """
     static, shapes, internal = _static_layout(lane_graph)
     per_lane = {lid: list(pts) for lid, pts in static.items()}

@@ -92,7 +92,11 @@ class Bay:
 
 @dataclass(frozen=True)
 class V2IMessage:
-    """Everything the infrastructure hands to one AVP vehicle at the drop-off."""
+    """Everything the infrastructure hands to one AVP vehicle at the drop-off.
+
+    Long class: the message's fields, validation and JSON (de)serialisation stay together so that the format has one
+    definition.
+    """
 
     vehicle_id: str
     lane_width: float

@@ -103,6 +103,8 @@ class CurvePath:
 
     ``word`` names the family: Dubins words are ``"LSR"`` etc. (all forward),
     Reeds–Shepp words carry the directions, e.g. ``"L+R-L+"``.
+
+    Long class: sampling, length and direction queries share the curve's segment representation.
     """
 
     start: Pose

@@ -40,7 +40,10 @@ def footprint_corners(x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: Vehi
 
 
 class DrivableArea:
-    """A prepared drivable-area geometry with vectorised footprint queries."""
+    """A prepared drivable-area geometry with vectorised footprint queries.
+
+    Just over the limit: the vectorised footprint queries share the prepared geometry.
+    """
 
     def __init__(self, geom: shapely.Geometry) -> None:
         self.geom = geom

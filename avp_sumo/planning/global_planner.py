@@ -53,7 +53,10 @@ FOLLOW_ARC_HEADING = math.radians(12.0)  # ... and this well aligned (18° off: 
 
 
 class GlobalPlanner:
-    """Graph search and path generation for one vehicle's V2I message."""
+    """Graph search and path generation for one vehicle's V2I message.
+
+    Long class: planning, re-planning and connection manoeuvres read the same graph and search state.
+    """
 
     def __init__(self, msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig | None = None) -> None:
         self.msg = msg

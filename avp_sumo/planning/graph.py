@@ -269,7 +269,11 @@ def shared_graph(msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig) ->
 
 
 class WaypointGraph:
-    """Adjacency, weights and arc geometry of one V2I waypoint map. Built once per vehicle."""
+    """Adjacency, weights and arc geometry of one V2I waypoint map. Built once per vehicle.
+
+    Long class: building the arcs and querying them share the graph's arrays; :meth:`_build_from_successors` says
+    why it is one pass.
+    """
 
     def __init__(self, msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig) -> None:
         self.msg = msg
@@ -364,7 +368,11 @@ class WaypointGraph:
         return self._drivable  # type: ignore[return-value]
 
     def _build_from_successors(self) -> None:
-        """Arcs from the message's successor lists (see the module docstring)."""
+        """Arcs from the message's successor lists (see the module docstring).
+
+        One pass on purpose: it sorts every successor into straight arcs, turns and lane changes, then checks each
+        kind in one vectorised call.
+        """
         wps = self.msg.waypoints
         cfg = self.cfg
         tol = math.radians(cfg.heading_tol_deg)

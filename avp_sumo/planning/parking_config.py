@@ -29,6 +29,9 @@ class ParkingConfig:
     turning radius is ``radius_factor · r_min`` (slack for the steering-rate
     limit of the tracking MPC); ``aisle_width``: free width in front of the bay
     row up to the aisle's far side, used when the caller gives none.
+
+    Long because it is a flat list of parameters, each with its range check; a split would change the keys users
+    write.
     """
 
     # False (default): the paper's method, which ends at the parking proximity pose; the car is then

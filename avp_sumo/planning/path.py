@@ -19,6 +19,8 @@ class Path:
     1/m, signed positive for a left (CCW) turn of the heading; ``direction``
     +1 forward, −1 reverse; ``s`` cumulative travelled arc length in m
     starting at 0. Arrays are read-only.
+
+    Just over the limit: the sampled arrays and the projection queries on them.
     """
 
     x: np.ndarray

@@ -200,7 +200,11 @@ class _Tracked:
 
 
 class SumoBridge:
-    """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation."""
+    """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation.
+
+    Long class on purpose: it is the only libsumo/traci user (the layering rule), so every SUMO read and write lives
+    here.
+    """
 
     def __init__(self, conn: Any, rear_to_front: float) -> None:
         self.conn = conn

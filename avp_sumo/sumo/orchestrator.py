@@ -120,7 +120,11 @@ class VehicleBook:
 
 
 class Orchestrator:
-    """Controls every AVP-tagged vehicle of one running SUMO simulation."""
+    """Controls every AVP-tagged vehicle of one running SUMO simulation.
+
+    Long class: by the contract the per-vehicle SUMO bookkeeping (id maps, reservations, safety checks) lives here,
+    not in the agents.
+    """
 
     def __init__(self, conn: Any, scenario: Scenario, config: AvpConfig | None = None,
                  on_event: Callable[[dict[str, object]], None] | None = None, tick: str = "batched") -> None:

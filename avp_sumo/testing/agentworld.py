@@ -38,6 +38,8 @@ class AgentWorld:
 
     ``results``: every StepResult per agent; ``events``: the ``events.jsonl`` lines;
     ``safety``: collisions and clearances per agent; ``t``: the time of the next tick (s).
+
+    Just over the limit: the agents and the scripted vehicles share one clock and one snapshot.
     """
 
     messages: Sequence[V2IMessage]
