@@ -404,7 +404,17 @@ class BehaviourLogic:
         """Adopt ``plan`` at time ``t`` (s): the initial route, or the answer to a replan request."""
         self._plan = plan
         self._reset_plan_state()
-        if self.mode is Mode.PATH_RECOMPUTATION:
+        # a precedence manoeuvre belongs to the plan it was entered on (its junction is an index into that
+        # plan's junctions, cleared just now): leave it, also when a minimal-risk stop interrupted it; from
+        # Nominal, transition 2 enters it again on the new plan while the junction is still ahead
+        if self.mode is Mode.PRECEDENCE:
+            self._records.append(TransitionRecord(t, Mode.PRECEDENCE, Mode.NOMINAL, 1,
+                                                  "new plan: the precedence manoeuvre is taken up on it again"))
+            self.mode, self.precedence_type = Mode.NOMINAL, None
+        elif self._mrs_from is Mode.PRECEDENCE:
+            self._mrs_from, self._mrs_prec = Mode.NOMINAL, None
+        # (the answer path re-computation waits for, also when it arrives during a minimal-risk stop)
+        if self.mode is Mode.PATH_RECOMPUTATION or self._mrs_from is Mode.PATH_RECOMPUTATION:
             self._plan_received = True
             self._request = None
 

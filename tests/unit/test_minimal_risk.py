@@ -9,7 +9,7 @@ import numpy as np
 from avp_sumo.behaviour.config import BehaviourConfig, SensorConfig, TrackingConfig
 from avp_sumo.behaviour.fsm import BehaviourLogic, Mode
 from avp_sumo.behaviour.sensing import SensorModel
-from avp_sumo.behaviour.testworld import LANE, Parked, TestWorld, make_plan, run, straight
+from avp_sumo.behaviour.testworld import LANE, Parked, TestWorld, junction_scenario, make_plan, run, straight
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control.config import WeightTable
 from avp_sumo.control.interface import VehicleState
@@ -89,3 +89,54 @@ def test_resumes_when_perception_is_healthy_again_and_brakes_comfortably() -> No
     back = [r for r in bl.transitions if r.src is Mode.MINIMAL_RISK]
     assert back and back[0].number == 10 and back[0].dst is modes[k0 - 1]
     assert 40 * 0.5 + bl.tracking.resume_time - 1e-9 <= back[0].t <= 40 * 0.5 + bl.tracking.resume_time + 1.0
+
+
+def _precedence_run(replan_in: Mode) -> tuple[BehaviourLogic, list[Mode]]:
+    """A mandatory stop junction; a localisation fault (row 9) once the ego is in Precedence; a new plan
+    (the watchdog's re-plan from where the car stands, same route) adopted while in ``replan_in``; then the
+    fault clears. Returns the logic and the mode of every step."""
+    sc = junction_scenario("straight", stop=True)
+    bl = logic(SensorConfig(), tracking=None)  # the fault comes from the localiser (agent), not the tracker
+    bl.set_plan(sc.plan, 0.0)
+    drv = ScriptedDriver(VEH)
+    ego = VehicleState(-40.0, LANE_Y, 0.0, 2.5)
+    drv.reset(sc.plan.path, ego)
+    world = TestWorld([])
+    modes: list[Mode] = []
+    replanned = False
+    for k in range(120):
+        t = 0.5 * k
+        if bl.mode is Mode.PRECEDENCE and bl.localisation_fault is None and not replanned:
+            bl.localisation_fault = "localisation uncertain: position sigma 0.90 m"
+        if bl.mode is replan_in and bl.localisation_fault is not None and not replanned:
+            bl.set_plan(sc.plan, t)
+            replanned = True
+            bl.localisation_fault = None
+        d = bl.step(t, ego, world.snapshot(t))
+        modes.append(d.mode)
+        ego = drv.advance(ego, d, 0.5)
+    assert replanned
+    return bl, modes
+
+
+def test_a_new_plan_during_a_minimal_risk_stop_from_precedence_resumes_in_nominal() -> None:
+    """The precedence manoeuvre belongs to the plan it was entered on: a new plan adopted during the
+    minimal-risk stop drops it, row 10 returns to Nominal and row 2 enters Precedence again on the new
+    plan (the mandatory stop is made again), never Precedence without its junction."""
+    bl, modes = _precedence_run(Mode.MINIMAL_RISK)
+    seq = [(r.src, r.dst, r.number) for r in bl.transitions]
+    assert seq == [(Mode.NOMINAL, Mode.PRECEDENCE, 2), (Mode.PRECEDENCE, Mode.MINIMAL_RISK, 9),
+                   (Mode.MINIMAL_RISK, Mode.NOMINAL, 10), (Mode.NOMINAL, Mode.PRECEDENCE, 2),
+                   (Mode.PRECEDENCE, Mode.NOMINAL, 1)]
+    assert modes[-1] is Mode.NOMINAL
+
+
+def test_a_new_plan_in_precedence_leaves_precedence() -> None:
+    """Adopted directly in Precedence (no fault), a new plan ends the old route's precedence manoeuvre
+    (recorded as transition 1 with its own reason); row 2 enters it again on the new plan."""
+    bl, modes = _precedence_run(Mode.PRECEDENCE)
+    seq = [(r.number, r.reason) for r in bl.transitions]
+    assert seq == [(2, "next route node is a precedence node"),
+                   (1, "new plan: the precedence manoeuvre is taken up on it again"),
+                   (2, "next route node is a precedence node"), (1, "no further detection in the crossing area")]
+    assert modes[-1] is Mode.NOMINAL
