@@ -37,15 +37,16 @@ import numpy as np
 from avp_sumo.control.batch_params import PathBank, build_params_batch
 from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState
 from avp_sumo.control.model import NU, NX
-from avp_sumo.control.mpc import OsqpController, _Problem
+from avp_sumo.control.mpc import OsqpController, _Problem, reverse_floor
 
 
 def bounds_batch(prob: _Problem, z0: np.ndarray, a_prev: np.ndarray, direction: np.ndarray,
-                 l: np.ndarray, u: np.ndarray) -> None:
+                 l: np.ndarray, u: np.ndarray, v_floor: np.ndarray | None = None) -> None:
     """:meth:`_Problem.bounds` for K vehicles at once, written into ``l``, ``u`` (K, n_con).
 
     ``z0`` (K, NX) states, ``a_prev`` (K,) applied accelerations (m/s²), ``direction`` (K,) path
-    directions (+1, −1, 0 unknown). Same operations element by element as the scalar version.
+    directions (+1, −1, 0 unknown), ``v_floor`` (K,) reverse-speed floors (m/s, NaN: none).
+    Same operations element by element as the scalar version.
     """
     veh, hp, hc, ts = prob.vehicle, prob.hp, prob.hc, prob.ts
     k = z0.shape[0]
@@ -72,7 +73,11 @@ def bounds_batch(prob: _Problem, z0: np.ndarray, a_prev: np.ndarray, direction: 
         np.matmul(M, a_hi[i], out=dv_hi[i])
     rv = slice(prob.row_v, prob.row_v + hp)
     v_hi = np.where(direction >= 0, veh.v_max, 0.0)[:, None]
-    v_lo = np.where(direction <= 0, veh.v_min, 0.0)[:, None]
+    v_lo = np.where(direction <= 0, veh.v_min, 0.0)
+    if v_floor is not None:
+        use = (direction < 0) & ~np.isnan(v_floor)
+        v_lo = np.where(use, np.maximum(v_lo, np.minimum(np.nan_to_num(v_floor), 0.0)), v_lo)
+    v_lo = v_lo[:, None]
     np.maximum(v_hi - v0[:, None], dv_lo, out=u[:, rv])
     np.minimum(v_lo - v0[:, None], dv_hi, out=l[:, rv])
     dd = prob._dd
@@ -377,7 +382,11 @@ class BatchMpc:
             self._params(prob, m, good, [ctrls[k] for k in good], [refs[k] for k in good], ok, status)
         t1 = time.perf_counter()
         tm["params"] += t1 - t_start
-        bounds_batch(prob, m.z0, m.a_prev, m.direction, m.L, m.Ub)
+        # the reverse-speed floor of each vehicle, as Controller.step (reverse_floor)
+        floors = [reverse_floor(c.cfg.reverse_speed_margin, r.v_des, float(d))
+                  for c, r, d in zip(ctrls, refs, m.direction, strict=True)]
+        v_floor = np.array([np.nan if f is None else f for f in floors])
+        bounds_batch(prob, m.z0, m.a_prev, m.direction, m.L, m.Ub, v_floor)
         t2 = time.perf_counter()
         tm["bounds"] += t2 - t1
         # ---- SQP iterations: QP data of all vehicles in one mapped call, then the solves ----
@@ -429,7 +438,7 @@ class BatchMpc:
             if ok[k]:
                 try:
                     U = c._U
-                    a, w = c._clip_first(U[0], U[1], st)
+                    a, w = c._clip_first(U[0], U[1], st, floors[k])
                     c._guess[:-NU] = U[NU:]
                     c._guess[-NU:] = U[-NU:]
                     c._warm = True

@@ -292,6 +292,15 @@ class _Problem:
         return l, u
 
 
+def reverse_floor(margin: float, v_des: float, direction: float) -> float | None:
+    """The reverse-speed floor (m/s): ``v_des − margin`` on a reverse run (``v_des`` < 0 m/s, path
+    ``direction`` < 0), None otherwise or when ``margin`` (m/s) is negative (off). One rule for the
+    per-vehicle and the batched step."""
+    if margin < 0.0 or v_des >= 0.0 or direction >= 0:
+        return None
+    return v_des - margin
+
+
 def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool, tuple[str, str] | None]:
     """JIT-compile ``f`` with the system C compiler (≈4x faster); the VM version if that fails.
 
@@ -560,10 +569,7 @@ class Controller:
     def _v_floor(self, ref: MpcReference) -> float | None:
         """The reverse-speed floor (m/s) of this step: v_des − ``reverse_speed_margin`` on a reverse
         run (v_des < 0 on a reverse segment), None otherwise or when the margin is negative (off)."""
-        m = self.cfg.reverse_speed_margin
-        if m < 0.0 or ref.v_des >= 0.0 or self._direction >= 0:
-            return None
-        return ref.v_des - m
+        return reverse_floor(self.cfg.reverse_speed_margin, ref.v_des, self._direction)
 
     def _clip_first(self, a: float, w: float, state: VehicleState,
                     v_floor: float | None = None) -> tuple[float, float]:

@@ -149,6 +149,13 @@ def test_bounds_batch_equals_scalar_bounds_on_random_states() -> None:
     for i in range(k):
         l1, u1 = prob.bounds(z0[i], float(a_prev[i]), float(direction[i]))
         assert np.array_equal(l1, L[i]) and np.array_equal(u1, U[i]), i
+    # with reverse-speed floors (NaN: none), as the per-vehicle bounds(v_floor=...)
+    floor = np.where(rng.random(k) < 0.5, np.nan, rng.uniform(-2.0, 0.5, k))
+    bounds_batch(prob, z0, a_prev, direction, L, U, floor)
+    for i in range(k):
+        f = None if np.isnan(floor[i]) else float(floor[i])
+        l1, u1 = prob.bounds(z0[i], float(a_prev[i]), float(direction[i]), f)
+        assert np.array_equal(l1, L[i]) and np.array_equal(u1, U[i]), i
 
 
 def test_block_solver_with_a_bad_vehicle_solves_the_others() -> None:
