@@ -850,8 +850,8 @@ class AvpAgent:
             "first_bay": self.first_bay,
             "parked": in_bay,
             "parked_in": self.parked_in or None,
-            "bay": (self._parked_bay.id if self._parked_bay is not None else None) if self.parked or self.picked_up
-            else None,
+            # the bay it came to stand in, also after the summon (then status/picked_up say where it is now)
+            "bay": self._parked_bay.id if self._parked_bay is not None else None,
             "target_bay": self.plan.bay.id,
             "status": status,
             "time_to_park_s": None if not in_bay or self.time_parked is None else round(self.time_parked - self.t0, 2),

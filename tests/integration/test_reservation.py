@@ -23,13 +23,15 @@ def test_a_sumo_car_heading_for_the_avps_bay_is_sent_elsewhere(tmp_path: Path) -
                    avp=[AvpSpec("avp0", 1.0, (BAY,))])
     rou = tmp_path / "lot" / "lot.rou.xml"
     s = rou.read_text()
-    # the AVP waits in its bay until 120 s; a SUMO car follows it to park in the same area
+    # the AVP is summoned at 120 s; a SUMO car follows it to park in the same area (end 300 s: in this
+    # empty lot the start-up check holds the AVP for its full startup_time, 120 s, so bg_take meets it on
+    # its way to the bay and the summon comes on arrival)
     s = s.replace('<vehicle id="avp0" type="avp" depart="1" departSpeed="0">',
                   '<vehicle id="avp0" type="avp" depart="1" departSpeed="0"><param key="avp.pickup_at" value="120"/>')
     s = s.replace("</routes>", f'    <trip id="bg_take" type="car" depart="3" from="entry_n1_0" to="n1_0_n1_1">\n'
                                 f'        <stop parkingArea="{AREA}" duration="300"/>\n    </trip>\n</routes>')
     rou.write_text(s)
-    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=200.0))
+    cfg = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=300.0))
     out = tmp_path / "out"
     summary = run_isolated(lot.sumocfg, out, cfg, plots=False)
     assert summary["complete"], summary.get("error")

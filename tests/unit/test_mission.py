@@ -93,6 +93,9 @@ def test_driving_parked_then_summoned_from_the_proximity_placement() -> None:
     assert isinstance(res.events[-1], Parked) and res.events[-1].kind is EventKind.PARKED
     ag.request_pickup(w.t)
     assert not ag.done
+    w.run(w.t + 200.0, until=lambda w: w.agents["ego"].status == "to_pickup")
+    s = ag.summary()  # on its way to the pick-up: still names the bay it stood in
+    assert s["bay"] == "pa:0" and s["status"] == "to_pickup" and s["parked"] and not s["picked_up"]
     w.run(w.t + 200.0)
     assert phases(w) == [(D, PD), (PD, TP), (TP, PU)] and ag.status == "picked_up" and ag.done
     assert any(r.bay_left == "pa:0" for r in w.results["ego"])
