@@ -10,7 +10,8 @@ bay fails, back to the pick-up). The generated lots are committed under ``tests/
 lot generator does not change the golden runs. Only wall-clock figures are dropped (MPC and
 planning times, the tick cost split, the real-time factor); everything else must be identical.
 Parking runs with ``ParkingConfig.perception = "ground_truth"``, the view it had before the
-redesign (the default now is the sensor model's perception, a deliberate change).
+redesign (the default now is the sensor model's perception, a deliberate change). lot_multi's m0 ends on its way to
+the pick-up: its ``bay`` is the bay it stood in (it was null then before; edited in the record, a deliberate change).
 """
 
 from __future__ import annotations
