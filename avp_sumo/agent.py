@@ -232,7 +232,10 @@ class AvpAgent:
         p = self.behaviour.sensor_model.perceive(self.state, world)
         if self.localiser is not None:
             p = reexpress(p, self.state, self.localiser.estimate)
-        p = self.behaviour.track(world.t, self.sensed, p)
+        # the lot's infrastructure knows where every road user is: it vouches for an empty scene
+        # (nothing within the sensors' reach of the real car), which no sensor check can confirm
+        clear = not self.behaviour.sensor_model.anything_within_reach(self.state, world)
+        p = self.behaviour.track(world.t, self.sensed, p, clear)
         self._seen = (world.t, p)
         return p
 

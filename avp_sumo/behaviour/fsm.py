@@ -427,14 +427,18 @@ class BehaviourLogic:
     def step(self, t: float, ego: VehicleState, world: WorldSnapshot) -> Decision:
         """One behavioural-logic step at time ``t`` (s) for the ego state and the world without the ego
         (the sensor model perceives it, then :meth:`decide`)."""
-        return self.decide(t, ego, self.track(t, ego, self.sensor_model.perceive(ego, world)))
+        return self.decide(t, ego, self.track(t, ego, self.sensor_model.perceive(ego, world),
+                                              not self.sensor_model.anything_within_reach(ego, world)))
 
-    def track(self, t: float, ego: VehicleState, perception: Perception) -> Perception:
+    def track(self, t: float, ego: VehicleState, perception: Perception, scene_clear: bool | None = None
+              ) -> Perception:
         """The tracker's view of ``perception`` (raw sensor model output, perceived from ``ego`` at
-        ``t``) and this step's sensor health; ``perception`` itself when tracking is off."""
+        ``t``) and this step's sensor health; ``perception`` itself when tracking is off.
+        ``scene_clear``: the infrastructure reports nothing within the sensors' reach (ends the
+        start-up check on an empty scene; None: not known)."""
         if self.pipeline is None:
             return perception
-        tp, self.health = self.pipeline.step(t, ego, perception, self.ego_sigma)
+        tp, self.health = self.pipeline.step(t, ego, perception, self.ego_sigma, scene_clear)
         return tp.perception
 
     def reference(self, t: float, state: VehicleState, perception: Perception) -> MpcReference:

@@ -359,6 +359,20 @@ class SensorModel:
         """Largest distance (m) from the rear axle at which anything can be seen."""
         return max(s.origin + s.range for s in self.sensors)
 
+    def anything_within_reach(self, ego: VehicleState, world: WorldSnapshot) -> bool:
+        """Whether any object of ``world`` (without the ego) comes within the farthest sensor's reach
+        of ``ego``'s footprint centre, whatever the fields of view, occlusion or faults: ground truth,
+        as the lot's infrastructure knows it (the start-up check's "nothing there to confirm")."""
+        if len(world) == 0:
+            return False
+        cth, sth = math.cos(ego.theta), math.sin(ego.theta)
+        cx = ego.x + self.vehicle.rear_to_centre * cth
+        cy = ego.y + self.vehicle.rear_to_centre * sth
+        dist_c = np.hypot(world.x - cx, world.y - cy)
+        self_like = dist_c < 0.5 * np.minimum(self.vehicle.width, world.width)
+        rad = 0.5 * np.hypot(world.length, world.width)
+        return bool(np.any((dist_c - rad < self._reach) & ~self_like))
+
     def perceive(self, ego: VehicleState, world: WorldSnapshot) -> Perception:
         """The objects of ``world`` the ego sees from state ``ego`` (rear-axle reference).
 

@@ -487,11 +487,13 @@ class SensorHealth:
         return out
 
     def update(self, t: float, ego: VehicleState, tr: Tracker, hit: np.ndarray, smask: np.ndarray,
-               expected: np.ndarray, ranges: np.ndarray, births: np.ndarray | None = None) -> PerceptionHealth:
+               expected: np.ndarray, ranges: np.ndarray, births: np.ndarray | None = None,
+               scene_clear: bool | None = None) -> PerceptionHealth:
         """Record this step's expectations (``expected`` (S, N) from :meth:`expected` before the update,
         re-indexed to the tracks after it) against the hits and sensor masks of the update;
         ``births`` (S, B): new tracks that should have been seen before (misses, see
-        :meth:`PerceptionPipeline._births`)."""
+        :meth:`PerceptionPipeline._births`); ``scene_clear``: the infrastructure reports nothing
+        within the sensors' reach (None: not known)."""
         cfg = self.cfg
         bits = np.array([SENSOR_BITS[sen.name] for sen in self.sensors], dtype=np.uint8)
         got = (smask[None, :] & bits[:, None]) != 0  # (S, N) seen by each sensor
@@ -546,7 +548,10 @@ class SensorHealth:
         # (once anything was seen, only a confirmation ends it: dropout shows single returns, never pairs)
         t_first = t if self._t_first is None else self._t_first
         self._seen_any = self._seen_any or bool(smask.any())
-        starting = not self.confirmed and self._steps >= 2 and (
+        # an empty scene the infrastructure vouches for (nothing within the sensors' reach) needs no
+        # confirmation: there is nothing to confirm, and nothing to run into
+        vouched_empty = bool(scene_clear) and not self._seen_any
+        starting = not self.confirmed and self._steps >= 2 and not vouched_empty and (
             t - t_first < cfg.startup_time - 1e-9 or self._seen_any)
         self.last = PerceptionHealth(t, sts, fz, max(ahead, 0.0), max(behind, 0.0), starting)
         return self.last
@@ -564,9 +569,10 @@ class PerceptionPipeline:
         self._nominal = np.asarray(nominal, dtype=float)
         self._prev: tuple[VehicleState, float, np.ndarray, tuple[np.ndarray, ...]] | None = None
 
-    def step(self, t: float, ego: VehicleState, p: Perception, ego_sigma: float = 0.0
-             ) -> tuple[TrackedPerception, PerceptionHealth]:
-        """Track ``p`` (perceived from ``ego`` at ``t``); ``ego_sigma``: the ego's position σ (m)."""
+    def step(self, t: float, ego: VehicleState, p: Perception, ego_sigma: float = 0.0,
+             scene_clear: bool | None = None) -> tuple[TrackedPerception, PerceptionHealth]:
+        """Track ``p`` (perceived from ``ego`` at ``t``); ``ego_sigma``: the ego's position σ (m);
+        ``scene_clear``: the infrastructure reports nothing within the sensors' reach (start-up check)."""
         tr = self.tracker
         ranges = self._nominal if p.coverage is None else np.asarray(p.coverage, dtype=float)
         tr.predict(t)
@@ -578,7 +584,7 @@ class PerceptionPipeline:
         n_new = tr.last_keep.size - exp.shape[1]
         exp_now = np.concatenate([exp, np.zeros((exp.shape[0], n_new), dtype=bool)], axis=1)[:, tr.last_keep]
         births = self._births(t, p)
-        health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges, births)
+        health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges, births, scene_clear)
         self._prev = (ego, t, ranges, (tr.X[:, 0].copy(), tr.X[:, 1].copy(), tr.h.copy(), tr.length.copy(),
                                        tr.width.copy(), tr.sigma_pos()))
         missed = exp_now.any(axis=0) & ~hit
