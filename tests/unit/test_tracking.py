@@ -121,6 +121,32 @@ def test_start_up_check_holds_until_a_track_is_confirmed() -> None:
     assert out[-1][2].fault(1, 4.0) is None
 
 
+def run_vouched(sensors: SensorConfig, steps: int, rows):
+    """As :func:`run`, with the infrastructure's "nothing within reach" passed to the pipeline."""
+    model = SensorModel(sensors, VEH)
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, model)
+    out = []
+    for k in range(steps):
+        t = 0.5 * k
+        ego = VehicleState(0.0, 0.0, 0.0)
+        w = world(t, rows)
+        out.append(pipe.step(t, ego, model.perceive(ego, w), scene_clear=not model.anything_within_reach(ego, w))[1])
+    return out
+
+
+def test_start_up_check_on_an_empty_scene_the_infrastructure_vouches_for() -> None:
+    model = SensorModel(SensorConfig(), VEH)
+    far = [(300.0, 300.0, 0.0, 0.0)]
+    assert not model.anything_within_reach(VehicleState(0.0, 0.0, 0.0), world(0.0, far))
+    # behind the ego, out of every front sensor's view but within the surround view's reach
+    assert model.anything_within_reach(VehicleState(0.0, 0.0, 0.0), world(0.0, [(-8.0, 0.0, 0.0, 0.0)]))
+    # nothing within reach (the default startup_time, 120 s, would hold it): no hold at all
+    assert not any(h.starting for h in run_vouched(SensorConfig(), 10, far))
+    # all sensors blind, a car standing ahead: the empty perception is not vouched for, still held
+    held = run_vouched(SensorConfig(blind=("long_radar", "short_radar", "camera", "surround")), 10, [(12.0, 0.0, 0.0, 0.0)])
+    assert all(h.starting for h in held[1:])
+
+
 def test_new_tracks_inside_the_view_count_as_misses() -> None:
     # dropout 0.99 with many cars in view: tracks keep being born in the middle of the view; the
     # births alone (few tracks survive to be expected) show the sensors are missing returns
