@@ -404,6 +404,12 @@ class BehaviourLogic:
         """Adopt ``plan`` at time ``t`` (s): the initial route, or the answer to a replan request."""
         self._plan = plan
         self._reset_plan_state()
+        if self.mode is Mode.PRECEDENCE:
+            # the junction it gave way at belongs to the old plan: (1) back to Nominal, which finds
+            # the new plan's junctions itself (Precedence has no junction to stop at otherwise)
+            self._records.append(TransitionRecord(t, Mode.PRECEDENCE, Mode.NOMINAL, 1,
+                                                  "new plan: its junctions are scanned anew"))
+            self.mode, self.precedence_type = Mode.NOMINAL, None
         if self.mode is Mode.PATH_RECOMPUTATION:
             self._plan_received = True
             self._request = None
@@ -508,6 +514,10 @@ class BehaviourLogic:
         self._handled: set[int] = set()
         self._pending: int | None = None
         self._prec_junction: int | None = None
+        if self._mrs_from is Mode.PRECEDENCE:
+            # a new plan during a minimal-risk stop from Precedence: its junction is gone, so (10)
+            # leads back to Nominal, which finds the new plan's junctions itself
+            self._mrs_from, self._mrs_prec = Mode.NOMINAL, None
         self._stop_cache: dict[int, float] = {}
         self._need_global_projection = True
         self._floor_index = 0  # localisation never goes back before this sample (past a tracked connection)

@@ -143,7 +143,8 @@ def test_start_up_check_on_an_empty_scene_the_infrastructure_vouches_for() -> No
     # nothing within reach (the default startup_time, 120 s, would hold it): no hold at all
     assert not any(h.starting for h in run_vouched(SensorConfig(), 10, far))
     # all sensors blind, a car standing ahead: the empty perception is not vouched for, still held
-    held = run_vouched(SensorConfig(blind=("long_radar", "short_radar", "camera", "surround")), 10, [(12.0, 0.0, 0.0, 0.0)])
+    blind = SensorConfig(blind=("long_radar", "short_radar", "camera", "surround"))
+    held = run_vouched(blind, 10, [(12.0, 0.0, 0.0, 0.0)])
     assert all(h.starting for h in held[1:])
 
 
