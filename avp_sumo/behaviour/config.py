@@ -279,7 +279,8 @@ class TrackingConfig:
     Start-up check: from its second perception step until some track has been
     seen again where it was expected (at most ``startup_time`` s while nothing
     at all has been seen: a scene with nothing in view cannot confirm anything)
-    the AVP holds too; healthy
+    the AVP holds too, unless the infrastructure reports nothing within the
+    sensors' reach and nothing has been seen; healthy
     sensors confirm at the second step, before the car has moved 5 cm.
 
     Long because it is a flat list of parameters, each with its range check; a split would change the keys users
