@@ -518,10 +518,6 @@ class BehaviourLogic:
         self._handled: set[int] = set()
         self._pending: int | None = None
         self._prec_junction: int | None = None
-        if self._mrs_from is Mode.PRECEDENCE:
-            # a new plan during a minimal-risk stop from Precedence: its junction is gone, so (10)
-            # leads back to Nominal, which finds the new plan's junctions itself
-            self._mrs_from, self._mrs_prec = Mode.NOMINAL, None
         self._stop_cache: dict[int, float] = {}
         self._need_global_projection = True
         self._floor_index = 0  # localisation never goes back before this sample (past a tracked connection)
