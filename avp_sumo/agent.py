@@ -113,6 +113,9 @@ class AvpAgent:
     """
 
     def __init__(self, msg: V2IMessage, cfg: AvpConfig, t0: float = 0.0, solver: str | None = None) -> None:
+        """Build the vehicle's whole stack once (planner and first plan, FSM, MPC, perception,
+        localisation, watchdog, mission); ``t0``: the take-over time (s); ``solver``: the MPC's QP
+        solver override. Long: it only wires the parts together, one attribute each."""
         self.msg = msg
         self.cfg = cfg
         self.id = msg.vehicle_id
@@ -360,13 +363,13 @@ class AvpAgent:
         dec = self.behaviour.decide(t, self.sensed, perception)
         c1 = self._tick("sense_decide", c0)
         for tr in self.behaviour.transitions[self._n_transitions:]:
-            self._emit(E.Transition(tr.src.value, tr.dst.value, tr.number, tr.reason))
+            self._emit(E.Transition(from_=tr.src.value, to=tr.dst.value, number=tr.number, reason=tr.reason))
             if tr.dst is Mode.MINIMAL_RISK:
                 self.minimal_risk_stops += 1
                 self._mrs_t = tr.t
-                self._emit(E.MinimalRiskStop(tr.src.value, tr.reason))
+                self._emit(E.MinimalRiskStop(from_=tr.src.value, reason=tr.reason))
             elif tr.src is Mode.MINIMAL_RISK:
-                self._emit(E.MinimalRiskResume(tr.dst.value, round(tr.t - (self._mrs_t or tr.t), 2)))
+                self._emit(E.MinimalRiskResume(to=tr.dst.value, stopped_s=round(tr.t - (self._mrs_t or tr.t), 2)))
         self._n_transitions = len(self.behaviour.transitions)
         req = dec.replan_request
         if req is not None and self._replan_t != req.t:
@@ -403,12 +406,13 @@ class AvpAgent:
                 self._take_plan(res, t)
                 self._watched_plan = self.plan
                 outcome = f"re-planned from here to {res.bay.id}"
-            self._emit(E.Watchdog("recover", verdict.reason, verdict.recoveries, outcome))
+            self._emit(E.Watchdog(action="recover", reason=verdict.reason, recoveries=verdict.recoveries,
+                                  outcome=outcome))
             return False
         s = self.state
         self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
         self.mission.go(Phase.FAILED, t, verdict.reason)
-        self._emit(E.Watchdog("give_up", verdict.reason, verdict.recoveries))
+        self._emit(E.Watchdog(action="give_up", reason=verdict.reason, recoveries=verdict.recoveries))
         return True
 
     def _replan(self, t: float, req: ReplanRequest) -> None:
@@ -424,7 +428,7 @@ class AvpAgent:
         blocked, excluded = self._blocked | arcs, self._excluded | bays
         res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
         if isinstance(res, Unreachable):
-            self._emit(E.ReplanFailed(res.reason, req.jam_xy))
+            self._emit(E.ReplanFailed(reason=res.reason, jam=req.jam_xy))
             self.behaviour.replan_failed(t, req.jam_xy)
             self.watchdog.replan_failed(res.reason, req.jam_xy)
             return
@@ -434,8 +438,9 @@ class AvpAgent:
         self.behaviour.set_plan(res, t)
         self.metrics.replans += 1
         self._route_changed = True
-        self._emit(E.Replan(old, res.bay.id, (round(req.x_jam, 2), round(req.y_jam, 2)), round(res.connection_s, 2),
-                            bool((res.path.direction[res.path.s <= res.connection_s] < 0).any())))
+        self._emit(E.Replan(from_bay=old, to_bay=res.bay.id, jam=(round(req.x_jam, 2), round(req.y_jam, 2)),
+                            connection_m=round(res.connection_s, 2),
+                            reverse=bool((res.path.direction[res.path.s <= res.connection_s] < 0).any())))
 
     def _arrived(self, t: float, world: WorldSnapshot) -> None:
         """After a driving step (``t`` = its end): at the proximity pose, park; at the pick-up point, stop."""
@@ -450,7 +455,8 @@ class AvpAgent:
         else:
             self._park(t, "at the proximity pose: placed in the bay")
             assert self.time_parked is not None
-            self._emit(E.Parked(self.plan.bay.id, self.parked_in, round(self.time_parked - self.t0, 2)))
+            self._emit(E.Parked(bay=self.plan.bay.id, parked_in=self.parked_in,
+                                 time_to_park_s=round(self.time_parked - self.t0, 2)))
 
     def _at_proximity(self) -> bool:
         end = self.plan.path.end
@@ -507,8 +513,9 @@ class AvpAgent:
             return
         self._start_manoeuvre(m, t)
         self.mission.go(Phase.PARKING, t, "at the proximity pose: manoeuvre into the bay planned")
-        self._emit(E.ParkingManoeuvre(bay.id, m.direction, m.method, m.cusps, round(m.curve.length, 2), m.curve.word,
-                                      round(m.plan_time_s * 1e3, 2), len(scene.obstacles)))
+        self._emit(E.ParkingManoeuvre(bay=bay.id, direction=m.direction, method=m.method, cusps=m.cusps,
+                                      length_m=round(m.curve.length, 2), word=m.curve.word,
+                                      plan_ms=round(m.plan_time_s * 1e3, 2), neighbours=len(scene.obstacles)))
 
     def _start_manoeuvre(self, m: ParkingManoeuvre, t: float) -> None:
         self.manoeuvre = m
@@ -530,11 +537,11 @@ class AvpAgent:
         if isinstance(res, Unreachable):
             # no other bay: never placed into a bay it could not get into (another car may stand
             # there); it drives back to the pick-up point and is handed back (reported)
-            self._emit(E.ParkingFailed(bay.id, reason, None))
+            self._emit(E.ParkingFailed(bay=bay.id, reason=reason, next_bay=None))
             self._return_to_pickup(t, pose)
             return
         self._take_plan(res, t)
-        self._emit(E.ParkingFailed(bay.id, reason, res.bay.id))
+        self._emit(E.ParkingFailed(bay=bay.id, reason=reason, next_bay=res.bay.id))
 
     def _pickup_target(self, pk: int) -> Bay:
         w = self.msg.waypoints[pk]
@@ -556,12 +563,12 @@ class AvpAgent:
             self.mission.go(Phase.NO_BAY, t, res.reason)
             s = self.state
             self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
-            self._emit(E.NoBay(f"no assigned bay left and no way to the pick-up: {res.reason}"))
+            self._emit(E.NoBay(reason=f"no assigned bay left and no way to the pick-up: {res.reason}"))
             return
         self.mission.go(Phase.TO_PICKUP, t, "no assigned bay left")
         self.pickup_requested_t = t
         self._take_plan(res, t, replan=False)
-        self._emit(E.ReturnToPickup("no assigned bay left", pk))
+        self._emit(E.ReturnToPickup(reason="no assigned bay left", pickup_node=pk))
 
     # -- manoeuvres: into the bay (parking) and out of it (unparking) ---------------------------
     def _replan_manoeuvre(self, t: float, view: Objects) -> E.Event | None:
@@ -583,13 +590,13 @@ class AvpAgent:
                 m = m2
         if isinstance(m, ParkingFailure):
             self._held_events += 1
-            return E.ParkingHeld(bay.id, m.reason) if self._held_events == 1 else None
+            return E.ParkingHeld(bay=bay.id, reason=m.reason) if self._held_events == 1 else None
         self.manoeuvre = m
         self.tracker = ParkingReference(m, self.cfg.vehicle, self.cfg.parking)
         self.controller.reset()
         self._held_events = 0
-        return E.ParkingReplanned(bay.id, m.direction, m.cusps, round(m.curve.length, 2),
-                                  round(m.plan_time_s * 1e3, 2))
+        return E.ParkingReplanned(bay=bay.id, direction=m.direction, cusps=m.cusps, length_m=round(m.curve.length, 2),
+                                  plan_ms=round(m.plan_time_s * 1e3, 2))
 
     def _manoeuvre_step(self, t: float, world: WorldSnapshot) -> _Move | None:
         """One step of the parking (into the bay) or unparking (out of it) manoeuvre: the tracker's
@@ -660,7 +667,7 @@ class AvpAgent:
         self._held = 0.0
         self._held_events = 0
         self._take_plan(res, t)
-        self._emit(E.ParkingFailed(bay.id, reason, res.bay.id))
+        self._emit(E.ParkingFailed(bay=bay.id, reason=reason, next_bay=res.bay.id))
         return True
 
     def _manoeuvre_timeout(self, t: float) -> None:
@@ -670,10 +677,10 @@ class AvpAgent:
             # stop where it is: report, and count it as parked at the proximity (not in the bay)
             self.parking_failures.append({"t": round(t, 2), "bay": self.plan.bay.id, "reason": reason})
             self._park(t, reason, how="manoeuvre_timeout")
-            self._emit(E.ParkingFailed(self.plan.bay.id, reason, None))
+            self._emit(E.ParkingFailed(bay=self.plan.bay.id, reason=reason, next_bay=None))
             return
         self.mission.go(Phase.FAILED, t, reason)
-        self._emit(E.SummonFailed(self.plan.bay.id, reason))
+        self._emit(E.SummonFailed(bay=self.plan.bay.id, reason=reason))
 
     def _end_manoeuvre(self, t: float) -> None:
         self.tracker = None
@@ -684,14 +691,15 @@ class AvpAgent:
             self.park_error = bay_pose_error(s.x, s.y, s.theta, b, self.cfg.vehicle)
             self._park(t, "manoeuvre done", how="bay")
             lat, lon, dh = self.park_error
-            self._emit(E.Parked(b.id, self.parked_in, round(t - self.t0, 2), round(t - self._man_t0, 2),
-                                round(lat, 3), round(lon, 3), round(math.degrees(dh), 2)))
+            self._emit(E.Parked(bay=b.id, parked_in=self.parked_in, time_to_park_s=round(t - self.t0, 2),
+                                manoeuvre_s=round(t - self._man_t0, 2), lateral_m=round(lat, 3),
+                                longitudinal_m=round(lon, 3), heading_deg=round(math.degrees(dh), 2)))
             return
         # out of the bay, on the aisle: drive to the pick-up point
         self.mission.go(Phase.TO_PICKUP, t, "out of the bay")
         self.behaviour.set_plan(self.plan, t)
         self.controller.reset()
-        self._emit(E.LeftBay(self.left_bay))
+        self._emit(E.LeftBay(bay=self.left_bay))
 
     # -- summon -------------------------------------------------------------------------
     def request_pickup(self, t: float) -> None:
@@ -734,7 +742,7 @@ class AvpAgent:
 
     def _summon_failed(self, t: float, ev0: E.Summon, reason: str) -> None:
         self.mission.go(Phase.FAILED, t, reason)
-        self._emit(ev0, E.SummonFailed(ev0.bay, reason))
+        self._emit(ev0, E.SummonFailed(bay=ev0.bay, reason=reason))
 
     def _summon_wait(self, t: float, ev0: E.Summon, reason: str) -> None:
         """The way out is blocked now: try again in ``summon_retry`` s (give up after ``summon_patience``)."""
@@ -745,7 +753,7 @@ class AvpAgent:
         self._summon_retry_t = t + pc.summon_retry
         self._summon_waits += 1
         if self._summon_waits == 1:
-            self._emit(E.SummonWait(ev0.bay, ev0.pickup_node, reason))
+            self._emit(E.SummonWait(bay=ev0.bay, pickup_node=ev0.pickup_node, reason=reason))
 
     def _way_out(self, t: float, bay: Bay, world: WorldSnapshot) -> ParkingManoeuvre | str:
         """The manoeuvre out of the bay to its proximity pose, or why it cannot start now."""
@@ -774,7 +782,7 @@ class AvpAgent:
             self.pickup_requested_t = t
         bay = self._parked_bay or self.plan.bay
         pk = self._pickup_node = self.pickup_node
-        ev0 = E.Summon(bay.id, pk)
+        ev0 = E.Summon(bay=bay.id, pickup_node=pk)
         if pk < 0:
             self._summon_failed(t, ev0, "no pick-up node reachable from the bay")
             return
@@ -822,7 +830,7 @@ class AvpAgent:
         s = self.state
         self.state = VehicleState(s.x, s.y, s.theta, 0.0, s.delta, 0.0)
         req = self.pickup_requested_t if self.pickup_requested_t is not None else t
-        self._emit(E.PickedUp(self._pickup_node, round(t - req, 2)))
+        self._emit(E.PickedUp(node=self._pickup_node, time_to_pickup_s=round(t - req, 2)))
 
     # -- results ----------------------------------------------------------------------------
     def _fault_summary(self) -> dict[str, object]:

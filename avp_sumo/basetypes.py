@@ -53,9 +53,14 @@ class UnreachableError(AvpError):
 
 
 # -- configuration helpers ---------------------------------------------------------------------
-def check_range(obj: object, name: str, lo: float | None = None, hi: float | None = None,
+def check_range(obj: object, name: str | tuple[str, ...], lo: float | None = None, hi: float | None = None,
                 *, lo_open: bool = False, hi_open: bool = False) -> None:
-    """Raise ConfigError unless ``lo <= obj.name <= hi`` (open bounds on request)."""
+    """Raise ConfigError unless ``lo <= obj.name <= hi`` (open bounds on request); ``name`` may be
+    a tuple of fields that share the bounds, checked in order."""
+    if isinstance(name, tuple):
+        for n in name:
+            check_range(obj, n, lo, hi, lo_open=lo_open, hi_open=hi_open)
+        return
     value = getattr(obj, name)
     label = f"{type(obj).__name__}.{name}"
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -83,6 +88,12 @@ def check_int(obj: object, name: str) -> None:
 
 
 # -- geometry ----------------------------------------------------------------------------------
+def make_bay_id(area: str, index: int) -> str:
+    """The id of space ``index`` (0-based, file order) of parkingArea ``area``: ``"area:index"``,
+    as the V2I message, ``avp.bays`` and the summaries write it."""
+    return f"{area}:{index}"
+
+
 def wrap_angle(a: float) -> float:
     """Wrap an angle in rad to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi

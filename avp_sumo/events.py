@@ -58,17 +58,20 @@ def _opt() -> Any:
     return field(default=None, metadata={"omit_none": True})
 
 
-@dataclass_transform(frozen_default=True, field_specifiers=(field,))
+@dataclass_transform(frozen_default=True, kw_only_default=True, field_specifiers=(field,))
 class Event:
-    """Base of every event: each subclass is a frozen dataclass and names its kind,
-    ``class Parked(Event, kind=EventKind.PARKED)``."""
+    """Base of every event: each subclass is a frozen, keyword-only dataclass and names its kind,
+    ``class Parked(AboutBay, kind=EventKind.PARKED)``; fields shared by several kinds come from
+    the mixins below (their meaning is written once)."""
 
     kind: ClassVar[EventKind]
 
-    def __init_subclass__(cls, kind: EventKind, **kw: Any) -> None:
+    def __init_subclass__(cls, kind: EventKind | None = None, **kw: Any) -> None:
         super().__init_subclass__(**kw)
-        cls.kind = kind
-        dataclass(frozen=True)(cls)
+        if kind is not None:  # None: a mixin of shared fields (:class:`AboutBay`, …), never emitted
+            cls.kind = kind
+        # keyword-only: a mixin's fields come first, so positional order would depend on the bases
+        dataclass(frozen=True, kw_only=True)(cls)
 
     def to_dict(self) -> dict[str, object]:
         """``{"event": kind, <fields>}``, JSON-ready (tuples become lists)."""
@@ -81,6 +84,25 @@ class Event:
         return d
 
 
+# -- shared fields (mixins: no kind of their own) ----------------------------------------------
+class AboutBay(Event):
+    """An event about one bay: ``bay`` is its id (``area:index``)."""
+
+    bay: str
+
+
+class Because(Event):
+    """An event with a cause: ``reason`` says it in words, for people (not parsed)."""
+
+    reason: str
+
+
+class ToPickup(Event):
+    """An event on the way to the pick-up: ``pickup_node`` is its waypoint index in the V2I map."""
+
+    pickup_node: int
+
+
 # -- FSM and global planning -------------------------------------------------------------------
 class Transition(Event, kind=EventKind.TRANSITION):
     """An FSM transition (Fig. 3): source and destination mode, its number, the condition that held."""
@@ -91,11 +113,10 @@ class Transition(Event, kind=EventKind.TRANSITION):
     reason: str
 
 
-class MinimalRiskStop(Event, kind=EventKind.MINIMAL_RISK_STOP):
+class MinimalRiskStop(Because, kind=EventKind.MINIMAL_RISK_STOP):
     """The FSM entered the minimal-risk stop (transition 9) from ``from_``, for ``reason``."""
 
     from_: str
-    reason: str
 
 
 class MinimalRiskResume(Event, kind=EventKind.MINIMAL_RISK_RESUME):
@@ -115,29 +136,26 @@ class Replan(Event, kind=EventKind.REPLAN):
     reverse: bool
 
 
-class ReplanFailed(Event, kind=EventKind.REPLAN_FAILED):
+class ReplanFailed(Because, kind=EventKind.REPLAN_FAILED):
     """Global-in-the-loop found nothing: the vehicle keeps its route and waits."""
 
-    reason: str
     jam: tuple[float, float]
 
 
-class Watchdog(Event, kind=EventKind.WATCHDOG):
+class Watchdog(Because, kind=EventKind.WATCHDOG):
     """The watchdog tripped (:mod:`avp_sumo.behaviour.watchdog`): ``action`` ``"recover"`` (a re-plan
     from where the vehicle stands; ``outcome`` says how it went) or ``"give_up"`` (the mission
     failed with ``reason``); ``recoveries`` so far."""
 
     action: str
-    reason: str
     recoveries: int
     outcome: str | None = _opt()
 
 
 # -- parking -----------------------------------------------------------------------------------
-class ParkingManoeuvre(Event, kind=EventKind.PARKING_MANOEUVRE):
+class ParkingManoeuvre(AboutBay, kind=EventKind.PARKING_MANOEUVRE):
     """A manoeuvre into the bay was planned (``plan_ms`` is wall-clock time)."""
 
-    bay: str
     direction: str
     method: str
     cusps: int
@@ -147,36 +165,29 @@ class ParkingManoeuvre(Event, kind=EventKind.PARKING_MANOEUVRE):
     neighbours: int
 
 
-class ParkingReplanned(Event, kind=EventKind.PARKING_REPLANNED):
+class ParkingReplanned(AboutBay, kind=EventKind.PARKING_REPLANNED):
     """Held by a blocker, the manoeuvre was planned again from where the vehicle stands."""
 
-    bay: str
     direction: str
     cusps: int
     length_m: float
     plan_ms: float
 
 
-class ParkingHeld(Event, kind=EventKind.PARKING_HELD):
+class ParkingHeld(Because, AboutBay, kind=EventKind.PARKING_HELD):
     """Held by a blocker and no new manoeuvre found (reported once per hold)."""
 
-    bay: str
-    reason: str
 
-
-class ParkingFailed(Event, kind=EventKind.PARKING_FAILED):
+class ParkingFailed(Because, AboutBay, kind=EventKind.PARKING_FAILED):
     """The bay was given up; ``next_bay`` is the one driven to now (None: none left)."""
 
-    bay: str
-    reason: str
     next_bay: str | None
 
 
-class Parked(Event, kind=EventKind.PARKED):
+class Parked(AboutBay, kind=EventKind.PARKED):
     """Parked: ``parked_in`` is ``"bay"`` (manoeuvre), ``"proximity"`` (placed) or ``"manoeuvre_timeout"``;
     after a manoeuvre also its duration and the final pose error against the bay."""
 
-    bay: str
     parked_in: str
     time_to_park_s: float
     manoeuvre_s: float | None = _opt()
@@ -185,44 +196,30 @@ class Parked(Event, kind=EventKind.PARKED):
     heading_deg: float | None = _opt()
 
 
-class ReturnToPickup(Event, kind=EventKind.RETURN_TO_PICKUP):
+class ReturnToPickup(ToPickup, Because, kind=EventKind.RETURN_TO_PICKUP):
     """No assigned bay left: the vehicle drives back to the pick-up node."""
 
-    reason: str
-    pickup_node: int
 
-
-class NoBay(Event, kind=EventKind.NO_BAY):
+class NoBay(Because, kind=EventKind.NO_BAY):
     """No bay left and no way to the pick-up: the vehicle stands where it is (terminal)."""
-
-    reason: str
 
 
 # -- summon ------------------------------------------------------------------------------------
-class Summon(Event, kind=EventKind.SUMMON):
+class Summon(ToPickup, AboutBay, kind=EventKind.SUMMON):
     """The vehicle leaves its bay for the pick-up node (with the way out when it manoeuvres)."""
 
-    bay: str
-    pickup_node: int
     direction: str | None = _opt()
     cusps: int | None = _opt()
     length_m: float | None = _opt()
     plan_ms: float | None = _opt()
 
 
-class SummonWait(Event, kind=EventKind.SUMMON_WAIT):
+class SummonWait(Because, ToPickup, AboutBay, kind=EventKind.SUMMON_WAIT):
     """The way out is blocked now: tried again later (reported once)."""
 
-    bay: str
-    pickup_node: int
-    reason: str
 
-
-class SummonFailed(Event, kind=EventKind.SUMMON_FAILED):
+class SummonFailed(Because, AboutBay, kind=EventKind.SUMMON_FAILED):
     """The summon was given up (terminal)."""
-
-    bay: str
-    reason: str
 
 
 class LeftBay(Event, kind=EventKind.LEFT_BAY):
@@ -239,21 +236,22 @@ class PickedUp(Event, kind=EventKind.PICKED_UP):
 
 
 # -- orchestrator ------------------------------------------------------------------------------
-class AvpTakenOver(Event, kind=EventKind.AVP_TAKEN_OVER):
+class AvpTakenOver(AboutBay, kind=EventKind.AVP_TAKEN_OVER):
+    """Taken over from SUMO: the bays the infrastructure assigned, and ``bay``, the one driven to first."""
+
     assigned_bays: tuple[str, ...]
-    bay: str
 
 
-class AvpRejected(Event, kind=EventKind.AVP_REJECTED):
-    reason: str
+class AvpRejected(Because, kind=EventKind.AVP_REJECTED):
+    """The vehicle was not taken over (bad ``avp.*`` parameters, no reachable bay): it stays SUMO's."""
 
 
-class AvpWarning(Event, kind=EventKind.AVP_WARNING):
-    reason: str
+class AvpWarning(Because, kind=EventKind.AVP_WARNING):
+    """Taken over, but part of its request was ignored."""
 
 
-class AvpLost(Event, kind=EventKind.AVP_LOST):
-    reason: str
+class AvpLost(Because, kind=EventKind.AVP_LOST):
+    """The vehicle vanished from the SUMO simulation while ours (terminal)."""
 
 
 class Collision(Event, kind=EventKind.COLLISION):

@@ -90,6 +90,8 @@ def plot_plan(msg: V2IMessage, plan: object, file: str | os.PathLike[str], graph
     with their heading, mandatory-stop and 4-way nodes, the node route and
     blocked arcs (red). Right: the path, forward blue / reverse purple, with
     the drop-off and the bay's access node.
+
+    Long: one figure drawn layer by layer, both panels from the same arrays and limits.
     """
     wp = np.array([[w.x, w.y, w.heading] for w in msg.waypoints])
     stop = np.array([w.stop for w in msg.waypoints])

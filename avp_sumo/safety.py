@@ -57,6 +57,9 @@ def swept_contacts(ex: np.ndarray, ey: np.ndarray, eh: np.ndarray, elen: np.ndar
     and the end; ``olen``, ``owid`` (P,). ``margin`` (m, scalar or (P,)): a
     clearance at or below it counts as contact (e.g. the chord error of the
     ego's linear interpolation). ``tol`` (m): resolution of the search.
+
+    One function on purpose: the sampled pass and the refinement of its nearest interval share
+    the pairs' arrays (all vectorised over P).
     """
     ex, ey, eh = np.atleast_2d(ex), np.atleast_2d(ey), np.atleast_2d(eh)
     p, m1 = ex.shape

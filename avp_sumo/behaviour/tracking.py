@@ -493,7 +493,11 @@ class SensorHealth:
         re-indexed to the tracks after it) against the hits and sensor masks of the update;
         ``births`` (S, B): new tracks that should have been seen before (misses, see
         :meth:`PerceptionPipeline._births`); ``scene_clear``: the infrastructure reports nothing
-        within the sensors' reach (None: not known)."""
+        within the sensors' reach (None: not known).
+
+        Long: the counts, each sensor's judgement, the usable range ahead and behind and the
+        start-up check all read the same window of this step.
+        """
         cfg = self.cfg
         bits = np.array([SENSOR_BITS[sen.name] for sen in self.sensors], dtype=np.uint8)
         got = (smask[None, :] & bits[:, None]) != 0  # (S, N) seen by each sensor

@@ -168,6 +168,12 @@ class _Problem:
 
     # ------------------------------------------------------------------
     def _residuals(self, U: ca.SX, p: ca.SX) -> tuple[ca.SX, ca.SX]:
+        """The residuals of cost (2) over the horizon (symbolic, built once) and the predicted trajectory.
+
+        Long on purpose: one loop over the prediction steps writes every term of (2) in the paper's
+        order (lane, obstacles, ACC, sink, target, speed, steering, input rates), so that the cost
+        can be read against the equation in one place.
+        """
         cfg, veh, lay = self.cfg, self.vehicle, self.lay
         hp, hc, ts = self.hp, self.hc, self.ts
         z = tuple(p[lay.z0 + k] for k in range(NX))
@@ -652,6 +658,12 @@ class Controller:
             p[lay.sink + 1] = 0.0
 
     def _build_params(self, z0: np.ndarray, a_prev: float, ref: MpcReference) -> None:
+        """Fill the parameter vector ``self.p`` for this solve: state, weights, path samples over
+        the horizon, obstacles, leader, target and sink (layout :class:`_Layout`).
+
+        Long on purpose: it writes the parameter vector in the layout's order, block by block, and
+        the blocks share the path projection of this step.
+        """
         lay, cfg, veh, p = self.lay, self.cfg, self.vehicle, self.p
         hp, ts = cfg.hp, cfg.ts
         path = ref.path

@@ -71,7 +71,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
-from avp_sumo.basetypes import VehicleConfig
+from avp_sumo.basetypes import VehicleConfig, make_bay_id
 from avp_sumo.binaries import sumo_binary
 from avp_sumo.configtools import check_int, check_range
 from avp_sumo.errors import AvpError, ConfigError, ScenarioError
@@ -199,11 +199,18 @@ class LotParams:
 
     @property
     def entry_in_edge(self) -> str:
+        """The edge from the entry node into the lot (to node ``n<entry>_0``, the drop-off)."""
         return f"{ENTRY_NODE}_n{self.entry}_0"
 
     @property
     def entry_out_edge(self) -> str:
+        """The edge out of the lot to the entry node (the way home after a pick-up)."""
         return f"n{self.entry}_0_{ENTRY_NODE}"
+
+
+def first_lane(edge: str) -> str:
+    """The id of lane 0 (the rightmost) of SUMO edge ``edge``."""
+    return f"{edge}_0"
 
 
 @dataclass(frozen=True)
@@ -270,7 +277,7 @@ class Space:
 
     @property
     def bay_id(self) -> str:
-        return f"{self.area}:{self.index}"
+        return make_bay_id(self.area, self.index)
 
 
 @dataclass(frozen=True)
@@ -289,7 +296,8 @@ class Area:
 
     @property
     def lane(self) -> str:
-        return f"{self.edge}_0"
+        """The SUMO lane the area lies on: the edge's only lane (generated aisles have one per direction)."""
+        return first_lane(self.edge)
 
 
 @dataclass(frozen=True)
@@ -889,7 +897,7 @@ def make_paper_lot(out_dir: str | Path, background_begin: tuple[float, float] = 
     layout = lot_layout(PAPER_PARAMS)
     ego1 = tuple(_middle_free_bay(layout, aid) for aid in PAPER_EGO1_AREAS)
     avp = [AvpSpec("ego1", 5.0, ego1)] + [AvpSpec(v, t, (bay,)) for v, t, bay in PAPER_OTHER_AVPS]
-    jams = [ScriptedSpec(vid, 0.0, (edge,), depart_pos=round(pos - 0.2, 3), stop_lane=f"{edge}_0", stop_pos=pos)
+    jams = [ScriptedSpec(vid, 0.0, (edge,), depart_pos=round(pos - 0.2, 3), stop_lane=first_lane(edge), stop_pos=pos)
             for vid, edge, pos in PAPER_JAMS]
     files = make_lot(PAPER_PARAMS, out_dir, "paper_lot", avp, jams)
     net = sumolib.net.readNet(str(files.net))

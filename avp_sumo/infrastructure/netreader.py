@@ -50,6 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
+from avp_sumo.basetypes import make_bay_id
 from avp_sumo.configtools import parse_sumo_bool
 from avp_sumo.errors import NoFreeBayError, ScenarioError, UnknownIdError
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
@@ -198,9 +199,21 @@ def load_scenario(sumocfg: str | os.PathLike[str]) -> Scenario:
     return load_files(nets[0], adds, routes, sumocfg=cfg)
 
 
+def _read_vtypes(root: ET.Element, vtypes: dict[str, dict[str, str]],
+                 vtype_attrs: dict[str, dict[str, str]]) -> None:
+    """Add the ``<vType>`` elements of ``root`` to ``vtypes`` (their params) and ``vtype_attrs``."""
+    for vt in root.iter("vType"):
+        vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
+        vtype_attrs[vt.get("id", "")] = dict(vt.attrib)
+
+
 def load_files(net_file: Path, additional_files: Iterable[Path], route_files: Iterable[Path],
                sumocfg: Path | None = None) -> Scenario:
-    """Load a scenario from explicit net, additional and route files."""
+    """Load a scenario from explicit net, additional and route files.
+
+    Long: one pass over each file in SUMO's order (net, additionals, routes), each part short;
+    the net is read once by sumolib and once as XML for what sumolib drops (lefthand, changeLeft/Right).
+    """
     import sumolib  # the only sumolib user of the package
 
     net_file = Path(net_file)
@@ -227,9 +240,7 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
     rejected_areas: dict[str, str] = {}
     for add in adds:
         root = _read_xml(add, "additional file")
-        for vt in root.iter("vType"):  # SUMO also takes vTypes from additional files
-            vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
-            vtype_attrs[vt.get("id", "")] = dict(vt.attrib)
+        _read_vtypes(root, vtypes, vtype_attrs)  # SUMO also takes vTypes from additional files
         for pa in root.iter("parkingArea"):
             aid = pa.get("id", "")
             if aid in areas:
@@ -244,9 +255,7 @@ def load_files(net_file: Path, additional_files: Iterable[Path], route_files: It
     named_routes: dict[str, list[str]] = {}
     for rf in routes:
         root = _read_xml(rf, "route file")
-        for vt in root.iter("vType"):
-            vtypes[vt.get("id", "")] = {p.get("key", ""): p.get("value", "") for p in vt.iter("param")}
-            vtype_attrs[vt.get("id", "")] = dict(vt.attrib)
+        _read_vtypes(root, vtypes, vtype_attrs)
         for r in root.iter("route"):
             if r.get("id"):
                 named_routes[r.get("id", "")] = r.get("edges", "").split()
@@ -326,7 +335,7 @@ def _bay(aid: str, idx: int, lane: str, fx: float, fy: float, rotation_deg: floa
     h = math.radians(rotation_deg - 90.0)
     h = (h + math.pi) % (2 * math.pi) - math.pi
     cx, cy = fx - 0.5 * l * math.cos(h), fy - 0.5 * l * math.sin(h)
-    return BayInfo(f"{aid}:{idx}", aid, idx, lane, cx, cy, h, w, l, fx, fy)
+    return BayInfo(make_bay_id(aid, idx), aid, idx, lane, cx, cy, h, w, l, fx, fy)
 
 
 def _roadside_bays(aid: str, lane: object, start: float, end: float, capacity: int, width: float,
@@ -1066,7 +1075,7 @@ def parse_bay_list(sc: Scenario, text: str, vehicle_id: str) -> list[BayInfo]:
         if not 0 <= i < n:
             raise UnknownIdError(
                 f"vehicle {vehicle_id!r}: space index {i} out of range for parkingArea {area!r} (0..{n - 1})")
-        out.append(sc.bays[f"{area}:{i}"])
+        out.append(sc.bays[make_bay_id(area, i)])
     if not out:
         raise ScenarioError(f"vehicle {vehicle_id!r}: avp.bays is empty")
     return out

@@ -197,7 +197,11 @@ class GlobalPlanner:
         return self._connect(PlanRequest(pose, None, frozenset(self.blocked), frozenset(self.excluded_bays), avoid_xy))
 
     def _connect(self, req: PlanRequest) -> Plan | Unreachable:
-        """Best (connection manoeuvre + route) from the pose ``req.start`` to the remaining targets."""
+        """Best (connection manoeuvre + route) from the pose ``req.start`` to the remaining targets.
+
+        Long: one search with two candidate families (1. stay on the arc the car is on, 2. a Dubins /
+        Reeds–Shepp manoeuvre onto a nearby node) that share the cost-to-go table and the best so far.
+        """
         pose = req.start
         assert isinstance(pose, Pose)
         avoid_xy = req.avoid

@@ -598,6 +598,9 @@ class WaypointGraph:
         self._curves[(j, k)] = curve
 
     def _cluster_junctions(self) -> tuple[list[Junction], dict[int, int]]:
+        """Junctions: the nodes joined by crossing arcs (union-find), each with its crossing area
+        (hull of its nodes, grown by the turns it must contain), and each node's junction.
+        One function: the union-find's state is local to it and the areas are built from its groups."""
         parent = list(range(self.n))
 
         def find(i: int) -> int:

@@ -169,7 +169,10 @@ class Orchestrator:
 
     # -- the tick ------------------------------------------------------------------------
     def after_sumo_step(self) -> None:
-        """Run one tick; call it right after each ``simulationStep`` (the StepListener does)."""
+        """Run one tick; call it right after each ``simulationStep`` (the StepListener does).
+
+        Long: it is the tick's fixed order (membership, snapshot, agents, reposition, safety,
+        traffic hold), written out once with the cost timer around each part."""
         c = self.cost
         t0 = _time.perf_counter()
         departed = self.bridge.update_membership()
@@ -254,7 +257,7 @@ class Orchestrator:
         except AvpError as exc:
             log.info("AVP %s not taken over: %s", vid, exc)
             self.failed[vid] = str(exc)
-            self.emit(vid, E.AvpRejected(str(exc)))
+            self.emit(vid, E.AvpRejected(reason=str(exc)))
             return
         pickup = self.scenario.vehicles[vid].params.get("avp.pickup_at") if vid in self.scenario.vehicles else None
         if pickup:
@@ -262,7 +265,7 @@ class Orchestrator:
                 agent.request_pickup(float(pickup))
             except ValueError:
                 log.warning("AVP %s: avp.pickup_at %r is not a time in s (ignored)", vid, pickup)
-                self.emit(vid, E.AvpWarning(f"avp.pickup_at {pickup!r} is not a time in s"))
+                self.emit(vid, E.AvpWarning(reason=f"avp.pickup_at {pickup!r} is not a time in s"))
         self.agents[vid] = agent
         self.books[vid] = VehicleBook()
         area = DrivableArea.from_message(msg)
@@ -273,7 +276,7 @@ class Orchestrator:
                 area = area.with_bay(b, (w.x, w.y), msg.lane_width)
         self._areas[vid] = area
         self.bridge.take_over(vid)
-        self.emit(vid, E.AvpTakenOver(tuple(b.id for b in msg.bays), agent.plan.bay.id))
+        self.emit(vid, E.AvpTakenOver(assigned_bays=tuple(b.id for b in msg.bays), bay=agent.plan.bay.id))
 
     def reserved_bays(self) -> set[str]:
         """Bays AVPs are heading to or stand in (released once the vehicle has left it)."""
@@ -305,9 +308,9 @@ class Orchestrator:
             alt = self._alternative_area(area, reserved)
             for vid in cars:
                 if alt is not None and self.bridge.reroute_parking(vid, alt):
-                    self.emit(vid, E.BackgroundRerouted(area, alt, nxt))
+                    self.emit(vid, E.BackgroundRerouted(area=area, to=alt, reserved_bay=nxt))
                 else:
-                    self.emit(vid, E.ReservationAtRisk(area, nxt))
+                    self.emit(vid, E.ReservationAtRisk(area=area, reserved_bay=nxt))
                     self.bridge.heading_to.pop(vid, None)  # reported once; SUMO may give it the bay
 
     def _free_in_order(self, area: str) -> list[str]:
@@ -349,7 +352,7 @@ class Orchestrator:
                 # SUMO took the vehicle out of the simulation itself: nothing left to control
                 if not ag.done:
                     ag.mark_lost(self.bridge.time())
-                    self.emit(vid, E.AvpLost("the vehicle left the SUMO simulation"))
+                    self.emit(vid, E.AvpLost(reason="the vehicle left the SUMO simulation"))
                 continue
             self.bridge.reposition(vid, ag.state, in_bay=book.in_bay, manoeuvring=book.off_lanes)
             if book.route_dirty:
@@ -408,7 +411,7 @@ class Orchestrator:
         for vid, oth in others.items():
             new = self.books[vid].safety.sumo_contact(oth)
             if new:
-                self.emit(vid, E.SumoCollision(tuple(new)))
+                self.emit(vid, E.SumoCollision(others=tuple(new)))
 
     def _swept(self, world: Any, vids: list[str], ids: np.ndarray) -> dict[str, set[str]]:
         """Contacts between the last two control instants (:func:`avp_sumo.safety.swept_contacts`).
@@ -507,7 +510,7 @@ class Orchestrator:
             pm.update(footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle), persons, sumo)
             new = tuple(sorted(set(pm.contacts) - before))
             if new:
-                self.emit(vid, E.PedestrianCollision(new))
+                self.emit(vid, E.PedestrianCollision(persons=new))
 
     def _hold_traffic(self) -> None:
         """SUMO cars stop before the corridors of the manoeuvring AVPs (SumoBridge.hold_traffic)."""
@@ -516,7 +519,7 @@ class Orchestrator:
         before = set(self._held)
         self._held = self.bridge.hold_traffic(corridors)
         for car in sorted(set(self._held) - before):
-            self.emit(car, E.TrafficHeld(tuple(corridors), round(self._held[car], 3)))
+            self.emit(car, E.TrafficHeld(avps=tuple(corridors), speed_cap=round(self._held[car], 3)))
 
     def _contact(self, vid: str, safety: SafetyRecord, hit: list[str], between: list[str]) -> None:
         """Count the contacts (``hit`` at this instant, ``between`` only in the swept interval before it)."""
@@ -524,7 +527,7 @@ class Orchestrator:
         if safety.contact(hit + between):
             only = tuple(b for b in begun if b in between)
             safety.between_instants += len(only)
-            self.emit(vid, E.Collision(tuple(begun) if only else tuple(hit), only or None))
+            self.emit(vid, E.Collision(others=tuple(begun) if only else tuple(hit), between_instants=only or None))
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:

@@ -137,6 +137,9 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     Raises :class:`~avp_sumo.errors.AvpError` for bad input, before SUMO starts. SIGINT /
     SIGTERM during the run end it early: the summary (``"complete": false``, ``"interrupted"``:
     the signal's name) and the telemetry are written, then the summary is returned.
+
+    Long: it is the run's lifecycle in order (validate, prepare the output, start SUMO, step,
+    finish on every exit path), and the finish must see every local it set up.
     """
     scenario = load_scenario(sumocfg)
     config = resolve_seeds(config)
