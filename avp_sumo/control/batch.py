@@ -27,6 +27,7 @@ stay usable on their own between batched steps.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Sequence
@@ -38,6 +39,8 @@ from avp_sumo.control.batch_params import PathBank, build_params_batch
 from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState
 from avp_sumo.control.model import NU, NX
 from avp_sumo.control.mpc import OsqpController, _Problem, reverse_floor
+
+log = logging.getLogger(__name__)
 
 
 def bounds_batch(prob: _Problem, z0: np.ndarray, a_prev: np.ndarray, direction: np.ndarray,
@@ -293,7 +296,8 @@ class BatchMpc:
                 m.P[good] = sub
                 m.direction[good] = d
             return
-        except Exception:  # noqa: BLE001 - redo per vehicle: exactly the per-vehicle behaviour
+        except Exception as exc:  # noqa: BLE001 - redo per vehicle: exactly the per-vehicle behaviour
+            log.debug("batched QP data failed (%s); built per vehicle", exc)
             self.params_fallbacks += 1
         for k, c, ref in zip(good, ctrls, refs, strict=True):
             try:
@@ -342,7 +346,8 @@ class BatchMpc:
                 self._blocks.clear()
             try:
                 blk = self._blocks[key] = _Block(c0, m.n)
-            except Exception:  # noqa: BLE001 - no block problem: the per-vehicle loop is always there
+            except Exception as exc:  # noqa: BLE001 - no block problem: the per-vehicle loop is always there
+                log.debug("block-diagonal OSQP problem not built (%s); solving per vehicle", exc)
                 return None
         return blk
 

@@ -22,6 +22,7 @@ weights) is built with a little vectorised numpy work per step from the shifted 
 from __future__ import annotations
 
 import hashlib
+import logging
 import math
 import os
 import pathlib
@@ -43,6 +44,8 @@ from avp_sumo.control.config import ModeWeights, MpcConfig, check_jit_flags
 from avp_sumo.control.interface import ControlResult, MpcReference, VehicleState
 from avp_sumo.control.model import CA, NU, NX, rk4
 from avp_sumo.planning.path import Path
+
+log = logging.getLogger(__name__)
 
 _INF = 1e30
 _N_WEIGHTS = 11  # W_L, W_o, W_ACC, Q1..Q5, R1, R2, Q4over
@@ -327,14 +330,15 @@ def _jit(f: ca.Function, flags: str) -> tuple[ca.Function, bool, tuple[str, str]
         try:
             fn, lib = _jit_cached(f, argv_flags, cache)
             return fn, True, lib
-        except Exception:  # noqa: BLE001 - any cache problem: compile privately instead
-            pass
+        except Exception as exc:  # noqa: BLE001 - any cache problem: compile privately instead
+            log.warning("MPC: the shared JIT cache failed (%s); compiling privately", exc)
     try:
         tmp = tempfile.TemporaryDirectory(prefix="avp_sumo_jit_")
         fn, _ = _jit_cached(f, argv_flags, pathlib.Path(tmp.name))
         _PRIVATE_JIT_DIRS.append(tmp)  # the library stays loadable until the process ends
         return fn, True, None
-    except Exception:  # noqa: BLE001 - no compiler: the interpreted function is still correct
+    except Exception as exc:  # noqa: BLE001 - no compiler: the interpreted function is still correct
+        log.warning("MPC: JIT compilation failed (%s); using the interpreted function (slower)", exc)
         return f, False, None
 
 
@@ -440,16 +444,16 @@ def _load_or_build(vehicle: VehicleConfig, cfg: MpcConfig) -> _Problem:
             blob = pickle.loads(f.read_bytes())
             if blob["qp_lib"] is None or pathlib.Path(blob["qp_lib"][1]).is_file():
                 return _Problem(vehicle, cfg, cached=blob)
-        except Exception:  # noqa: BLE001 - a stale or broken file: build instead
-            pass
+        except Exception as exc:  # noqa: BLE001 - a stale or broken file: build instead
+            log.info("MPC: problem cache %s unusable (%s); building", f, exc)
     prob = _Problem(vehicle, cfg)
     if f is not None and prob.qp_lib is not None:
         try:
             tmp = f.with_suffix(f".{os.getpid()}.tmp")
             tmp.write_bytes(pickle.dumps(prob.to_cache()))
             os.replace(tmp, f)
-        except Exception:  # noqa: BLE001 - not cached: the next process builds again
-            pass
+        except Exception as exc:  # noqa: BLE001 - not cached: the next process builds again
+            log.info("MPC: could not write the problem cache %s (%s)", f, exc)
     return prob
 
 
@@ -623,7 +627,8 @@ class Controller:
             if not np.all(np.isfinite(pred)):
                 pred = np.full((self.cfg.hp + 1, NX), np.nan)
             return a, w, pred
-        except Exception:  # noqa: BLE001
+        except Exception as exc:  # noqa: BLE001 - the fallback solve must never raise either
+            log.debug("MPC: fallback solve failed (%s)", exc)
             return 0.0, 0.0, np.full((self.cfg.hp + 1, NX), np.nan)
 
     def _set_goal_params(self, p: np.ndarray, ref: MpcReference, x0: float, y0: float, th0: float,

@@ -569,7 +569,7 @@ class _LaneGraph:
         The core drops spurs: junctions with at most one neighbouring junction
         (the entry road's far end, whatever its SUMO type), repeatedly.
         """
-        from scipy.spatial import ConvexHull
+        from scipy.spatial import ConvexHull, QhullError
 
         nbrs: dict[str, set[str]] = {}
         coords: dict[str, tuple[float, float]] = {}
@@ -595,7 +595,7 @@ class _LaneGraph:
         pts = np.array([coords[i] for i in ids], dtype=float)
         try:
             hull = ConvexHull(pts)
-        except Exception:  # collinear core: everything is "outer"
+        except (QhullError, ValueError):  # collinear or too few points: everything is "outer"
             return set(ids), []
         hv = pts[hull.vertices]
         segs = list(zip(hv, np.roll(hv, -1, axis=0), strict=True))
