@@ -30,14 +30,16 @@ be batched over AVPs later.
 from __future__ import annotations
 
 import math
+import os
+import sys
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from avp_sumo.behaviour.config import SensorConfig, TrackingConfig
-from avp_sumo.behaviour.sensing import SENSOR_BITS, Perception, Sensor, SensorModel, footprint_samples, points_occluded
+from avp_sumo.behaviour.sensing import N_SAMPLES, SENSOR_BITS, Perception, Sensor, SensorModel, _occluded, _samples
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angles
@@ -45,6 +47,54 @@ from avp_sumo.geometry import wrap_angles
 _BIG = 1e12  # cost of an inadmissible pair in the assignment
 _EYE4 = np.eye(4)
 _V_STAND = 0.3  # m/s; a track slower than this is kept while out of view for hold_time
+_ONES9 = np.ones(N_SAMPLES, dtype=np.uint8)
+
+
+_LSA: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None
+
+
+def _linear_sum_assignment() -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """``scipy.optimize.linear_sum_assignment``, loaded without importing the rest of scipy.optimize.
+
+    That function is the compiled ``scipy.optimize._lsap`` module's own; importing it the usual way
+    runs ``scipy/optimize/__init__.py``, which imports all of scipy.optimize (about 1 s, in every
+    process of a sweep). The extension file is loaded by itself instead (the same function, so the
+    same assignments), and the usual import is the fallback.
+    """
+    global _LSA
+    if _LSA is None:
+        so = sys.modules.get("scipy.optimize")
+        if so is not None:
+            _LSA = so.linear_sum_assignment
+        else:
+            _LSA = _load_lsap()
+    return _LSA
+
+
+def _load_lsap() -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    import importlib.machinery
+    import importlib.util
+
+    import scipy
+
+    for folder in scipy.__path__:
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            path = os.path.join(folder, "optimize", "_lsap" + suffix)
+            if not os.path.isfile(path):
+                continue
+            try:
+                loader = importlib.machinery.ExtensionFileLoader("scipy.optimize._lsap", path)
+                spec = importlib.util.spec_from_file_location("scipy.optimize._lsap", path, loader=loader)
+                if spec is None:
+                    continue
+                mod = importlib.util.module_from_spec(spec)
+                loader.exec_module(mod)
+                return mod.linear_sum_assignment  # type: ignore[no-any-return]
+            except (ImportError, AttributeError, OSError):
+                break
+    from scipy.optimize import linear_sum_assignment
+
+    return linear_sum_assignment  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True, eq=False)
@@ -206,7 +256,7 @@ class Tracker:
         e2 = dx * dx + dy * dy
         ok = (d2 <= self.cfg.gate_sigma ** 2) | (e2 <= self.cfg.gate_min ** 2)
         cost = np.where(ok, d2, _BIG)
-        rows, cols = linear_sum_assignment(cost)
+        rows, cols = _linear_sum_assignment()(cost)
         good = ok[rows, cols]
         return rows[good], cols[good]
 
@@ -273,7 +323,9 @@ class Tracker:
         smask[ti] = p.sensors[mi]
         row_of = np.full(len(p), -1, dtype=int)
         row_of[mi] = ti
-        new = np.setdiff1d(np.arange(len(p)), mi)
+        unmatched = np.ones(len(p), dtype=bool)
+        unmatched[mi] = False
+        new = unmatched.nonzero()[0]  # = np.setdiff1d(np.arange(len(p)), mi)
         vanished = self._vanished(ti, new, p, n0)
         self.last_born = new
         self.last_born_excused = np.zeros(new.size, dtype=bool)
@@ -408,6 +460,30 @@ class Tracker:
         return TrackedPerception(out, sp, sv, coasted, margin)
 
 
+class _Geometry:
+    """The sensor set of :class:`SensorHealth` as arrays (one row per sensor, :data:`SENSOR_BITS` order).
+
+    ``apex`` (S, 1, 1): each sensor's apex (m ahead of the rear axle); ``front``: rows of the
+    sectored sensors, ``fov_lim`` (F, 1, 1) their shrunk half field of view (rad); ``origins``: the
+    distinct line-of-sight origins (m), ``los`` (S,) the one of each sensor (the front-most front
+    sensor's for the sectored ones, the footprint centre for the all-round ones).
+    """
+
+    __slots__ = ("apex", "front", "fov_lim", "origins", "origin_arr", "los", "los_sorted", "los_starts")
+
+    def __init__(self, sensors: tuple[Sensor, ...], front_origin: float, centre: float, fov_margin_deg: float) -> None:
+        fov_m = math.radians(fov_margin_deg)
+        self.apex = np.array([sen.origin for sen in sensors], dtype=float)[:, None, None]
+        self.front = np.array([i for i, sen in enumerate(sensors) if sen.half_fov < math.pi], dtype=np.intp)
+        self.fov_lim = np.array([sensors[i].half_fov - fov_m for i in self.front.tolist()], dtype=float)[:, None, None]
+        los = [front_origin if sen.half_fov < math.pi else centre for sen in sensors]
+        self.origins = tuple(dict.fromkeys(los))
+        self.origin_arr = np.array(self.origins, dtype=float)
+        self.los = np.array([self.origins.index(o) for o in los], dtype=np.intp)
+        self.los_sorted = bool(np.all(np.diff(self.los) >= 0))  # each origin's sensors in one run of rows
+        self.los_starts = np.searchsorted(self.los, np.arange(len(self.origins)))
+
+
 class SensorHealth:
     """Expected vs actual returns per sensor over a sliding window (see :class:`TrackingConfig`).
 
@@ -424,7 +500,10 @@ class SensorHealth:
         self.sensors: tuple[Sensor, ...] = tuple(sorted(sm.sensors, key=lambda sen: list(SENSOR_BITS).index(sen.name)))
         front = [sen.origin for sen in self.sensors if sen.half_fov < math.pi]
         self.front_origin = max(front) if front else vehicle.rear_to_centre
+        self._geom = _Geometry(self.sensors, self.front_origin, vehicle.rear_to_centre, cfg.fov_margin_deg)
         self._hist: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+        self._sums = np.zeros((2, len(self.sensors) + 1), dtype=np.int64)  # expected, hits over _hist
+        self._bits = np.array([SENSOR_BITS[sen.name] for sen in self.sensors], dtype=np.uint8)[:, None]
         self._judged: dict[str, str] = {}
         self._t_first: float | None = None
         self._steps = 0
@@ -446,45 +525,71 @@ class SensorHealth:
         surely sees from ``ego``: ≥ ``min_points`` sample points inside its shrunk sector with lines
         of sight clear of the ``occluders`` (x, y, h, length, width, σ; grown by
         ``occlusion_margin`` + σ). ``owned``: the footprints are the occluders themselves (each
-        one's own footprint does not hide it)."""
+        one's own footprint does not hide it).
+
+        All sensors at once, and the lines of sight of both origins in one call of the multi-scene
+        occlusion routine, only for the sample points inside some sensor's sector: the same
+        element-wise arithmetic as one test per sensor and origin (``tests/unit/test_tracking.py``
+        keeps that version as the reference)."""
         n = len(x)
-        out = np.zeros((len(self.sensors), n), dtype=bool)
         if n == 0:
-            return out
-        cfg = self.cfg
+            return np.zeros((len(self.sensors), 0), dtype=bool)
+        g = self._geom
         c, s = math.cos(ego.theta), math.sin(ego.theta)
+        dx, dy = x - ego.x, y - ego.y
+        u, v = c * dx + s * dy, -s * dx + c * dy
+        hr = h - ego.theta
+        ch, sh = np.cos(hr), np.sin(hr)
+        px, py = _samples(u, v, ch, sh, length, width)  # (N, 9) ego frame, rear axle origin
+        qx = px - g.apex  # (S, N, 9) relative to each sensor's apex
+        inside = np.hypot(qx, py) < (self.cfg.coverage_shrink * ranges)[:, None, None]
+        if g.front.size:
+            inside[g.front] &= np.abs(np.arctan2(py, qx[g.front])) <= g.fov_lim
+        ox = occluders[0]
+        if self.occlusion and len(ox):
+            hidden = self._hidden(ego, c, s, u, v, hr, ch, sh, px, py, inside, occluders, owned)
+            inside &= ~hidden[g.los]
+        return (inside.view(np.uint8).reshape(-1, N_SAMPLES) @ _ONES9).reshape(len(self.sensors), n) \
+            >= self.min_points
 
-        def to_ego(px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            dx, dy = px - ego.x, py - ego.y
-            return c * dx + s * dy, -s * dx + c * dy
-
-        u, v = to_ego(x, y)
-        px, py = footprint_samples(u, v, h - ego.theta, length, width)  # (N, 9) ego frame, rear axle origin
+    def _hidden(self, ego: VehicleState, c: float, s: float, u: np.ndarray, v: np.ndarray, hr: np.ndarray,
+                ch: np.ndarray, sh: np.ndarray, px: np.ndarray, py: np.ndarray, inside: np.ndarray,
+                occluders: tuple[np.ndarray, ...], owned: bool) -> np.ndarray:
+        """(origins, N, 9): the sample points hidden from each line-of-sight origin (only those inside
+        a sensor sector of that origin are tested; the others stay False)."""
+        g = self._geom
         ox, oy, oh, ol, ow, osig = occluders
-        ou, ov = to_ego(ox, oy)
-        grow = cfg.occlusion_margin + osig
+        if owned:  # the occluders are the footprints: the same ego-frame values
+            ou, ov, ohr, oc, os_ = u, v, hr, ch, sh
+        else:
+            dx, dy = ox - ego.x, oy - ego.y
+            ou, ov = c * dx + s * dy, -s * dx + c * dy
+            ohr = oh - ego.theta
+            oc, os_ = np.cos(ohr), np.sin(ohr)
+        grow = self.cfg.occlusion_margin + osig
         hl, hw = 0.5 * ol + grow, 0.5 * ow + grow
-        owner = np.repeat(np.arange(n) if owned else np.full(n, -1), px.shape[1])
-        hidden = {}
-        for origin in {self.front_origin, self.vehicle.rear_to_centre}:
-            if not self.occlusion or len(ox) == 0:
-                hidden[origin] = np.zeros(px.shape, dtype=bool)
-                continue
-            hidden[origin] = points_occluded(px.ravel() - origin, py.ravel(), owner, ou - origin, ov, oh - ego.theta,
-                                             hl, hw).reshape(px.shape)
-        fov_m = math.radians(cfg.fov_margin_deg)
-        for i, sen in enumerate(self.sensors):
-            qx = px - sen.origin
-            r = np.hypot(qx, py)
-            inside = r < cfg.coverage_shrink * ranges[i]
-            if sen.half_fov < math.pi:
-                inside &= np.abs(np.arctan2(py, qx)) <= sen.half_fov - fov_m
-                los = self.front_origin
-            else:
-                los = self.vehicle.rear_to_centre
-            vis = inside & ~hidden[los]
-            out[i] = vis.sum(axis=1) >= self.min_points
-        return out
+        n_o = len(g.origins)
+        need = np.logical_or.reduceat(inside, g.los_starts, axis=0) if g.los_sorted \
+            else np.stack([inside[g.los == k].any(axis=0) for k in range(n_o)])
+        kk = need.reshape(n_o, -1).nonzero()  # (origin, flat point) of the points to test
+        hidden = np.zeros((n_o,) + px.shape, dtype=bool)
+        if kk[0].size == 0:
+            return hidden
+        m = len(ox)
+        org, flat = kk
+        opos = g.origin_arr[org]
+        ppx = px.ravel()[flat] - opos
+        ppy = py.ravel()[flat]
+        owner = (flat // N_SAMPLES + org * m) if owned else np.full(flat.size, -1)
+        if n_o == 1:
+            hid = _occluded(ppx, ppy, owner, None, ou - g.origins[0], ov, ohr, hl, hw, None, 1, oc, os_)
+        else:
+            rgrp = np.repeat(np.arange(n_o), m)
+            hid = _occluded(ppx, ppy, owner, org, np.concatenate([ou - o for o in g.origins]), np.tile(ov, n_o),
+                            np.tile(ohr, n_o), np.tile(hl, n_o), np.tile(hw, n_o), rgrp, n_o,
+                            np.tile(oc, n_o), np.tile(os_, n_o))
+        hidden.reshape(n_o, -1)[org[hid], flat[hid]] = True
+        return hidden
 
     def update(self, t: float, ego: VehicleState, tr: Tracker, hit: np.ndarray, smask: np.ndarray,
                expected: np.ndarray, ranges: np.ndarray, births: np.ndarray | None = None,
@@ -495,8 +600,7 @@ class SensorHealth:
         :meth:`PerceptionPipeline._births`); ``scene_clear``: the infrastructure reports nothing
         within the sensors' reach (None: not known)."""
         cfg = self.cfg
-        bits = np.array([SENSOR_BITS[sen.name] for sen in self.sensors], dtype=np.uint8)
-        got = (smask[None, :] & bits[:, None]) != 0  # (S, N) seen by each sensor
+        got = (smask[None, :] & self._bits) != 0  # (S, N) seen by each sensor
         exp_n = expected.sum(axis=1)
         hit_n = (expected & got).sum(axis=1)
         any_exp = expected.any(axis=0)
@@ -511,10 +615,10 @@ class SensorHealth:
         self.total_expected += int(fused[0])
         self.total_missed += int(fused[0] - fused[1])
         self._hist.append((t, np.concatenate([exp_n, fused[:1]]), np.concatenate([hit_n, fused[1:]])))
+        self._sums += np.stack(self._hist[-1][1:])
         while self._hist and self._hist[0][0] < t - cfg.health_window + 1e-9:
-            self._hist.popleft()
-        e = np.sum([h[1] for h in self._hist], axis=0)
-        g = np.sum([h[2] for h in self._hist], axis=0)
+            self._sums -= np.stack(self._hist.popleft()[1:])
+        e, g = self._sums  # the window's totals (integers: a running sum is exact)
 
         def status(name: str, i: int, rng: float) -> SensorStatus:
             ei, gi = int(e[i]), int(g[i])
