@@ -30,9 +30,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from avp_sumo.geometry import wrap_angles
-from avp_sumo.metrics import _corners, clearances_pairs
+from avp_sumo.metrics import _SAT_MARGIN, _corners, clearances_pairs
 
 _MAX_LEVELS = 24
+_EPS = 1e-6  # m: far above the round-off of clearances of metre-sized footprints tens of metres out
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +126,58 @@ def swept_contacts(ex: np.ndarray, ey: np.ndarray, eh: np.ndarray, elen: np.ndar
         _mark(contact, tau, pi, a)
     dmin = np.where(contact, 0.0, dmin)
     return SweptResult(contact, tau, dmin)
+
+
+def swept_apart(ex: np.ndarray, ey: np.ndarray, eh: np.ndarray, elen: np.ndarray, ewid: np.ndarray,
+                ox0: np.ndarray, oy0: np.ndarray, oh0: np.ndarray, ox1: np.ndarray, oy1: np.ndarray,
+                oh1: np.ndarray, olen: np.ndarray, owid: np.ndarray, margin: np.ndarray | float = 0.0) -> np.ndarray:
+    """(P,) the pairs :func:`swept_contacts` (same arguments) surely finds without contact: a cheap
+    pre-filter, so that the exact search only runs on the pairs that come near.
+
+    At every sampled fraction two lower bounds of the clearance: the centres' distance minus both
+    circumscribed radii, and the largest gap of the two rectangles' projections on their four edge
+    normals (a separating-axis gap never exceeds the distance). A pair is left out only when at all
+    m + 1 samples the bound exceeds the margin, and the clearance :func:`swept_contacts` computes
+    there is surely the plain vertex-to-edge distance (≥ the bound: a separating axis with a gap
+    above round-off, or circles apart beyond its broad-phase margin), and every sub-interval is closed
+    by the same approach-speed bound L that it uses: then its search ends at the first level with no
+    contact for that pair (each pair's result depends on its own data only). ``_EPS`` covers
+    round-off; non-finite data is kept.
+    """
+    ex, ey, eh = np.atleast_2d(ex), np.atleast_2d(ey), np.atleast_2d(eh)
+    p, m1 = ex.shape
+    m = m1 - 1
+    if p == 0:
+        return np.zeros(0, dtype=bool)
+    marg = np.broadcast_to(np.asarray(margin, dtype=float), (p,))[:, None]
+    fr = np.linspace(0.0, 1.0, m1)
+    dho = wrap_angles(oh1 - oh0)
+    dx = ox0[:, None] + (ox1 - ox0)[:, None] * fr - ex  # (P, m + 1) centre offsets, other − ego
+    dy = oy0[:, None] + (oy1 - oy0)[:, None] * fr - ey
+    r_e = 0.5 * np.hypot(elen, ewid)
+    r_o = 0.5 * np.hypot(olen, owid)
+    circle = np.hypot(dx, dy) - (r_e + r_o)[:, None]
+    # separating-axis gaps on the ego's axes (ue, ve) and the other's (uo, vo)
+    ce, se = np.cos(eh), np.sin(eh)
+    oh = oh0[:, None] + dho[:, None] * fr
+    co, so = np.cos(oh), np.sin(oh)
+    cd = np.abs(ce * co + se * so)  # |cos(oh − eh)|
+    sd = np.abs(se * co - ce * so)  # |sin(oh − eh)|
+    hle, hwe = (0.5 * elen)[:, None], (0.5 * ewid)[:, None]
+    hlo, hwo = (0.5 * olen)[:, None], (0.5 * owid)[:, None]
+    sat = np.maximum(
+        np.maximum(np.abs(dx * ce + dy * se) - hle - hlo * cd - hwo * sd,
+                   np.abs(dy * ce - dx * se) - hwe - hlo * sd - hwo * cd),
+        np.maximum(np.abs(dx * co + dy * so) - hlo - hle * cd - hwe * sd,
+                   np.abs(dy * co - dx * so) - hwo - hle * sd - hwe * cd))
+    lb = np.maximum(circle, sat) - marg  # (P, m + 1) lower bound of the clearance above the margin
+    plain = (sat > _EPS) | (circle > _SAT_MARGIN + _EPS)  # the broad phase cannot report an overlap
+    far = ((lb > _EPS) & plain).all(axis=1)
+    lo_e = np.hypot(np.diff(ex, axis=1), np.diff(ey, axis=1)) + np.abs(wrap_angles(np.diff(eh, axis=1))) * r_e[:, None]
+    lo_o = (np.hypot(ox1 - ox0, oy1 - oy0) + np.abs(dho) * r_o) / m
+    lip = (lo_e + lo_o[:, None]) * m
+    closed = (lb[:, :-1] + lb[:, 1:] > lip * np.diff(fr) + _EPS).all(axis=1)
+    return far & closed
 
 
 def _mark(contact: np.ndarray, tau: np.ndarray, pi: np.ndarray, at: np.ndarray) -> None:

@@ -52,7 +52,7 @@ from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
 from avp_sumo.pedestrians import PedestrianMetrics
 from avp_sumo.planning.drivable import DrivableArea
-from avp_sumo.safety import swept_contacts
+from avp_sumo.safety import swept_apart, swept_contacts
 from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near
 from avp_sumo.sumo.batch_tick import BatchStepper
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
@@ -423,9 +423,11 @@ class Orchestrator:
         if prev is None or len(prev) == 0:
             return out
         veh, rc, m = self.cfg.vehicle, self.cfg.vehicle.rear_to_centre, SWEEP_SUBSTEPS
-        rows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
-        jn: list[int] = []
-        jp: list[int] = []
+        movers: list[int] = []
+        pose_x: list[np.ndarray] = []
+        pose_y: list[np.ndarray] = []
+        pose_h: list[np.ndarray] = []
+        cxy: list[tuple[float, float]] = []
         for k, vid in enumerate(vids):
             mo = self.agents[vid].last_motion
             if mo is None:
@@ -435,23 +437,37 @@ class Orchestrator:
             hs = np.array([p.theta for p in poses])
             xs = np.array([p.x for p in poses]) + rc * np.cos(hs)
             ys = np.array([p.y for p in poses]) + rc * np.sin(hs)
-            cx, cy = float(xs.mean()), float(ys.mean())
-            for j in ((np.abs(world.x - cx) < 15.0) & (np.abs(world.y - cy) < 15.0) & (ids != vid)).nonzero()[0]:
-                i0 = prev.index(world.ids[j])
-                if i0 is not None:
-                    rows.append((k, xs, ys, hs))
-                    jn.append(int(j))
-                    jp.append(i0)
-        if not rows:
+            movers.append(k)
+            pose_x.append(xs)
+            pose_y.append(ys)
+            pose_h.append(hs)
+            cxy.append((float(xs.mean()), float(ys.mean())))
+        if not movers:
             return out
-        n = len(rows)
-        a_n, a_p = np.array(jn), np.array(jp)
-        res = swept_contacts(np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
-                             np.array([r[3] for r in rows]), np.full(n, veh.length), np.full(n, veh.width),
-                             prev.x[a_p], prev.y[a_p], prev.heading[a_p], world.x[a_n], world.y[a_n],
-                             world.heading[a_n], world.length[a_n], world.width[a_n])
-        for q in res.contact.nonzero()[0]:
-            out.setdefault(vids[rows[q][0]], set()).add(str(world.ids[a_n[q]]))
+        # every vehicle within 15 m (box) of the mean centre of each moving AVP, in both snapshots
+        c = np.array(cxy)
+        mv = np.array(movers)
+        near = (np.abs(world.x[None, :] - c[:, 0:1]) < 15.0) & (np.abs(world.y[None, :] - c[:, 1:2]) < 15.0) \
+            & (ids[None, :] != np.array(vids)[mv][:, None])
+        qk, jn = near.nonzero()  # grouped by AVP, as the per-AVP loop had them
+        ip = [prev.index(world.ids[j]) for j in jn.tolist()]
+        both = np.array([i is not None for i in ip], dtype=bool)
+        if not both.any():
+            return out
+        qk, a_n = qk[both], jn[both]
+        a_p = np.array([i for i in ip if i is not None], dtype=np.int64)
+        ex, ey, eh = np.array(pose_x)[qk], np.array(pose_y)[qk], np.array(pose_h)[qk]
+        n = qk.size
+        args = (ex, ey, eh, np.full(n, veh.length), np.full(n, veh.width), prev.x[a_p], prev.y[a_p],
+                prev.heading[a_p], world.x[a_n], world.y[a_n], world.heading[a_n], world.length[a_n],
+                world.width[a_n])
+        # the exact search only for the pairs whose circumscribed circles come near (the same contacts)
+        sel = (~swept_apart(*args)).nonzero()[0]
+        if sel.size == 0:
+            return out
+        res = swept_contacts(*(x[sel] for x in args))
+        for q in sel[res.contact].tolist():
+            out.setdefault(vids[movers[qk[q]]], set()).add(str(world.ids[a_n[q]]))
         return out
 
     def _safety(self, world: Any, grid: SnapshotGrid | None = None) -> None:

@@ -99,3 +99,40 @@ def test_agrees_with_dense_sampling(ax, ay, ah, bx, by, bh, cx, cy, ch, dx, dy, 
         # and conservative by little: dense sampling comes within the resolution of the sampling
         step = (math.hypot(bx - ax, by - ay) + math.hypot(dx - cx, dy - cy) + 2 * math.pi * math.hypot(L, W)) / 2000
         assert ref <= 1e-3 + step
+
+
+def test_pre_filter_leaves_out_only_pairs_without_contact_and_the_rest_is_unchanged() -> None:
+    """swept_apart (the orchestrator's pre-filter) never drops a pair that swept_contacts finds in contact,
+    and swept_contacts on the kept pairs gives those pairs' results bit for bit (each pair on its own data)."""
+    rng = np.random.default_rng(7)
+    n, m = 4000, 5
+    # ego: a short arc of up to 2 m and 0.4 rad; the other: parked nearby or moving up to 3 m, any size
+    x0, y0, h0 = rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), rng.uniform(-math.pi, math.pi, n)
+    f = np.linspace(0.0, 1.0, m + 1)
+    ds, dth = rng.uniform(-2, 2, n), rng.uniform(-0.4, 0.4, n)
+    eh = h0[:, None] + dth[:, None] * f
+    ex = x0[:, None] + ds[:, None] * f * np.cos(eh)
+    ey = y0[:, None] + ds[:, None] * f * np.sin(eh)
+    r = rng.uniform(0.0, 9.0, n)
+    a = rng.uniform(-math.pi, math.pi, n)
+    ox0, oy0, oh0 = r * np.cos(a), r * np.sin(a), rng.uniform(-math.pi, math.pi, n)
+    mov = rng.uniform(size=n) < 0.5
+    ox1 = ox0 + mov * rng.uniform(-3, 3, n)
+    oy1 = oy0 + mov * rng.uniform(-3, 3, n)
+    oh1 = oh0 + mov * rng.uniform(-0.5, 0.5, n)
+    olen, owid = rng.uniform(0.5, 6.0, n), rng.uniform(0.5, 2.5, n)
+    args = (ex, ey, eh, np.full(n, L), np.full(n, W), ox0, oy0, oh0, ox1, oy1, oh1, olen, owid)
+    from avp_sumo.safety import swept_apart
+
+    for margin in (0.0, 0.3):
+        apart = swept_apart(*args, margin=margin)
+        full = swept_contacts(*args, margin=margin)
+        assert not (apart & full.contact).any()
+        assert 0.2 < apart.mean() < 0.95 and full.contact.sum() > 100  # both kinds are well represented
+        keep = (~apart).nonzero()[0]
+        sub = swept_contacts(*(v[keep] for v in args), margin=margin)
+        assert np.array_equal(sub.contact, full.contact[keep])
+        assert np.array_equal(sub.tau, full.tau[keep], equal_nan=True)
+        assert np.array_equal(sub.min_clearance, full.min_clearance[keep])
+        # near misses just outside the margin are kept for the exact search
+        assert (~apart & ~full.contact & (full.min_clearance < margin + 0.05)).any()
