@@ -341,17 +341,18 @@ class BehaviourLogic:
     With it, :meth:`step` tracks what the sensor model perceives; callers of :meth:`decide` pass
     it through :meth:`track` first. Long class: the guards of :data:`TRANSITIONS` read its timers,
     so the FSM's state, timers and per-mode outputs stay together (the guards and the table are
-    module-level data).
+    module-level data). ``vehicle_id`` names the sensor model's own noise stream
+    (:func:`~avp_sumo.behaviour.sensing.noise_stream`).
     """
 
     def __init__(self, cfg: BehaviourConfig, sensors: SensorConfig, vehicle: VehicleConfig,
                  weights: WeightTable, lane_width: float | None = None,
-                 tracking: TrackingConfig | None = None) -> None:
+                 tracking: TrackingConfig | None = None, vehicle_id: str = "") -> None:
         self.cfg = cfg
         self.vehicle = vehicle
         self.weights = weights
         self.lane_width = cfg.lane_width if lane_width is None else lane_width
-        self.sensor_model = SensorModel(sensors, vehicle)
+        self.sensor_model = SensorModel(sensors, vehicle, vehicle_id)  # its own noise stream
         self.detector = Detector(cfg, vehicle, self.lane_width)
         # tracking, sensor health and the minimal-risk stop (issue 15): off when ``tracking`` is None
         # (the paper's FSM on the raw perception) or disabled

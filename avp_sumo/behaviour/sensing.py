@@ -26,6 +26,7 @@ bit-identical to the straightforward per-group version kept as the reference in
 from __future__ import annotations
 
 import math
+import zlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -291,6 +292,15 @@ def _occluded(px: np.ndarray, py: np.ndarray, owner: np.ndarray, pgrp: np.ndarra
     return out
 
 
+def noise_stream(seed: int, vehicle_id: str) -> np.random.Generator:
+    """The sensor-noise Generator of one vehicle: seeded with ``seed`` (``sensors.seed`` after
+    :func:`~avp_sumo.sumo.runner.resolve_seeds`, i.e. derived from ``--seed``), a CRC-32 of the
+    word ``sensors`` (so it is not the localisation stream of the same vehicle) and a CRC-32 of
+    ``vehicle_id`` (a stable hash, unlike Python's salted ``hash()``): the same inputs give the same
+    draws in every process; another seed or another vehicle, other draws."""
+    return np.random.default_rng([int(seed), zlib.crc32(b"sensors"), zlib.crc32(vehicle_id.encode("utf-8"))])
+
+
 class SensorModel:
     """The ego's sensor set, built once per vehicle; :meth:`perceive` every step.
 
@@ -301,7 +311,7 @@ class SensorModel:
     Long class because :meth:`perceive` is one pass (see there); the rest is the per-vehicle set-up it reuses.
     """
 
-    def __init__(self, cfg: SensorConfig, vehicle: VehicleConfig) -> None:
+    def __init__(self, cfg: SensorConfig, vehicle: VehicleConfig, stream: str = "") -> None:
         self.cfg = cfg
         self.vehicle = vehicle
         front = vehicle.rear_to_front_bumper
@@ -321,7 +331,7 @@ class SensorModel:
         round_s = tuple(sen for sen in self.sensors if sen.half_fov >= math.pi)
         self._groups = [(max(sen.origin for sen in g), g) for g in (front_s, round_s) if g]
         self._reach = max(abs(sen.origin - vehicle.rear_to_centre) + sen.range for sen in self.sensors)
-        self.rng = np.random.default_rng(cfg.seed)
+        self.rng = noise_stream(cfg.seed, stream)
         # Everything below is the per-step work of all sensors and groups at once, laid out as
         # rows (one per sensor, in group order) so that each numpy call serves every sensor.
         order = [(gi, origin, sen) for gi, (origin, g) in enumerate(self._groups) for sen in g]

@@ -121,6 +121,37 @@ def test_noise_is_seeded_and_dropout_loses_about_the_right_share() -> None:
     assert 0.6 < seen / (200 * 20) < 0.8
 
 
+def test_each_avp_has_its_own_noise_stream() -> None:
+    """AVP a's draws do not depend on whether AVP b exists (or perceives before it, in the same
+    batch); the same seed and id give the same draws, another seed or another id others."""
+    from avp_sumo.behaviour.batch_sensing import perceive_batch
+
+    cfg = SensorConfig(noise_std=0.5, heading_noise_std_deg=10.0, speed_noise_std=1.0, dropout=0.2, seed=5,
+                       occlusion=False)
+    rows = [(FRONT + 5.0 + 1.0 * i, 3.0 * (i % 3 - 1), 0.0) for i in range(12)]
+    ego_b = VehicleState(900.0, 0.0, 0.0, 0.0)  # far outside a's reach: b changes nothing a could see
+    alone = snap([(EGO.x, EGO.y, EGO.theta), *rows])
+    both = snap([(EGO.x, EGO.y, EGO.theta), (ego_b.x, ego_b.y, ego_b.theta), *rows])
+
+    def draws(world: WorldSnapshot, with_b: bool, seed: int = 5, vid: str = "a") -> list[np.ndarray]:
+        c = SensorConfig(**{**cfg.__dict__, "seed": seed})
+        ma = SensorModel(c, VEH, vid)
+        models, egos, own = [ma], [EGO], [0]
+        if with_b:  # b perceives first in the batch, from the same configuration
+            models, egos, own = [SensorModel(c, VEH, "b"), ma], [ego_b, EGO], [1, 0]
+        out = []
+        for _ in range(5):
+            p = perceive_batch(models, egos, world, own)[-1]
+            out.append(np.concatenate([p.x, p.y, p.heading, p.speed]))
+        return out
+
+    ref = draws(alone, False)
+    assert all(np.array_equal(r, q) for r, q in zip(ref, draws(both, True), strict=True))
+    assert all(np.array_equal(r, q) for r, q in zip(ref, draws(alone, False), strict=True))  # reproducible
+    for other in (draws(alone, False, seed=6), draws(alone, False, vid="c")):
+        assert not all(r.shape == q.shape and np.array_equal(r, q) for r, q in zip(ref, other, strict=True))
+
+
 def test_segments_blocked_matches_dense_sampling() -> None:
     rng = np.random.default_rng(0)
     px, py = rng.uniform(-20, 20, 200), rng.uniform(-20, 20, 200)
