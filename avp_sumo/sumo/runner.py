@@ -39,7 +39,7 @@ import numpy as np
 
 from avp_sumo.config import AvpConfig, SimConfig, load_config
 from avp_sumo.errors import AvpError, ScenarioError
-from avp_sumo.infrastructure.netreader import load_scenario
+from avp_sumo.infrastructure.netreader import Scenario, load_scenario
 from avp_sumo.preflight import check_run
 from avp_sumo.sumo import bridge
 from avp_sumo.sumo.orchestrator import Orchestrator
@@ -126,6 +126,35 @@ def _write_json(path: Path, obj: object) -> None:
     os.replace(tmp, path)
 
 
+SEED_MAX = 2**31 - 1  # SUMO's seed range is 0..SEED_MAX
+
+
+def check_seed(seed: object, what: str = "--seed") -> None:
+    """Raise :class:`AvpError` (one line) unless ``seed`` is an int SUMO accepts."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX:
+        raise AvpError(f"{what} must be in 0..{SEED_MAX} (SUMO's seed range), got {seed}")
+
+
+def check_end(end: object, what: str = "--end") -> None:
+    """Raise :class:`AvpError` (one line) unless ``end`` is a positive, finite number of seconds."""
+    if isinstance(end, bool) or not isinstance(end, int | float) or not (end > 0 and math.isfinite(end)):
+        raise AvpError(f"{what} must be a positive number of seconds, got {end}")
+
+
+def preflight(sumocfg: str | os.PathLike[str], config: AvpConfig) -> tuple[Scenario, AvpConfig]:
+    """Load ``sumocfg`` and check the run before SUMO starts (:func:`avp_sumo.preflight.check_run`).
+
+    Returns the scenario and ``config`` with its seeds resolved (:func:`resolve_seeds`). Raises
+    :class:`~avp_sumo.errors.AvpError` (one line, every problem) for bad input. The CLI (through
+    :func:`run_scenario`) and the pytest plugin's ``avp_run`` (before it spawns the run's
+    process) call this same function, so both refuse the same input with the same line.
+    """
+    scenario = load_scenario(sumocfg)
+    config = resolve_seeds(config)
+    check_run(scenario, config)
+    return scenario, config
+
+
 def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | None, config: AvpConfig,
                  gui: bool = False, fcd: bool = False, progress: bool = False,
                  plots: bool = True, conn: Any = None, tick: str = "batched") -> dict[str, object]:
@@ -138,9 +167,7 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     SIGTERM during the run end it early: the summary (``"complete": false``, ``"interrupted"``:
     the signal's name) and the telemetry are written, then the summary is returned.
     """
-    scenario = load_scenario(sumocfg)
-    config = resolve_seeds(config)
-    check_run(scenario, config)
+    scenario, config = preflight(sumocfg, config)
     if gui:
         check_gui()
     out_dir = Path(out) if out is not None else None
@@ -387,10 +414,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     sim = cfg.sim
     if args.seed is not None or args.end is not None:
-        if args.end is not None and not (args.end > 0 and math.isfinite(args.end)):
-            raise AvpError(f"--end must be a positive number of seconds, got {args.end}")
-        if args.seed is not None and not 0 <= args.seed < 2**31:
-            raise AvpError(f"--seed must be in 0..{2**31 - 1} (SUMO's seed range), got {args.seed}")
+        if args.end is not None:
+            check_end(args.end)
+        if args.seed is not None:
+            check_seed(args.seed)
         sim = SimConfig(step_length=sim.step_length, seed=sim.seed if args.seed is None else args.seed,
                         end_time=sim.end_time if args.end is None else args.end)
         cfg = dataclasses.replace(cfg, sim=sim)

@@ -28,3 +28,32 @@ def test_the_plugin_is_a_pytest11_entry_point() -> None:
     import avp_sumo.testing.plugin as plugin
 
     assert callable(plugin.avp_run)
+
+
+def test_avp_run_refuses_bad_input_as_the_cli_does_before_spawning_a_run(avp_run, monkeypatch, tmp_path) -> None:
+    import subprocess
+    import sys
+
+    import pytest
+
+    from avp_sumo.errors import AvpError
+    from avp_sumo.sumo import runner
+
+    def no_run(*a: object, **k: object) -> None:
+        raise AssertionError("a run process was started for input the pre-start checks refuse")
+
+    monkeypatch.setattr(runner, "run_isolated", no_run)
+    lot = ROOT / "tests" / "golden" / "lots" / "lot_summon" / "lot.sumocfg"
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[mpc]\nts = 1.0\n", encoding="utf-8")
+    with pytest.raises(AvpError) as exc:
+        avp_run(lot, config=bad, end=5.0)
+    cli = subprocess.run([sys.executable, "-m", "avp_sumo.cli", "run", str(lot), "--config", str(bad), "--end", "5",
+                          "--out", str(tmp_path / "cli"), "--quiet"], capture_output=True, text=True, timeout=300)
+    assert cli.returncode == 2, cli.stderr
+    assert cli.stderr.strip() == f"avp-sumo: error: {exc.value}"  # the same one line
+    assert "mpc.ts = 1 s must equal sim.step_length" in str(exc.value)
+    with pytest.raises(AvpError, match=r"^seed must be in 0\.\.2147483647"):
+        avp_run(lot, seed=-1)
+    with pytest.raises(AvpError, match=r"^end must be a positive number of seconds"):
+        avp_run(lot, end=float("nan"))
