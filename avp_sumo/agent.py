@@ -134,6 +134,7 @@ class AvpAgent:
         self.last_motion: tuple[VehicleState, float, float] | None = None  # (state, a, w_delta) of the last Ts
         self.minimal_risk_stops = 0
         self._mrs_t: float | None = None
+        self._mrs_reason = ""  # why the current (or last) minimal-risk stop began
         self._seen: tuple[float, Perception] | None = None
         self.metrics = AgentMetrics(cfg.vehicle, cfg.mpc.ts)
         self.mission = Mission(t0)
@@ -363,7 +364,7 @@ class AvpAgent:
             self._emit(E.Transition(tr.src.value, tr.dst.value, tr.number, tr.reason))
             if tr.dst is Mode.MINIMAL_RISK:
                 self.minimal_risk_stops += 1
-                self._mrs_t = tr.t
+                self._mrs_t, self._mrs_reason = tr.t, tr.reason
                 self._emit(E.MinimalRiskStop(tr.src.value, tr.reason))
             elif tr.src is Mode.MINIMAL_RISK:
                 self._emit(E.MinimalRiskResume(tr.dst.value, round(tr.t - (self._mrs_t or tr.t), 2)))
@@ -392,7 +393,9 @@ class AvpAgent:
             self._watched_plan = self.plan
             wd.new_plan(t)
         remaining = max(0.0, float(self.plan.path.s[-1]) - self.behaviour.s_ego)
-        verdict = wd.step(t, remaining, abs(self.state.v) <= self.cfg.behaviour.v_stopped)
+        # a minimal-risk hold is deliberate and reported: not a stall, but bounded (max_hold_time)
+        hold = (self._mrs_reason or "minimal-risk stop") if self.behaviour.mode is Mode.MINIMAL_RISK else None
+        verdict = wd.step(t, remaining, abs(self.state.v) <= self.cfg.behaviour.v_stopped, hold)
         if verdict.action is Action.NONE:
             return False
         if verdict.action is Action.RECOVER:

@@ -60,3 +60,39 @@ def test_disabled_and_validated() -> None:
         from_mapping(WatchdogConfig, {"max_recoveries": -1})
     with pytest.raises(ConfigError):
         from_mapping(WatchdogConfig, {"enabled": "yes"})
+
+
+def test_a_minimal_risk_hold_is_not_a_stall_but_ends_in_a_give_up() -> None:
+    """Standing in a minimal-risk hold does not count as no progress (no recovery: a re-plan would not
+    cure the perception it waits for); a hold of max_hold_time gives up at once, with its reason."""
+    w = Watchdog(WatchdogConfig(no_progress_time=20.0, max_recoveries=2, max_hold_time=100.0))
+    acts = []
+    for k in range(400):
+        v = w.step(0.5 * k, 30.0, stopped=True, hold="perception degraded: long_radar blind")
+        if v.action is not Action.NONE:
+            acts.append((0.5 * k, v))
+    assert acts and acts[0][0] == 100.0 and all(v.action is Action.GIVE_UP for _, v in acts)
+    assert "minimal-risk hold for 100 s (perception degraded: long_radar blind)" in acts[0][1].reason
+    assert w.recoveries == 0
+
+
+def test_hold_time_is_paused_not_restarted_and_progress_clears_it() -> None:
+    c = WatchdogConfig(no_progress_time=20.0, max_recoveries=0, max_hold_time=50.0)
+    # 15 s standing, 30 s hold, 4.5 s standing: 19.5 s without progress outside the hold, no trip yet
+    w, t = Watchdog(c), 0.0
+    for k in range(100):
+        t = 0.5 * k
+        hold = "x" if 15.0 <= t < 45.0 else None
+        assert w.step(t, 30.0, stopped=True, hold=hold).action is Action.NONE
+    assert w.step(50.0, 30.0, stopped=True).action is Action.GIVE_UP  # 20 s outside holds: a stall
+    # flapping hold <-> no hold without moving: the holds add up to max_hold_time
+    w = Watchdog(WatchdogConfig(no_progress_time=1000.0, max_hold_time=50.0))
+    got = [w.step(0.5 * k, 30.0, stopped=True, hold="x" if k % 4 else None).action for k in range(200)]
+    assert Action.GIVE_UP in got and got.index(Action.GIVE_UP) * 0.5 < 80.0
+    # progress clears the hold time: moving on between short holds never gives up
+    w = Watchdog(WatchdogConfig(no_progress_time=20.0, max_hold_time=10.0))
+    for k in range(400):
+        hold = "x" if k % 30 < 15 else None
+        assert w.step(0.5 * k, 300.0 - 0.5 * k, stopped=hold is not None, hold=hold).action is Action.NONE
+    with pytest.raises(ConfigError):
+        WatchdogConfig(max_hold_time=0.0)
