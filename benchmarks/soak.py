@@ -19,6 +19,13 @@ parked, collisions (ours: footprint overlap at a control instant; SUMO's: its co
 involving an AVP), constraint violations, minimal-risk stops (events), stalls (watchdog
 events, or an AVP that ended unparked after standing still for ``STALL_S``), and the AVPs that
 were not handled, by reason. Figures are only what the records say; timings are not measured.
+
+Cost per run: a fresh interpreter importing the stack (numpy, scipy, CasADi, shapely, libsumo)
+takes seconds, more than a short run itself. With ``--fork`` (the default where ``os.fork``
+exists) each worker keeps one *fork server*: a process that imports everything once and then
+forks one child per run. Every run is still its own process with one libsumo simulation (the
+server never starts one); a crash or a hang of a run kills only that child (``--no-fork``: one
+fresh interpreter per run, as before).
 """
 
 from __future__ import annotations
@@ -30,8 +37,10 @@ import json
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
 import xml.etree.ElementTree as ET
 from collections import Counter
@@ -269,6 +278,106 @@ def _child() -> int:
     return 0
 
 
+def _preload() -> None:
+    """Import what a run needs (not starting SUMO), so that forked children begin ready."""
+    import avp_sumo.agent  # noqa: F401
+    import avp_sumo.experiments.runone  # noqa: F401
+    import avp_sumo.sumo.orchestrator  # noqa: F401
+    import avp_sumo.sumo.runner  # noqa: F401
+    from avp_sumo.sumo import bridge
+
+    bridge.connection(False)  # imports libsumo; no simulation is started here
+
+
+def _fork_server() -> int:
+    """Serve runs: one JSON task a line on stdin -> fork a child that runs it -> one JSON line
+    ``{"code": exit code or null (timed out), "err": stderr tail}`` on stdout."""
+    _preload()
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        task = json.loads(line)
+        err_file = record_path(task).with_suffix(".stderr")
+        err_file.parent.mkdir(parents=True, exist_ok=True)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the child: one run, then leave without running the server's cleanup
+            code = 1
+            try:
+                fd = os.open(err_file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+                os.dup2(fd, 2)
+                os.dup2(fd, 1)
+                rec = run_one(task)
+                _atomic_json(record_path(task), rec)
+                code = 0
+            except BaseException:  # noqa: BLE001 - reported by the exit code and the stderr tail
+                import traceback
+
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(code)
+        deadline = time.monotonic() + float(task["timeout"])
+        status: int | None = None
+        while status is None:
+            done, st = os.waitpid(pid, os.WNOHANG)
+            if done:
+                status = st
+            elif time.monotonic() > deadline:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                break
+            else:
+                time.sleep(0.05)
+        code = None if status is None else (os.waitstatus_to_exitcode(status))
+        try:
+            tail = [ln for ln in err_file.read_text(encoding="utf-8", errors="replace").splitlines() if ln.strip()]
+        except OSError:
+            tail = []
+        if code == 0:
+            err_file.unlink(missing_ok=True)
+        print(json.dumps({"code": code, "err": "\n".join(tail[-5:])}), flush=True)
+    return 0
+
+
+class _Server:
+    """One worker's fork server (started on first use, restarted if it died)."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        self.env = env
+        self.proc: subprocess.Popen[str] | None = None
+
+    def run(self, task: dict[str, Any]) -> tuple[int | None, str]:
+        for _attempt in range(2):
+            if self.proc is None or self.proc.poll() is not None:
+                self.proc = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), "--fork-server"],
+                                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=self.env)
+            assert self.proc.stdin is not None and self.proc.stdout is not None
+            try:
+                self.proc.stdin.write(json.dumps(task) + "\n")
+                self.proc.stdin.flush()
+                line = self.proc.stdout.readline()
+            except (BrokenPipeError, OSError):
+                line = ""
+            if line:
+                ans = json.loads(line)
+                return ans["code"], ans["err"] if ans["code"] is not None else f"timed out after {task['timeout']:g} s"
+            self.proc = None  # the server died: start another and try once more
+        return 1, "the fork server died"
+
+    def close(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            assert self.proc.stdin is not None
+            self.proc.stdin.close()
+            self.proc.wait(timeout=30)
+
+
+_servers = threading.local()
+_all_servers: list[_Server] = []
+
+
 # ----------------------------------------------------------------------------- the parent
 def record_ok(path: Path, task: dict[str, Any], retry_errors: bool) -> bool:
     """A record that can be kept on resume: readable, this version, this task, one entry per AVP."""
@@ -286,17 +395,25 @@ def record_ok(path: Path, task: dict[str, Any], retry_errors: bool) -> bool:
     return isinstance(avps, list) and len(avps) == int(task["n_avp"]) and all(isinstance(a, dict) for a in avps)
 
 
-def execute(task: dict[str, Any]) -> dict[str, Any]:
-    """One run in a fresh process; a dead or hung process becomes an error record."""
+def execute(task: dict[str, Any], fork: bool = False) -> dict[str, Any]:
+    """One run in its own process (forked from this worker's fork server with ``fork``, else a
+    fresh interpreter); a dead or hung process becomes an error record."""
     rec_file = record_path(task)
-    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": os.pathsep.join(
-        p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)}
-    try:
-        p = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--one"], input=json.dumps(task),
-                           capture_output=True, text=True, timeout=float(task["timeout"]), env=env)
-        code, err = p.returncode, p.stderr
-    except subprocess.TimeoutExpired:
-        code, err = None, f"timed out after {task['timeout']:g} s"
+    env = {**os.environ, "MPLBACKEND": "Agg", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+           "PYTHONPATH": os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)}
+    if fork:
+        srv = getattr(_servers, "srv", None)
+        if srv is None:
+            srv = _servers.srv = _Server(env)
+            _all_servers.append(srv)
+        code, err = srv.run(task)
+    else:
+        try:
+            p = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--one"], input=json.dumps(task),
+                               capture_output=True, text=True, timeout=float(task["timeout"]), env=env)
+            code, err = p.returncode, p.stderr
+        except subprocess.TimeoutExpired:
+            code, err = None, f"timed out after {task['timeout']:g} s"
     if code == 0 and record_ok(rec_file, task, retry_errors=False):
         return json.loads(rec_file.read_text(encoding="utf-8"))
     lines = [ln for ln in (err or "").splitlines() if ln.strip()]
@@ -385,6 +502,10 @@ def _names(text: str) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--fork-server", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--fork", action=argparse.BooleanOptionalAction, default=hasattr(os, "fork"),
+                    help="fork each run from a per-worker server that imported the stack once (default where "
+                         "os.fork exists); --no-fork: a fresh interpreter per run")
     ap.add_argument("--out", default="out/soak")
     ap.add_argument("--ci", action="store_true", help="the 20-run version (small lot, 5 faults, 60 s horizon)")
     ap.add_argument("--runs", type=int, default=0, help="at most this many points (0: all)")
@@ -402,6 +523,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.one:
         return _child()
+    if args.fork_server:
+        return _fork_server()
     if args.ci:
         args.lots, args.arrivals, args.occupancy, args.seeds = ["small"], [0.0, 240.0], [0.5], 2
         args.faults, args.avp, args.end, args.warmup, args.runs = list(CI_FAULTS), 1, 60.0, 5.0, 20
@@ -426,13 +549,18 @@ def main(argv: list[str] | None = None) -> int:
           f"{args.workers} workers", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     done = 0
-    with concurrent.futures.ThreadPoolExecutor(args.workers) as ex:  # threads: each run is its own process
-        for fut in concurrent.futures.as_completed([ex.submit(execute, t) for t in todo]):
-            fut.result()
-            done += 1
-            if done % 10 == 0 or done == len(todo):
-                el = time.perf_counter() - t0
-                print(f"soak: {done}/{len(todo)} in {el:.0f} s", file=sys.stderr, flush=True)
+    try:
+        with concurrent.futures.ThreadPoolExecutor(args.workers) as ex:  # threads: each run is its own process
+            for fut in concurrent.futures.as_completed([ex.submit(execute, t, args.fork) for t in todo]):
+                fut.result()
+                done += 1
+                if done % 10 == 0 or done == len(todo):
+                    el = time.perf_counter() - t0
+                    print(f"soak: {done}/{len(todo)} in {el:.0f} s ({el / done:.1f} s a run)", file=sys.stderr,
+                          flush=True)
+    finally:
+        for srv in _all_servers:
+            srv.close()
     records = [json.loads(record_path(t).read_text(encoding="utf-8")) for t in tasks]
     _atomic_json(out / "soak.json", {"settings": {k: v for k, v in vars(args).items() if k != "one"},
                                      "runs": len(records), "ran_now": len(todo)})
