@@ -81,6 +81,7 @@ from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
 PARK_POS_TOL = 0.3  # m
+HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
@@ -102,6 +103,7 @@ class _Move:
     fsm_mode: bool
     where: Callable[[VehicleState], tuple[float, int]]
     then: Callable[[float, WorldSnapshot], None] | None = None
+    hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
 
 
 class AvpAgent:
@@ -133,6 +135,7 @@ class AvpAgent:
         self.proximity_error: float | None = None  # m, true distance from the proximity pose on arrival
         self.last_motion: tuple[VehicleState, float, float] | None = None  # (state, a, w_delta) of the last Ts
         self.minimal_risk_stops = 0
+        self._hold_anchor: tuple[float, float, int] | None = None  # where a held car stood (x, y, direction)
         self._mrs_t: float | None = None
         self._mrs_reason = ""  # why the current (or last) minimal-risk stop began
         self._seen: tuple[float, Perception] | None = None
@@ -290,6 +293,39 @@ class AvpAgent:
         return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
                           off, self._notice, self._bay_left, self._corridor() if off else None)
 
+    def _hold(self, move: _Move, res_c: ControlResult) -> ControlResult:
+        """The FSM holds the car (``move.hold``, docs/behaviour.md design notes 8): from the pose where
+        it stood when the hold began, it may roll at most HOLD_SLACK in the held direction."""
+        st = self.sensed
+        if not move.hold:
+            self._hold_anchor = None
+            return res_c
+        if self._hold_anchor is not None and self._hold_anchor[2] != move.hold:
+            self._hold_anchor = None
+        if self._hold_anchor is None:
+            if abs(st.v) >= self.cfg.behaviour.v_stopped:
+                return res_c  # a moving car is braked by the MPC's stop reference, not here
+            self._hold_anchor = (st.x, st.y, move.hold)
+        return self._hold_clip(res_c, move.hold, self._hold_anchor)
+
+    def _hold_clip(self, res_c: ControlResult, direction: int, anchor: tuple[float, float, int]) -> ControlResult:
+        """``res_c`` with its acceleration clipped so that the car ends the step no more than
+        HOLD_SLACK beyond ``anchor`` (x, y, where it stood) in ``direction`` (+1 forward, -1 reverse),
+        within the jerk and acceleration bounds of (3); unchanged when it stays within that."""
+        veh, ts, st = self.cfg.vehicle, self.cfg.mpc.ts, self.sensed
+        u = st.v * direction  # speed along the direction of travel
+        moved = ((st.x - anchor[0]) * math.cos(st.theta) + (st.y - anchor[1]) * math.sin(st.theta)) * direction
+        room = max(0.0, HOLD_SLACK - moved)
+        u_cap = max(0.0, 2.0 * room / ts - u)  # (u + u_next) / 2 * ts <= room
+        cap = (u_cap - u) / ts  # largest acceleration along the direction of travel
+        if res_c.a * direction <= cap:
+            return res_c
+        a_p = min(max(st.a, veh.a_min), veh.a_max)
+        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
+        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        a = min(max(cap * direction, lo), hi)
+        return replace(res_c, a=a)
+
     def _corridor(self) -> tuple[np.ndarray, float] | None:
         """What the vehicle will sweep while it manoeuvres (for the simulator's traffic to stop before):
         the rest of a parking / unparking manoeuvre, or the rest of a connection manoeuvre (at least
@@ -314,6 +350,7 @@ class AvpAgent:
         """Model → metrics for one Ts, with the controller's result ``res_c`` for ``move.ref``."""
         c1 = _time.perf_counter()
         ref = move.ref
+        res_c = self._hold(move, res_c)
         # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
@@ -379,7 +416,7 @@ class AvpAgent:
         self.last_mode = dec.mode
         s_ego, i = self.behaviour.s_ego, dec.path_index
         return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
-                     self._arrived)
+                     self._arrived, dec.hold)
 
     def _watch(self, t: float) -> bool:
         """Feed the watchdog one driving step (before it is taken); True when it gave up.

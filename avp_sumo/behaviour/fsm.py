@@ -138,7 +138,9 @@ class Decision:
     terms or None; ``leader``: (gap m, speed m/s) or None; ``obstacles`` for the
     obstacle APF; ``replan_request``: set on the steps where the FSM waits for a
     new Plan; ``detections`` used; ``path``/``path_index``/``lane_width`` for the
-    MPC reference.
+    MPC reference. ``hold``: +1 / −1 when the car must stand (v_des = 0) and has no room in its
+    direction of travel (forward / reverse): a car that stands then may not be set in motion that
+    way (design notes 8; applied by the agent, ``AvpAgent._hold_clip``); 0 otherwise.
     """
 
     t: float
@@ -155,6 +157,7 @@ class Decision:
     path_index: int
     lane_width: float
     mpc_hint: int | None = None
+    hold: int = 0
 
     def to_mpc_reference(self) -> MpcReference:
         """The :class:`MpcReference` for the Local Planner.
@@ -804,13 +807,28 @@ class BehaviourLogic:
                     v_des = math.copysign(min(abs(v_des), math.sqrt(2.0 * cfg.b_comf * rem)), v_des)
                 # both ways: on a reverse run the detections look along the path too (behind the car)
                 v_des = math.copysign(min(abs(v_des), self._free_speed(det)), v_des)
-                target = path_pose_at(path, s_end)
+                # the run's end bounded by what stands on it, as in Precedence: the target-pose terms
+                # pulled a car into one standing on a forward connection (docs/behaviour.md, design notes 7)
+                target = path_pose_at(path, min(s_end, self._free_s(det)))
         # what the usable sensors see bounds the speed in every mode (issue 15; unbounded without tracking)
         v_des = math.copysign(min(abs(v_des), self._seen_speed()), v_des)
         self._last_v_des = float(v_des)
+        # told to stand with no room ahead: the MPC's potential terms (noisy tracks beside the car) must
+        # not set a standing car in motion towards what stands within stop_standoff (design notes 8)
+        hold = self._direction() if v_des == 0.0 and self._no_room(det) else 0
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
-                        self._mpc_hint())
+                        self._mpc_hint(), hold)
+
+    def _no_room(self, det: Detections) -> bool:
+        """Nothing may be approached in the direction of travel: an object on the path is within
+        ``stop_standoff``, or the usable sensors see no farther than that."""
+        if det.on_path and det.on_path[0].gap <= self.cfg.stop_standoff:
+            return True
+        h = self.health
+        if h is None:
+            return False
+        return (h.seen_ahead if self._direction() > 0 else h.seen_behind) <= self.cfg.stop_standoff
 
     def _free_speed(self, det: Detections) -> float:
         """Highest speed (m/s) from which the car still stops ``stop_standoff`` m behind what is on its path.

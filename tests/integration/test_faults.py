@@ -60,15 +60,9 @@ def _assert_safe(s: dict) -> None:
         assert a["constraint_violations"] == 0, (a["id"], a["constraint_violation_notes"])
 
 
-KNOWN_FAILING = {("paper", "noise_2m_30deg_3mps"):
-                 "ego4 on a forward connection run drove into ego3 standing in precedence (146 s): open"}
-
-
 @pytest.mark.parametrize("fault", list(FAULTS))
 @pytest.mark.parametrize("where", ["paper", "lot"])
 def test_fault_gives_no_collision(fault: str, where: str, lot: Path, tmp_path: Path) -> None:
-    if (where, fault) in KNOWN_FAILING:
-        pass  # pytest.xfail(KNOWN_FAILING[(where, fault)])  # reported as not done (issue 15)
     scenario = PAPER if where == "paper" else lot
     s = run_isolated(scenario, tmp_path, _cfg(150.0 if where == "paper" else 100.0, **FAULTS[fault]), plots=False)
     _assert_safe(s)

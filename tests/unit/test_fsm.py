@@ -530,3 +530,60 @@ def test_waiting_behind_a_standing_leader_keeps_table_ii_weights() -> None:
     lead = Parked("L", 10.0, LANE_Y, 0.0, parked=False)  # 4.1 m ahead of the ego's front bumper
     tr = run(bl, TestWorld([lead]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 0.0), 8.0, driver=_Stuck())
     assert not [d for d in tr.decisions if d.weights.Q4 == cfg.connection_q4 and d.mode is Mode.NOMINAL]
+
+
+def test_a_connection_run_never_targets_beyond_what_stands_on_it() -> None:
+    """Path re-computation with a forward connection: a car stands on the connection (here the jam
+    itself, a connection straight on through it). The run's target (its end, 30 m on) was not bounded
+    by the free distance, so the target-pose terms pulled the car into the standing one (issue 15:
+    paper, noise 2 m / 30 deg, ego4 into ego3 standing in precedence); it stays stop_standoff behind."""
+    bl = logic(jam_time=1.0)
+
+    def replanner(d: Decision, ego: VehicleState):
+        return make_plan(straight(ego.x, ego.y, 0.0, 60.0), connection_s=30.0)
+
+    tr = run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 45.0, replanner=replanner)
+    runs = [(d, st) for d, st in zip(tr.decisions, tr.states, strict=True)
+            if d.mode is Mode.PATH_RECOMPUTATION and d.replan_request is None and d.target is not None]
+    assert runs, "no connection run"
+    rear_j = 40.0 - 2.25
+    for d, st in runs:
+        lim = max(rear_j - bl.cfg.stop_standoff, st.x + VEH.rear_to_front_bumper)
+        assert d.target[0] + VEH.rear_to_front_bumper <= lim + 0.15, (d.t, d.target, st.x)
+    # standing there, told to stand, with no room ahead: the decision holds the car (forward)
+    held = [d for d, _ in runs if d.hold]
+    assert held and all(d.hold == 1 and d.v_des == 0.0 for d in held)
+    assert all(d.hold == 0 for d in tr.decisions if d.v_des != 0.0)
+
+
+def test_a_held_car_is_not_set_in_motion_by_the_controller() -> None:
+    """Decision.hold: the agent clips the controller's acceleration so that a car that stood rolls at
+    most HOLD_SLACK on in the held direction (the potential terms pushed one at 1.2 m/s into the car
+    standing ahead with v_des = 0), within the jerk bounds of (3); other directions pass."""
+    from types import SimpleNamespace
+
+    from avp_sumo.agent import HOLD_SLACK, AvpAgent
+    from avp_sumo.config import AvpConfig
+    from avp_sumo.control.interface import ControlResult
+
+    cfg = AvpConfig()
+    ts = cfg.mpc.ts
+
+    def res(a: float) -> ControlResult:
+        return ControlResult(a=a, w_delta=0.1, predicted=np.zeros((1, 5)), solve_time_s=0.0)
+
+    me = SimpleNamespace(cfg=cfg, sensed=VehicleState(0.0, 0.0, 0.0, 0.0))
+    clip = AvpAgent._hold_clip
+    anchor = (0.0, 0.0, 1)
+    small = res(0.1)  # 0.5 * 0.1 * 0.25 = 1.25 cm in one step: within the slack, unchanged
+    assert clip(me, small, 1, anchor) is small  # type: ignore[arg-type]
+    out = clip(me, res(0.8), 1, anchor)  # type: ignore[arg-type]
+    assert 0.5 * out.a * ts * ts <= HOLD_SLACK + 1e-9 and out.w_delta == 0.1
+    assert clip(me, res(0.8), -1, (0.0, 0.0, -1)).a == 0.8  # type: ignore[arg-type]  # forward is not held
+    # rolled to the slack already: no more speed forward
+    me.sensed = VehicleState(HOLD_SLACK, 0.0, 0.0, 0.0)
+    assert clip(me, res(0.8), 1, anchor).a <= 0.0  # type: ignore[arg-type]
+    # jerk bound: from a = +1 m/s² the acceleration can fall only by jerk_min * Ts in one step
+    me.sensed = VehicleState(HOLD_SLACK, 0.0, 0.0, 0.0, 0.0, 1.0)
+    lo = max(cfg.vehicle.a_min, 1.0 + cfg.vehicle.jerk_min * ts)
+    assert clip(me, res(0.8), 1, anchor).a == pytest.approx(min(0.8, max(0.0, lo)))  # type: ignore[arg-type]
