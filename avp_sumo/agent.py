@@ -81,6 +81,7 @@ from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
 PARK_POS_TOL = 0.3  # m
+HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
@@ -102,6 +103,7 @@ class _Move:
     fsm_mode: bool
     where: Callable[[VehicleState], tuple[float, int]]
     then: Callable[[float, WorldSnapshot], None] | None = None
+    hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
 
 
 class AvpAgent:
@@ -124,7 +126,7 @@ class AvpAgent:
         self.plan: Plan = self.planner.plan_or_raise()
         self.first_bay = self.plan.bay.id
         self.behaviour = BehaviourLogic(cfg.behaviour, cfg.sensors, cfg.vehicle, cfg.mpc.weights,
-                                        lane_width=msg.lane_width, tracking=cfg.tracking)
+                                        lane_width=msg.lane_width, tracking=cfg.tracking, vehicle_id=self.id)
         self.behaviour.set_plan(self.plan, t0)
         self.controller = build_controller(cfg.vehicle, cfg.mpc, solver)
         d = msg.drop_off
@@ -136,7 +138,9 @@ class AvpAgent:
         self.proximity_error: float | None = None  # m, true distance from the proximity pose on arrival
         self.last_motion: tuple[VehicleState, float, float] | None = None  # (state, a, w_delta) of the last Ts
         self.minimal_risk_stops = 0
+        self._hold_anchor: tuple[float, float, int] | None = None  # where a held car stood (x, y, direction)
         self._mrs_t: float | None = None
+        self._mrs_reason = ""  # why the current (or last) minimal-risk stop began
         self._seen: tuple[float, Perception] | None = None
         self.metrics = AgentMetrics(cfg.vehicle, cfg.mpc.ts)
         self.mission = Mission(t0)
@@ -292,6 +296,39 @@ class AvpAgent:
         return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
                           off, self._notice, self._bay_left, self._corridor() if off else None)
 
+    def _hold(self, move: _Move, res_c: ControlResult) -> ControlResult:
+        """The FSM holds the car (``move.hold``, docs/behaviour.md design notes 8): from the pose where
+        it stood when the hold began, it may roll at most HOLD_SLACK in the held direction."""
+        st = self.sensed
+        if not move.hold:
+            self._hold_anchor = None
+            return res_c
+        if self._hold_anchor is not None and self._hold_anchor[2] != move.hold:
+            self._hold_anchor = None
+        if self._hold_anchor is None:
+            if abs(st.v) >= self.cfg.behaviour.v_stopped:
+                return res_c  # a moving car is braked by the MPC's stop reference, not here
+            self._hold_anchor = (st.x, st.y, move.hold)
+        return self._hold_clip(res_c, move.hold, self._hold_anchor)
+
+    def _hold_clip(self, res_c: ControlResult, direction: int, anchor: tuple[float, float, int]) -> ControlResult:
+        """``res_c`` with its acceleration clipped so that the car ends the step no more than
+        HOLD_SLACK beyond ``anchor`` (x, y, where it stood) in ``direction`` (+1 forward, -1 reverse),
+        within the jerk and acceleration bounds of (3); unchanged when it stays within that."""
+        veh, ts, st = self.cfg.vehicle, self.cfg.mpc.ts, self.sensed
+        u = st.v * direction  # speed along the direction of travel
+        moved = ((st.x - anchor[0]) * math.cos(st.theta) + (st.y - anchor[1]) * math.sin(st.theta)) * direction
+        room = max(0.0, HOLD_SLACK - moved)
+        u_cap = max(0.0, 2.0 * room / ts - u)  # (u + u_next) / 2 * ts <= room
+        cap = (u_cap - u) / ts  # largest acceleration along the direction of travel
+        if res_c.a * direction <= cap:
+            return res_c
+        a_p = min(max(st.a, veh.a_min), veh.a_max)
+        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
+        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        a = min(max(cap * direction, lo), hi)
+        return replace(res_c, a=a)
+
     def _corridor(self) -> tuple[np.ndarray, float] | None:
         """What the vehicle will sweep while it manoeuvres (for the simulator's traffic to stop before):
         the rest of a parking / unparking manoeuvre, or the rest of a connection manoeuvre (at least
@@ -316,6 +353,7 @@ class AvpAgent:
         """Model → metrics for one Ts, with the controller's result ``res_c`` for ``move.ref``."""
         c1 = _time.perf_counter()
         ref = move.ref
+        res_c = self._hold(move, res_c)
         # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
@@ -366,7 +404,7 @@ class AvpAgent:
             self._emit(E.Transition(from_=tr.src.value, to=tr.dst.value, number=tr.number, reason=tr.reason))
             if tr.dst is Mode.MINIMAL_RISK:
                 self.minimal_risk_stops += 1
-                self._mrs_t = tr.t
+                self._mrs_t, self._mrs_reason = tr.t, tr.reason
                 self._emit(E.MinimalRiskStop(from_=tr.src.value, reason=tr.reason))
             elif tr.src is Mode.MINIMAL_RISK:
                 self._emit(E.MinimalRiskResume(to=tr.dst.value, stopped_s=round(tr.t - (self._mrs_t or tr.t), 2)))
@@ -381,7 +419,7 @@ class AvpAgent:
         self.last_mode = dec.mode
         s_ego, i = self.behaviour.s_ego, dec.path_index
         return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
-                     self._arrived)
+                     self._arrived, dec.hold)
 
     def _watch(self, t: float) -> bool:
         """Feed the watchdog one driving step (before it is taken); True when it gave up.
@@ -395,7 +433,9 @@ class AvpAgent:
             self._watched_plan = self.plan
             wd.new_plan(t)
         remaining = max(0.0, float(self.plan.path.s[-1]) - self.behaviour.s_ego)
-        verdict = wd.step(t, remaining, abs(self.state.v) <= self.cfg.behaviour.v_stopped)
+        # a minimal-risk hold is deliberate and reported: not a stall, but bounded (max_hold_time)
+        hold = (self._mrs_reason or "minimal-risk stop") if self.behaviour.mode is Mode.MINIMAL_RISK else None
+        verdict = wd.step(t, remaining, abs(self.state.v) <= self.cfg.behaviour.v_stopped, hold)
         if verdict.action is Action.NONE:
             return False
         if verdict.action is Action.RECOVER:
