@@ -73,6 +73,7 @@ from avp_sumo.planning.parking import (
     ParkingManoeuvre,
     ParkingScene,
     bay_pose_error,
+    entrance_bay,
     footprints_hit,
     plan_parking,
     plan_unpark,
@@ -166,6 +167,7 @@ class AvpAgent:
         self.left_bay: str | None = None  # the bay it has left (summon)
         self._parked_bay: Bay | None = None
         self._pickup_node = -1
+        self._bay_areas: dict[str, object] = {}  # the last bay's drivable area (parking_scene)
         self._held = 0.0
         self._summon_retry_t = -math.inf
         self._held_events = 0
@@ -492,8 +494,17 @@ class AvpAgent:
         return self._perceive(world)
 
     def parking_scene(self, bay: Bay, objects: Objects) -> ParkingScene:
-        """The bay's surroundings (:func:`avp_sumo.behaviour.parking.parking_scene`)."""
-        return parking_scene(bay, self.msg.waypoints[bay.access_node], self.msg.lane_width, objects, self.cfg.parking)
+        """The bay's surroundings (:func:`avp_sumo.behaviour.parking.parking_scene`), bounded by the
+        drivable area with the bay and its access strip when the message has one."""
+        acc = self.msg.waypoints[bay.access_node]
+        area = self.planner.graph.drivable
+        if area is not None:
+            key = (bay.id, bay.x, bay.y)
+            if self._bay_areas.get("key") != key:
+                self._bay_areas = {"key": key, "area": area.with_bay(entrance_bay(bay, acc.x, acc.y, acc.heading),
+                                                                      (acc.x, acc.y), self.msg.lane_width)}
+            area = self._bay_areas["area"]
+        return parking_scene(bay, acc, self.msg.lane_width, objects, self.cfg.parking, area)
 
     def _begin_parking(self, t: float, view: Objects) -> None:
         """At the proximity pose: plan the manoeuvre into the bay (around everything standing near,
@@ -719,8 +730,15 @@ class AvpAgent:
         dist = dijkstra(self.planner.graph.csr(self._blocked), directed=True, indices=b.access_node)
         d = self.msg.drop_off
         best, best_d = -1, math.inf
-        for w in self.msg.waypoints:
-            if not math.isfinite(dist[w.id]) or w.id == b.access_node:
+        wp = self.msg.waypoints
+        # a node where the car would stick out of the drivable area (a dead-end lane's end: the
+        # rear axle on the last metre, the nose past the net) is no place to stop
+        area = self.planner.graph.drivable
+        inside = (np.ones(len(wp), dtype=bool) if area is None else area.contains_each_fast(
+            np.array([w.x for w in wp]), np.array([w.y for w in wp]), np.array([w.heading for w in wp]),
+            self.cfg.vehicle))
+        for w in wp:
+            if not math.isfinite(dist[w.id]) or w.id == b.access_node or not inside[w.id]:
                 continue
             e = math.hypot(w.x - d.x, w.y - d.y)
             if e < best_d - 1e-9:

@@ -27,3 +27,27 @@ def sumo_binary(name: str = "sumo") -> str:
     if found:
         return found
     raise ScenarioError(f"SUMO executable {name!r} not found (install the eclipse-sumo wheel)")
+
+
+def sumo_home() -> str:
+    """SUMO_HOME of the installed SUMO: the eclipse-sumo wheel's, else the environment's."""
+    try:
+        import sumo  # the eclipse-sumo wheel
+
+        return str(sumo.SUMO_HOME)
+    except ImportError:
+        pass
+    import os
+
+    home = os.environ.get("SUMO_HOME")
+    if home:
+        return home
+    raise ScenarioError("SUMO_HOME not found (install the eclipse-sumo wheel)")
+
+
+def sumo_tool(name: str) -> str:
+    """Path of one of SUMO's Python tools (e.g. ``generateParkingLots.py``) under ``SUMO_HOME/tools``."""
+    cand = Path(sumo_home()) / "tools" / name
+    if not cand.exists():
+        raise ScenarioError(f"SUMO tool {name!r} not found under {cand.parent}")
+    return str(cand)

@@ -24,7 +24,8 @@ from avp_sumo.behaviour.sensing import Perception
 from avp_sumo.control.interface import MpcReference
 from avp_sumo.infrastructure.v2i import Bay, Waypoint
 from avp_sumo.metrics import clearances, footprint
-from avp_sumo.planning.parking import ParkingManoeuvre, ParkingScene, footprints_hit
+from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.parking import ParkingManoeuvre, ParkingScene, entrance_bay, footprints_hit
 from avp_sumo.planning.parking_config import ParkingConfig
 from avp_sumo.planning.path import Path
 from avp_sumo.world import WorldSnapshot
@@ -40,16 +41,19 @@ NEAR = 15.0  # m; box half size of "near the ego" for standing vehicles
 Objects = Perception | WorldSnapshot
 
 
-def parking_scene(bay: Bay, access: Waypoint, lane_width: float, objects: Objects, cfg: ParkingConfig
-                  ) -> ParkingScene:
+def parking_scene(bay: Bay, access: Waypoint, lane_width: float, objects: Objects, cfg: ParkingConfig,
+                  area: DrivableArea | None = None) -> ParkingScene:
     """The bay's surroundings: cars in bays within ``scene_radius`` of the bay centre; the aisle
-    from the bay line across both lanes (the access node ``access`` lies on the near lane's centre line)."""
-    ex = bay.x - 0.5 * bay.length * math.cos(bay.heading)
-    ey = bay.y - 0.5 * bay.length * math.sin(bay.heading)
-    d_lane = abs((ex - access.x) * math.cos(bay.heading) + (ey - access.y) * math.sin(bay.heading))
+    from the bay line across both lanes (the access node ``access`` lies on the near lane's centre line);
+    ``area``: the drivable area the manoeuvre must stay in. A parallel bay's bay line is its side
+    facing the aisle (:func:`~avp_sumo.planning.parking.entrance_bay`)."""
+    wb = entrance_bay(bay, access.x, access.y, access.heading)
+    ex = wb.x - 0.5 * wb.length * math.cos(wb.heading)
+    ey = wb.y - 0.5 * wb.length * math.sin(wb.heading)
+    d_lane = abs((ex - access.x) * math.cos(wb.heading) + (ey - access.y) * math.sin(wb.heading))
     aisle = d_lane + 1.5 * lane_width
     obs = []
-    c, s = math.cos(bay.heading), math.sin(bay.heading)
+    c, s = math.cos(wb.heading), math.sin(wb.heading)
     for i in range(len(objects)):
         if math.hypot(objects.x[i] - bay.x, objects.y[i] - bay.y) > cfg.scene_radius:
             continue
@@ -60,7 +64,7 @@ def parking_scene(bay: Bay, access: Waypoint, lane_width: float, objects: Object
             continue
         obs.append(Obstacle(float(objects.x[i]), float(objects.y[i]), float(objects.heading[i]),
                             float(objects.length[i]), float(objects.width[i])))
-    return ParkingScene(bay, aisle, tuple(obs))
+    return ParkingScene(bay, aisle, tuple(obs), area=area)
 
 
 def standing_near(state: VehicleState, objects: Objects, exclude: tuple[Obstacle, ...] = ()
@@ -79,7 +83,7 @@ def with_standing(state: VehicleState, base: ParkingScene, objects: Objects, cfg
     one queued behind it on the aisle — and those vehicles."""
     extra = tuple(o for o in standing_near(state, objects, exclude=base.obstacles)
                   if abs(objects.speed[int(np.argmin(np.hypot(objects.x - o.x, objects.y - o.y)))]) <= cfg.v_stopped)
-    return ParkingScene(base.bay, base.aisle_width, base.obstacles + extra, base.back_clearance), extra
+    return replace(base, obstacles=base.obstacles + extra), extra
 
 
 def moving_too_close(state: VehicleState, objects: Objects, vehicle: VehicleConfig, cfg: ParkingConfig,

@@ -1119,12 +1119,44 @@ def assign_bays(sc: Scenario, vehicle_id: str, occupied: set[str] | None = None,
     return [sc.bays[bid] for _, bid in cand[:n]]
 
 
+def _bay_rows(sc: Scenario, lg: _LaneGraph) -> list:
+    """The paved rows of the parkingAreas beside usable lanes: every bay's rectangle and, between
+    two consecutive bays of an area side by side (a roadside area's 1.5 m gaps), their convex hull.
+
+    A parking manoeuvre sweeps over the neighbouring bays' mouths (perpendicular bays) or the
+    kerb stretch before and after the bay (parallel ones); the parked cars there are obstacles of
+    the Parking Planner, the pavement is not off the road.
+    """
+    import shapely
+
+    rects = []
+    for bays in sc.areas.values():
+        prev = None
+        for b in bays:
+            if b.lane not in lg.lanes:
+                prev = None
+                continue
+            c, s = math.cos(b.heading), math.sin(b.heading)
+            hl, hw = 0.5 * b.length, 0.5 * b.width
+            pts = [(b.x + u * c - v * s, b.y + u * s + v * c) for u, v in ((-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw))]
+            rects.append(pts)
+            if prev is not None and abs(math.sin(b.heading - prev[0].heading)) < 0.09 \
+                    and math.cos(b.heading - prev[0].heading) > 0 \
+                    and math.hypot(b.x - prev[0].x, b.y - prev[0].y) < max(b.length, b.width) + 2.0:
+                rects.append(prev[1] + pts)  # hull of the two: the gap between them
+            prev = (b, pts)
+    if not rects:
+        return []
+    return [shapely.convex_hull(shapely.multipoints(r)) for r in rects]
+
+
 def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
     """The drivable area for ``vclass`` as message polygons (shell, holes…), rounded to 1 cm.
 
     The union of the usable lanes (normal and the internal lanes of their
-    connections) buffered by half their width with flat ends, and the shapes of
-    the junctions they meet, as convex hulls (shapely 2; cached per class).
+    connections) buffered by half their width with flat ends, the shapes of
+    the junctions they meet, as convex hulls, and the parkingAreas' bay rows beside
+    those lanes (:func:`_bay_rows`; shapely 2; cached per class).
     """
     cache = sc.__dict__.setdefault("_drivable", {})
     if vclass in cache:
@@ -1156,6 +1188,7 @@ def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
     if lines:  # one vectorised call
         geoms.extend(shapely.buffer(np.array(lines, dtype=object), np.array(widths), cap_style="flat",
                                     join_style="round", quad_segs=4).tolist())
+    geoms.extend(_bay_rows(sc, lg))
     for nd in nodes.values():
         sh = nd.getShape() if hasattr(nd, "getShape") else None
         if sh and len(sh) >= 3:

@@ -36,8 +36,8 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -49,8 +49,11 @@ from avp_sumo.planning.parking_config import ParkingConfig
 from avp_sumo.planning.path import Path
 from avp_sumo.planning.reeds_shepp import reeds_shepp_all
 
-__all__ = ["ParkingFailure", "ParkingManoeuvre", "ParkingScene", "bay_goal",
-           "bay_pose_error", "footprints_hit", "plan_parking", "plan_unpark", "proximity_pose"]
+if TYPE_CHECKING:
+    from avp_sumo.planning.drivable import DrivableArea
+
+__all__ = ["ParkingFailure", "ParkingManoeuvre", "ParkingScene", "bay_goal", "bay_pose_error",
+           "entrance_bay", "footprints_hit", "plan_parking", "plan_unpark", "proximity_pose"]
 
 Direction = Literal["forward", "reverse"]
 
@@ -61,13 +64,16 @@ class ParkingScene:
 
     ``bay``: the target bay; ``aisle_width``: free width (m) from the bay line to the aisle's far
     side; ``obstacles``: parked cars around (footprint rectangles); ``back_clearance``: extra room
-    (m) behind the bay row's back line (0: the back line is a wall).
+    (m) behind the bay row's back line (0: the back line is a wall); ``area``: the drivable area
+    (the message's, with this bay and its access strip) that every footprint must stay inside,
+    grown by nothing (None: only the two walls bound the manoeuvre).
     """
 
     bay: Bay
     aisle_width: float
     obstacles: tuple[Obstacle, ...] = ()
     back_clearance: float = 0.0
+    area: DrivableArea | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,6 +130,24 @@ def proximity_pose(bay: Bay, lane_offset: float, aisle_heading: float) -> Pose:
     return Pose(ex - lane_offset * c, ey - lane_offset * s, aisle_heading)
 
 
+def entrance_bay(bay: Bay, x: float, y: float, heading: float) -> Bay:
+    """The bay as seen from the aisle pose (x, y, heading): its ``heading`` from the aisle into it.
+
+    A perpendicular (or angled) bay, whose car axis is within 45° of across the aisle, is
+    returned as it is. A parallel bay (a roadside parkingArea with angle 0: the car parks along
+    the lane) is the same rectangle turned by 90°: heading across the aisle towards the bay
+    centre, ``width`` its length along the aisle, ``length`` its depth. The walls of the
+    planner (the aisle's far side, the kerb behind the bay) and the bay line are then those of
+    either kind; the goal keeps the real bay's car axis.
+    """
+    if abs(math.cos(bay.heading - heading)) < math.cos(math.radians(45.0)):
+        return bay
+    nx, ny = -math.sin(heading), math.cos(heading)  # left of the aisle direction
+    side = 1.0 if (bay.x - x) * nx + (bay.y - y) * ny > 0.0 else -1.0
+    return Bay(bay.id, bay.x, bay.y, wrap_angle(heading + side * 0.5 * math.pi), bay.length, bay.width,
+               bay.access_node, bay.parking)
+
+
 def _entrance(bay: Bay) -> tuple[float, float]:
     """Centre of the bay line (m)."""
     return (bay.x - 0.5 * bay.length * math.cos(bay.heading), bay.y - 0.5 * bay.length * math.sin(bay.heading))
@@ -149,8 +173,13 @@ def bay_pose_error(x: float, y: float, theta: float, bay: Bay, vehicle: VehicleC
 class _Checker:
     """Vectorised collision test of inflated rear-axle-pose footprints against cars and the two walls."""
 
-    def __init__(self, scene: ParkingScene, vehicle: VehicleConfig, margin: float, wall_margin: float) -> None:
+    def __init__(self, scene: ParkingScene, vehicle: VehicleConfig, margin: float, wall_margin: float,
+                 frame: _Frame | None = None) -> None:
         self.rc = vehicle.rear_to_centre
+        self.vehicle = vehicle
+        # the drivable area is in the world frame; the checker's poses are canonical (``frame``)
+        self.area = scene.area if frame is not None else None
+        self.frame = frame
         self.hl = 0.5 * vehicle.length + margin
         self.hw = 0.5 * vehicle.width + margin
         self.whl = 0.5 * vehicle.length + wall_margin
@@ -171,6 +200,16 @@ class _Checker:
         self.ohw = np.array([0.5 * o.width for o in ob], dtype=float)
 
     def hits(self, x: np.ndarray, y: np.ndarray, th: np.ndarray) -> np.ndarray:
+        """Bool per pose: the inflated footprint touches a car or crosses a wall, or the footprint
+        leaves the drivable area."""
+        hit = self.hits_walls_cars(x, y, th)
+        if self.area is not None and not hit.all():
+            free = ~hit
+            wx, wy, wt = self.frame.world(x[free], y[free], th[free])  # type: ignore[union-attr]
+            hit[free] = ~self.area.contains_each_fast(wx, wy, wt, self.vehicle)
+        return hit
+
+    def hits_walls_cars(self, x: np.ndarray, y: np.ndarray, th: np.ndarray) -> np.ndarray:
         """Bool per pose: the inflated footprint touches a car or crosses a wall."""
         c, s = np.cos(th), np.sin(th)
         cx = x + self.rc * c
@@ -208,9 +247,11 @@ class _Checker:
             return "the aisle's far side"
         if u + ext > self.u_hi:
             return "the bay row's back line"
-        if self.hits(xa, ya, ta)[0]:
+        if self.n_obs and self.hits_walls_cars(xa, ya, ta)[0]:
             d = np.hypot(self.ox - cx, self.oy - cy)
             return f"a parked car at ({self.ox[int(np.argmin(d))]:.1f}, {self.oy[int(np.argmin(d))]:.1f})"
+        if self.hits(xa, ya, ta)[0]:
+            return "the edge of the drivable area"
         return "nothing"
 
 
@@ -288,12 +329,13 @@ class _Goal:
     final_dir: int  # driving direction of the final straight
 
 
-def _goals(bay: Bay, direction: Direction, vehicle: VehicleConfig, cfg: ParkingConfig) -> _Goal:
+def _goals(bay: Bay, direction: Direction, vehicle: VehicleConfig, cfg: ParkingConfig, fr: _Frame) -> _Goal:
+    """The goal and pre-goals of the world ``bay`` in the canonical frame ``fr``."""
     g = bay_goal(bay, direction, vehicle)
     fd = 1 if direction == "forward" else -1
     c, s = math.cos(g.theta), math.sin(g.theta)
-    pre = tuple((d, Pose(g.x - fd * d * c, g.y - fd * d * s, g.theta)) for d in cfg.final_straight)
-    return _Goal(direction, g, pre, fd)
+    pre = tuple((d, fr.pose(Pose(g.x - fd * d * c, g.y - fd * d * s, g.theta))) for d in cfg.final_straight)
+    return _Goal(direction, fr.pose(g), pre, fd)
 
 
 def _sample_segments(start: Pose, segs: tuple[Segment, ...], radius: float, spacing: float
@@ -487,6 +529,12 @@ class _Frame:
         u, v = self.c * dx + self.s * dy, -self.s * dx + self.c * dy
         return Pose(-u if self.mirror else u, v, self.theta(p.theta))
 
+    def world(self, u: np.ndarray, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Canonical poses back in the world frame (the inverse of :meth:`pose`)."""
+        if self.mirror:
+            u, t = -u, math.pi - t
+        return self.ox + self.c * u - self.s * v, self.oy + self.s * u + self.c * v, t + self.rot
+
     def scene(self, sc: ParkingScene) -> ParkingScene:
         b = sc.bay
         bc = self.pose(Pose(b.x, b.y, b.heading))
@@ -495,7 +543,7 @@ class _Frame:
         for o in sc.obstacles:
             q = self.pose(Pose(o.x, o.y, o.heading))
             obs.append(Obstacle(q.x, q.y, q.theta, o.length, o.width, o.speed))
-        return ParkingScene(bay, sc.aisle_width, tuple(obs), sc.back_clearance)
+        return ParkingScene(bay, sc.aisle_width, tuple(obs), sc.back_clearance, sc.area)
 
     def segments(self, segs: tuple[Segment, ...]) -> tuple[Segment, ...]:
         """Canonical segments as driven in the world (a mirror swaps left and right)."""
@@ -525,11 +573,13 @@ def plan_parking(start: Pose, scene: ParkingScene, vehicle: VehicleConfig, cfg: 
     narrow = _narrow_reason(scene, vehicle, cfg)
     if narrow is not None:
         return ParkingFailure(bid, narrow, time.perf_counter() - t0)
-    fr = _Frame(scene.bay, start)
+    real_bay = scene.bay
+    wall = entrance_bay(real_bay, start.x, start.y, start.theta)  # parallel bays: the walls turn by 90°
+    fr = _Frame(wall, start)
     wstart = start
     start = fr.pose(start)
-    scene = fr.scene(scene)
-    chk = _Checker(scene, vehicle, cfg.margin, cfg.wall_margin)
+    scene = fr.scene(replace(scene, bay=wall))
+    chk = _Checker(scene, vehicle, cfg.margin, cfg.wall_margin, fr)
     if chk.hits(np.array([start.x]), np.array([start.y]), np.array([start.theta]))[0]:
         return ParkingFailure(bid, f"bay {bid}: the start pose already touches "
                                    f"{chk.why(start.x, start.y, start.theta)} (margin {cfg.margin:.2f} m)",
@@ -539,7 +589,7 @@ def plan_parking(start: Pose, scene: ParkingScene, vehicle: VehicleConfig, cfg: 
     reasons = []
     goals = []
     for dn in dirs:
-        tg = _goals(scene.bay, dn, vehicle, cfg)
+        tg = _goals(real_bay, dn, vehicle, cfg, fr)
         g = tg.goal
         if chk.hits(np.array([g.x]), np.array([g.y]), np.array([g.theta]))[0]:
             reasons.append(f"{dn}-in goal pose touches {chk.why(g.x, g.y, g.theta)}")

@@ -52,6 +52,7 @@ from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
 from avp_sumo.pedestrians import PedestrianMetrics
 from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.parking import entrance_bay
 from avp_sumo.safety import swept_contacts
 from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near
 from avp_sumo.sumo.batch_tick import BatchStepper
@@ -270,7 +271,7 @@ class Orchestrator:
             # the AVP may also stand in its assigned bays and on their access strips
             for b in msg.bays:
                 w = msg.waypoints[b.access_node]
-                area = area.with_bay(b, (w.x, w.y), msg.lane_width)
+                area = area.with_bay(entrance_bay(b, w.x, w.y, w.heading), (w.x, w.y), msg.lane_width)
         self._areas[vid] = area
         self.bridge.take_over(vid)
         self.emit(vid, E.AvpTakenOver(tuple(b.id for b in msg.bays), agent.plan.bay.id))

@@ -4,7 +4,8 @@ Each net is built here with netconvert from plain nod/edg XML, one per feature:
 a 3-lane two-way aisle with its bays on the middle lane (lane changes needed),
 curved edges (edge ``shape``), branches at 30°, 60° and 120°, netconvert's
 default junction radii (a ring with a sidewalk that must stay out of the map),
-a ``--lefthand`` copy and a gzipped copy (net and additional file). On each,
+a ``--lefthand`` copy, a gzipped copy (net and additional file) and an off-street
+lot written by SUMO's own ``tools/generateParkingLots.py``. On each,
 the V2I message lists every space as a bay (``bays=``) and the Global Planner's
 graph must reach exactly the bays SUMO's router reaches from the drop-off.
 SUMO runs in a fresh process (one libsumo simulation per process).
@@ -17,6 +18,7 @@ import math
 import multiprocessing
 import shutil
 import subprocess
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -24,6 +26,7 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
+from avp_sumo.binaries import sumo_home, sumo_tool
 from avp_sumo.config import VehicleConfig
 from avp_sumo.infrastructure.lotgen import sumo_binary
 from avp_sumo.infrastructure.netreader import build_message, load_scenario
@@ -94,6 +97,12 @@ ANGLES_ADD = """<additional>
   <parkingArea id="pxo" lane="XO_0" startPos="20" endPos="44" roadsideCapacity="3" length="6"/>
 </additional>"""
 
+PLAIN_RING_EDG = RING_EDG.replace(' sidewalkWidth="2"', "")
+# generateParkingLots.py: 8 perpendicular spaces (angle 0: the car faces south) 5 m apart south of
+# lane AB_0 (its right edge at y = -3.2 m; a space's x, y is the parked car's front bumper, 5 m deep)
+GEN_LOT_ARGS = ("-i", "plot", "-b", "15,-8.2,52,-8.2", "-n", "8", "-c", "AB_0", "-s", "10", "-e", "50",
+                "-l", "5", "-a", "0")
+
 ROU = """<routes>
   <vType id="avp" length="4.5" width="1.8"><param key="avp" value="true"/></vType>
   <vehicle id="ego1" type="avp" depart="1" departSpeed="0"><route edges="{edge}"/></vehicle>
@@ -126,6 +135,15 @@ def _build(d: Path, nod: str, edg: str, add: str, entry: str, extra: tuple[str, 
     return d / "n.sumocfg"
 
 
+def _generated_lot_add(d: Path) -> str:
+    """The additional file SUMO's generateParkingLots.py writes for :data:`GEN_LOT_ARGS`."""
+    d.mkdir(parents=True, exist_ok=True)
+    env = {"SUMO_HOME": sumo_home(), "PATH": "/usr/bin:/bin"}
+    subprocess.run([sys.executable, sumo_tool("generateParkingLots.py"), *GEN_LOT_ARGS], cwd=d, env=env,
+                   check=True, capture_output=True, timeout=60)
+    return (d / "parking_plot.add.xml").read_text()
+
+
 def _angle_pts() -> dict[str, str]:
     out = {}
     for name, (ox, a) in {"p30": (0.0, 30.0), "p120": (0.0, 120.0), "q60": (80.0, 60.0)}.items():
@@ -150,6 +168,7 @@ def nets(tmp_path_factory) -> dict[str, Path]:
         "default_radii": _build(base / "ring", RING_NOD, RING_EDG, ring_add, "EA"),
         "lefthand": _build(base / "left", RING_NOD, RING_EDG, ring_add, "EA", extra=("--lefthand", "true")),
         "gzipped": _build(base / "gz", RING_NOD, RING_EDG, ring_add, "EA", gz=True),
+        "generated_lot": _build(base / "gen", RING_NOD, PLAIN_RING_EDG, _generated_lot_add(base / "gen"), "EA"),
     }
 
 
@@ -168,7 +187,8 @@ def sumo_reach(net_file: Path, start: str, targets: list[str]) -> list[bool]:
         return pool.submit(_sumo_reach, str(net_file), start, targets).result(timeout=120)
 
 
-FEATURES = ["three_lane_aisle", "curved", "angles_30_60_120", "default_radii", "lefthand", "gzipped"]
+FEATURES = ["three_lane_aisle", "curved", "angles_30_60_120", "default_radii", "lefthand", "gzipped",
+            "generated_lot"]
 
 
 @pytest.mark.parametrize("name", FEATURES)
@@ -271,32 +291,59 @@ def test_cli_v2i_on_a_gzipped_net(nets, tmp_path) -> None:
 # ----------------------------------------------------------------------------- end to end
 E2E = {  # net -> a bay SUMO reaches only through turns (and, on the 3-lane aisle, lane changes)
     "three_lane_aisle": "pcd:1", "curved": "pab:2", "angles_30_60_120": "p60:1", "default_radii": "pcd:2",
-    "lefthand": "pcd:2", "gzipped": "pcd:2",
+    "lefthand": "pcd:2", "gzipped": "pcd:2", "generated_lot": "plot:3",
 }
 
 
-def _with_bay(cfg: Path, bay: str, tmp: Path) -> Path:
-    """A copy of the scenario whose ego1 is given ``bay`` (avp.bays)."""
+def _with_bay(cfg: Path, bay: str, tmp: Path, pickup_at: float | None = None) -> Path:
+    """A copy of the scenario whose ego1 is given ``bay`` (avp.bays), summoned at ``pickup_at`` s."""
     d = cfg.parent
+    pk = "" if pickup_at is None else f'<param key="avp.pickup_at" value="{pickup_at}"/>'
     rou = (d / "n.rou.xml").read_text().replace(
-        'departSpeed="0">', f'departSpeed="0"><param key="avp.bays" value="{bay}"/>', 1)
-    (d / f"e_{bay.replace(':', '_')}.rou.xml").write_text(rou)
-    text = cfg.read_text().replace("n.rou.xml", f"e_{bay.replace(':', '_')}.rou.xml")
-    out = d / f"e_{bay.replace(':', '_')}.sumocfg"
+        'departSpeed="0">', f'departSpeed="0"><param key="avp.bays" value="{bay}"/>{pk}', 1)
+    stem = f"e_{bay.replace(':', '_')}" + ("" if pickup_at is None else "_pk")
+    (d / f"{stem}.rou.xml").write_text(rou)
+    text = cfg.read_text().replace("n.rou.xml", f"{stem}.rou.xml")
+    out = d / f"{stem}.sumocfg"
     out.write_text(text)
     return out
 
 
-@pytest.mark.parametrize("name", list(E2E))
-def test_avp_parks_in_proximity_mode_on_the_road(nets, name: str, tmp_path: Path) -> None:
+def _run(cfg: Path, out: Path, in_bay: bool, end: float) -> dict:
     from dataclasses import replace
 
     from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.planning.parking_config import ParkingConfig
     from avp_sumo.sumo.runner import run_isolated
 
-    cfg = _with_bay(nets[name], E2E[name], tmp_path)
-    s = run_isolated(cfg, tmp_path, replace(AvpConfig(), sim=SimConfig(seed=1, end_time=200.0)), plots=False)
-    (a,) = s["avp"]
-    assert a["parked"] and a["bay"] == E2E[name], (a.get("status"), a.get("bay"))
+    c = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=end), parking=ParkingConfig(enabled=in_bay))
+    (a,) = run_isolated(cfg, out, c, plots=False)["avp"]
+    return a
+
+
+def test_avp_parks_in_proximity_mode_on_the_road(nets, tmp_path: Path) -> None:
+    """The paper's method: it stops at the proximity pose and is placed in the bay (the in-bay runs
+    below reach the same pose on every net before they manoeuvre)."""
+    name = "default_radii"
+    a = _run(_with_bay(nets[name], E2E[name], tmp_path), tmp_path, False, 200.0)
+    assert a["parked"] and a["bay"] == E2E[name] and a["parked_in"] == "proximity", (a.get("status"), a.get("bay"))
     assert a["collisions"] == 0 and a["constraint_violations"] == 0
     assert a["max_off_road_m"] == 0.0
+
+
+@pytest.mark.parametrize("name", list(E2E))
+def test_avp_parks_in_bay_on_the_road(nets, name: str, tmp_path: Path) -> None:
+    """In-bay parking (parallel roadside bays, perpendicular generated ones) inside the drivable
+    area: the AVP reaches the bay's proximity pose (as proximity mode ends), then manoeuvres into
+    the bay. On the ring it is summoned too: out of the parallel bay and to a pick-up node where
+    the whole car stands on the road (the exit lane ends in a dead end)."""
+    cfg = _with_bay(nets[name], E2E[name], tmp_path, pickup_at=100.0 if name == "default_radii" else None)
+    a = _run(cfg, tmp_path, True, 260.0 if name == "default_radii" else 200.0)
+    assert a["bay"] == E2E[name] and a["parked_in"] == "bay", (a.get("status"), a.get("bay"), a.get("parking"))
+    assert a["proximity_error_m"] is not None and a["proximity_error_m"] <= 0.3
+    assert a["collisions"] == 0 and a["constraint_violations"] == 0
+    assert a["max_off_road_m"] == 0.0
+    if name == "default_radii":
+        assert a["status"] == "picked_up", a["status"]
+    else:
+        assert a["parked"] and a["status"] == "parked"
