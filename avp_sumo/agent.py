@@ -122,7 +122,7 @@ class AvpAgent:
         self.plan: Plan = self.planner.plan_or_raise()
         self.first_bay = self.plan.bay.id
         self.behaviour = BehaviourLogic(cfg.behaviour, cfg.sensors, cfg.vehicle, cfg.mpc.weights,
-                                        lane_width=msg.lane_width, tracking=cfg.tracking)
+                                        lane_width=msg.lane_width, tracking=cfg.tracking, lefthand=msg.lefthand)
         self.behaviour.set_plan(self.plan, t0)
         self.controller = build_controller(cfg.vehicle, cfg.mpc, solver)
         d = msg.drop_off

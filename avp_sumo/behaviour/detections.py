@@ -8,7 +8,8 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   intersects ±(lane_width/2 + path_margin) and some of it is ahead of the
   front bumper, within ``path_horizon``;
 * *opposite lane*: the lane to the left of the path, lane_width wide
-  (footprint centre at lateral offset in [lane_width/2, 3·lane_width/2]);
+  (footprint centre at lateral offset in [lane_width/2, 3·lane_width/2]); in a
+  left-hand net (``lefthand``) the lane to its right;
 * *standing*: |speed| < ``v_still``; a track's *standing time* is the time since
   it was last seen moving (or since it was first seen);
 * *leading vehicle*: the nearest on-path object, if it faces along the path
@@ -46,7 +47,8 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   at constant velocity, enters it within ``crossing_lookahead`` (a vehicle about
   to enter; followers behind the ego and cars classified as parked in a bay are
   ignored); *oncoming*: objects in the opposite lane
-  beyond a left-turn junction's entry (entry-pose frame, up to
+  beyond a left-turn junction's entry (a right turn's in a left-hand net: the turn that
+  crosses the oncoming traffic; entry-pose frame, up to
   ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``.
 
 Track association across steps uses the perception's ids (the stand-in for a
@@ -299,15 +301,20 @@ class _Track:
 class Detector:
     """Turns perceptions into :class:`Detections`; keeps the per-object tracks (standing times).
 
-    ``lane_width`` (m) overrides ``cfg.lane_width`` (the V2I message gives it).
+    ``lane_width`` (m) overrides ``cfg.lane_width`` (the V2I message gives it); ``lefthand``: the
+    net drives on the left (the message says so): the opposite lane lies right of the path and the
+    turn that crosses it is the right turn.
 
     Long class: every detection kind reads the per-object tracks it keeps; :meth:`detect` says why it is one pass.
     """
 
-    def __init__(self, cfg: BehaviourConfig, vehicle: VehicleConfig, lane_width: float | None = None) -> None:
+    def __init__(self, cfg: BehaviourConfig, vehicle: VehicleConfig, lane_width: float | None = None,
+                 lefthand: bool = False) -> None:
         self.cfg = cfg
         self.vehicle = vehicle
         self.lane_width = cfg.lane_width if lane_width is None else lane_width
+        self.side = -1.0 if lefthand else 1.0  # +1: the opposite lane is left of the path
+        self.across_turn = "right" if lefthand else "left"  # the turn that crosses the oncoming lane
         self._tracks: dict[str, _Track] = {}
         self._frame: PathFrame | None = None
         self._polygons: dict[int, tuple[np.ndarray, Polygon]] = {}
@@ -376,7 +383,8 @@ class Detector:
         # footprint points are projected only for objects that can reach the corridor; the
         # opposite lane is decided on the centre alone
         near = ahead & (np.abs(d_c) < half + rad)
-        opp_c = ahead & (d_c >= 0.5 * self.lane_width) & (d_c <= 1.5 * self.lane_width)
+        d_opp = self.side * d_c
+        opp_c = ahead & (d_opp >= 0.5 * self.lane_width) & (d_opp <= 1.5 * self.lane_width)
         in_corr_all = np.zeros(n, dtype=bool)
         smin_all = s_c - rad
         smax_all = s_c + rad
@@ -458,7 +466,7 @@ class Detector:
                 inside |= self._entering(ego, p, area)
                 inside &= ~p.parked  # cars standing in bays next to the junction never block it
                 crossing = tuple(p.ids[k] for k in np.nonzero(inside)[0])
-            if jc.turn == "left":
+            if jc.turn == self.across_turn:
                 oncoming = self._oncoming(p, path, jc, set(crossing))
         return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
                           jam, junction, crossing, oncoming, perception)
@@ -546,7 +554,7 @@ class Detector:
         ex, ey, eh = path_pose_at(path, jc.s_entry)
         c, s = math.cos(eh), math.sin(eh)
         u = c * (p.x - ex) + s * (p.y - ey)
-        v = -s * (p.x - ex) + c * (p.y - ey)
+        v = self.side * (-s * (p.x - ex) + c * (p.y - ey))
         v_toward = -p.speed * np.cos(p.heading - eh)  # speed towards the entry, along −u
         band = (v >= 0.5 * self.lane_width - 0.5) & (v <= 1.5 * self.lane_width + 0.5)
         ahead = (u >= 0.0) & (u <= cfg.opposite_range)

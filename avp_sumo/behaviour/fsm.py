@@ -335,7 +335,8 @@ def junction_stop_s(path: Path, jc: JunctionCrossing, vehicle: VehicleConfig, ma
 class BehaviourLogic:
     """Sensing, detections and FSM of one AVP vehicle; build once, then :meth:`set_plan` / :meth:`step`.
 
-    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value). ``tracking``:
+    ``lane_width`` (m) overrides ``cfg.lane_width`` (pass the V2I message's value); ``lefthand`` (the
+    message's): a left-hand net, precedence type 2 and the opposite lane mirrored. ``tracking``:
     the tracker, sensor-health monitor and minimal-risk stop (:class:`TrackingConfig`, issue 15);
     None (the default) runs the paper's FSM on the raw perception, as the unit tests of Table I do.
     With it, :meth:`step` tracks what the sensor model perceives; callers of :meth:`decide` pass
@@ -346,13 +347,16 @@ class BehaviourLogic:
 
     def __init__(self, cfg: BehaviourConfig, sensors: SensorConfig, vehicle: VehicleConfig,
                  weights: WeightTable, lane_width: float | None = None,
-                 tracking: TrackingConfig | None = None) -> None:
+                 tracking: TrackingConfig | None = None, lefthand: bool = False) -> None:
         self.cfg = cfg
         self.vehicle = vehicle
         self.weights = weights
         self.lane_width = cfg.lane_width if lane_width is None else lane_width
         self.sensor_model = SensorModel(sensors, vehicle)
-        self.detector = Detector(cfg, vehicle, self.lane_width)
+        # a left-hand net (the V2I message's ``lefthand``) mirrors precedence type 2: the right turn
+        # crosses the oncoming lane, which lies right of the path
+        self.across_turn = "right" if lefthand else "left"
+        self.detector = Detector(cfg, vehicle, self.lane_width, lefthand)
         # tracking, sensor health and the minimal-risk stop (issue 15): off when ``tracking`` is None
         # (the paper's FSM on the raw perception) or disabled
         self.tracking = tracking if tracking is not None else TrackingConfig(enabled=False)
@@ -539,7 +543,7 @@ class BehaviourLogic:
         self.s_ego = float(path.s[j] + f * (path.s[j + 1] - path.s[j]))
 
     def _is_precedence(self, jc: JunctionCrossing) -> bool:
-        return jc.stop or jc.turn == "left"
+        return jc.stop or jc.turn == self.across_turn
 
     def _update_junctions(self) -> None:
         s_front = self.s_ego + self.vehicle.rear_to_front_bumper

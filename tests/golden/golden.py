@@ -14,9 +14,9 @@ redesign (the default now is the sensor model's perception, a deliberate change)
 the pick-up: its ``bay`` is the bay it stood in (it was null then before; edited in the record, a deliberate change).
 Re-recorded for issue 13 (lot_summon, lot_multi, lot_narrow; the paper run is unchanged): the pick-up node is one where
 the whole car stands inside the drivable area (it was the exit lane's end at a dead end, the nose 3.55 m past the net:
-lot_summon's time_to_pickup_s 88.5/85.0 -> 75.0/71.5 s, distance 204 -> 172 m, sim 204.5 -> 191.0 s; lot_narrow's n0 returns
-to node 18 instead of 17), and parking manoeuvres stay inside the drivable area with the bay rows (lot_multi's m1 parked
-at 74.5 s instead of 68.5 s, max_off_road_m 0.159 -> 0; m0 0.076 -> 0).
+lot_summon's time_to_pickup_s 88.5/85.0 -> 75.0/71.5 s, distance 204 -> 172 m, sim 204.5 -> 191.0 s; lot_narrow's n0
+returns to node 18 instead of 17), and parking manoeuvres stay inside the drivable area with the bay rows (lot_multi's
+m1 parked at 74.5 s instead of 68.5 s, max_off_road_m 0.159 -> 0; m0 0.076 -> 0).
 """
 
 from __future__ import annotations

@@ -208,3 +208,25 @@ def test_a_standing_leader_too_close_is_a_close_range_obstacle() -> None:
     away = TestWorld([Mover("A", np.array([[10.0, LANE_Y], [100.0, LANE_Y]]), 2.0)])
     d = detect_once(away, path, ego, 0.0, cfg, Detector(cfg, VEH), leader_limit_s=0.0)
     assert d.leader is None and d.close_obstacle is None
+
+
+def test_lefthand_opposite_lane_and_oncoming_are_mirrored() -> None:
+    """The crossing-area test mirrored about the x axis (left-hand traffic): the ego in the north
+    lane, its right turn crossing the westbound south lane; a right-hand detector sees no oncoming."""
+    from dataclasses import replace
+
+    from avp_sumo.planning.path import Path
+
+    sc = junction_scenario("left")
+    p = sc.plan.path
+    path = Path(p.x, -p.y, -p.heading, -p.curvature, p.direction, p.s)
+    jcs = tuple(replace(jc, turn="right", area=(jc.area * [1.0, -1.0])[::-1]) for jc in sc.plan.junctions)
+    ego = VehicleState(-20.0, -LANE_Y, 0.0, 1.0)
+    world = TestWorld([Mover("oncoming", np.array([[25.0, -0.5 * LANE], [-60.0, -0.5 * LANE]]), 2.5),
+                       Parked("beside", -5.0, -0.5 * LANE, math.pi, parked=False)])
+    left = Detector(BehaviourConfig(), VEH, lefthand=True)
+    d = detect_once(world, path, ego, 0.0, det=left, junctions=jcs, junction=0)
+    assert d.oncoming == ("oncoming",)
+    assert [o.id for o in d.opposite_lane] == ["beside"]  # (the oncoming car is beyond the turn)
+    d = detect_once(world, path, ego, 0.0, junctions=jcs, junction=0)  # right-hand rules
+    assert d.oncoming == () and d.opposite_lane == ()

@@ -530,3 +530,45 @@ def test_waiting_behind_a_standing_leader_keeps_table_ii_weights() -> None:
     lead = Parked("L", 10.0, LANE_Y, 0.0, parked=False)  # 4.1 m ahead of the ego's front bumper
     tr = run(bl, TestWorld([lead]), aisle(), VehicleState(0.0, LANE_Y, 0.0, 0.0), 8.0, driver=_Stuck())
     assert not [d for d in tr.decisions if d.weights.Q4 == cfg.connection_q4 and d.mode is Mode.NOMINAL]
+
+
+# -- left-hand nets: precedence type 2 is the right turn, the opposite lane lies right ------------
+def _mirrored(sc):
+    """The junction scenario mirrored about the x axis: a left-hand world (the ego in the north
+    lane, y = +LANE/2, eastbound; its right turn crosses the westbound lane at y = −LANE/2)."""
+    from avp_sumo.planning.path import Path
+
+    p = sc.plan.path
+    path = Path(p.x, -p.y, -p.heading, -p.curvature, p.direction, p.s)
+    flip = {"left": "right", "right": "left", "straight": "straight"}
+    jcs = tuple(replace(jc, turn=flip[jc.turn], area=(jc.area * [1.0, -1.0])[::-1]) for jc in sc.plan.junctions)
+    return replace(sc.plan, path=path, junctions=jcs)
+
+
+def test_lefthand_right_turn_yields_to_oncoming_as_type_2() -> None:
+    plan = _mirrored(junction_scenario("left"))
+    bl = BehaviourLogic(BehaviourConfig(), SensorConfig(), VEH, W, lefthand=True)
+    oncoming = Mover("O", np.array([[50.0, -0.5 * LANE], [-80.0, -0.5 * LANE]]), 2.5)  # westbound, the south lane
+    tr = run(bl, TestWorld([oncoming]), plan, VehicleState(-40.0, -LANE_Y, 0.0, 2.5), 60.0)
+    assert numbers(bl)[:2] == [2, 1]
+    prec = [d for d in tr.decisions if d.mode is Mode.PRECEDENCE]
+    assert all(d.precedence_type == 2 for d in prec)
+    assert any(d.detections.oncoming for d in prec)
+    t = np.array(tr.t)
+    t1 = bl.transitions[1].t
+    assert np.any(np.abs(tr.speeds())[t < t1] < 0.1), "yielded: stopped before turning"
+    assert oncoming.state(t1)[0] < 0.0, "released only after the oncoming car passed the junction"
+    assert tr.states[-1].y < -10.0
+
+
+def test_lefthand_mirror_is_what_makes_the_right_turn_a_precedence_node() -> None:
+    # the same mirrored right turn under right-hand rules is no precedence node; a left turn in a
+    # left-hand net (the mirror of a right-hand right turn) is none either
+    plan = _mirrored(junction_scenario("left"))
+    bl = logic()
+    run(bl, TestWorld([]), plan, VehicleState(-40.0, -LANE_Y, 0.0, 2.5), 40.0)
+    assert numbers(bl) == []
+    left = _mirrored(junction_scenario("right"))
+    bl = BehaviourLogic(BehaviourConfig(), SensorConfig(), VEH, W, lefthand=True)
+    run(bl, TestWorld([]), left, VehicleState(-40.0, -LANE_Y, 0.0, 2.5), 40.0)
+    assert numbers(bl) == []
