@@ -38,11 +38,16 @@ class SimConfig:
     # SUMO cars stop before the corridor a manoeuvring AVP will sweep (SumoBridge.hold_traffic,
     # docs/traffic.md); off by default until the golden runs are re-recorded with it
     traffic_yield: bool = False
+    # sumo-gui draws each AVP's planned path and target bay and colours it by its FSM mode
+    # (orchestrator, via the bridge's polygons / POIs); None: on with --gui, off otherwise
+    draw_plans: bool | None = None
 
     def __post_init__(self) -> None:
         check_range(self, "step_length", 0.01, 5.0)
         check_range(self, "end_time", 0.0, 1e7, lo_open=True)
         check_bool(self, "traffic_yield")
+        if self.draw_plans is not None:
+            check_bool(self, "draw_plans")
 
 
 @dataclass(frozen=True)

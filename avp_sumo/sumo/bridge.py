@@ -229,6 +229,7 @@ class SumoBridge:
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
         self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pred: dict[str, tuple[str, ...]] | None = None  # lane → lanes leading into it
+        self._drawn: dict[str, str] = {}  # drawn shape id → "polygon" / "poi" (draw_plans)
 
     # -- time and membership -------------------------------------------------------
     def time(self) -> float:
@@ -961,6 +962,53 @@ class SumoBridge:
             self.conn.vehicle.remove(vid)
         except self._err as exc:  # already gone
             log.debug("remove %s: %s", vid, exc)
+
+    # -- drawing in sumo-gui (SimConfig.draw_plans): shapes in the internal frame's x, y (= SUMO's)
+    def draw_line(self, shape_id: str, xs: Sequence[float], ys: Sequence[float], color: tuple[int, int, int, int],
+                  width: float = 0.3, layer: int = 12) -> None:
+        """Show the polyline (xs, ys) (m) as the unfilled polygon ``shape_id`` (replaced if it exists)."""
+        self._draw_polygon(shape_id, list(zip(map(float, xs), map(float, ys), strict=True)), color, False, width, layer)
+
+    def draw_area(self, shape_id: str, corners: Sequence[tuple[float, float]], color: tuple[int, int, int, int],
+                  layer: int = 11) -> None:
+        """Show the filled polygon ``corners`` (m) as ``shape_id`` (replaced if it exists)."""
+        self._draw_polygon(shape_id, [(float(x), float(y)) for x, y in corners], color, True, 0.1, layer)
+
+    def _draw_polygon(self, shape_id: str, shape: list[tuple[float, float]], color: tuple[int, int, int, int],
+                      fill: bool, width: float, layer: int) -> None:
+        pg = self.conn.polygon
+        if shape_id in self._drawn:
+            pg.setShape(shape_id, shape)
+            pg.setColor(shape_id, color)
+            return
+        pg.add(shape_id, shape, color, fill, "avp", layer, width)
+        self._drawn[shape_id] = "polygon"
+
+    def draw_point(self, poi_id: str, x: float, y: float, color: tuple[int, int, int, int]) -> None:
+        """Show a POI ``poi_id`` at (x, y) (m) (moved if it exists)."""
+        poi = self.conn.poi
+        if poi_id in self._drawn:
+            poi.setPosition(poi_id, float(x), float(y))
+            poi.setColor(poi_id, color)
+            return
+        poi.add(poi_id, float(x), float(y), color, "avp", 13)
+        self._drawn[poi_id] = "poi"
+
+    def erase(self, prefix: str) -> None:
+        """Remove every drawn polygon and POI whose id starts with ``prefix``."""
+        for sid in sorted(d for d in self._drawn if d.startswith(prefix)):
+            kind = self._drawn.pop(sid)
+            try:
+                (self.conn.poi if kind == "poi" else self.conn.polygon).remove(sid)
+            except self._err as exc:  # already gone (e.g. the GUI closed it)
+                log.debug("erase %s: %s", sid, exc)
+
+    def set_color(self, vid: str, color: tuple[int, int, int, int]) -> None:
+        """Colour the vehicle ``vid`` (RGBA 0-255)."""
+        try:
+            self.conn.vehicle.setColor(vid, color)
+        except self._err as exc:  # gone
+            log.debug("setColor %s: %s", vid, exc)
 
     def notify_left(self, vid: str, bay_id: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` has left ``bay_id`` (summoned)."""

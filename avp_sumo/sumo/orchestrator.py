@@ -57,6 +57,7 @@ from avp_sumo.safety import swept_contacts
 from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near
 from avp_sumo.sumo.batch_tick import BatchStepper
 from avp_sumo.sumo.bridge import SumoBridge, occupied_spaces
+from avp_sumo.sumo.drawing import PlanDrawer
 from avp_sumo.world import WorldSnapshot
 
 STEP_EPS = 1e-6
@@ -159,6 +160,8 @@ class Orchestrator:
         self._steps = 0
         self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
         self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
+        # sumo-gui's picture of the plans and modes ([sim] draw_plans; the runner turns it on with --gui)
+        self.drawer = PlanDrawer(self.bridge) if self.cfg.sim.draw_plans else None
 
     # -- events ---------------------------------------------------------------------
     def emit(self, vehicle: str, event: E.Event) -> None:
@@ -345,6 +348,8 @@ class Orchestrator:
                 if not book.handed_over:
                     self.bridge.remove(vid)
                     book.handed_over = True
+                    if self.drawer is not None:
+                        self.drawer.erase(vid)
                 continue
             if vid in self.bridge.lost:
                 # SUMO took the vehicle out of the simulation itself: nothing left to control
@@ -353,6 +358,8 @@ class Orchestrator:
                     self.emit(vid, E.AvpLost("the vehicle left the SUMO simulation"))
                 continue
             self.bridge.reposition(vid, ag.state, in_bay=book.in_bay, manoeuvring=book.off_lanes)
+            if self.drawer is not None:
+                self.drawer.update(vid, ag)
             if book.route_dirty:
                 p = ag.plan.path
                 book.sumo_edges = self.bridge.edges_along(p.x[:: 8], p.y[:: 8])

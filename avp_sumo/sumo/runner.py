@@ -143,6 +143,8 @@ def run_scenario(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
     check_run(scenario, config)
     if gui:
         check_gui()
+        if config.sim.draw_plans is None:  # sumo-gui shows the plans unless the config says no
+            config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, draw_plans=True))
     out_dir = Path(out) if out is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)

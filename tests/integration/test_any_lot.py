@@ -291,8 +291,8 @@ def test_cli_v2i_on_a_gzipped_net(nets, tmp_path) -> None:
 # ----------------------------------------------------------------------------- end to end
 E2E = {  # net -> a bay SUMO reaches only through turns (and, on the 3-lane aisle, lane changes)
     "three_lane_aisle": "pcd:1", "curved": "pab:2", "angles_30_60_120": "p60:1", "default_radii": "pcd:2",
-    "lefthand": "pcd:2", "gzipped": "pcd:2", "generated_lot": "plot:3",
-}
+    "lefthand": "pcd:2", "gzipped": "pcd:2",
+}  # the generated lot's in-bay run is test_gui_drawing_follows_the_plans_on_the_generated_lot
 
 
 def _with_bay(cfg: Path, bay: str, tmp: Path, pickup_at: float | None = None) -> Path:
@@ -347,3 +347,74 @@ def test_avp_parks_in_bay_on_the_road(nets, name: str, tmp_path: Path) -> None:
         assert a["status"] == "picked_up", a["status"]
     else:
         assert a["parked"] and a["status"] == "parked"
+
+
+def _drawn_run(cfg: str, draw: bool, end: float) -> dict:
+    """In-bay run with the orchestrator driven here (as run_scenario does), recording what SUMO has
+    drawn after every step: the path polygon against the agent's current path, the bay, the colour."""
+    from dataclasses import replace
+
+    import libsumo
+
+    from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.planning.parking_config import ParkingConfig
+    from avp_sumo.sumo import bridge
+    from avp_sumo.sumo.drawing import MODE_COLOURS, PHASE_COLOURS, PlanDrawer, bay_id, path_id
+    from avp_sumo.sumo.orchestrator import Orchestrator
+
+    c = replace(AvpConfig(), sim=SimConfig(seed=1, end_time=end, draw_plans=draw), parking=ParkingConfig(enabled=True))
+    sc = load_scenario(cfg)
+    bridge.start(libsumo, cfg, seed=1)
+    out: dict = {"ids": set(), "shapes": [], "mismatch": 0, "colours": set(), "colour_mismatch": 0, "steps": 0}
+    try:
+        orch = Orchestrator(libsumo, sc, c)
+        while libsumo.simulation.getTime() < end:
+            libsumo.simulationStep()
+            orch.after_sumo_step()
+            out["steps"] += 1
+            out["ids"] |= set(libsumo.polygon.getIDList()) | set(libsumo.poi.getIDList())
+            ag = orch.agents.get("ego1")
+            if ag is None or not draw:
+                if ag is not None and ag.parked:
+                    break
+                continue
+            shape = np.array(libsumo.polygon.getShape(path_id("ego1")))
+            p = PlanDrawer.current_path(ag)
+            if not (np.allclose(shape[0], (p.x[0], p.y[0]), atol=1e-3)
+                    and np.allclose(shape[-1], (p.x[-1], p.y[-1]), atol=1e-3)):
+                out["mismatch"] += 1
+            if not out["shapes"] or not np.array_equal(out["shapes"][-1], shape):
+                out["shapes"].append(shape)
+            col = tuple(libsumo.vehicle.getColor("ego1"))
+            want = PHASE_COLOURS.get(ag.phase) or MODE_COLOURS[ag.behaviour.mode]
+            out["colours"].add(col)
+            out["colour_mismatch"] += col != want
+            bx, by = libsumo.poi.getPosition(bay_id("ego1") + ".poi")
+            out["bay_poi"] = (round(bx - ag.plan.bay.x, 6), round(by - ag.plan.bay.y, 6))
+            if ag.parked:
+                break
+        out["avp"] = orch.summaries()
+    finally:
+        libsumo.close()
+    out["shapes"] = len(out["shapes"])
+    return out
+
+
+def test_gui_drawing_follows_the_plans_on_the_generated_lot(nets) -> None:
+    """With ``[sim] draw_plans`` (on with --gui) SUMO holds each AVP's path and bay as polygons /
+    a POI, redrawn on every new plan (the route, then the parking manoeuvre), and the vehicle's
+    colour is its mode's; headless without it nothing is drawn. The run is the generated lot's
+    in-bay parking run too (SUMO's generateParkingLots.py lot)."""
+    cfg = str(_with_bay(nets["generated_lot"], "plot:3", nets["generated_lot"].parent))
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        d = pool.submit(_drawn_run, cfg, True, 200.0).result(timeout=600)
+        off = pool.submit(_drawn_run, cfg, False, 20.0).result(timeout=600)
+    (a,) = d["avp"]
+    assert a["parked"] and a["bay"] == "plot:3" and a["parked_in"] == "bay", (a.get("status"), a.get("parking"))
+    assert a["proximity_error_m"] is not None and a["proximity_error_m"] <= 0.3
+    assert a["collisions"] == 0 and a["constraint_violations"] == 0 and a["max_off_road_m"] == 0.0
+    assert {"avp.ego1.path", "avp.ego1.bay", "avp.ego1.bay.poi"} <= d["ids"]
+    assert d["mismatch"] == 0 and d["shapes"] >= 2  # the route, then the manoeuvre
+    assert d["colour_mismatch"] == 0 and len(d["colours"]) >= 2
+    assert d["bay_poi"] == (0.0, 0.0)
+    assert off["steps"] > 0 and off["ids"] == set()
