@@ -274,6 +274,7 @@ class AvpAgent:
         move. The batched tick (:mod:`avp_sumo.sumo.batch_tick`) solves every agent's move at once."""
         self._events, self._route_changed, self._notice, self._bay_left = [], False, None, None
         self.last_motion = None  # set by a move of this step (the runner's swept check reads it)
+        self.behaviour.held = world.held_positions()  # the infrastructure's notice of the cars it holds
         handler = self._handlers.get(self.mission.phase)
         return handler(t, world) if handler is not None else None
 

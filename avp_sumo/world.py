@@ -21,7 +21,10 @@ class WorldSnapshot:
     ``x``, ``y``: footprint centre (m, internal frame); ``heading`` (rad, CCW
     from east); ``length``, ``width`` (m); ``speed`` (m/s, signed along
     heading); ``parked``: True for cars standing in a parking bay. ``ids`` are
-    opaque strings (SUMO ids), used only for bookkeeping, never for decisions.
+    opaque strings (SUMO ids), used only for bookkeeping, never for decisions,
+    with one exception: ``held``, the ids of the cars the infrastructure holds
+    before a manoeuvring AVP's corridor (``SumoBridge.waiting``): a V2I notice
+    that they stand only for a while, so they are no jam (docs/traffic.md).
 
     Long class: the accessors of its parallel arrays, one frozen type that every layer reads.
     """
@@ -36,6 +39,7 @@ class WorldSnapshot:
     speed: FloatArray
     parked: BoolArray
     person: BoolArray | None = None
+    held: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         n = len(self.ids)
@@ -69,7 +73,7 @@ class WorldSnapshot:
         keep[i] = False
         return WorldSnapshot(self.t, self.ids[:i] + self.ids[i + 1:],
                              self.x[keep], self.y[keep], self.heading[keep], self.length[keep],
-                             self.width[keep], self.speed[keep], self.parked[keep], self.person[keep])
+                             self.width[keep], self.speed[keep], self.parked[keep], self.person[keep], self.held)
 
     def select(self, mask: np.ndarray) -> WorldSnapshot:
         """The rows where boolean ``mask`` (N,) is True, in order."""
@@ -77,7 +81,7 @@ class WorldSnapshot:
         idx = keep.nonzero()[0].tolist()
         return WorldSnapshot(self.t, tuple(self.ids[i] for i in idx), self.x[keep], self.y[keep],
                              self.heading[keep], self.length[keep], self.width[keep], self.speed[keep],
-                             self.parked[keep], self.person[keep])
+                             self.parked[keep], self.person[keep], self.held)
 
     @property
     def n_persons(self) -> int:
@@ -102,14 +106,27 @@ class WorldSnapshot:
             return self
         if not len(self):
             return WorldSnapshot(self.t, other.ids, other.x, other.y, other.heading, other.length, other.width,
-                                 other.speed, other.parked, other.person)
+                                 other.speed, other.parked, other.person, self.held | other.held)
         if set(self.ids) & set(other.ids):
             raise ValueError(f"WorldSnapshot.merged: ids in both snapshots: {sorted(set(self.ids) & set(other.ids))}")
         cat = np.concatenate
         return WorldSnapshot(self.t, self.ids + other.ids, cat([self.x, other.x]), cat([self.y, other.y]),
                              cat([self.heading, other.heading]), cat([self.length, other.length]),
                              cat([self.width, other.width]), cat([self.speed, other.speed]),
-                             cat([self.parked, other.parked]), cat([self.person, other.person]))
+                             cat([self.parked, other.parked]), cat([self.person, other.person]),
+                             self.held | other.held)
+
+    def held_positions(self) -> FloatArray:
+        """Centres (k, 2) (m) of the rows named in ``held`` (what the V2I notice tells an AVP)."""
+        rows = [i for i in (self.index(v) for v in sorted(self.held)) if i is not None]
+        return np.column_stack([self.x[rows], self.y[rows]]) if rows else np.zeros((0, 2))
+
+    def with_held(self, held: frozenset[str]) -> WorldSnapshot:
+        """The same rows with the infrastructure's ``held`` notice (ids of cars it holds)."""
+        if held == self.held:
+            return self
+        return WorldSnapshot(self.t, self.ids, self.x, self.y, self.heading, self.length, self.width, self.speed,
+                             self.parked, self.person, frozenset(held))
 
     @staticmethod
     def empty(t: float = 0.0) -> WorldSnapshot:

@@ -31,7 +31,9 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   clustered within ``jam_cluster`` along the path, together with standing
   objects in the opposite lane beside them; with ``jam_both_lanes`` the opposite
   lane must be blocked too. Its position (x_jam, y_jam) is the mean centre of the
-  cluster;
+  cluster. Cars the infrastructure holds before a manoeuvring AVP (``held``, a V2I
+  notice) and the standing queue behind them are no jam: they wait only until the
+  manoeuvre has passed (the ego stops behind them, Stop or ACC);
 * *pedestrians* (``Perception.person``): a person counts as on the path when its
   footprint, or its centre extrapolated at constant velocity up to
   ``pedestrian_lookahead``, comes within ``pedestrian_margin`` of the corridor
@@ -68,6 +70,11 @@ from avp_sumo.control.interface import VehicleState
 from avp_sumo.geometry import wrap_angle, wrap_angles
 from avp_sumo.planning.path import Path
 from avp_sumo.planning.plan import JunctionCrossing
+
+# m along the path; an object whose centre is this close to a held car's centre of the V2I notice
+# is that car (cars queued in one lane stand >= 5 m apart; only centres in the corridor count)
+HELD_MATCH_M = 2.0
+HELD_HALF_LENGTH_M = 2.5  # m; half the length assumed for a held car the ego does not see
 
 
 @dataclass(frozen=True, slots=True)
@@ -342,13 +349,15 @@ class Detector:
 
     def detect(self, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
                path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
-               leader_limit_s: float | None = None) -> Detections:
+               leader_limit_s: float | None = None, held: np.ndarray | None = None) -> Detections:
         """All detections at time ``t`` (s).
 
         ``s_ego``/``path_index``: the ego's rear-axle arc length on ``path`` and
         nearest sample; ``junction``: index into ``junctions`` to scan (crossing
         area, and the opposite lane when it is a left turn); ``leader_limit_s``: arc
-        length beyond which an object no longer counts as the leading vehicle.
+        length beyond which an object no longer counts as the leading vehicle; ``held``: centres
+        (k, 2) (m) of the cars the infrastructure holds before a manoeuvring AVP (no jam, with the
+        queue behind them).
 
         One pass on purpose: the sample points and path projections computed once for the objects near the path
         serve every detection kind (leader, obstacles, jam, crossing area, opposite lane, persons).
@@ -446,7 +455,13 @@ class Detector:
                     if not along:
                         close = o
                     break
-        jam = self._jam([o for o in on_path if not o.person], [o for o in opposite if not o.person])
+        held_s = None
+        if held is not None and len(held):
+            # where the held cars of the V2I notice stand along the path (only those in the corridor)
+            hs, hd, _, _ = frame.frenet(held[:, 0], held[:, 1], s_ego - self.vehicle.rear_overhang,
+                                        s_front + cfg.path_horizon)
+            held_s = hs[(np.abs(hd) < half) & (hs > s_front) & (hs < s_front + cfg.path_horizon)]
+        jam = self._jam([o for o in on_path if not o.person], [o for o in opposite if not o.person], held_s)
 
         crossing: tuple[str, ...] = ()
         oncoming: tuple[str, ...] = ()
@@ -485,7 +500,8 @@ class Detector:
         smax_all[k] = s_c[k] + rad[k]
         return out
 
-    def _jam(self, on_path: list[PathObject], opposite: list[PathObject]) -> JamDetection | None:
+    def _jam(self, on_path: list[PathObject], opposite: list[PathObject],
+             held_s: np.ndarray | None = None) -> JamDetection | None:
         cfg = self.cfg
 
         def stood(o: PathObject) -> bool:
@@ -494,6 +510,8 @@ class Detector:
 
         # a parking leader that stays put becomes a jam too, after jam_time_leader (it was moving)
         cands = [o for o in on_path if o.gap <= cfg.jam_range and stood(o)]
+        if held_s is not None and len(held_s) and cands:
+            cands = self._not_queued(on_path, cands, held_s)
         if not cands:
             return None
         first = cands[0]
@@ -506,6 +524,30 @@ class Detector:
         objs = cluster + beside
         return JamDetection(float(np.mean([o.x for o in objs])), float(np.mean([o.y for o in objs])),
                             first.gap, tuple(o.id for o in objs), both)
+
+    def _not_queued(self, on_path: list[PathObject], cands: list[PathObject], held_s: np.ndarray) -> list[PathObject]:
+        """``cands`` without the objects of a queue waiting for a manoeuvre: the held cars (``held_s``:
+        the arc lengths (m) of their centres on the path, from the V2I notice; an object whose centre
+        is within ``HELD_MATCH_M`` of one is that car, since a track's id is only a label) and the
+        standing objects behind them, each within ``jam_cluster`` of the next one ahead (a held car
+        the ego does not see, hidden by the queue, counts too): the infrastructure holds the queue
+        only until the manoeuvre has passed."""
+        queued: set[int] = set()
+        # walk from the far end back towards the ego; ``ahead``: s_near of the nearest queued thing so far
+        items = sorted([(float(h) - HELD_HALF_LENGTH_M, None) for h in held_s]
+                       + [(o.s_near, o) for o in on_path], key=lambda it: it[0], reverse=True)
+        ahead: float | None = None
+        for s_near, o in items:
+            if o is None:
+                ahead = s_near if ahead is None else min(ahead, s_near)
+                continue
+            centre = 0.5 * (o.s_near + o.s_far)
+            is_held = bool(np.min(np.abs(held_s - centre)) <= HELD_MATCH_M)
+            standing = abs(o.speed) < self.cfg.v_still
+            if is_held or (standing and ahead is not None and ahead - o.s_far <= self.cfg.jam_cluster):
+                queued.add(o.k)
+                ahead = o.s_near if ahead is None else min(ahead, o.s_near)
+        return [o for o in cands if o.k not in queued]
 
     def _polygon(self, area: np.ndarray) -> Polygon:
         """The prepared :class:`Polygon` of a junction area, cached while the same unchanged array comes back."""

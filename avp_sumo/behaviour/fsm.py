@@ -353,6 +353,10 @@ class BehaviourLogic:
         self.lane_width = cfg.lane_width if lane_width is None else lane_width
         self.sensor_model = SensorModel(sensors, vehicle)
         self.detector = Detector(cfg, vehicle, self.lane_width)
+        # centres (k, 2) (m) of the cars the infrastructure holds before a manoeuvring AVP
+        # (WorldSnapshot.held, a V2I notice): set by the agent each step; their queue waits for a
+        # while and is never a jam
+        self.held: np.ndarray = np.zeros((0, 2))
         # tracking, sensor health and the minimal-risk stop (issue 15): off when ``tracking`` is None
         # (the paper's FSM on the raw perception) or disabled
         self.tracking = tracking if tracking is not None else TrackingConfig(enabled=False)
@@ -470,7 +474,7 @@ class BehaviourLogic:
         scan = self._prec_junction if self.mode is Mode.PRECEDENCE else self._pending
         limit = None if self._pending is None else plan.junctions[self._pending].s_entry
         det = self.detector.detect(t, ego, perception, plan.path, self.s_ego, self.path_index, plan.junctions,
-                                   scan, limit)
+                                   scan, limit, self.held)
         self._update_timers(t, dt, ego, det)
         ctx = _Ctx(t, ego, det)
         for tr in TRANSITIONS:

@@ -53,6 +53,7 @@ VAR_STOPSTATE = 0xB5
 VAR_ROAD_ID = 0x50
 _SUBSCRIBED = (VAR_POSITION, VAR_ANGLE, VAR_SPEED, VAR_LENGTH, VAR_WIDTH, VAR_STOPSTATE)
 _PARKING_BIT = 2  # getStopState bit 1: parking
+_STOPPED_BIT = 1  # getStopState bit 0: standing at a stop of its route
 MATCH_THRESHOLD_M = 20.0  # moveToXY lane-search radius (m)
 VISIBLE_LATERAL_M = 0.8  # m; a point this close to a lane centre is surely mapped onto that lane
 APPROACH_RANGE_M = 30.0  # m; traffic this close and heading for a body point counts for its lane
@@ -226,6 +227,7 @@ class SumoBridge:
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
         self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
+        self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
         self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pred: dict[str, tuple[str, ...]] | None = None  # lane → lanes leading into it
@@ -729,7 +731,9 @@ class SumoBridge:
         still keeps it safe behind its leader): it comes to a halt ``HOLD_GAP_M`` before the
         corridor and waits. A car already inside a covered interval is not held (it must clear
         it; the AVP's own logic waits for it). Cars no longer heading for any corridor get
-        ``setSpeed(-1)`` back. Returns the held cars and their caps (m/s).
+        ``setSpeed(-1)`` back. Returns the held cars and their caps (m/s); :attr:`waiting` has
+        every car heading for a corridor within the look-ahead (the held ones and the queue
+        behind them).
         """
         veh = self.conn.vehicle
         covered: dict[str, tuple[float, float]] = {}
@@ -749,6 +753,7 @@ class SumoBridge:
             if avp in self._controlled:
                 self._cover_sumo_image(avp, cover)
         held: dict[str, float] = {}
+        waiting: set[str] = set()
         if covered:
             ids, xy, _, spd = self._sumo_traffic()
             box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in corridors.values() if len(p)])
@@ -759,7 +764,8 @@ class SumoBridge:
                                               & (box[:, 1] - reach < y) & (y < box[:, 3] + reach)):
                     continue
                 try:
-                    if int(veh.getStopState(v)) & _PARKING_BIT:
+                    stop_state = int(veh.getStopState(v))
+                    if stop_state & _PARKING_BIT:
                         continue
                     cur_lane = str(veh.getLaneID(v))
                     cur_pos = float(veh.getLanePosition(v))
@@ -782,6 +788,8 @@ class SumoBridge:
                     dist = min(dist, d)
                 if dist > HOLD_LOOKAHEAD_M:
                     continue
+                if not stop_state & _STOPPED_BIT:  # a car at a stop of its route waits for that, not us
+                    waiting.add(v)
                 b = HOLD_DECEL_FACTOR * self._vtype_decel(v)
                 cap = math.sqrt(2.0 * b * max(0.0, dist - HOLD_GAP_M))
                 if cap < float(spd[i]) + 2.0 or v in self._held:  # binding soon or already held
@@ -797,7 +805,16 @@ class SumoBridge:
             except self._err:  # gone meanwhile
                 pass
         self._held = held
+        self._waiting = frozenset(waiting)
         return dict(held)
+
+    @property
+    def waiting(self) -> frozenset[str]:
+        """SUMO cars that the last :meth:`hold_traffic` found heading for a corridor within
+        ``HOLD_LOOKAHEAD_M`` (held, or queued behind a held car), not standing at a stop of their
+        own: they stand only until the manoeuvre has passed (the AVPs' V2I notice,
+        :attr:`WorldSnapshot.held`, so that their queue is no jam)."""
+        return self._waiting
 
     def _cover_sumo_image(self, vid: str, cover) -> None:
         """Add where SUMO itself believes AVP ``vid`` is now to the covered lanes.

@@ -10,7 +10,9 @@ Order of one tick (after SUMO has advanced to time t):
 3. decide → plan → control — each agent, in id order (deterministic);
 4. yield — with ``SimConfig.traffic_yield``, SUMO cars heading for the
    corridor a manoeuvring AVP will sweep (``StepResult.corridor``) are held
-   before it (:meth:`SumoBridge.hold_traffic`, docs/traffic.md);
+   before it (:meth:`SumoBridge.hold_traffic`, docs/traffic.md); the next
+   tick's snapshot names them (``WorldSnapshot.held``): no AVP takes them
+   for a jam;
 5. reposition — every controlled vehicle is moved (parked ones too: an
    off-net vehicle that is not moved disappears), and its SUMO route is
    kept in step with its plan;
@@ -201,6 +203,9 @@ class Orchestrator:
         if len(persons):
             world = world.merged(persons)
             grid = SnapshotGrid(world.x, world.y) if batched else None
+        if self.cfg.sim.traffic_yield:
+            # V2I: the cars held (or queued) before a manoeuvring AVP's corridor stand only for a while
+            world = world.with_held(self.bridge.waiting)
         t2b = _time.perf_counter()
         c.safety += t2b - t2
         t2 = t2b

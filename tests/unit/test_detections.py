@@ -140,6 +140,32 @@ def test_jam_needs_standing_time_and_reports_both_lanes() -> None:
     assert d.jam is None
 
 
+def test_a_queue_the_infrastructure_holds_is_no_jam() -> None:
+    """Cars held before another AVP's manoeuvre (the V2I notice gives their centres) and the
+    standing queue behind them never make a jam; a standing car that is no part of it still does."""
+    path = straight(0.0, LANE_Y, 0.0, 100.0)
+    ego = VehicleState(0.0, LANE_Y, 0.0, 0.0)
+    queue = [Parked("held", 28.0, LANE_Y, 0.0, parked=False), Parked("behind", 22.0, LANE_Y, 0.0, parked=False)]
+    cfg = BehaviourConfig(jam_time=3.0)
+    held = np.array([[28.0, LANE_Y]])
+    det = Detector(cfg, VEH)
+    for t in (0.0, 1.0, 2.0, 3.0, 20.0):
+        d = detect_once(TestWorld(queue), path, ego, t, cfg, det, held=held)
+        assert d.jam is None, t
+    # "behind" hides the held car; it is still an obstacle (the ego waits behind it), only no jam
+    assert [o.id for o in d.on_path] == ["behind"] and d.close_obstacle is None and d.long_range_obstacle
+    # without the notice the same queue is a jam
+    det = Detector(cfg, VEH)
+    for t in (0.0, 1.0, 2.0, 3.0):
+        d = detect_once(TestWorld(queue), path, ego, t, cfg, det)
+    assert d.jam is not None and d.jam.ids == ("behind",)
+    # a notice about a car in the other lane (off the corridor) leaves a standing car in ours a jam
+    det = Detector(cfg, VEH)
+    for t in (0.0, 1.0, 2.0, 3.0):
+        d = detect_once(TestWorld(queue[1:]), path, ego, t, cfg, det, held=np.array([[22.0, -LANE_Y]]))
+    assert d.jam is not None and d.jam.ids == ("behind",)
+
+
 def test_crossing_area_and_oncoming() -> None:
     sc = junction_scenario("left")
     path = sc.plan.path
@@ -208,3 +234,17 @@ def test_a_standing_leader_too_close_is_a_close_range_obstacle() -> None:
     away = TestWorld([Mover("A", np.array([[10.0, LANE_Y], [100.0, LANE_Y]]), 2.0)])
     d = detect_once(away, path, ego, 0.0, cfg, Detector(cfg, VEH), leader_limit_s=0.0)
     assert d.leader is None and d.close_obstacle is None
+
+
+def test_the_held_notice_travels_with_the_snapshot() -> None:
+    from avp_sumo.world import WorldSnapshot
+
+    z = np.zeros(3)
+    w = WorldSnapshot(0.0, ("a", "b", "c"), np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0]), z, z + 4.5,
+                      z + 1.8, z, np.zeros(3, dtype=bool))
+    assert w.held == frozenset() and w.held_positions().shape == (0, 2)
+    h = w.with_held(frozenset({"c", "gone"}))
+    assert h.held_positions().tolist() == [[3.0, 6.0]]  # ids not in the snapshot are skipped
+    assert h.without("a").held == h.held and h.select(np.array([True, False, True])).held == h.held
+    assert h.without("c").held_positions().shape == (0, 2)
+    assert h.merged(WorldSnapshot.empty()).held == h.held and WorldSnapshot.empty().merged(h).held == h.held
