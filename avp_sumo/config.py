@@ -35,9 +35,9 @@ class SimConfig:
     step_length: float = 0.5  # s; the MPC sample time Ts
     seed: int = 1
     end_time: float = 1800.0  # s of simulated time at most
-    # SUMO cars stop before the corridor a manoeuvring AVP will sweep (SumoBridge.hold_traffic,
-    # docs/traffic.md); off by default until the golden runs are re-recorded with it
-    traffic_yield: bool = False
+    # SUMO cars stop before the corridor a manoeuvring AVP will sweep (SumoBridge.hold_traffic) and
+    # the AVPs are told which cars are held (no jam); docs/traffic.md. Off: SUMO's cars drive on
+    traffic_yield: bool = True
 
     def __post_init__(self) -> None:
         check_range(self, "step_length", 0.01, 5.0)

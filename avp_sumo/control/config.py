@@ -92,8 +92,9 @@ class MpcConfig:
     ipopt_max_iter: int = 200
     fallback_decel: float = 1.5  # m/s², comfortable braking of the fallback control
     # m/s below v_des (< 0) that a reverse run may reach: a hard floor in (3) instead of v_min, so an
-    # obstacle's repulsion cannot push the car back faster than the paper's −1 m/s (negative: off)
-    reverse_speed_margin: float = -1.0
+    # obstacle's repulsion cannot push the car back faster than the paper's −1 m/s (negative: off,
+    # v_min only; docs/traffic.md)
+    reverse_speed_margin: float = 0.05
 
     def __post_init__(self) -> None:
         check_range(self, "ts", 0.01, 5.0)

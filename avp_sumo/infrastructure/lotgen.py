@@ -804,11 +804,10 @@ PAPER_BG_FILE = "paper_lot.bg.rou.xml"
 PAPER_BG_AREAS = 4  # parkingAreas that receive background flows
 PAPER_BG_PER_AREA = 2  # cars per flow (never more than the area's free, unreserved spaces)
 PAPER_BG_MEAN_HEADWAY = 40.0  # s, mean of the exponential headways of each flow
-# s, window of the flow begins: after ego1's backward-turn connection has left the mandatory-stop
-# junction n1_1 (about t = 90 s). A SUMO car that enters a junction while an AVP reverses through it
-# stops in its way and the two block each other for good (seen with begins from 0 s; see
-# docs/paper_scenario.md, open points)
-PAPER_BG_BEGIN = (75.0, 150.0)
+# s, window of the flow begins: from the start, so the background cars meet the AVPs at the entry,
+# the junctions and in the aisles, also while ego1 reverses through the mandatory-stop junction n1_1
+# (50-90 s): SUMO's cars are held before its corridor (SimConfig.traffic_yield, docs/traffic.md)
+PAPER_BG_BEGIN = (0.0, 60.0)
 
 
 def _middle_free_bay(layout: LotLayout, area_id: str) -> str:
@@ -882,7 +881,8 @@ def make_paper_lot(out_dir: str | Path, background_begin: tuple[float, float] = 
     parked cars; then the middle-aisle one, blocked by jam 2; it parks in the uppermost one);
     ego2..ego4 enter after it; the background cars are SUMO flows in ``PAPER_BG_FILE``.
     ``background_begin``: the window (s) the flows' begin times are drawn from (the committed
-    scenario: 75-150 s; 0-60 s puts the traffic among the AVPs from the start, docs/traffic.md).
+    scenario: ``PAPER_BG_BEGIN`` = 0-60 s, the traffic among the AVPs from the start; until issue 16
+    it was 75-150 s, after ego1's critical events, docs/traffic.md).
     """
     import sumolib
 

@@ -3,15 +3,18 @@ agent-core redesign (issue 14); the redesign must not change them.
 
     PYTHONPATH=. python tests/golden/golden.py record   # (re)write tests/golden/*.json
 
-Cases: the paper scenario (default config), a generated 3 x 3 lot with in-bay parking and summon
-of two AVPs, a generated 4 x 4 lot with five AVPs in background traffic (in-bay parking, one
-summon, queues, re-plans and failed re-plans) and a 3 x 3 lot whose bays are too narrow (every
-bay fails, back to the pick-up). The generated lots are committed under ``tests/golden/lots/`` so that a change of the
-lot generator does not change the golden runs. Only wall-clock figures are dropped (MPC and
-planning times, the tick cost split, the real-time factor); everything else must be identical.
-Parking runs with ``ParkingConfig.perception = "ground_truth"``, the view it had before the
-redesign (the default now is the sensor model's perception, a deliberate change). lot_multi's m0 ends on its way to
-the pick-up: its ``bay`` is the bay it stood in (it was null then before; edited in the record, a deliberate change).
+Cases: the paper scenario (default config; re-recorded for issue 16: background traffic from the
+start, SUMO's cars yielding to manoeuvring AVPs, the reverse-speed floor), a generated 3 x 3 lot
+with in-bay parking and summon of two AVPs, a generated 4 x 4 lot with five AVPs in background
+traffic (in-bay parking, one summon, queues, re-plans and failed re-plans) and a 3 x 3 lot
+whose bays are too narrow (every bay fails, back to the pick-up). The generated lots are
+committed under ``tests/golden/lots/`` so that a change of the lot generator does not change the
+golden runs. Only wall-clock figures are dropped (MPC and planning times, the tick cost split,
+the real-time factor); everything else must be identical. Parking runs with
+``ParkingConfig.perception = "ground_truth"``, the view it had before the redesign (the default
+now is the sensor model's perception, a deliberate change). lot_multi's m0 ends on its way to
+the pick-up: its ``bay`` is the bay it stood in (it was null then before; edited in the record, a
+deliberate change).
 """
 
 from __future__ import annotations
@@ -68,7 +71,16 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
     # perception by default since (ParkingConfig.perception): the golden runs keep the old view
     # the watchdog (issue 15) ends the re-plan loops of lot_multi and lot_narrow on purpose; the
     # golden runs record the behaviour before it (tests/integration/test_watchdog_sumo.py has it on)
-    return replace(AvpConfig(), sim=SimConfig(seed=case.seed, end_time=case.end),
+    # issue 16 made SUMO's cars yield to manoeuvring AVPs and the reverse-speed floor the defaults and
+    # re-recorded the paper case with them; the generated lots keep the behaviour they were recorded
+    # with (no yielding, v_min only: tests/integration/test_traffic_yield.py covers the yielding)
+    c = AvpConfig()
+    sim = SimConfig(seed=case.seed, end_time=case.end)
+    mpc = c.mpc
+    if case.name != "paper":
+        sim = replace(sim, traffic_yield=False)
+        mpc = replace(mpc, reverse_speed_margin=-1.0)
+    return replace(c, sim=sim, mpc=mpc,
                    parking=ParkingConfig(enabled=case.parking, perception="ground_truth"),
                    behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)))
 

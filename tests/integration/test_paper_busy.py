@@ -1,60 +1,64 @@
-"""The paper scenario with its background flows from the start (0-60 s instead of 75-150 s), SUMO cars
-yielding to the manoeuvring AVPs (``SimConfig.traffic_yield``) and the MPC's reverse-speed floor.
+"""The paper scenario with its background traffic from the start (issue 16), seeds 2 and 3.
 
-Without the hold and the floor, a SUMO car approaching ego1 while it reverses drives its speed to
--7 km/h (docs/traffic.md). Seeds 1 and 3 are run here; seeds 2 and 6 of 1-6 leave ego4 stuck (a queue
-held for ego1's manoeuvre is a jam to ego4, docs/traffic.md, open problem), so this test does not claim
-the 20-seed target of issue 16. Each seed runs in a fresh process.
+The committed scenario's flows begin within 0-60 s, SUMO's cars yield to the manoeuvring AVPs
+(``SimConfig.traffic_yield``, the default) and the MPC's reverse-speed floor is on
+(``MpcConfig.reverse_speed_margin``, the default). Seed 1 (the default) is
+tests/integration/test_paper_scenario.py; seed 2 is the one where ego4 used to take the queue
+held for ego1's reverse connection for a jam, re-plan a reverse into the car behind it (a
+collision in SUMO's eyes) and stand until the watchdog. Seeds 1-20: benchmarks/paper_seeds.py
+and the slow test of test_paper_scenario.py. Each seed runs in a fresh process.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
+import json
 import multiprocessing
-from dataclasses import replace
 from pathlib import Path
 
-import pytest
+from avp_sumo.config import AvpConfig
 
-from avp_sumo.infrastructure.lotgen import make_paper_lot
-
-MARGIN = 0.05  # m/s, MpcConfig.reverse_speed_margin
+ROOT = Path(__file__).resolve().parents[2]
+PAPER = ROOT / "networks" / "paper_lot" / "paper_lot.sumocfg"
+GOLDEN = ROOT / "tests" / "golden" / "paper.json"  # seed 1 of the same scenario and configuration
+MARGIN = AvpConfig().mpc.reverse_speed_margin  # m/s
 
 
 def _run(sumocfg: str, out: str, seed: int) -> dict[str, object]:
-    import json
+    from dataclasses import replace
 
-    from avp_sumo.config import AvpConfig
     from avp_sumo.sumo.runner import run_scenario
 
     c = AvpConfig()
-    c = replace(c, sim=replace(c.sim, seed=seed, traffic_yield=True, end_time=400.0),
-                mpc=replace(c.mpc, reverse_speed_margin=MARGIN))
+    c = replace(c, sim=replace(c.sim, seed=seed, end_time=400.0))
     s = run_scenario(sumocfg, out, c, plots=False)
-    held = sum(1 for line in Path(out, "events.jsonl").read_text().splitlines()
-               if json.loads(line)["event"] == "traffic_held")
-    return {"summary": s, "held": held}
+    ev = [json.loads(line) for line in Path(out, "events.jsonl").read_text().splitlines()]
+    return {"summary": s, "held": sum(e["event"] == "traffic_held" for e in ev),
+            "kinds": {e["event"] for e in ev if e.get("vehicle") == "ego4"}}
 
 
-@pytest.fixture(scope="module")
-def busy(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return make_paper_lot(tmp_path_factory.mktemp("busy"), background_begin=(0.0, 60.0)).sumocfg
-
-
-def test_busy_paper_scenario_keeps_the_papers_outcome(busy: Path, tmp_path: Path) -> None:
-    seeds = (1, 3)
+def test_busy_paper_scenario_seeds_2_and_3(tmp_path: Path) -> None:
+    assert MARGIN >= 0.0, "the reverse-speed floor is on by default"
+    seeds = (2, 3)
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(2, mp_context=ctx, max_tasks_per_child=1) as ex:
-        runs = list(ex.map(_run, [str(busy)] * len(seeds), [str(tmp_path / f"s{s}") for s in seeds], seeds,
+        runs = list(ex.map(_run, [str(PAPER)] * len(seeds), [str(tmp_path / f"s{s}") for s in seeds], seeds,
                            timeout=600))
+    seed1 = {a["id"]: a for a in json.loads(GOLDEN.read_text())["summary"]["avp"]}
     for seed, r in zip(seeds, runs, strict=True):
         s = r["summary"]
+        assert s["complete"], (seed, s.get("error"))
         avp = {a["id"]: a for a in s["avp"]}  # type: ignore[union-attr]
         assert set(avp) == {"ego1", "ego2", "ego3", "ego4"}, seed
-        assert all(a["parked"] and a["collisions"] == 0 for a in avp.values()), (seed, avp)
-        e1 = avp["ego1"]
-        assert e1["bay"] == "pa_n3_1_n3_2:5" and e1["replans"] == 2, (seed, e1)
-        assert {"stop", "path_recomputation", "precedence", "acc"} <= set(e1["modes_visited"]), (seed, e1)
-        # reverse at the paper's -1 m/s, within the floor's margin (+ the solver's 1e-3 km/h rounding)
-        assert e1["min_speed_kmh"] >= (-1.0 - MARGIN) * 3.6 - 1e-3, (seed, e1["min_speed_kmh"])
-        assert r["held"] > 0, seed  # the traffic really met ego1's manoeuvre and was held
+        for a in avp.values():
+            assert a["parked"], (seed, a["id"], a["status"])
+            assert a["collisions"] == 0 and a["sumo_collisions"] == 0, (seed, a["id"])
+            assert a["constraint_violations"] == 0, (seed, a["id"], a["constraint_violation_notes"])
+            # the paper's -1 m/s, within the floor's margin (+ the summary's 1e-3 km/h rounding)
+            assert a["min_speed_kmh"] >= (-1.0 - MARGIN) * 3.6 - 1e-3, (seed, a["id"], a["min_speed_kmh"])
+        assert avp["ego1"]["bay"] == "pa_n3_1_n3_2:5", seed
+        assert r["held"] > 0, seed  # the traffic really met a manoeuvre and was held
+        # the queue held for ego1 is no jam to ego4: no re-plan, no watchdog recovery
+        assert avp["ego4"]["replans"] == 0 and "watchdog" not in r["kinds"], (seed, r["kinds"])
+        # another seed, other traffic: the AVPs' results differ from seed 1's
+        assert [avp[v]["time_to_park_s"] for v in sorted(avp)] != [seed1[v]["time_to_park_s"] for v in sorted(avp)]
