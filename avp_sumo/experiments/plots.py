@@ -16,10 +16,10 @@ from typing import Any
 STYLE = {"avp": ("-", "o", "AVP (ours)"), "sumo": ("--", "s", "SUMO driver")}
 
 
-def _series(summary: Sequence[dict[str, Any]], mode: str, occ: tuple[float, float], key: str, dx: float = 0.0
+def _series(summary: Sequence[dict[str, Any]], mode: str, occ: tuple[float, float, float], key: str, dx: float = 0.0
             ) -> tuple[list[float], list[float]]:
     pts = sorted((r["arrivals"], r[key]) for r in summary
-                 if r["mode"] == mode and (r["occupancy"], r.get("share", 0.0)) == occ)
+                 if r["mode"] == mode and (r["occupancy"], r.get("share", 0.0), r.get("pedestrians", 0.0)) == occ)
     pts = [(a, math.nan if v is None else v) for a, v in pts]
     return [p[0] + dx for p in pts], [p[1] for p in pts]
 
@@ -32,8 +32,9 @@ def has_traffic(summary: Sequence[dict[str, Any]]) -> bool:
 def _panel(ax: Any, summary: Sequence[dict[str, Any]], what: str) -> None:
     import matplotlib.pyplot as plt
 
-    occs = sorted({(r["occupancy"], r.get("share", 0.0)) for r in summary})
+    occs = sorted({(r["occupancy"], r.get("share", 0.0), r.get("pedestrians", 0.0)) for r in summary})
     many = len({o[1] for o in occs}) > 1
+    peds = len({o[2] for o in occs}) > 1
     modes = [m for m in STYLE if any(r["mode"] == m for r in summary)]
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     xs = [r["arrivals"] for r in summary]
@@ -43,7 +44,8 @@ def _panel(ax: Any, summary: Sequence[dict[str, Any]], what: str) -> None:
         c = colors[i % len(colors)]
         for j, m in enumerate(modes):
             ls, mk, name = STYLE[m]
-            label = f"{name}, occupancy {occ[0]:g}" + (f", AVP share {occ[1]:g}" if many else "")
+            label = (f"{name}, occupancy {occ[0]:g}" + (f", AVP share {occ[1]:g}" if many else "")
+                     + (f", {occ[2]:g} persons/h" if peds else ""))
             # dodge the curves sideways a little so that equal values stay visible
             dx = (i * len(modes) + j - 0.5 * (n_curves - 1)) * 0.006 * span
             if what == "success":

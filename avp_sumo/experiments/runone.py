@@ -76,7 +76,8 @@ def build_lot(task: dict[str, Any], lot_dir: Path) -> tuple[Any, list[Any]]:
 
     src = lotgen.load_lot_params(task["scenario"])
     params = replace(src.params, arrivals_per_hour=float(task["arrivals"]), occupancy=float(task["occupancy"]),
-                     seed=int(task["seed"]), duration=float(task["end_time"]))
+                     seed=int(task["seed"]), duration=float(task["end_time"]),
+                     pedestrians_per_hour=float(task.get("pedestrians", 0.0)))
     layout = lotgen.lot_layout(params)
     free = [sp for a in layout.areas for sp in a.spaces[a.occupied:]]
     k = int(task["n_avp"])
@@ -126,7 +127,8 @@ def sumo_baseline_files(files: Any, specs: list[Any]) -> Path:
 # -- the two modes ------------------------------------------------------------------------------
 def _base_row(task: dict[str, Any], mode: str, share: float = 0.0) -> dict[str, Any]:
     return {"key": task["key"], "mode": mode, "share": float(share), "arrivals": float(task["arrivals"]),
-            "occupancy": float(task["occupancy"]), "seed": int(task["seed"])}
+            "occupancy": float(task["occupancy"]), "pedestrians": float(task.get("pedestrians", 0.0)),
+            "seed": int(task["seed"])}
 
 
 @dataclass(frozen=True)
@@ -185,19 +187,38 @@ def _tripinfos(path: Path) -> dict[str, dict[str, str]]:
     return {el.get("id", ""): dict(el.attrib) for el in ET.parse(path).getroot().iter("tripinfo")}
 
 
-def sumo_rows(task: dict[str, Any], out: Path, targets: list[Target], wall: float, share: float = 0.0
-              ) -> list[dict[str, Any]]:
-    """One row per target of a SUMO-driver run (time to park = start of its parking stop − departure)."""
+def person_ids(sumocfg: Path) -> set[str]:
+    """Ids of the SUMO persons in the route files of ``sumocfg`` (e.g. a generated lot's walking drivers)."""
+    cfg = ET.parse(sumocfg).getroot().find("input/route-files")
+    out: set[str] = set()
+    for name in (cfg.get("value", "") if cfg is not None else "").split(","):
+        f = sumocfg.parent / name.strip()
+        if name.strip() and f.is_file():
+            out |= {el.get("id", "") for el in ET.parse(f).getroot().iter("person")}
+    return out
+
+
+def sumo_rows(task: dict[str, Any], out: Path, targets: list[Target], wall: float, share: float = 0.0,
+              persons: set[str] | frozenset[str] = frozenset()) -> list[dict[str, Any]]:
+    """One row per target of a SUMO-driver run (time to park = start of its parking stop − departure).
+
+    ``collisions``: SUMO's collisions of the car with vehicles; ``pedestrian_collisions``: with one of
+    ``persons`` (SUMO measures no clearance: ``min_pedestrian_clearance_m`` is None)."""
     ids = {t.id for t in targets}
     stops = _parking_stops(out / "stops.xml")
     trip = {k: v for k, v in _tripinfos(out / "tripinfo.xml").items() if k in ids}
     n_coll = dict.fromkeys(ids, 0)
+    n_ped = dict.fromkeys(ids, 0)
     coll = out / "collisions.xml"
     if coll.is_file():
         for el in ET.parse(coll).getroot().iter("collision"):
-            for who in (el.get("collider"), el.get("victim")):
+            pair = (el.get("collider"), el.get("victim"))
+            for who, other in (pair, pair[::-1]):
                 if who in n_coll:
-                    n_coll[who] += 1
+                    if other in persons:
+                        n_ped[who] += 1
+                    else:
+                        n_coll[who] += 1
     rows = []
     end = float(task["end_time"])
     for s in targets:
@@ -218,14 +239,15 @@ def sumo_rows(task: dict[str, Any], out: Path, targets: list[Target], wall: floa
                      "time_to_park_s": round(started - depart, 2) if parked else None,
                      "distance_m": float(tr["routeLength"]) if "routeLength" in tr else None,
                      "replans": 0, "stops": int(tr["waitingCount"]) if "waitingCount" in tr else None,
-                     "collisions": n_coll[s.id], "stuck": not parked})
+                     "collisions": n_coll[s.id], "pedestrian_collisions": n_ped[s.id],
+                     "min_pedestrian_clearance_m": None, "stuck": not parked})
     return rows
 
 
 def run_sumo_mode(task: dict[str, Any], sumocfg: Path, specs: list[Any], out: Path) -> list[dict[str, Any]]:
     """SUMO's own driver model on a generated lot; one row per AVP vehicle."""
     wall = run_sumo_sim(task, sumocfg, out)
-    return sumo_rows(task, out, _lot_targets(specs), wall)
+    return sumo_rows(task, out, _lot_targets(specs), wall, persons=person_ids(sumocfg))
 
 
 def count_stops(v: list[float], threshold: float = STOP_SPEED) -> int:

@@ -25,17 +25,20 @@ Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 
 #: runs.csv: these columns first (in this order), then any other field of the rows, sorted
 RUN_COLUMNS = (
-    "mode", "share", "role", "arrivals", "occupancy", "seed", "status", "error", "id", "parked", "stuck",
-    "time_to_park_s",
+    "mode", "share", "role", "arrivals", "occupancy", "pedestrians", "seed", "status", "error", "id", "parked",
+    "stuck", "time_to_park_s",
     "first_bay", "bay", "parked_in", "assigned_bays", "distance_m", "replans", "stops", "collisions",
-    "min_clearance_m", "max_speed_kmh", "constraint_violations", "fallbacks", "mpc_ms_median", "mpc_ms_p99",
+    "min_clearance_m", "pedestrian_collisions", "min_pedestrian_clearance_m", "max_speed_kmh",
+    "constraint_violations", "fallbacks", "mpc_ms_median", "mpc_ms_p99",
     "modes_visited", "transitions", "sim_time_s", "wall_time_s", "real_time_factor", "complete", "key",
 )
 
 SUMMARY_COLUMNS = (
-    "mode", "share", "arrivals", "occupancy", "n", "n_error", "successes", "success_rate", "success_lo", "success_hi",
+    "mode", "share", "arrivals", "occupancy", "pedestrians", "n", "n_error", "successes", "success_rate",
+    "success_lo", "success_hi",
     "time_to_park_mean", "time_to_park_median", "time_to_park_p95", "stuck", "replans_mean", "stops_mean",
-    "min_clearance_min", "min_clearance_mean", "collisions", "constraint_violations", "fallbacks",
+    "min_clearance_min", "min_clearance_mean", "collisions", "pedestrian_collisions", "min_pedestrian_clearance_min",
+    "constraint_violations", "fallbacks",
     "mpc_ms_p99_max", "distance_mean",
     "runs", "n_arrivals_mean", "n_avp_arrivals_mean", "throughput_per_h", "sumo_cars_mean", "sumo_time_loss_s",
     "sumo_time_loss_p95_s", "sumo_waiting_s",
@@ -43,7 +46,7 @@ SUMMARY_COLUMNS = (
 
 #: traffic.csv: one row per run x mode x AVP share (runone.traffic_row); these columns first
 TRAFFIC_COLUMNS = (
-    "mode", "share", "arrivals", "occupancy", "seed", "n_arrivals", "n_avp_arrivals", "arrivals_parked",
+    "mode", "share", "arrivals", "occupancy", "pedestrians", "seed", "n_arrivals", "n_avp_arrivals", "arrivals_parked",
     "throughput_per_h", "sumo_cars", "sumo_time_loss_mean", "sumo_time_loss_p95", "sumo_waiting_mean",
     "sumo_duration_mean", "key",
 )
@@ -64,7 +67,9 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
 
 
 def is_success(row: dict[str, Any]) -> bool:
-    return row.get("status") == "ok" and bool(row.get("parked")) and not (row.get("collisions") or 0)
+    """Parked in a run that did not fail, without touching a vehicle or a person."""
+    return (row.get("status") == "ok" and bool(row.get("parked")) and not (row.get("collisions") or 0)
+            and not (row.get("pedestrian_collisions") or 0))
 
 
 def _nums(rows: Iterable[dict[str, Any]], key: str) -> np.ndarray:
@@ -81,33 +86,35 @@ def _agg(a: np.ndarray, how: str) -> float:
     return float(getattr(np, how)(a))
 
 
-def _group_key(row: dict[str, Any]) -> tuple[str, float, float, float]:
-    return (str(row["mode"]), float(row.get("share", 0.0)), float(row["arrivals"]), float(row["occupancy"]))
+def _group_key(row: dict[str, Any]) -> tuple[str, float, float, float, float]:
+    return (str(row["mode"]), float(row.get("share", 0.0)), float(row["arrivals"]), float(row["occupancy"]),
+            float(row.get("pedestrians") or 0.0))
 
 
 def summarize(rows: Sequence[dict[str, Any]], traffic: Sequence[dict[str, Any]] = ()) -> list[dict[str, Any]]:
-    """One dict per (mode, AVP share, arrivals, occupancy), sorted, with the :data:`SUMMARY_COLUMNS`.
+    """One dict per (mode, AVP share, arrivals, occupancy, pedestrians/h), sorted, with the :data:`SUMMARY_COLUMNS`.
 
     The AVP statistics come from ``rows`` (one per AVP and run), the traffic figures from
     ``traffic`` (one per run: throughput and the SUMO cars' delays), as means over the runs.
     """
-    groups: dict[tuple[str, float, float, float], list[dict[str, Any]]] = {}
+    groups: dict[tuple[str, float, float, float, float], list[dict[str, Any]]] = {}
     for row in rows:
         groups.setdefault(_group_key(row), []).append(row)
-    tgroups: dict[tuple[str, float, float, float], list[dict[str, Any]]] = {}
+    tgroups: dict[tuple[str, float, float, float, float], list[dict[str, Any]]] = {}
     for t in traffic:
         tgroups.setdefault(_group_key(t), []).append(t)
     out = []
-    for (mode, share, arr, occ), g in sorted(groups.items()):
+    for (mode, share, arr, occ, ped), g in sorted(groups.items()):
         ok = [r for r in g if r.get("status") == "ok"]
         n = len(ok)
         k = sum(is_success(r) for r in ok)
         lo, hi = wilson_interval(k, n)
         parked = [r for r in ok if r.get("parked")]
         t = _nums(parked, "time_to_park_s")
-        tr = tgroups.get((mode, share, arr, occ), [])
+        tr = tgroups.get((mode, share, arr, occ, ped), [])
         out.append({
-            "mode": mode, "share": share, "arrivals": arr, "occupancy": occ, "n": n, "n_error": len(g) - n,
+            "mode": mode, "share": share, "arrivals": arr, "occupancy": occ, "pedestrians": ped, "n": n,
+            "n_error": len(g) - n,
             "successes": k,
             "success_rate": k / n if n else math.nan, "success_lo": lo, "success_hi": hi,
             "time_to_park_mean": _agg(t, "mean"), "time_to_park_median": _agg(t, "median"),
@@ -116,6 +123,8 @@ def summarize(rows: Sequence[dict[str, Any]], traffic: Sequence[dict[str, Any]] 
             "min_clearance_min": _agg(_nums(ok, "min_clearance_m"), "min"),
             "min_clearance_mean": _agg(_nums(ok, "min_clearance_m"), "mean"),
             "collisions": int(_nums(ok, "collisions").sum()),
+            "pedestrian_collisions": int(_nums(ok, "pedestrian_collisions").sum()),
+            "min_pedestrian_clearance_min": _agg(_nums(ok, "min_pedestrian_clearance_m"), "min"),
             "constraint_violations": int(_nums(ok, "constraint_violations").sum()),
             "fallbacks": int(_nums(ok, "fallbacks").sum()),
             "mpc_ms_p99_max": _agg(_nums(ok, "mpc_ms_p99"), "max"),
@@ -166,4 +175,5 @@ def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]], colu
 
 def sort_rows(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(rows, key=lambda r: (str(r.get("mode")), float(r.get("share", 0.0)), float(r.get("arrivals", 0)),
-                                       float(r.get("occupancy", 0)), int(r.get("seed", 0)), str(r.get("id"))))
+                                       float(r.get("occupancy", 0)), float(r.get("pedestrians") or 0.0),
+                                       int(r.get("seed", 0)), str(r.get("id"))))

@@ -89,6 +89,8 @@ class SweepSpec:
     keep_demand: bool = False  # keep the scenario's own routes too
     scenario_demand: bool = False
     dwell: tuple[float, float] = (60.0, 300.0)  # s an arriving car stays parked (uniform)
+    # SUMO persons per hour walking between a bay and the lot's entry (make-lot --pedestrians; a generated lot)
+    pedestrians: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
         def fix(name: str, value: object) -> None:
@@ -97,6 +99,7 @@ class SweepSpec:
         fix("arrivals", _dedupe(self.arrivals))
         fix("occupancy", _dedupe(self.occupancy))
         fix("shares", _dedupe(self.shares))
+        fix("pedestrians", _dedupe(self.pedestrians))
         fix("seeds", _dedupe(self.seeds, str))
         fix("modes", _dedupe(self.modes, str))
         if not self.arrivals or any(not (0.0 <= a <= 3600.0) for a in self.arrivals):
@@ -105,6 +108,8 @@ class SweepSpec:
             raise ConfigError(f"--occupancy: need fractions in [0, 1], got {list(self.occupancy)}")
         if not self.shares or any(not (0.0 <= o <= 1.0) for o in self.shares):
             raise ConfigError(f"--avp-share: need fractions in [0, 1], got {list(self.shares)}")
+        if not self.pedestrians or any(not (0.0 <= p <= 3600.0) for p in self.pedestrians):
+            raise ConfigError(f"--pedestrians: need values in [0, 3600] persons/h, got {list(self.pedestrians)}")
         if not self.seeds:
             raise ConfigError("--seeds: need at least one seed")
         if len(self.seeds) > MAX_SEEDS:
@@ -156,8 +161,9 @@ class SweepResult:
     summary: list[dict[str, Any]] = field(default_factory=list)
 
 
-def task_key(arrivals: float, occupancy: float, seed: int) -> str:
-    return f"a{arrivals:g}_o{occupancy:g}_s{seed}"
+def task_key(arrivals: float, occupancy: float, seed: int, pedestrians: float = 0.0) -> str:
+    # without pedestrians the key is the one of sweeps before the axis existed (they resume)
+    return f"a{arrivals:g}_o{occupancy:g}_s{seed}" + (f"_p{pedestrians:g}" if pedestrians else "")
 
 
 def make_tasks(spec: SweepSpec, out: Path, source: str = "lot") -> list[dict[str, Any]]:
@@ -174,15 +180,17 @@ def make_tasks(spec: SweepSpec, out: Path, source: str = "lot") -> list[dict[str
     tasks = []
     for occ in spec.occupancy:
         for arr in spec.arrivals:
-            for seed in spec.seeds:
-                key = task_key(arr, occ, seed)
-                tasks.append({"key": key, "source": source, "scenario": scenario, "arrivals": arr, "occupancy": occ,
-                              "seed": seed, "n_avp": n_avp, "end_time": spec.end_time, "warmup": spec.warmup,
-                              "modes": list(spec.modes), "shares": list(spec.shares) if source == "scenario" else [0.0],
-                              "entries": None if spec.entries is None else list(spec.entries),
-                              "drop_off": spec.drop_off, "keep_demand": spec.keep_demand, "dwell": list(spec.dwell),
-                              "config": config, "timeout": timeout,
-                              "run_dir": str((out / "runs" / key).resolve())})
+            for ped in spec.pedestrians:
+                for seed in spec.seeds:
+                    key = task_key(arr, occ, seed, ped)
+                    tasks.append({"key": key, "source": source, "scenario": scenario, "arrivals": arr,
+                                  "occupancy": occ, "pedestrians": ped, "seed": seed, "n_avp": n_avp,
+                                  "end_time": spec.end_time, "warmup": spec.warmup, "modes": list(spec.modes),
+                                  "shares": list(spec.shares) if source == "scenario" else [0.0],
+                                  "entries": None if spec.entries is None else list(spec.entries),
+                                  "drop_off": spec.drop_off, "keep_demand": spec.keep_demand,
+                                  "dwell": list(spec.dwell), "config": config, "timeout": timeout,
+                                  "run_dir": str((out / "runs" / key).resolve())})
     return tasks
 
 
@@ -290,8 +298,9 @@ def check_record(rec: object, task: dict[str, Any]) -> str | None:
     groups: dict[tuple[str, float], list[dict[str, Any]]] = {}
     try:
         for r in rows:
-            if (float(r["arrivals"]), float(r["occupancy"]), int(r["seed"])) != (
-                    float(task["arrivals"]), float(task["occupancy"]), int(task["seed"])):
+            if (float(r["arrivals"]), float(r["occupancy"]), int(r["seed"]), float(r.get("pedestrians") or 0.0)) != (
+                    float(task["arrivals"]), float(task["occupancy"]), int(task["seed"]),
+                    float(task.get("pedestrians", 0.0))):
                 return "a row of another point"
             if r["status"] not in ("ok", "error"):
                 return f"row status {r['status']!r}"
@@ -417,10 +426,23 @@ def write_outputs(out: Path, records: dict[str, dict[str, Any]], plots: bool = T
     return rows, summary
 
 
+def _is_lot(scenario: str) -> bool:
+    from avp_sumo.infrastructure.lotgen import load_lot_params
+
+    try:
+        load_lot_params(scenario)
+    except ScenarioError:
+        return False
+    return True
+
+
 def _source(spec: SweepSpec) -> str:
     """``"lot"`` for a generated lot swept by regeneration (as make-lot made it), else ``"scenario"``."""
     from avp_sumo.infrastructure.lotgen import load_lot_params
 
+    if spec.pedestrians != (0.0,) and (spec.scenario_demand or not _is_lot(spec.scenario)):
+        raise ConfigError(f"--pedestrians needs a lot generated by make-lot, swept by regeneration (its walking "
+                          f"drivers come from the lot generator); {spec.scenario} is swept as a plain scenario")
     if spec.scenario_demand:
         return "scenario"
     try:
@@ -587,6 +609,9 @@ def register_cli(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-
                    help="initial fraction of occupied bays (default: 0.5,0.8,0.95)")
     s.add_argument("--avp-share", type=_floats, default=d.shares, metavar="S1,S2,...", dest="shares",
                    help="fraction of arriving cars that are AVPs (default 0: SUMO's driver only)")
+    s.add_argument("--pedestrians", type=_floats, default=d.pedestrians, metavar="P1,P2,...",
+                   help="SUMO persons per hour walking between their bays and the entry, as make-lot --pedestrians "
+                        "(a generated lot; default 0: none)")
     s.add_argument("--seeds", type=_seeds, default=d.seeds, metavar="N",
                    help="N = seeds 1..N (or A-B, or a,b,c; default 10)")
     s.add_argument("--avp", type=int, default=None, metavar="K",
@@ -621,7 +646,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                      n_avp=args.avp, end_time=args.end, warmup=args.warmup,
                      modes=tuple(m.strip() for m in args.modes.split(",") if m.strip()), config=args.config,
                      timeout=args.timeout, shares=args.shares, entries=args.entries, drop_off=args.drop_off,
-                     keep_demand=args.keep_demand, scenario_demand=args.scenario_demand, dwell=args.dwell)
+                     keep_demand=args.keep_demand, scenario_demand=args.scenario_demand, dwell=args.dwell,
+                     pedestrians=args.pedestrians)
     res = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
                     retry_errors=args.retry_errors, plots=not args.no_plots, progress=not args.quiet,
                     stream=sys.stderr)
@@ -630,7 +656,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         if r.get("throughput_per_h") is not None and not _isnan(r["throughput_per_h"]):
             extra = (f"  throughput {r['throughput_per_h']:.0f}/h  SUMO cars' time loss "
                      f"{_num(r['sumo_time_loss_s'])} s")
-        print(f"{r['mode']:4s} share={r['share']:.2f} arrivals={r['arrivals']:6g}/h occupancy={r['occupancy']:.2f}: "
+        ped = (f" pedestrians={r['pedestrians']:g}/h ({r['pedestrian_collisions']} hit, min clearance "
+               f"{_num(r['min_pedestrian_clearance_min'])} m)") if spec.pedestrians != (0.0,) else ""
+        print(f"{r['mode']:4s} share={r['share']:.2f} arrivals={r['arrivals']:6g}/h "
+              f"occupancy={r['occupancy']:.2f}{ped}: "
               f"success {r['successes']}/{r['n']} = {_pct(r['success_rate'])} "
               f"[{_pct(r['success_lo'])}, {_pct(r['success_hi'])}]  "
               f"t_park median {_num(r['time_to_park_median'])} s  errors {r['n_error']}{extra}")

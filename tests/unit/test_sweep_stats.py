@@ -63,6 +63,17 @@ def test_summarize_counts_successes_errors_and_time_stats():
     assert out[1]["successes"] == 1 and out[1]["replans_mean"] == 0.0
 
 
+def test_summarize_has_a_pedestrian_axis_and_counts_person_hits_as_failures():
+    rows = [_row("avp", 60.0, 0.5, 1, pedestrians=0.0),
+            _row("avp", 60.0, 0.5, 1, pedestrians=600.0, pedestrian_collisions=0, min_pedestrian_clearance_m=1.2),
+            _row("avp", 60.0, 0.5, 2, pedestrians=600.0, pedestrian_collisions=1, min_pedestrian_clearance_m=0.0)]
+    out = stats.summarize(rows)
+    assert [(r["pedestrians"], r["n"], r["successes"]) for r in out] == [(0.0, 1, 1), (600.0, 2, 1)]
+    assert out[1]["pedestrian_collisions"] == 1 and out[1]["min_pedestrian_clearance_min"] == 0.0
+    assert math.isnan(out[0]["min_pedestrian_clearance_min"])  # no person in that lot
+    assert {"pedestrians", "pedestrian_collisions", "min_pedestrian_clearance_m"} <= set(stats.RUN_COLUMNS)
+
+
 def test_write_csv_columns_cells_and_atomicity(tmp_path):
     rows = [{"mode": "avp", "arrivals": 1.0, "zeta": [1, 2], "error": None, "x": math.nan},
             {"mode": "sumo", "arrivals": 2.5, "alpha": True}]

@@ -43,6 +43,9 @@ def _one_error_line(capsys) -> str:
     (["--dwell", "30,10"], "--dwell"),
     (["--workers", "0"], "--workers"),
     (["--avp", "0"], "--avp"),
+    (["--pedestrians", "-10"], "--pedestrians"),
+    (["--pedestrians", "5000"], "--pedestrians"),
+    (["--pedestrians", "x"], "comma-separated numbers"),
 ])
 def test_bad_options_are_one_line_errors_before_anything_runs(args, what, tmp_path, capsys):
     t0 = time.perf_counter()
@@ -82,6 +85,11 @@ def test_axis_values_are_deduplicated():
     tasks = make_tasks(spec, __import__("pathlib").Path("/tmp/x"), "scenario")
     assert len(tasks) == 2 * 2 * 2 == len({t["key"] for t in tasks})
     assert all(t["shares"] == [0.0, 1.0] for t in tasks)
+    spec = SweepSpec("x.sumocfg", arrivals=(60.0,), occupancy=(0.5,), seeds=(1,), pedestrians=(0.0, 300.0, 300.0))
+    assert spec.pedestrians == (0.0, 300.0)
+    tasks = make_tasks(spec, __import__("pathlib").Path("/tmp/x"))
+    # without pedestrians the key is the one of sweeps before the axis (they resume); with, it says so
+    assert [(t["key"], t["pedestrians"]) for t in tasks] == [("a60_o0.5_s1", 0.0), ("a60_o0.5_s1_p300", 300.0)]
 
 
 def test_scheduler_addresses():
@@ -127,6 +135,9 @@ def test_check_record_accepts_complete_records_and_names_what_is_wrong():
     assert "malformed" in check_record(bad, task)
     other = {**rec, "rows": [{**r, "arrivals": 120.0} for r in rec["rows"]]}
     assert "another point" in check_record(other, task)
+    walkers = {**rec, "rows": [{**r, "pedestrians": 300.0} for r in rec["rows"]]}
+    assert "another point" in check_record(walkers, task)
+    assert check_record(walkers, _task(pedestrians=300.0)) is None
     assert "traffic" in check_record({**rec, "traffic": "x"}, task)
     # a failed mode is a complete record (redone with --retry-errors), whatever the vehicle list
     failed = {**rec, "rows": [r for r in rec["rows"] if r["mode"] == "avp"]
