@@ -16,8 +16,9 @@ Stopped at the chosen bay's proximity pose on the aisle (within 0.3 m and 5°)
 the vehicle starts *parking*: the Parking Planner
 (:mod:`avp_sumo.planning.parking`) plans the manoeuvre into the bay against the
 parked cars around it and the MPC tracks it in the parking mode; at its end
-``parked_in`` is ``"bay"``. With ``ParkingConfig.enabled = False`` (or when no
-manoeuvre exists into any assigned bay) the vehicle is placed in the bay
+``parked_in`` is ``"bay"``. When ``ParkingConfig.in_bay`` says no (``enabled = false``, or
+left unset on a scenario whose ``avp.parking`` param says ``proximity``, as the paper lot's; or
+when no manoeuvre exists into any assigned bay) the vehicle is placed in the bay
 instantly, as SUMO parks its cars, ``parked_in = "proximity"``. When the
 manoeuvre into a bay fails, that bay is dropped and the Global Planner
 connects to the next assigned one (event ``parking_failed``).
@@ -445,7 +446,7 @@ class AvpAgent:
         self.proximity_error = math.hypot(self.state.x - end.x, self.state.y - end.y)  # the true one
         if self.phase is Phase.TO_PICKUP:
             self._arrive_pickup(t)
-        elif self.cfg.parking.enabled:
+        elif self.cfg.parking.in_bay(self.msg.parking):
             self._begin_parking(t, self._view(world))
         else:
             self._park(t, "at the proximity pose: placed in the bay")

@@ -24,6 +24,7 @@ from avp_sumo.behaviour.config import BehaviourConfig, LocalisationConfig, Senso
 from avp_sumo.configtools import check_bool, check_range, from_mapping
 from avp_sumo.control.config import MpcConfig
 from avp_sumo.errors import ConfigError
+from avp_sumo.infrastructure.admission import AdmissionConfig
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.parking_config import ParkingConfig
 
@@ -58,6 +59,7 @@ class AvpConfig:
     parking: ParkingConfig = field(default_factory=ParkingConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     localisation: LocalisationConfig = field(default_factory=LocalisationConfig)
+    admission: AdmissionConfig = field(default_factory=AdmissionConfig)  # the lot's, at the drop-off
 
 
 def load_config(path: str | Path | None) -> AvpConfig:

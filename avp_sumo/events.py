@@ -42,6 +42,7 @@ class EventKind(StrEnum):
     PICKED_UP = "picked_up"
     # the orchestrator's
     AVP_TAKEN_OVER = "avp_taken_over"
+    ADMISSION_WAIT = "admission_wait"
     AVP_REJECTED = "avp_rejected"
     AVP_WARNING = "avp_warning"
     AVP_LOST = "avp_lost"
@@ -242,6 +243,14 @@ class PickedUp(Event, kind=EventKind.PICKED_UP):
 class AvpTakenOver(Event, kind=EventKind.AVP_TAKEN_OVER):
     assigned_bays: tuple[str, ...]
     bay: str
+    waited_s: float | None = _opt()  # s it waited at the drop-off for admission (absent: it did not wait)
+
+
+class AdmissionWait(Event, kind=EventKind.ADMISSION_WAIT):
+    """The AVP waits at the drop-off: ``active`` AVPs are on their way in the lot, ``queue`` wait before it."""
+
+    active: int
+    queue: int
 
 
 class AvpRejected(Event, kind=EventKind.AVP_REJECTED):

@@ -120,6 +120,9 @@ class LotParams:
     turn_margin: float = 0.25
     bay_margin: float = 1.0  # clearance between a lane cut and the first bay
     min_link_length: float = CAR_LENGTH + CAR_MIN_GAP  # shortest lane between two junctions
+    # the lot's valet cycle, written as the avp vType's avp.parking param: "bay", "proximity" (the
+    # paper lot: stop at the proximity pose) or "" (no param: ParkingConfig decides, in the bay by default)
+    avp_parking: str = ""
 
     def __post_init__(self) -> None:
         for name in ("aisles", "cross_aisles", "bays_per_side", "seed", "entry_row"):
@@ -145,6 +148,8 @@ class LotParams:
         check_range(self, "turn_margin", 0.0, 5.0)
         check_range(self, "bay_margin", 0.0, 10.0)
         check_range(self, "min_link_length", 0.0, 100.0)
+        if self.avp_parking not in ("", "bay", "proximity"):
+            raise ConfigError(f"LotParams.avp_parking must be 'bay', 'proximity' or '', got {self.avp_parking!r}")
         if self.park_time_max < self.park_time_min:
             raise ConfigError(f"LotParams.park_time_max = {self.park_time_max} is below "
                               f"park_time_min = {self.park_time_min}")
@@ -577,6 +582,8 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
     ET.SubElement(root, "vType", id="car", **car)
     avp_t = ET.SubElement(root, "vType", id="avp", color="0,0,255", **car)
     ET.SubElement(avp_t, "param", key="avp", value="true")
+    if p.avp_parking:
+        ET.SubElement(avp_t, "param", key="avp.parking", value=p.avp_parking)
     for tr in sorted(trips, key=lambda x: (x.depart, x.order)):
         root.append(tr.xml)
     _write_xml(root, path)
@@ -704,6 +711,8 @@ def _write_params(path: Path, params: LotParams, avp: Sequence[AvpSpec], scripte
     lot = asdict(params)
     if not lot["pedestrians_per_hour"]:
         del lot["pedestrians_per_hour"]  # lots without pedestrians keep their files byte for byte
+    if not lot["avp_parking"]:
+        del lot["avp_parking"]
     doc = {"format": 1, "lot": lot, "avp": [asdict(a) for a in avp],
            "scripted": [asdict(s) for s in scripted]}
     path.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")
@@ -786,7 +795,8 @@ def right_turn_clearances(net_file: str | Path) -> list[tuple[str, str, float, f
 # ``avp-sumo run --seed N`` runs background-traffic variant N of the same committed scenario.
 PAPER_PARAMS = LotParams(aisles=4, cross_aisles=4, aisle_length=40.0, bays_per_side=8, occupancy=0.75,
                          seed=6, stop_junctions=("n1_1",), arrivals_per_hour=0.0, duration=300.0,
-                         park_time_min=60.0, park_time_max=150.0, entry_row=1)
+                         park_time_min=60.0, park_time_max=150.0, entry_row=1,
+                         avp_parking="proximity")  # the paper's cycle ends at the proximity pose
 # ego1's three bays: after a right turn on the bottom aisle, a middle aisle, the uppermost aisle
 PAPER_EGO1_AREAS = ("pa_n0_1_n0_0", "pa_n2_1_n2_2", "pa_n3_1_n3_2")
 # the other AVPs, in order of entry: (id, depart s, bay). ego2 follows ego1 to the mandatory stop
@@ -931,6 +941,10 @@ def _add_args(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--duration", type=float, default=d.duration, help="s over which arrivals are generated")
     ap.add_argument("--pedestrians", type=float, default=d.pedestrians_per_hour, metavar="PER_HOUR",
                     help="drivers walking between their bays and the entry, per hour (default 0: none)")
+    ap.add_argument("--avp-parking", choices=("bay", "proximity"), default=None,
+                    help="the AVPs' valet cycle, written as the avp vType's avp.parking param: into the bay, "
+                         "or stop at the proximity pose (the paper's); default: no param (in the bay unless "
+                         "the run's [parking] enabled says otherwise)")
 
 
 def register_cli(subparsers) -> argparse.ArgumentParser:
@@ -954,7 +968,7 @@ def run_cli(args: argparse.Namespace) -> int:
                                bay_width=args.bay_width, bay_length=args.bay_length, row_spacing=args.row_spacing,
                                junction_type=args.junction_type, stop_junctions=stops, occupancy=args.occupancy,
                                seed=args.seed, arrivals_per_hour=args.arrivals_per_hour, duration=args.duration,
-                               pedestrians_per_hour=args.pedestrians)
+                               pedestrians_per_hour=args.pedestrians, avp_parking=args.avp_parking or "")
             files = make_lot(params, args.out_dir, args.name)
     except AvpError as exc:
         print(f"make-lot: error: {exc}", file=sys.stderr)

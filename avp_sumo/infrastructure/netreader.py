@@ -104,6 +104,9 @@ class VehicleInfo:
     depart_pos_spec: str = "base"  # SUMO's departPos as written (default "base")
     depart_speed_spec: str = "0"  # SUMO's departSpeed as written (default 0)
     route: tuple[str, ...] = ()  # the route's edges
+    # the scenario's valet cycle for an AVP (the avp.parking param of the vehicle, else of its vType):
+    # "bay" (the manoeuvre into the bay), "proximity" (stop at the proximity pose, as the paper), "" (not said)
+    parking: str = ""
 
 
 @dataclass
@@ -453,7 +456,8 @@ def _vehicle_info(v: ET.Element, vtypes: dict[str, dict[str, str]], named: dict[
         _check_avp_departure(vid, rf, dl, dp, edges[0], net)
     return VehicleInfo(vid, vtype, depart, edges[0], int(dl) if dl.isdigit() else 0,
                        float(dp) if dp is not None and _is_number(dp) else None, params, is_avp, area, until,
-                       dl, dp or "base", v.get("departSpeed", "0") or "0", tuple(edges))
+                       dl, dp or "base", v.get("departSpeed", "0") or "0", tuple(edges),
+                       _avp_parking(vid, vtype, params, tparams, rf) if is_avp else "")
 
 
 def _avp_tag(vid: str, vtype: str, params: dict[str, str], tparams: dict[str, str], rf: Path) -> bool:
@@ -464,6 +468,22 @@ def _avp_tag(vid: str, vtype: str, params: dict[str, str], tparams: dict[str, st
     val = parse_sumo_bool(raw)
     if val is None:
         raise ScenarioError(f"{rf}: {where}: param avp={raw!r} is not a boolean (true/false, 1/0, yes/no)")
+    return val
+
+
+#: values of the ``avp.parking`` param (ParkingConfig.enabled unset lets the scenario choose)
+AVP_PARKING = ("bay", "proximity")
+
+
+def _avp_parking(vid: str, vtype: str, params: dict[str, str], tparams: dict[str, str], rf: Path) -> str:
+    """The ``avp.parking`` param of the vehicle (else of its vType): ``"bay"``, ``"proximity"`` or ``""``."""
+    key = "avp.parking"
+    where, raw = (f"vehicle {vid!r}", params[key]) if key in params else (f"vType {vtype!r}", tparams.get(key))
+    if raw is None:
+        return ""
+    val = raw.strip().lower()
+    if val not in AVP_PARKING:
+        raise ScenarioError(f"{rf}: {where}: param avp.parking={raw!r} is not one of {', '.join(AVP_PARKING)}")
     return val
 
 
@@ -1230,5 +1250,6 @@ def build_message(sc: Scenario, vehicle_id: str, occupied: set[str] | None = Non
         bays=tuple(out_bays),
         drop_off_node=mb.drop_off,
         lefthand=sc.lefthand,
+        parking=v.parking,
         drivable=drivable_polygons(sc, vclass) if drivable else (),
     )

@@ -109,6 +109,9 @@ class V2IMessage:
     pickup_node: int = -1  # the waypoint where it is handed back when summoned; -1: the vehicle chooses
     lefthand: bool = False  # left-hand traffic (addition)
     drivable: tuple[tuple[tuple[tuple[float, float], ...], ...], ...] = ()  # polygons: shell, holes (addition)
+    # the lot's valet cycle (addition; the scenario's avp.parking param): "bay" = drive into the bay,
+    # "proximity" = stop at the parking proximity pose (the paper), "" = the vehicle's ParkingConfig decides
+    parking: str = ""
 
     def __post_init__(self) -> None:
         n = len(self.waypoints)
@@ -146,6 +149,8 @@ class V2IMessage:
             raise ScenarioError(f"V2I message: unknown pick-up node {self.pickup_node}")
         if not self.bays:
             raise ScenarioError(f"V2I message for vehicle {self.vehicle_id!r} has no assigned bay")
+        if self.parking not in ("", "bay", "proximity"):
+            raise ScenarioError(f"V2I message: parking must be 'bay', 'proximity' or '', got {self.parking!r}")
 
     @property
     def drop_off(self) -> Pose:
@@ -185,6 +190,7 @@ class V2IMessage:
                 drop_off_node=int(d["drop_off_node"]),
                 pickup_node=int(d.get("pickup_node", -1)),
                 lefthand=_flag(d.get("lefthand", False), "lefthand"),
+                parking=str(d.get("parking", "")),
                 drivable=tuple(tuple(tuple((_float(p[0], "drivable x"), _float(p[1], "drivable y")) for p in ring)
                                      for ring in poly) for poly in d.get("drivable", ())),
             )

@@ -34,10 +34,12 @@ class ParkingConfig:
     write.
     """
 
-    # False (default): the paper's method, which ends at the parking proximity pose; the car is then
-    # placed in its bay as SUMO parks its own cars (parked_in = "proximity"). True: the manoeuvre
-    # into the bay is planned and driven (parked_in = "bay"); benchmarks/parking_traffic_bench.py
-    enabled: bool = False
+    # True: the manoeuvre into the bay is planned and driven (parked_in = "bay"). False: the paper's
+    # method, which ends at the parking proximity pose; the car is then placed in its bay as SUMO
+    # parks its own cars (parked_in = "proximity"). None (default, the key left out): the scenario
+    # decides by the avp.parking param of the vehicle or its vType ("bay" or "proximity"; the paper
+    # lot says "proximity"), in the bay when it says nothing (docs/parking.md)
+    enabled: bool | None = None
     mode: str = "auto"
     # "auto" prefers forward-in by this many m of cost (0: the cheaper manoeuvre wins; reverse-in
     # usually needs one cusp where forward-in needs three). A car reversed in has its front bumper
@@ -91,6 +93,8 @@ class ParkingConfig:
     perception: str = "sensors"
 
     def __post_init__(self) -> None:
+        if self.enabled is not None and not isinstance(self.enabled, bool):
+            raise ConfigError(f"ParkingConfig.enabled must be true or false (or left out), got {self.enabled!r}")
         check_range(self, "max_cusps", 0, 20)
         check_range(self, "forward_bonus", 0.0, 1e3)
         check_range(self, "margin", 0.0, 2.0)
@@ -137,3 +141,10 @@ class ParkingConfig:
             raise ConfigError(f"ParkingConfig.mode must be 'auto', 'forward' or 'reverse', got {self.mode!r}")
         if self.perception not in ("sensors", "ground_truth"):
             raise ConfigError(f"ParkingConfig.perception must be 'sensors' or 'ground_truth', got {self.perception!r}")
+
+    def in_bay(self, scenario: str = "") -> bool:
+        """Whether an AVP drives into its bay: ``enabled`` when set, else the scenario's choice
+        ``scenario`` (the V2I message's ``parking``: ``"bay"``, ``"proximity"`` or ``""`` = in the bay)."""
+        if self.enabled is not None:
+            return self.enabled
+        return scenario != "proximity"

@@ -463,6 +463,14 @@ class SumoBridge:
         return str(veh.getLaneID(vid)), float(veh.getLanePosition(vid))
 
     # -- writing -------------------------------------------------------------------
+    def present(self, vid: str) -> bool:
+        """Whether ``vid`` departed and SUMO has not removed it since."""
+        return vid in self._tracked
+
+    def hold_still(self, vid: str) -> None:
+        """Keep ``vid`` standing where it is under SUMO's own driver (an AVP waiting at the drop-off)."""
+        self.conn.vehicle.setSpeed(vid, 0.0)
+
     def take_over(self, vid: str) -> None:
         """Switch off SUMO's driver for ``vid``: speed mode 0, lane-change mode 0."""
         veh = self.conn.vehicle

@@ -47,6 +47,7 @@ from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.model import step_model
 from avp_sumo.errors import AvpError
+from avp_sumo.infrastructure.admission import AdmissionQueue
 from avp_sumo.infrastructure.netreader import Scenario, build_message, drop_off_of
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
@@ -158,6 +159,9 @@ class Orchestrator:
         self._steps = 0
         self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
         self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
+        self.admission = AdmissionQueue(self.cfg.admission)  # in-bay AVPs waiting at the drop-off
+        self._waited: dict[str, float] = {}  # s each admitted AVP waited at the drop-off
+        self._now = 0.0  # s, SUMO's time at the last tick
 
     # -- events ---------------------------------------------------------------------
     def emit(self, vehicle: str, event: E.Event) -> None:
@@ -173,9 +177,12 @@ class Orchestrator:
         c = self.cost
         t0 = _time.perf_counter()
         departed = self.bridge.update_membership()
+        self._now = self.bridge.time()
         for vid in departed:
             if self.bridge.is_avp(vid):
-                self._adopt(vid)
+                self._arrive(vid)
+        if self.admission.waiting and self._steps % self.act_every == 0:
+            self._admit()
         if self.agents and self._steps % self.act_every == 0:
             self._guard_reservations()
         t1 = _time.perf_counter()
@@ -239,7 +246,33 @@ class Orchestrator:
         if self._stepper is not None:  # the batched stages outside the agents (perception of all)
             c.agent_parts["batch.perceive"] = self._stepper.cost["perceive"]
 
-    def _adopt(self, vid: str) -> None:
+    def _active(self) -> int:
+        """AVPs in the lot on their way: neither parked nor done (driving, parking, unparking, to the pick-up)."""
+        return sum(1 for ag in self.agents.values() if not ag.done and not ag.parked)
+
+    def _arrive(self, vid: str) -> None:
+        """SUMO inserted AVP ``vid`` at its drop-off: take it over now, or let it wait there for admission
+        (:mod:`avp_sumo.infrastructure.admission`; only AVPs that park in the bay wait)."""
+        info = self.scenario.vehicles.get(vid)
+        in_bay = self.cfg.parking.in_bay(info.parking if info is not None else "")
+        active = self._active()
+        if not (in_bay and self.admission.must_wait(active)):
+            self._adopt(vid)
+            return
+        self.emit(vid, E.AdmissionWait(active, len(self.admission.waiting)))
+        self.admission.arrive(vid, self.bridge.time())
+        self.bridge.hold_still(vid)  # SUMO's driver keeps it standing at the drop-off until admitted
+
+    def _admit(self) -> None:
+        t = self.bridge.time()
+        for vid in [v for v in self.admission.waiting if not self.bridge.present(v)]:
+            self.admission.drop(vid)
+            self.failed[vid] = "left the SUMO simulation while waiting for admission at the drop-off"
+            self.emit(vid, E.AvpLost(self.failed[vid]))
+        for vid, t_arr in self.admission.admit(self._active()):
+            self._adopt(vid, waited=round(t - t_arr, 2))
+
+    def _adopt(self, vid: str, waited: float | None = None) -> None:
         # every bay assigned to another AVP still in the lot is taken: the infrastructure assigns a
         # bay to one vehicle only, and a parked AVP keeps all its assigned bays claimed until it
         # leaves (conservative; the measured trade-off is in docs/parking.md)
@@ -273,7 +306,9 @@ class Orchestrator:
                 area = area.with_bay(b, (w.x, w.y), msg.lane_width)
         self._areas[vid] = area
         self.bridge.take_over(vid)
-        self.emit(vid, E.AvpTakenOver(tuple(b.id for b in msg.bays), agent.plan.bay.id))
+        if waited is not None:
+            self._waited[vid] = waited
+        self.emit(vid, E.AvpTakenOver(tuple(b.id for b in msg.bays), agent.plan.bay.id, waited))
 
     def reserved_bays(self) -> set[str]:
         """Bays AVPs are heading to or stand in (released once the vehicle has left it)."""
@@ -528,8 +563,14 @@ class Orchestrator:
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:
-        out = [{**self.agents[v].summary(self.books[v].safety), **self.books[v].pedestrians.summary()}
+        out = [{**self.agents[v].summary(self.books[v].safety), **self.books[v].pedestrians.summary(),
+                **({"admission_wait_s": self._waited[v]} if v in self._waited else {})}
                for v in sorted(self.agents)]
         for vid, reason in sorted(self.failed.items()):
             out.append({"id": vid, "parked": False, "error": reason})
+        t = self._now  # SUMO may be closed by now
+        for vid, t_arr in sorted(self.admission.waiting.items()):
+            # not taken over yet: standing at the drop-off, the lot full of AVPs on their way
+            out.append({"id": vid, "parked": False, "status": "waiting_admission",
+                        "admission_wait_s": round(t - t_arr, 2)})
         return out

@@ -3,6 +3,7 @@
     <vType id="car" length="4.5" width="1.8" minGap="1" maxSpeed="4.167" accel="1.0" decel="2.5" sigma="0" speedDev="0" />
     <vType id="avp" color="0,0,255" length="4.5" width="1.8" minGap="1" maxSpeed="4.167" accel="1.0" decel="2.5" sigma="0" speedDev="0">
         <param key="avp" value="true" />
+        <param key="avp.parking" value="proximity" />
     </vType>
     <vehicle id="p_pa_n0_1_n0_0_0" type="car" depart="0" departPos="stop">
         <route edges="n0_1_n0_0" />

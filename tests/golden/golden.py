@@ -62,15 +62,19 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
     from avp_sumo.behaviour.config import BehaviourConfig
     from avp_sumo.behaviour.watchdog import WatchdogConfig
     from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.infrastructure.admission import AdmissionConfig
     from avp_sumo.planning.parking_config import ParkingConfig
 
     # parking watched the ground truth before the redesign; it watches the sensor model's
     # perception by default since (ParkingConfig.perception): the golden runs keep the old view
     # the watchdog (issue 15) ends the re-plan loops of lot_multi and lot_narrow on purpose; the
     # golden runs record the behaviour before it (tests/integration/test_watchdog_sumo.py has it on)
+    # admission at the drop-off (issue 16: in-bay AVPs wait while 4 are on their way) came after the
+    # recording: off, every AVP is taken over when SUMO inserts it, as then
     return replace(AvpConfig(), sim=SimConfig(seed=case.seed, end_time=case.end),
                    parking=ParkingConfig(enabled=case.parking, perception="ground_truth"),
-                   behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)))
+                   behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)),
+                   admission=AdmissionConfig(max_active=0))
 
 
 #: telemetry rows are stamped on SUMO's clock since issue 15 (row t = SUMO's FCD at t); the

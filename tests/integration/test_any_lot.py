@@ -292,10 +292,13 @@ def test_avp_parks_in_proximity_mode_on_the_road(nets, name: str, tmp_path: Path
     from dataclasses import replace
 
     from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.planning.parking_config import ParkingConfig
     from avp_sumo.sumo.runner import run_isolated
 
     cfg = _with_bay(nets[name], E2E[name], tmp_path)
-    s = run_isolated(cfg, tmp_path, replace(AvpConfig(), sim=SimConfig(seed=1, end_time=200.0)), plots=False)
+    # the proximity mode explicitly: in-bay parking (the default) on arbitrary nets is tested elsewhere
+    s = run_isolated(cfg, tmp_path, replace(AvpConfig(), sim=SimConfig(seed=1, end_time=200.0),
+                                            parking=ParkingConfig(enabled=False)), plots=False)
     (a,) = s["avp"]
     assert a["parked"] and a["bay"] == E2E[name], (a.get("status"), a.get("bay"))
     assert a["collisions"] == 0 and a["constraint_violations"] == 0

@@ -65,6 +65,8 @@ def test_generated_lot_and_same_seed_gives_identical_summaries(tmp_path: Path) -
                                                    AvpSpec("a2", 12.0)])
     s1 = run_scenario(files.sumocfg, tmp_path / "r1", cfg(300.0), plots=False)
     assert_clean(s1)
+    # the default valet cycle on a generated lot (no avp.parking param): into the bay (issue 16)
+    assert [a["parked_in"] for a in s1["avp"]] == ["bay", "bay"]
     s2 = run_scenario(files.sumocfg, tmp_path / "r2", cfg(300.0), plots=False)
     strip = lambda s: {k: v for k, v in s.items() if k not in ("wall_time_s", "real_time_factor",  # noqa: E731
                                                                "tick_cost_s")}

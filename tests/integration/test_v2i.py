@@ -330,3 +330,31 @@ def test_avp_tag_from_vtype_in_additional_file_and_trips(tmp_path):
     msg = build_message(sc, "t1")
     assert len(msg.bays) == 3
     assert msg.waypoints[msg.drop_off_node].x < -10.0  # on the entry road
+
+
+def test_the_scenario_chooses_the_valet_cycle_by_the_avp_parking_param(tmp_path, paper):
+    """The paper lot's avp vType says avp.parking="proximity" (the paper's stop at the proximity pose);
+    a vehicle's own param overrides its vType's; a value that is not bay/proximity is refused."""
+    from avp_sumo.errors import ScenarioError
+
+    assert build_message(paper, "ego1").parking == "proximity"
+    d = PAPER_CFG.parent
+
+    def scenario(veh_param: str) -> object:
+        (tmp_path / "t.rou.xml").write_text(
+            '<routes><vType id="valet"><param key="avp" value="true"/></vType>'
+            f'<vehicle id="v1" type="valet" depart="4">{veh_param}<route edges="entry_n1_0"/></vehicle>'
+            '<vehicle id="v2" type="avp" depart="6"><param key="avp.parking" value="Bay"/>'
+            '<route edges="entry_n1_0"/></vehicle></routes>')
+        (tmp_path / "t.sumocfg").write_text(
+            f'<configuration><input><net-file value="{d / "paper_lot.net.xml"}"/>'
+            f'<additional-files value="{d / "paper_lot.add.xml"}"/>'
+            f'<route-files value="{d / "paper_lot.rou.xml"} t.rou.xml"/></input></configuration>')
+        return load_scenario(tmp_path / "t.sumocfg")
+
+    sc = scenario("")
+    assert sc.vehicles["v1"].parking == "" and build_message(sc, "v1").parking == ""
+    assert sc.vehicles["v2"].parking == "bay"  # the vehicle's param beats the paper's avp vType
+    assert V2IMessage.from_json(build_message(sc, "v2").to_json()).parking == "bay"
+    with pytest.raises(ScenarioError, match="avp.parking='proxy'"):
+        scenario('<param key="avp.parking" value="proxy"/>')
