@@ -118,12 +118,15 @@ def _follow_gaps(sumocfg: str) -> tuple[list[dict], list[float]]:
     import libsumo
 
     from avp_sumo.infrastructure.netreader import load_scenario
+    from avp_sumo.planning.parking_config import ParkingConfig
     from avp_sumo.sumo import bridge
     from avp_sumo.sumo.plugin import attach
 
     bridge.start(libsumo, sumocfg)
     try:
-        h = attach(libsumo, cfg(), load_scenario(sumocfg))
+        # the proximity mode explicitly: this is about the follower behind the AVP that waits at the stop;
+        # a SUMO car behind an AVP reversing into its bay is tests/integration/test_traffic_yield.py's
+        h = attach(libsumo, replace(cfg(), parking=ParkingConfig(enabled=False)), load_scenario(sumocfg))
         gaps = []
         while libsumo.simulation.getTime() < 240 and not h.all_parked():
             libsumo.simulationStep()
