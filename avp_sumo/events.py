@@ -42,6 +42,7 @@ class EventKind(StrEnum):
     PICKED_UP = "picked_up"
     # the orchestrator's
     AVP_TAKEN_OVER = "avp_taken_over"
+    ADMISSION_WAIT = "admission_wait"
     AVP_REJECTED = "avp_rejected"
     AVP_WARNING = "avp_warning"
     AVP_LOST = "avp_lost"
@@ -240,6 +241,14 @@ class AvpTakenOver(AboutBay, kind=EventKind.AVP_TAKEN_OVER):
     """Taken over from SUMO: the bays the infrastructure assigned, and ``bay``, the one driven to first."""
 
     assigned_bays: tuple[str, ...]
+    waited_s: float | None = _opt()  # s it waited at the drop-off for admission (absent: it did not wait)
+
+
+class AdmissionWait(Event, kind=EventKind.ADMISSION_WAIT):
+    """The AVP waits at the drop-off: ``active`` AVPs are on their way in the lot, ``queue`` wait before it."""
+
+    active: int
+    queue: int
 
 
 class AvpRejected(Because, kind=EventKind.AVP_REJECTED):

@@ -70,6 +70,7 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
     from avp_sumo.behaviour.config import BehaviourConfig
     from avp_sumo.behaviour.watchdog import WatchdogConfig
     from avp_sumo.config import AvpConfig, SimConfig
+    from avp_sumo.infrastructure.admission import AdmissionConfig
     from avp_sumo.planning.parking_config import ParkingConfig
 
     # parking watched the ground truth before the redesign; it watches the sensor model's
@@ -79,6 +80,8 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
     # issue 16 made SUMO's cars yield to manoeuvring AVPs and the reverse-speed floor the defaults and
     # re-recorded the paper case with them; the generated lots keep the behaviour they were recorded
     # with (no yielding, v_min only: tests/integration/test_traffic_yield.py covers the yielding)
+    # admission at the drop-off (issue 16: in-bay AVPs wait while 4 are on their way) came after the
+    # recording: off, every AVP is taken over when SUMO inserts it, as then
     c = AvpConfig()
     sim = SimConfig(seed=case.seed, end_time=case.end)
     mpc = c.mpc
@@ -87,7 +90,8 @@ def config(case: Case):  # noqa: ANN201 - AvpConfig, imported lazily
         mpc = replace(mpc, reverse_speed_margin=-1.0)
     return replace(c, sim=sim, mpc=mpc,
                    parking=ParkingConfig(enabled=case.parking, perception="ground_truth"),
-                   behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)))
+                   behaviour=BehaviourConfig(watchdog=WatchdogConfig(enabled=False)),
+                   admission=AdmissionConfig(max_active=0))
 
 
 #: telemetry rows are stamped on SUMO's clock since issue 15 (row t = SUMO's FCD at t); the

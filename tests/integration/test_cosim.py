@@ -65,6 +65,8 @@ def test_generated_lot_and_same_seed_gives_identical_summaries(tmp_path: Path) -
                                                    AvpSpec("a2", 12.0)])
     s1 = run_scenario(files.sumocfg, tmp_path / "r1", cfg(300.0), plots=False)
     assert_clean(s1)
+    # the default valet cycle on a generated lot (no avp.parking param): into the bay (issue 16)
+    assert [a["parked_in"] for a in s1["avp"]] == ["bay", "bay"]
     s2 = run_scenario(files.sumocfg, tmp_path / "r2", cfg(300.0), plots=False)
     strip = lambda s: {k: v for k, v in s.items() if k not in ("wall_time_s", "real_time_factor",  # noqa: E731
                                                                "tick_cost_s")}
@@ -116,12 +118,15 @@ def _follow_gaps(sumocfg: str) -> tuple[list[dict], list[float]]:
     import libsumo
 
     from avp_sumo.infrastructure.netreader import load_scenario
+    from avp_sumo.planning.parking_config import ParkingConfig
     from avp_sumo.sumo import bridge
     from avp_sumo.sumo.plugin import attach
 
     bridge.start(libsumo, sumocfg)
     try:
-        h = attach(libsumo, cfg(), load_scenario(sumocfg))
+        # the proximity mode explicitly: this is about the follower behind the AVP that waits at the stop;
+        # a SUMO car behind an AVP reversing into its bay is tests/integration/test_traffic_yield.py's
+        h = attach(libsumo, replace(cfg(), parking=ParkingConfig(enabled=False)), load_scenario(sumocfg))
         gaps = []
         while libsumo.simulation.getTime() < 240 and not h.all_parked():
             libsumo.simulationStep()
