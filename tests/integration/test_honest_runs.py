@@ -118,7 +118,9 @@ def runs(tmp_path_factory) -> dict[str, tuple[subprocess.CompletedProcess, Path]
     d = tmp_path_factory.mktemp("honest")
     tags = _variant(d, "tags", ROU, EGO2 + '\n        <route edges="entry_n1_0" />',
                     EGO2.replace('type="avp"', 'type="car"') + '\n        <route edges="entry_n1_0" />'
-                    '<param key="avp" value=" YES "/>')
+                    '<param key="avp" value=" YES "/>'
+                    # a plain car has not the avp vType's proximity cycle (the paper lot's): said here
+                    '<param key="avp.parking" value="proximity"/>')
     text = Path(tags).with_name(ROU).read_text()
     Path(tags).with_name(ROU).write_text(text.replace(EGO3, EGO3 + '<param key="avp" value="0"/>', 1))
     noise = d / "noise.toml"
