@@ -18,7 +18,10 @@ criterion so that arcs follow lanes and the junction turns a car can drive:
   j's lane line between j and k (condition 2: only the last node before a
   junction, its stop line, can turn). Among the candidates of one turn sense,
   the nearest one is the junction exit (the first node after the turn).
-  Heading changes of 180° (U-turns) are never arcs.
+  Heading changes of 180° (U-turns) are never arcs. A turn the S-arc-S curve
+  below cannot make takes the shortest Dubins curve at r_min only when that is
+  no loop and stays inside the message's drivable area (if it has one); else
+  there is no arc and the turn is listed in ``infeasible``.
 
 Weights (eq. 1): W = k1·L + k2·S with L the geometric arc length (m) and S = 1
 for a left turn (a right turn in a left-hand net: the turn across oncoming
@@ -101,7 +104,8 @@ def turn_curve(a: Pose, b: Pose, r_min: float) -> CurvePath:
     the largest radius that fits (≥ r_min), and a straight — the path keeps to
     the lane lines and stays inside the quarter box spanned by the two lanes,
     so it never invades the opposite lane. Other geometries fall back to the
-    shortest Dubins curve with radius r_min.
+    shortest Dubins curve with radius r_min, which may be a loop: the graph uses
+    it only when it is not (:meth:`WaypointGraph._criterion_turn`).
     """
     sas = _straight_arc_straight(a, b, r_min)
     if sas is None:
@@ -291,7 +295,7 @@ class WaypointGraph:
         self._curves: dict[tuple[int, int], CurvePath | None] = {}
         self._paths: dict[tuple[int, int], Path] = {}
         self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
-        self.infeasible: list[tuple[int, int, str]] = []  # SUMO connections no curve can drive (successor mode)
+        self.infeasible: list[tuple[int, int, str]] = []  # (j, k, kind): turns no curve can drive, no arc
         self._drivable: DrivableArea | None | bool = False  # built on first use
         self._vehicle = vehicle
         self.penalised: ArcKind = "right" if msg.lefthand else "left"
@@ -355,10 +359,41 @@ class WaypointGraph:
                 for j, k in zip(Jc[first].tolist(), Kc[first].tolist(), strict=True):
                     turn_arcs.append((j, k, kind))  # type: ignore[arg-type]
                     has_turn[j] = True
+        # a turn the S-arc-S curve cannot make (tighter than r_min) takes the shortest Dubins curve only
+        # when that is a turn, not a loop off the road: else there is no arc (issue 13)
+        kept: list[tuple[int, int, ArcKind, CurvePath | None]] = []
+        for j, k, kind in turn_arcs:
+            ok, curve = self._criterion_turn(j, k)
+            if ok:
+                kept.append((j, k, kind, curve))
+            else:
+                has_turn[j] = False
+                self.infeasible.append((j, k, kind))
+        for j, _k, _kind, _c in kept:
+            has_turn[j] = True  # j may keep its other turn
         for j in np.nonzero(np.isfinite(nearest_u))[0].tolist():
             self._add_arc(j, int(nearest[j]), "straight", float(nearest_u[j]), crossing=bool(has_turn[j]))
-        for j, k, kind in turn_arcs:
-            self._add_arc(j, k, kind, None, crossing=True)
+        for j, k, kind, curve in kept:
+            self._add_arc(j, k, kind, None, crossing=True, curve=curve)
+
+    def _criterion_turn(self, j: int, k: int) -> tuple[bool, CurvePath | None]:
+        """Whether the criterion's turn j → k has a curve, and the Dubins fallback's curve (None: S-arc-S).
+
+        Where the S-arc-S turn does not apply, the shortest Dubins curve at r_min is kept only if it
+        is no loop (at most MAX_DETOUR times u + |v|, the longest convex turn between the two lane
+        lines) and, when the message has a drivable area, keeps the footprint inside it.
+        """
+        wa, wb = self.msg.waypoints[j], self.msg.waypoints[k]
+        if _sas_length(wa.x, wa.y, wa.heading, wb.x, wb.y, wb.heading, self.r_min) is not None:
+            return True, None
+        curve = dubins_shortest(wa.pose, wb.pose, self.r_min)
+        u, v = wa.pose.to_local(wb.x, wb.y)
+        if curve.length > MAX_DETOUR * (abs(u) + abs(v)):
+            return False, None
+        if self.drivable is not None and not self.drivable.contains_path(curve.sample(self.cfg.path_spacing),
+                                                                         self._vehicle):
+            return False, None
+        return True, curve
 
     @property
     def drivable(self) -> DrivableArea | None:
@@ -580,17 +615,18 @@ class WaypointGraph:
         K = np.concatenate([pairs[:, 1], pairs[:, 0]]).astype(np.int64)
         return J, K
 
-    def _add_arc(self, j: int, k: int, kind: ArcKind, length: float | None, crossing: bool) -> None:
-        curve: CurvePath | None = None
+    def _add_arc(self, j: int, k: int, kind: ArcKind, length: float | None, crossing: bool,
+                 curve: CurvePath | None = None) -> None:
+        """A criterion arc; a turn is the S-arc-S curve (its length summed, sampled on first use) unless
+        ``curve`` (the checked Dubins fallback of :meth:`_criterion_turn`) is given."""
         if kind == "straight":
             assert length is not None
+        elif curve is not None:
+            length = curve.length
         else:
-            # the S-arc-S turn's length is the sum of its segments; the curve is built when first sampled
             wa, wb = self.msg.waypoints[j], self.msg.waypoints[k]
             length = _sas_length(wa.x, wa.y, wa.heading, wb.x, wb.y, wb.heading, self.r_min)
-            if length is None:
-                curve = dubins_shortest(wa.pose, wb.pose, self.r_min)
-                length = curve.length
+            assert length is not None, "a turn without a curve must come with one (_criterion_turn)"
         left_penalty = 1.0 if kind == self.penalised and not (self.perimeter[j] and self.perimeter[k]) else 0.0
         w = self.cfg.k1 * length + self.cfg.k2 * left_penalty
         self.arc_index[(j, k)] = len(self.arcs)

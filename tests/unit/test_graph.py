@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from avp_sumo.config import VehicleConfig
+from avp_sumo.geometry import Pose
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.graph import WaypointGraph, turn_curve
@@ -101,8 +102,44 @@ def test_turn_curve_stays_in_its_quarter_box_with_bounded_curvature() -> None:
 
 
 def test_turn_curve_falls_back_to_dubins_when_too_tight() -> None:
-    from avp_sumo.geometry import Pose
-
     c = turn_curve(Pose(0, 0, 0), Pose(3.0, -3.0, -math.pi / 2), VEH.r_min)
     assert c.word in ("LSL", "LSR", "RSL", "RSR", "LRL", "RLR")
     assert c.end_error(Pose(3.0, -3.0, -math.pi / 2)) < 1e-6
+
+
+def _corner_message(u: float, v: float, turn_deg: float = 90.0,
+                    drivable: tuple = ()) -> V2IMessage:
+    """Eastbound lane 0 -> 1 ending at (0, 0), a right turn onto a lane starting at (u, -v)."""
+    h = -math.radians(turn_deg)
+    wps = (Waypoint(0, -20.0, 0.0, 0.0), Waypoint(1, 0.0, 0.0, 0.0), Waypoint(2, u, -v, h),
+           Waypoint(3, u + 20.0 * math.cos(h), -v + 20.0 * math.sin(h), h))
+    return V2IMessage("e", 3.2, 2.5, 5.0, wps, (), (Bay("b:0", 0, -5, -math.pi / 2, 2.5, 5, 3),), 0,
+                      drivable=drivable)
+
+
+def test_a_turn_tighter_than_r_min_is_no_arc_not_a_loop() -> None:
+    """Issue 13: where the S-arc-S curve does not fit (3 m ahead, 3 m aside < r_min), the shortest Dubins
+    curve is a loop of about 40 m: the graph has no arc there and lists the turn as infeasible."""
+    g = WaypointGraph(_corner_message(3.0, 3.0), VEH, PlannerConfig())
+    assert turn_curve(Pose(0, 0, 0), Pose(3.0, -3.0, -math.pi / 2), VEH.r_min).length > 30.0
+    assert (1, 2) not in g.arc_index and g.infeasible == [(1, 2, "right")]
+    assert 1 not in g.node_junction  # no crossing left there, so no junction either
+    # with room (8 m ahead and aside) the same turn is the criterion's S-arc-S curve
+    roomy = WaypointGraph(_corner_message(8.0, 8.0), VEH, PlannerConfig())
+    assert roomy.arc(1, 2).kind == "right" and roomy.infeasible == []
+    assert roomy.arc(1, 2).length == pytest.approx(8.0 * math.pi / 2)
+
+
+def test_an_off_square_turn_keeps_a_short_dubins_curve_inside_the_drivable_area() -> None:
+    """An 85° turn with room (no S-arc-S: that needs 90° ± 3°) keeps the Dubins curve, no loop; the same
+    turn is refused when the message's drivable area does not hold the footprint along it."""
+    g = WaypointGraph(_corner_message(9.0, 9.0, 85.0), VEH, PlannerConfig())
+    a = g.arc(1, 2)
+    assert a.kind == "right" and a.length < 9.0 + 9.0 and g.infeasible == []
+    p = g.arc_path(1, 2)
+    assert np.max(np.abs(p.curvature)) <= 1.0 / VEH.r_min + 1e-9
+    # a drivable area of the two lanes only (no junction): the turn's footprint leaves it
+    lanes = (((-25.0, -1.6), (1.0, -1.6), (1.0, 1.6), (-25.0, 1.6)),), \
+        (((7.4, -7.0), (10.6, -7.0), (10.6, -40.0), (7.4, -40.0)),)
+    tight = WaypointGraph(_corner_message(9.0, 9.0, 85.0, drivable=lanes), VEH, PlannerConfig())
+    assert (1, 2) not in tight.arc_index and tight.infeasible == [(1, 2, "right")]
