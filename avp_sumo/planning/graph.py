@@ -212,8 +212,12 @@ def wide_turn(a: Pose, b: Pose, r: float, delta: float, spacing: float) -> Path 
     return path
 
 
-def _sas_poses(a: Pose, b: Pose, r_min: float, n_arc: int = 5) -> list[tuple[float, float, float]]:
-    """Poses along the S-arc-S turn from a to b (its ends, the arc's ends and n_arc − 2 poses between)."""
+def _sas_poses(a: Pose, b: Pose, r_min: float, spacing: float) -> np.ndarray:
+    """(N, 3) poses (x, y, heading) along the S-arc-S turn from a to b, at most ``spacing`` m apart, ends included.
+
+    The footprint check of a turn needs them this dense: between poses 22.5° apart on the arc, the
+    car's outer front corner left a T junction's far kerb by 6 cm unseen (a netgenerate grid with 3 m lanes).
+    """
     u, v = a.to_local(b.x, b.y)
     dth = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
     r = min(u, abs(v))
@@ -221,12 +225,15 @@ def _sas_poses(a: Pose, b: Pose, r_min: float, n_arc: int = 5) -> list[tuple[flo
     ca, sa = math.cos(a.theta), math.sin(a.theta)
     t1 = (a.x + (u - r) * ca, a.y + (u - r) * sa)
     c = (t1[0] - sign * r * sa, t1[1] + sign * r * ca)
-    out = [(a.x, a.y, a.theta)]
-    for f in np.linspace(0.0, 1.0, n_arc):
-        th = a.theta + f * dth
-        out.append((c[0] + sign * r * math.sin(th), c[1] - sign * r * math.cos(th), th))
-    out.append((b.x, b.y, b.theta))
-    return out
+    s1 = np.linspace(0.0, u - r, max(2, int(math.ceil((u - r) / spacing)) + 1))
+    th = a.theta + np.linspace(0.0, 1.0, max(5, int(math.ceil(r * abs(dth) / spacing)) + 1)) * dth
+    s2 = np.linspace(0.0, abs(v) - r, max(2, int(math.ceil((abs(v) - r) / spacing)) + 1))
+    cb, sb = math.cos(b.theta), math.sin(b.theta)
+    return np.vstack([
+        np.column_stack([a.x + s1 * ca, a.y + s1 * sa, np.full(len(s1), a.theta)]),
+        np.column_stack([c[0] + sign * r * np.sin(th), c[1] - sign * r * np.cos(th), th]),
+        np.column_stack([b.x - s2[::-1] * cb, b.y - s2[::-1] * sb, np.full(len(s2), b.theta)]),
+    ])
 
 
 def hermite_len(wps: tuple, j: int, k: int, via: tuple[int, ...]) -> float:
@@ -474,8 +481,8 @@ class WaypointGraph:
             if not via and u > 0:
                 pred.setdefault(k, j)
                 nxt.setdefault(j, k)
-        # the S-arc-S turn of the criterion stays in its quarter box of the lanes; what may stick out is
-        # the car's front at the lane end, where the turn begins: checked for all such turns in one call
+        # the S-arc-S turn of the criterion stays in its quarter box of the lanes; what may stick out is the
+        # car's body (its front at the lane end, its outer corners on the arc): all such turns in one call
         sas = [_sas_length(wps[j].x, wps[j].y, wps[j].heading, wps[k].x, wps[k].y, wps[k].heading, self.r_min)
                is not None for j, k, _kind, _via in turns]
         start_ok = entry_ok[np.array([t[0] for t in turns], dtype=np.int64)] if turns else np.ones(0, dtype=bool)
@@ -483,10 +490,12 @@ class WaypointGraph:
         if self.drivable is not None and turns:
             idx = [i for i, ok in enumerate(sas) if ok]
             if idx:
-                poses = np.array([_sas_poses(wps[turns[i][0]].pose, wps[turns[i][1]].pose, self.r_min) for i in idx])
-                ok = self.drivable.contains_each_fast(poses[..., 0].ravel(), poses[..., 1].ravel(),
-                                                      poses[..., 2].ravel(), self._vehicle)
-                sas_ok[idx] = ok.reshape(len(idx), -1).all(axis=1)
+                per = [_sas_poses(wps[turns[i][0]].pose, wps[turns[i][1]].pose, self.r_min, cfg.path_spacing)
+                       for i in idx]
+                poses = np.vstack(per)
+                ok = self.drivable.contains_each_fast(poses[:, 0], poses[:, 1], poses[:, 2], self._vehicle)
+                first = np.r_[0, np.cumsum([len(q) for q in per])[:-1]]
+                sas_ok[idx] = np.logical_and.reduceat(ok, first)
         for t, (j, k, kind, via) in enumerate(turns):
             if sas[t] and start_ok[t] and sas_ok[t]:
                 self._add_arc(j, k, kind, None, crossing=True)  # the S-arc-S turn of the criterion
