@@ -74,6 +74,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     sc = load_scenario(args.scenario)
     msg = build_message(sc, args.vehicle, rear_to_front=cfg.vehicle.rear_to_front_bumper)
     gp = GlobalPlanner(msg, cfg.vehicle, cfg.planner)
+    # junction turns SUMO connects that no curve at r_min drives inside the drivable area: routes avoid them
+    infeasible = [{"from": j, "to": k, "kind": kind, "x": round(msg.waypoints[j].x, 2),
+                   "y": round(msg.waypoints[j].y, 2)} for j, k, kind in gp.graph.infeasible]
+    for t in infeasible:
+        print(f"avp-sumo: note: the {t['kind']} turn from waypoint {t['from']} at ({t['x']}, {t['y']}) is tighter "
+              f"than r_min = {cfg.vehicle.r_min:.2f} m inside the drivable area: no arc, routes avoid it",
+              file=sys.stderr)
     for xy in args.block or []:
         if gp.block_near(*xy) is None:
             raise AvpError(f"--block {xy[0]},{xy[1]}: no route arc within 6 m of that point")
@@ -86,6 +93,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise AvpError(f"vehicle {args.vehicle!r}: {plan.reason}")
     out = plan.to_dict()
     out["blocked_arcs"] = [list(a) for a in sorted(gp.blocked)]
+    out["infeasible_turns"] = infeasible
     if args.plot:
         from avp_sumo.plotting import plot_plan
 
