@@ -74,6 +74,7 @@ CURVATURE_TOL = 1.03  # an arc may curve up to this multiple of 1/r_min (samplin
 WIDE_OFFSETS = (0.0, 0.4, 0.8, 1.2, 1.6)  # m: a tight turn may swing this far to its outside (wide turn)
 APPROACH_REACH = 12.5  # m: a turn too tight from the lane end may begin this far before it (and end after)
 MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal lane is no turn but a loop
+SWEEP_SAGITTA = 0.01  # m: how far a footprint corner may stray between two checked poses of a turn's arc
 
 
 @dataclass(frozen=True, slots=True)
@@ -212,28 +213,39 @@ def wide_turn(a: Pose, b: Pose, r: float, delta: float, spacing: float) -> Path 
     return path
 
 
-def _sas_poses(a: Pose, b: Pose, r_min: float, spacing: float) -> np.ndarray:
-    """(N, 3) poses (x, y, heading) along the S-arc-S turn from a to b, at most ``spacing`` m apart, ends included.
+def _sas_poses(a: np.ndarray, b: np.ndarray, vehicle: VehicleConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Poses along the S-arc-S turns from poses ``a`` to ``b`` ((T, 3) arrays of x, y, heading; each turn
+    one the S-arc-S curve applies to): per turn its two ends and at least 5 poses on its arc, dense
+    enough that the car's outermost corner strays at most ``SWEEP_SAGITTA`` from the chord between two
+    of them. Returns the (N, 3) poses and the index of each turn's first pose.
 
-    The footprint check of a turn needs them this dense: between poses 22.5° apart on the arc, the
-    car's outer front corner left a T junction's far kerb by 6 cm unseen (a netgenerate grid with 3 m lanes).
+    Why dense: with poses 22.5° apart the outer front corner (11 m from the centre of an 8.5 m arc)
+    strays 21 cm between them, and left a T junction's far kerb by 6 cm unseen (a netgenerate grid
+    with 3 m lanes). The straights run along the two lane lines: their ends suffice.
     """
-    u, v = a.to_local(b.x, b.y)
-    dth = (b.theta - a.theta + math.pi) % (2 * math.pi) - math.pi
-    r = min(u, abs(v))
-    sign = 1.0 if dth > 0 else -1.0
-    ca, sa = math.cos(a.theta), math.sin(a.theta)
-    t1 = (a.x + (u - r) * ca, a.y + (u - r) * sa)
-    c = (t1[0] - sign * r * sa, t1[1] + sign * r * ca)
-    s1 = np.linspace(0.0, u - r, max(2, int(math.ceil((u - r) / spacing)) + 1))
-    th = a.theta + np.linspace(0.0, 1.0, max(5, int(math.ceil(r * abs(dth) / spacing)) + 1)) * dth
-    s2 = np.linspace(0.0, abs(v) - r, max(2, int(math.ceil((abs(v) - r) / spacing)) + 1))
-    cb, sb = math.cos(b.theta), math.sin(b.theta)
-    return np.vstack([
-        np.column_stack([a.x + s1 * ca, a.y + s1 * sa, np.full(len(s1), a.theta)]),
-        np.column_stack([c[0] + sign * r * np.sin(th), c[1] - sign * r * np.cos(th), th]),
-        np.column_stack([b.x - s2[::-1] * cb, b.y - s2[::-1] * sb, np.full(len(s2), b.theta)]),
-    ])
+    ax, ay, ath = a[:, 0], a[:, 1], a[:, 2]
+    ca, sa = np.cos(ath), np.sin(ath)
+    dx, dy = b[:, 0] - ax, b[:, 1] - ay
+    u, v = ca * dx + sa * dy, -sa * dx + ca * dy
+    dth = (b[:, 2] - ath + np.pi) % (2 * np.pi) - np.pi
+    r = np.minimum(u, np.abs(v))
+    sign = np.where(dth > 0, 1.0, -1.0)
+    cx = ax + (u - r) * ca - sign * r * sa  # the arc's centre
+    cy = ay + (u - r) * sa + sign * r * ca
+    rho = np.hypot(r + 0.5 * vehicle.width, vehicle.rear_to_front_bumper)  # the outer front corner's radius
+    step = 2.0 * np.arccos(np.clip(1.0 - SWEEP_SAGITTA / rho, -1.0, 1.0))  # rad: sagitta rho·(1 − cos(step/2))
+    n_arc = np.maximum(5, np.ceil(np.abs(dth) / step).astype(np.int64) + 1)
+    counts = n_arc + 2
+    first = np.r_[0, np.cumsum(counts)[:-1]]
+    turn = np.repeat(np.arange(len(a)), counts)
+    i = np.arange(int(counts.sum())) - first[turn]
+    f = np.clip((i - 1) / (n_arc[turn] - 1), 0.0, 1.0)
+    th = ath[turn] + f * dth[turn]
+    out = np.column_stack([cx[turn] + sign[turn] * r[turn] * np.sin(th), cy[turn] - sign[turn] * r[turn] * np.cos(th),
+                           th])
+    ends = np.r_[first, first + counts - 1]
+    out[ends] = np.vstack([a, b])
+    return out, first
 
 
 def hermite_len(wps: tuple, j: int, k: int, via: tuple[int, ...]) -> float:
@@ -490,11 +502,10 @@ class WaypointGraph:
         if self.drivable is not None and turns:
             idx = [i for i, ok in enumerate(sas) if ok]
             if idx:
-                per = [_sas_poses(wps[turns[i][0]].pose, wps[turns[i][1]].pose, self.r_min, cfg.path_spacing)
-                       for i in idx]
-                poses = np.vstack(per)
+                ends = np.array([(turns[i][0], turns[i][1]) for i in idx], dtype=np.int64)
+                pose = np.column_stack([self.xy, self.heading])
+                poses, first = _sas_poses(pose[ends[:, 0]], pose[ends[:, 1]], self._vehicle)
                 ok = self.drivable.contains_each_fast(poses[:, 0], poses[:, 1], poses[:, 2], self._vehicle)
-                first = np.r_[0, np.cumsum([len(q) for q in per])[:-1]]
                 sas_ok[idx] = np.logical_and.reduceat(ok, first)
         for t, (j, k, kind, via) in enumerate(turns):
             if sas[t] and start_ok[t] and sas_ok[t]:
