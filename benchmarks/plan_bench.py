@@ -8,7 +8,8 @@ holds access nodes only for the assigned bays, so the waypoint map has about
 * ``build_message`` — the infrastructure's V2I message (netreader; the scenario
   is loaded once, its lane graph is cached);
 * ``graph`` — ``GlobalPlanner(msg, vehicle, cfg)``: WaypointGraph adjacency,
-  eq.-(1) weights, junction clustering (turn curves are built, not sampled);
+  eq.-(1) weights, junction clustering (turn curves are built, not sampled), from
+  scratch (the process-wide graph cache of ``shared_graph`` is cleared first);
 * ``search`` — sparse adjacency + Dijkstra from the drop-off (scipy) and the bay choice;
 * ``path`` — the geometric path of the chosen route (arc sampling, concatenation);
 * ``plan`` = search + path (``GlobalPlanner.plan()``), ``total`` = graph + plan.
@@ -42,6 +43,7 @@ from scipy.sparse.csgraph import dijkstra
 from avp_sumo.config import VehicleConfig
 from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot
 from avp_sumo.infrastructure.netreader import build_message, load_scenario
+from avp_sumo.planning import graph as graph_mod
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.global_planner import GlobalPlanner, _walk
 
@@ -72,6 +74,7 @@ def run(repeats: int, aisles: int, cross: int, bays_per_side: int) -> dict[str, 
             t0 = clock()
             msg = build_message(sc, "ego1", rear_to_front=veh.rear_to_front_bumper)
             t1 = clock()
+            graph_mod._SHARED.clear()  # from scratch: the process-wide graph cache would make this a lookup
             c1 = tclock()
             gp = GlobalPlanner(msg, veh, cfg)
             c2 = tclock()
@@ -84,6 +87,7 @@ def run(repeats: int, aisles: int, cross: int, bays_per_side: int) -> dict[str, 
             plan = gp._assemble(_walk(pred, msg.drop_off_node, bay.access_node), bay, float(dist[bay.access_node]))
             t4 = clock()
             # and the public call on a fresh planner (arc paths not cached)
+            graph_mod._SHARED.clear()
             gp2 = GlobalPlanner(msg, veh, cfg)
             t5 = clock()
             c5 = tclock()
