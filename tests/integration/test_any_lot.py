@@ -321,12 +321,13 @@ def _run(cfg: Path, out: Path, in_bay: bool, end: float) -> dict:
     return a
 
 
-def test_avp_parks_in_proximity_mode_on_the_road(nets, tmp_path: Path) -> None:
-    """The paper's method: it stops at the proximity pose and is placed in the bay (the in-bay runs
-    below reach the same pose on every net before they manoeuvre)."""
-    name = "default_radii"
-    a = _run(_with_bay(nets[name], E2E[name], tmp_path), tmp_path, False, 200.0)
-    assert a["parked"] and a["bay"] == E2E[name] and a["parked_in"] == "proximity", (a.get("status"), a.get("bay"))
+@pytest.mark.parametrize("name", [*E2E, "generated_lot"])
+def test_avp_parks_in_proximity_mode_on_the_road(nets, name: str, tmp_path: Path) -> None:
+    """The paper's method on every net: it stops at the proximity pose and is placed in the bay."""
+    bay = E2E.get(name, "plot:3")
+    a = _run(_with_bay(nets[name], bay, tmp_path), tmp_path, False, 200.0)
+    assert a["parked"] and a["bay"] == bay and a["parked_in"] == "proximity", (a.get("status"), a.get("bay"))
+    assert a["proximity_error_m"] is not None and a["proximity_error_m"] <= 0.3
     assert a["collisions"] == 0 and a["constraint_violations"] == 0
     assert a["max_off_road_m"] == 0.0
 
