@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["AvpError", "ConfigError", "ModeWeights", "NoFreeBayError", "Obstacle", "Pose", "ScenarioError",
            "UnknownIdError",
@@ -101,6 +103,10 @@ def wrap_angle(a: float) -> float:
 
 def wrap_angles(a: np.ndarray) -> np.ndarray:
     """Vectorised :func:`wrap_angle`."""
+    # numpy imported here, not at the top: the exceptions live on this floor, and processes that
+    # only schedule runs (the sweep's pool workers) import them without any array code (0.15 s each)
+    import numpy as np
+
     return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 

@@ -94,9 +94,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-# subcommands whose modules import libsumo and the MPC stack (~0.5 s): imported only when used
+# subcommands whose parsers live in their own modules: imported only when used ("run"'s parser module
+# imports nothing of the stack: the command imports libsumo and the MPC stack, ~0.8 s, when it runs)
 _LAZY_COMMANDS = {
-    "run": ("avp_sumo.sumo.runner", "run a scenario with AVP vehicles (headless by default)"),
+    "run": ("avp_sumo.sumo.run_cli", "run a scenario with AVP vehicles (headless by default)"),
     "sweep": ("avp_sumo.experiments.sweep", "traffic-density sweep: arrivals x occupancy x seeds, AVP vs SUMO"),
 }
 

@@ -401,20 +401,6 @@ def run_isolated(sumocfg: str | os.PathLike[str], out: str | os.PathLike[str] | 
             return summary
 
 
-def register_cli(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    r = sub.add_parser("run", help="run a scenario with AVP vehicles (headless by default)")
-    r.add_argument("scenario", help="SUMO .sumocfg")
-    r.add_argument("--out", default="out", help="output directory (default: out)")
-    r.add_argument("--config", metavar="PARAMS.toml", help="parameters (TOML); defaults are the paper's")
-    r.add_argument("--seed", type=int, help="SUMO random seed (default: from the config, 1)")
-    r.add_argument("--end", type=float, help="stop at this simulated time (s)")
-    r.add_argument("--gui", action="store_true", help="run in sumo-gui through traci")
-    r.add_argument("--fcd", action="store_true", help="also write SUMO's FCD output")
-    r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    r.add_argument("--quiet", action="store_true", help="no progress lines")
-    r.set_defaults(func=cmd_run)
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     sim = cfg.sim
