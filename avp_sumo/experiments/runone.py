@@ -8,7 +8,8 @@ Reads a task (JSON, :func:`avp_sumo.experiments.sweep.make_tasks`) on stdin, and
   1. regenerates the scenario's lot with that demand (``lotgen.make_lot`` with the scenario's
      ``NAME.params.json``; occupancy, arrival rate and seed replaced, arrivals generated over the
      whole run) and K AVP vehicles, each assigned one free bay drawn with the seed, departing
-     ``warmup`` s later than in the scenario (so that they meet the background traffic);
+     ``warmup`` s later than in the scenario (so that they meet the background traffic); the net
+     comes from the task's ``net_cache`` (built by netconvert once per geometry, the demand alone changes);
   2. ``mode = "sumo"``: the same files with the AVP vehicles untagged (type ``car``) on the
      shortest route to their bay's parkingArea with ``<stop parkingArea=… parking="true">``,
      driven by SUMO's own model (the ``sumo`` binary, same safety options as the co-simulation);
@@ -91,7 +92,8 @@ def build_lot(task: dict[str, Any], lot_dir: Path) -> tuple[Any, list[Any]]:
                                                    else DEPART_FIRST + DEPART_GAP * i)
         vid = src.avp[i].id if i < len(src.avp) else f"ego{i + 1}"
         specs.append(lotgen.AvpSpec(vid, depart, (bays[i].bay_id,)))
-    files = lotgen.make_lot(params, lot_dir, src.name, avp=specs, scripted=src.scripted)
+    files = lotgen.make_lot(params, lot_dir, src.name, avp=specs, scripted=src.scripted,
+                            net_cache=task.get("net_cache"))
     return files, specs
 
 

@@ -9,6 +9,7 @@ regenerated per point instead, as before (``--scenario-demand`` treats it like a
 scenario). Modes: ``avp`` (our stack, co-simulated) and ``sumo`` (every AVP driven by SUMO's
 own model to a parkingArea, run once per point and reported for every share). Outputs in DIR:
 
+* ``.netcache/``: the generated lot's net, built once for all points (:func:`lotgen.cached_netconvert`);
 * ``runs/KEY.json``: one file per (arrivals, occupancy, seed), written atomically; a sweep
   rerun with the same DIR skips the keys whose record is complete (:func:`check_record`;
   corrupt or incomplete ones are redone, ``--retry-errors`` redoes failed ones too);
@@ -190,7 +191,9 @@ def make_tasks(spec: SweepSpec, out: Path, source: str = "lot") -> list[dict[str
                                   "entries": None if spec.entries is None else list(spec.entries),
                                   "drop_off": spec.drop_off, "keep_demand": spec.keep_demand,
                                   "dwell": list(spec.dwell), "config": config, "timeout": timeout,
-                                  "run_dir": str((out / "runs" / key).resolve())})
+                                  "run_dir": str((out / "runs" / key).resolve()),
+                                  # the points of a generated lot share its geometry: one netconvert
+                                  "net_cache": str((out / ".netcache").resolve()) if source == "lot" else None})
     return tasks
 
 

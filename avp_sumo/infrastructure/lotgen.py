@@ -63,6 +63,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import random
 import subprocess
 import sys
@@ -474,6 +475,35 @@ def run_netconvert(netccfg: Path, output: Path | None = None) -> None:
         raise ScenarioError(f"netconvert failed on {netccfg}: {msg}")
 
 
+def cached_netconvert(netccfg: Path, net: Path, cache: Path) -> None:
+    """:func:`run_netconvert` for ``netccfg`` (output ``net``), through a directory of nets built before.
+
+    The key is a SHA-256 of netconvert's inputs (the configuration and the node, edge and type
+    files it names, by content) and of the netconvert binary's path; a hit copies the stored net
+    (the same net: only its header comment, with the build time and input paths, is that of the
+    first build). Several processes may share ``cache``: a net is stored under a temporary name
+    and renamed into place.
+    """
+    import hashlib
+    import shutil
+
+    h = hashlib.sha256(sumo_binary("netconvert").encode())
+    h.update(netccfg.read_bytes())
+    for el in ET.parse(netccfg).getroot().iter():
+        if el.tag in ("node-files", "edge-files", "type-files"):
+            for f in el.get("value", "").split(","):
+                h.update(f.encode() + b"\0" + (netccfg.parent / f.strip()).read_bytes())
+    hit = cache / f"{h.hexdigest()}.net.xml"
+    if hit.is_file():
+        shutil.copyfile(hit, net)
+        return
+    run_netconvert(netccfg)
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = cache / f".{hit.name}.{os.getpid()}.tmp"
+    shutil.copyfile(net, tmp)
+    os.replace(tmp, hit)
+
+
 # -- demand ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class _Trip:
@@ -679,10 +709,13 @@ def _write_sumocfg(p: LotParams, files: LotFiles) -> None:
 
 # -- public entry points ------------------------------------------------------------------------
 def make_lot(params: LotParams, out_dir: str | Path, name: str = "lot",
-             avp: Sequence[AvpSpec] = (), scripted: Sequence[ScriptedSpec] = ()) -> LotFiles:
+             avp: Sequence[AvpSpec] = (), scripted: Sequence[ScriptedSpec] = (),
+             net_cache: str | Path | None = None) -> LotFiles:
     """Write all files of lot ``params`` into ``out_dir`` (created) and build the net.
 
     ``avp``: AVP vehicles; ``scripted``: plain SUMO vehicles with fixed routes (jams, crossing cars).
+    ``net_cache``: a directory of nets built before (:func:`cached_netconvert`), for many lots
+    with the same geometry (a sweep regenerates one lot per point, only its demand changes).
     """
     import sumolib  # only avp_sumo.infrastructure may import sumolib
 
@@ -701,7 +734,10 @@ def make_lot(params: LotParams, out_dir: str | Path, name: str = "lot",
     nod, edg, typ, cfg = _write_net_sources(params, d, name)
     files = LotFiles(nod, edg, typ, cfg, d / f"{name}.net.xml", d / f"{name}.add.xml", d / f"{name}.rou.xml",
                      d / f"{name}.sumocfg")
-    run_netconvert(cfg)
+    if net_cache is None:
+        run_netconvert(cfg)
+    else:
+        cached_netconvert(cfg, files.net, Path(net_cache))
     net = sumolib.net.readNet(str(files.net))
     layout = lot_layout(params)
     _write_additional(layout, net, files.add)

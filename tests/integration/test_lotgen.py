@@ -293,3 +293,25 @@ def test_avp_bay_errors(tmp_path):
         make_lot(SMALL, tmp_path, "e", avp=[AvpSpec("ego1", 1.0, (f"{area.id}:0",))])
     with pytest.raises(ScenarioError, match="unknown bay 'pa_nowhere:1'"):
         make_lot(SMALL, tmp_path, "e", avp=[AvpSpec("ego1", 1.0, ("pa_nowhere:1",))])
+
+
+def _body(net: Path) -> list[str]:
+    """A net's lines without netconvert's header comment (build time, input paths)."""
+    text = net.read_text(encoding="utf-8")
+    return re.sub(r"<!--.*?-->", "", text, count=1, flags=re.S).splitlines()
+
+
+def test_net_cache_reuses_a_net_of_the_same_geometry_only(tmp_path):
+    from dataclasses import replace
+
+    cache = tmp_path / "cache"
+    a = make_lot(SMALL, tmp_path / "a", "small", net_cache=cache)
+    b = make_lot(replace(SMALL, occupancy=0.8, seed=4, arrivals_per_hour=60.0), tmp_path / "b", "small",
+                 net_cache=cache)
+    assert len(list(cache.glob("*.net.xml"))) == 1  # only the demand changed: one netconvert
+    plain = make_lot(SMALL, tmp_path / "plain", "small")
+    assert _body(a.net) == _body(b.net) == _body(plain.net)
+    assert a.rou.read_bytes() != b.rou.read_bytes()
+    c = make_lot(replace(SMALL, aisle_length=40.0), tmp_path / "c", "small", net_cache=cache)
+    assert len(list(cache.glob("*.net.xml"))) == 2  # another geometry: its own net
+    assert _body(c.net) != _body(a.net)
