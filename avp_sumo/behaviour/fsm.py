@@ -723,12 +723,14 @@ class BehaviourLogic:
         sgn = float(self.plan.path.direction[i]) or 1.0
         along = (p.x - ego.x) * math.cos(ego.theta) + (p.y - ego.y) * math.sin(ego.theta)
         ahead = sgn * along > -(self.vehicle.rear_overhang if sgn > 0 else self.vehicle.rear_to_front_bumper)
-        order = [k for k in np.argsort(d) if d[k] <= self.cfg.mpc_obstacle_range and ahead[k]][
-            : self.cfg.mpc_max_obstacles]
+        by_d = np.argsort(d)  # nearest first; the selection keeps that order (one pass, no per-object indexing)
+        order = by_d[(d[by_d] <= self.cfg.mpc_obstacle_range) & ahead[by_d]][: self.cfg.mpc_max_obstacles]
         # a person is given a wider berth: its footprint grows by pedestrian_mpc_margin on every side
-        grow = np.where(p.person, 2.0 * self.cfg.pedestrian_mpc_margin, 0.0)
-        return tuple(Obstacle(float(p.x[k]), float(p.y[k]), float(p.heading[k]), float(p.length[k] + grow[k]),
-                              float(p.width[k] + grow[k]), float(p.speed[k])) for k in order)
+        grow = np.where(p.person, 2.0 * self.cfg.pedestrian_mpc_margin, 0.0)[order]
+        cols = zip(p.x[order].tolist(), p.y[order].tolist(), p.heading[order].tolist(),
+                   (p.length[order] + grow).tolist(), (p.width[order] + grow).tolist(), p.speed[order].tolist(),
+                   strict=True)
+        return tuple(Obstacle(*c) for c in cols)
 
     def _near_bay(self, weights: ModeWeights) -> tuple[ModeWeights, float, tuple[float, float, float]] | None:
         path = self.plan.path

@@ -424,12 +424,13 @@ class Tracker:
         a, b, c = self.P[:, 2, 2], self.P[:, 2, 3], self.P[:, 3, 3]
         return np.sqrt(np.maximum(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b), 0.0))
 
-    def output(self, p: Perception, row_of: np.ndarray, report: np.ndarray, ego_sigma: float = 0.0
-               ) -> TrackedPerception:
+    def output(self, p: Perception, row_of: np.ndarray, report: np.ndarray, ego_sigma: float = 0.0,
+               sigma_pos: np.ndarray | None = None) -> TrackedPerception:
         """The tracks as a Perception: the measured ones in measurement order, then the ``report``-ed coasted ones.
 
         ``report`` (N,) marks the missed tracks to report at their predicted pose; ``ego_sigma``
-        (m): the ego's own position σ (localisation), which adds to every track's in the margins.
+        (m): the ego's own position σ (localisation), which adds to every track's in the margins;
+        ``sigma_pos``: :meth:`sigma_pos` of the present tracks when the caller has it already.
         """
         cfg = self.cfg
         rows = row_of[row_of >= 0]
@@ -437,7 +438,8 @@ class Tracker:
         seen[rows] = True
         extra = (report & ~seen).nonzero()[0]
         order = np.concatenate([rows, extra]).astype(int)
-        sp_all, sv_all = self.sigma_pos(), self.sigma_vel()
+        sp_all = self.sigma_pos() if sigma_pos is None else sigma_pos
+        sv_all = self.sigma_vel()
         sp, sv = sp_all[order], sv_all[order]
         margin = np.minimum(cfg.margin_sigma * np.sqrt(sp * sp + ego_sigma * ego_sigma), cfg.margin_max)
         h = self.h[order]
@@ -618,10 +620,14 @@ class SensorHealth:
         self.confirmed = self.confirmed or bool(fused[1] > 0)
         self.total_expected += int(fused[0])
         self.total_missed += int(fused[0] - fused[1])
-        self._hist.append((t, np.concatenate([exp_n, fused[:1]]), np.concatenate([hit_n, fused[1:]])))
-        self._sums += np.stack(self._hist[-1][1:])
+        row_e, row_h = np.concatenate([exp_n, fused[:1]]), np.concatenate([hit_n, fused[1:]])
+        self._hist.append((t, row_e, row_h))
+        self._sums[0] += row_e
+        self._sums[1] += row_h
         while self._hist and self._hist[0][0] < t - cfg.health_window + 1e-9:
-            self._sums -= np.stack(self._hist.popleft()[1:])
+            _, old_e, old_h = self._hist.popleft()
+            self._sums[0] -= old_e
+            self._sums[1] -= old_h
         e, g = self._sums  # the window's totals (integers: a running sum is exact)
 
         def status(name: str, i: int, rng: float) -> SensorStatus:
@@ -693,14 +699,15 @@ class PerceptionPipeline:
         exp_now = np.concatenate([exp, np.zeros((exp.shape[0], n_new), dtype=bool)], axis=1)[:, tr.last_keep]
         births = self._births(t, p)
         health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges, births, scene_clear)
+        sig = tr.sigma_pos()  # of the tracks after the update: the next births' occluders and this output
         self._prev = (ego, t, ranges, (tr.X[:, 0].copy(), tr.X[:, 1].copy(), tr.h.copy(), tr.length.copy(),
-                                       tr.width.copy(), tr.sigma_pos()))
+                                       tr.width.copy(), sig))
         missed = exp_now.any(axis=0) & ~hit
         if health.fused.state not in ("degraded", "blind"):
             # a single miss of healthy sensors is more likely our visibility estimate than the
             # sensor (an object hidden by something we do not track): no phantom at its prediction
             missed[:] = False
-        return tr.output(p, row_of, missed, ego_sigma), health
+        return tr.output(p, row_of, missed, ego_sigma, sig), health
 
     def _births(self, t: float, p: Perception) -> np.ndarray:
         """(S, B) new tracks each sensor should already have seen at the previous step (a missed return).
