@@ -23,8 +23,9 @@ own model to a parkingArea, run once per point and reported for every share). Ou
 Everything that can be checked is checked before the first run (options, ``--config``, the
 scenario: a lot no entry reaches is refused). Every simulation runs in a fresh OS process
 (``python -m avp_sumo.experiments.runone``, libsumo holds one simulation per process); the
-executor only schedules those: local processes (``ProcessPoolExecutor``, spawn,
-``max_tasks_per_child=1``) or a Dask cluster (``--scheduler ADDRESS``; workers need avp_sumo
+executor only schedules those: local threads (``ThreadPoolExecutor``; each thread starts one
+run process and waits for it, so no Python process of the scheduler's own is started per run)
+or a Dask cluster (``--scheduler ADDRESS``; workers need avp_sumo
 installed and the same filesystem paths for DIR and the scenario). A run that fails or whose
 process dies is recorded with ``status = "error"`` and its message; the sweep goes on. Same
 seed, same demand and results.
@@ -385,7 +386,12 @@ def check_scheduler(address: str) -> str:
 
 
 def make_executor(workers: int, scheduler: str | None) -> tuple[Executor, Callable[[], None]]:
-    """Local spawn processes (one task each) or a Dask cluster's executor; returns (executor, close)."""
+    """Local threads or a Dask cluster's executor; returns (executor, close).
+
+    Threads are enough locally: a task (:func:`execute_task`) starts its run process and waits for it,
+    the simulation never runs in this process. (A spawned pool process per task cost 0.2-0.3 CPU s
+    of interpreter start and imports for each run before it started the run process.)
+    """
     if scheduler:
         try:
             from distributed import Client
@@ -402,11 +408,9 @@ def make_executor(workers: int, scheduler: str | None) -> tuple[Executor, Callab
             client.close()
 
         return ex, close
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import ThreadPoolExecutor
 
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                             max_tasks_per_child=1)
+    ex = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="avp-sweep")
     return ex, lambda: ex.shutdown(wait=True, cancel_futures=True)
 
 
