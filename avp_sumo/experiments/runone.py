@@ -454,9 +454,80 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
 
 
 def main() -> int:
+    if sys.argv[1:] == ["--serve"]:
+        return serve()
     task = json.loads(sys.stdin.read())
     result = run_task(task)
     _atomic_json(Path(task["run_dir"]) / "result.json", result)
+    return 0
+
+
+def stderr_file(task: dict[str, Any]) -> Path:
+    """Where a forked run's stdout and stderr go (next to its run directory, which the run recreates)."""
+    run_dir = Path(task["run_dir"])
+    return run_dir.with_name(f".{run_dir.name}.stderr")
+
+
+def _preload() -> None:
+    """Import what a run needs without starting SUMO, so that forked runs begin ready (≈ 1 CPU s each)."""
+    import avp_sumo.infrastructure.demand  # noqa: F401
+    import avp_sumo.infrastructure.lotgen  # noqa: F401
+    import avp_sumo.sumo.runner  # noqa: F401
+    from avp_sumo.sumo import bridge
+
+    bridge.connection(False)  # imports libsumo; no simulation is started in the server
+
+
+def serve() -> int:
+    """Fork server (``python -m avp_sumo.experiments.runone --serve``): one JSON task a line on stdin ->
+    a forked child runs it like a fresh ``runone`` process (its own libsumo simulation, result.json)
+    -> one JSON line ``{"code": exit code, or null when it timed out}`` on stdout.
+
+    The server imports the stack once and never starts a simulation; every run is still a process
+    of its own, so a crash or a hang kills only that child. The children start from the same
+    state as a fresh interpreter after the imports (nothing has run), so the results are the same.
+    """
+    import signal
+
+    _preload()
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        task = json.loads(line)
+        err = stderr_file(task)
+        err.parent.mkdir(parents=True, exist_ok=True)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the child: one run, then leave without the server's cleanup
+            code = 1
+            try:
+                fd = os.open(err, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+                os.dup2(fd, 1)
+                os.dup2(fd, 2)
+                os.chdir(Path(task["run_dir"]).parent)  # as execute_task's cwd (CasADi's JIT temp files)
+                result = run_task(task)
+                _atomic_json(Path(task["run_dir"]) / "result.json", result)
+                code = 0
+            except BaseException:  # noqa: BLE001 - reported through the exit code and the stderr file
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(code)
+        deadline = time.monotonic() + float(task["timeout"])
+        status: int | None = None
+        while status is None:
+            done, st = os.waitpid(pid, os.WNOHANG)
+            if done:
+                status = st
+            elif time.monotonic() > deadline:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                break
+            else:
+                time.sleep(0.02)
+        print(json.dumps({"code": None if status is None else os.waitstatus_to_exitcode(status)}), flush=True)
     return 0
 
 

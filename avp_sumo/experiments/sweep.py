@@ -21,11 +21,11 @@ own model to a parkingArea, run once per point and reported for every share). Ou
 * ``sweep.json``: the settings (a rerun with different settings into the same DIR is refused).
 
 Everything that can be checked is checked before the first run (options, ``--config``, the
-scenario: a lot no entry reaches is refused). Every simulation runs in a fresh OS process
-(``python -m avp_sumo.experiments.runone``, libsumo holds one simulation per process); the
-executor only schedules those: local threads (``ThreadPoolExecutor``; each thread starts one
-run process and waits for it, so no Python process of the scheduler's own is started per run)
-or a Dask cluster (``--scheduler ADDRESS``; workers need avp_sumo
+scenario: a lot no entry reaches is refused). Every simulation runs in an OS process of its own
+(libsumo holds one simulation per process); the executor only schedules those: local threads
+(``ThreadPoolExecutor``), each with a fork server (``python -m avp_sumo.experiments.runone
+--serve``: imports the stack once, forks one child per run, where os.fork exists; else a fresh
+``python -m avp_sumo.experiments.runone`` per run), or a Dask cluster (``--scheduler ADDRESS``; workers need avp_sumo
 installed and the same filesystem paths for DIR and the scenario). A run that fails or whose
 process dies is recorded with ``status = "error"`` and its message; the sweep goes on. Same
 seed, same demand and results.
@@ -41,6 +41,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, Future, as_completed
@@ -198,12 +199,66 @@ def make_tasks(spec: SweepSpec, out: Path, source: str = "lot") -> list[dict[str
     return tasks
 
 
-def execute_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Run one task in a fresh ``python -m avp_sumo.experiments.runone`` process (the executor job).
+class _ForkServer:
+    """One executor thread's ``runone --serve`` process (started on first use, restarted once if it died)."""
+
+    def __init__(self) -> None:
+        self.proc: subprocess.Popen[str] | None = None
+
+    def run(self, task: dict[str, Any], env: dict[str, str]) -> int | None:
+        """Exit code of the task's forked run (None: it timed out and was killed)."""
+        for _attempt in range(2):
+            if self.proc is None or self.proc.poll() is not None:
+                self.proc = subprocess.Popen([sys.executable, "-m", "avp_sumo.experiments.runone", "--serve"],
+                                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+            assert self.proc.stdin is not None and self.proc.stdout is not None
+            try:
+                self.proc.stdin.write(json.dumps(task) + "\n")
+                self.proc.stdin.flush()
+                line = self.proc.stdout.readline()
+            except OSError:  # e.g. a broken pipe: the server died
+                line = ""
+            if line:
+                return json.loads(line)["code"]  # type: ignore[no-any-return]
+            self.proc = None
+        return 1
+
+    def close(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            assert self.proc.stdin is not None
+            self.proc.stdin.close()
+            self.proc.wait(timeout=60)
+
+
+class _ForkServers:
+    """The fork servers of one sweep's executor threads (one each; closed with the executor)."""
+
+    def __init__(self) -> None:
+        self._local = threading.local()
+        self._all: list[_ForkServer] = []
+        self._lock = threading.Lock()
+
+    def get(self) -> _ForkServer:
+        srv = getattr(self._local, "srv", None)
+        if srv is None:
+            srv = self._local.srv = _ForkServer()
+            with self._lock:
+                self._all.append(srv)
+        return srv  # type: ignore[no-any-return]
+
+    def close(self) -> None:
+        for srv in self._all:
+            srv.close()
+
+
+def execute_task(task: dict[str, Any], servers: _ForkServers | None = None) -> dict[str, Any]:
+    """Run one task in its own process (the executor job): a fresh ``python -m
+    avp_sumo.experiments.runone``, or forked from this thread's fork server (``servers``, see
+    :func:`avp_sumo.experiments.runone.serve`: the stack imported once, not once per run).
 
     Never raises for a failed simulation: a process that dies or times out becomes error rows.
     """
-    from avp_sumo.experiments.runone import error_rows
+    from avp_sumo.experiments.runone import error_rows, stderr_file
 
     run_dir = Path(task["run_dir"])
     result_file = run_dir / "result.json"
@@ -216,12 +271,23 @@ def execute_task(task: dict[str, Any]) -> dict[str, Any]:
     # the run process's cwd: CasADi's in-memory JIT fallback writes temporary files there
     cwd = run_dir.parent
     cwd.mkdir(parents=True, exist_ok=True)
-    try:
-        proc = subprocess.run([sys.executable, "-m", "avp_sumo.experiments.runone"], input=json.dumps(task),
-                              capture_output=True, text=True, timeout=float(task["timeout"]), env=env, cwd=cwd)
-        code, err = proc.returncode, proc.stderr
-    except subprocess.TimeoutExpired:
-        code, err = None, f"timed out after {task['timeout']:g} s wall time"
+    if servers is not None:
+        code = servers.get().run(task, env)
+        err_path = stderr_file(task)
+        try:
+            err = err_path.read_text(encoding="utf-8", errors="replace")
+            err_path.unlink()
+        except OSError:
+            err = ""
+        if code is None:
+            err = f"timed out after {task['timeout']:g} s wall time"
+    else:
+        try:
+            proc = subprocess.run([sys.executable, "-m", "avp_sumo.experiments.runone"], input=json.dumps(task),
+                                  capture_output=True, text=True, timeout=float(task["timeout"]), env=env, cwd=cwd)
+            code, err = proc.returncode, proc.stderr
+        except subprocess.TimeoutExpired:
+            code, err = None, f"timed out after {task['timeout']:g} s wall time"
     if code == 0 and result_file.is_file():
         try:
             return json.loads(result_file.read_text(encoding="utf-8"))
@@ -385,8 +451,10 @@ def check_scheduler(address: str) -> str:
     return address
 
 
-def make_executor(workers: int, scheduler: str | None) -> tuple[Executor, Callable[[], None]]:
-    """Local threads or a Dask cluster's executor; returns (executor, close).
+def make_executor(workers: int, scheduler: str | None,
+                  servers: _ForkServers | None = None) -> tuple[Executor, Callable[[], None]]:
+    """Local threads or a Dask cluster's executor; returns (executor, close). ``close`` also closes
+    ``servers`` (the local threads' fork servers).
 
     Threads are enough locally: a task (:func:`execute_task`) starts its run process and waits for it,
     the simulation never runs in this process. (A spawned pool process per task cost 0.2-0.3 CPU s
@@ -411,7 +479,13 @@ def make_executor(workers: int, scheduler: str | None) -> tuple[Executor, Callab
     from concurrent.futures import ThreadPoolExecutor
 
     ex = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="avp-sweep")
-    return ex, lambda: ex.shutdown(wait=True, cancel_futures=True)
+
+    def close_local() -> None:
+        ex.shutdown(wait=True, cancel_futures=True)
+        if servers is not None:
+            servers.close()
+
+    return ex, close_local
 
 
 def write_outputs(out: Path, records: dict[str, dict[str, Any]], plots: bool = True
@@ -510,9 +584,12 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], workers: int = 1, sc
     write_outputs(out_dir, records, plots=False)  # runs.csv exists (maybe empty) from the start
     bar = Progress(len(tasks), len(tasks) - len(todo), stream) if progress else None
     if todo:
-        ex, close = make_executor(workers, scheduler)
+        # locally, each thread's runs are forked from a server that imported the stack once
+        servers = _ForkServers() if scheduler is None and hasattr(os, "fork") else None
+        ex, close = make_executor(workers, scheduler, servers)
         try:
-            futs: dict[Future[dict[str, Any]], dict[str, Any]] = {ex.submit(execute_task, t): t for t in todo}
+            futs: dict[Future[dict[str, Any]], dict[str, Any]] = {ex.submit(execute_task, t, servers): t
+                                                                   for t in todo}
             for fut in as_completed(futs):
                 task = futs[fut]
                 try:

@@ -201,3 +201,23 @@ def test_without_lot_parameters_the_demand_comes_from_the_scenario(lot, tmp_path
                      "--pedestrians", "60"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--pedestrians" in err[0] and not (tmp_path / "o3").exists()
+
+
+def test_a_forked_run_gives_the_record_of_a_fresh_process(lot, tmp_path):
+    # local sweeps fork their runs from a server that imported the stack once; a Dask worker (or a
+    # platform without fork) starts a fresh interpreter per run: the same record either way
+    from avp_sumo.experiments.sweep import _ForkServers, execute_task, make_tasks
+
+    spec = _spec(lot, arrivals=(120.0,), occupancy=(0.5,), seeds=(1,), n_avp=2)
+    recs = []
+    for name, servers in (("fresh", None), ("forked", _ForkServers())):
+        (task,) = make_tasks(spec, tmp_path / name)
+        try:
+            recs.append(execute_task(task, servers))
+        finally:
+            if servers is not None:
+                servers.close()
+    timing = ("wall_time_s", "real_time_factor", "mpc_ms_median", "mpc_ms_p99")
+    fresh, forked = ([{k: v for k, v in r.items() if k not in timing} for r in rec["rows"]] for rec in recs)
+    assert [r["status"] for r in fresh] == ["ok"] * len(fresh) and len(fresh) == 4  # 2 AVPs x 2 modes
+    assert forked == fresh
