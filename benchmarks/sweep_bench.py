@@ -1,7 +1,8 @@
 """Sweep throughput: runs per minute with 1 and 2 local workers (and optionally a Dask cluster).
 
 A "run" is one (arrivals, occupancy, seed) point: a regenerated lot, the SUMO-driver baseline
-and the co-simulated AVP run, in one fresh process. Defaults: the paper lot, 3 AVPs, 300 s.
+and the co-simulated AVP run, in one process of its own (forked from its worker's server, which
+imported the stack once; CPU s/run counts the servers too). Defaults: the paper lot, 3 AVPs, 300 s.
 
     python benchmarks/sweep_bench.py [--runs 20] [--avp 3] [--end 300] [--workers 1,2] [--dask]
                                      [--scenario-demand [--avp-share 0,1]]
