@@ -1,4 +1,4 @@
-"""What the CLI parser and the sweep's scheduling processes import (start-up cost of every process).
+"""What the CLI parser and the sweep's scheduling import (start-up cost of every process that runs them).
 
 Each check runs in a fresh interpreter: in this one the stack is long imported.
 """
@@ -28,7 +28,8 @@ def test_the_cli_parser_imports_no_stack(argv):
     assert _imported(code) == []
 
 
-def test_a_sweep_pool_worker_imports_no_arrays():
-    # what a spawned pool worker loads to run execute_task (the simulation is its own child process)
+def test_the_sweep_scheduler_imports_no_arrays():
+    # what scheduling runs needs (execute_task, the error rows; a Dask worker imports this to run a
+    # task): the simulation is a process of its own
     assert _imported("import avp_sumo.experiments.sweep\nfrom avp_sumo.experiments.runone import error_rows\n"
                      "import avp_sumo.errors") == []
