@@ -87,6 +87,7 @@ HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standsti
 PARK_ANGLE_TOL = math.radians(5.0)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
+JAM_SAME_M = 3.0  # m; jams closer than this are the same one (as BehaviourLogic.recently_failed)
 NO_CLEARANCE = Clearance()  # nothing measured
 
 
@@ -153,6 +154,8 @@ class AvpAgent:
         self._targets: tuple[Bay, ...] = msg.bays
         self._blocked: frozenset[tuple[int, int]] = frozenset()
         self._excluded: frozenset[str] = frozenset()
+        # what each jam added to them: (jam (x, y) m, arcs, bays), so that a jam that has gone can be lifted
+        self._jam_blocks: list[tuple[tuple[float, float], frozenset[tuple[int, int]], frozenset[str]]] = []
         self.parked_in: str = ""
         self.time_parked: float | None = None
         self.jams: list[tuple[float, float]] = []
@@ -417,7 +420,7 @@ class AvpAgent:
         req = dec.replan_request
         if req is not None and self._replan_t != req.t:
             self._replan_t = req.t
-            self._replan(t, req)
+            self._replan(t, req, perception)
             dec = self.behaviour.decide(t, self.sensed, perception)
         self._tick("plan", c1)
         self.last_decision = dec
@@ -460,24 +463,45 @@ class AvpAgent:
         self._emit(E.Watchdog(action="give_up", reason=verdict.reason, recoveries=verdict.recoveries))
         return True
 
-    def _replan(self, t: float, req: ReplanRequest) -> None:
+    def _replan(self, t: float, req: ReplanRequest, perception: Perception) -> None:
         """Global-in-the-loop (section III-C) for the FSM's request; a failure is the FSM's to handle
         (:meth:`BehaviourLogic.replan_failed`), and one within ``replan_retry_time`` s and 3 m of the
-        last is not asked again (:meth:`BehaviourLogic.recently_failed`)."""
+        last is not asked again (:meth:`BehaviourLogic.recently_failed`).
+
+        A request for a stalled connection (``req.stalled``) whose jam has gone (:meth:`_jam_gone`)
+        lifts that jam's blocks instead of adding them: the re-plan may lead through it again. Else
+        a queue that once stood ahead (AVPs waiting for a manoeuvre) would block its arc for good,
+        and a connection the MPC cannot drive (seen: a reverse run whose swing would touch a car
+        parked beside it) would be re-planned to the same answer every ``stall_time`` s for ever."""
         self.jams.append(req.jam_xy)
         if self.behaviour.recently_failed(t, req.jam_xy):
             self.behaviour.replan_failed(t, req.jam_xy, new=False)
             return
         pose = Pose(self.sensed.x, self.sensed.y, self.sensed.theta)
-        arcs, bays = self.planner.jam_blocks(req.jam_xy, self._targets)
-        blocked, excluded = self._blocked | arcs, self._excluded | bays
-        res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
+        cleared = req.stalled and self._jam_gone(req.jam_xy, perception)
+        if cleared:
+            gone = [jb for jb in self._jam_blocks if math.dist(jb[0], req.jam_xy) < JAM_SAME_M]
+            kept = [jb for jb in self._jam_blocks if jb not in gone]
+            keep_arcs = frozenset().union(*(jb[1] for jb in kept))
+            keep_bays = frozenset().union(*(jb[2] for jb in kept))
+            arcs = frozenset().union(*(jb[1] for jb in gone)) - keep_arcs
+            bays = frozenset().union(*(jb[2] for jb in gone)) - keep_bays
+            blocked, excluded = self._blocked - arcs, self._excluded - bays
+            res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, None))
+        else:
+            arcs, bays = self.planner.jam_blocks(req.jam_xy, self._targets)
+            blocked, excluded = self._blocked | arcs, self._excluded | bays
+            res = self.planner.plan(PlanRequest(pose, self._targets, blocked, excluded, req.jam_xy))
         if isinstance(res, Unreachable):
             self._emit(E.ReplanFailed(reason=res.reason, jam=req.jam_xy))
             self.behaviour.replan_failed(t, req.jam_xy)
             self.watchdog.replan_failed(res.reason, req.jam_xy)
             return
         self._blocked, self._excluded = blocked, excluded
+        if cleared:
+            self._jam_blocks = kept
+        else:
+            self._jam_blocks.append((req.jam_xy, arcs, bays))
         old = self.plan.bay.id
         self.plan = res
         self.behaviour.set_plan(res, t)
@@ -485,7 +509,20 @@ class AvpAgent:
         self._route_changed = True
         self._emit(E.Replan(from_bay=old, to_bay=res.bay.id, jam=(round(req.x_jam, 2), round(req.y_jam, 2)),
                             connection_m=round(res.connection_s, 2),
-                            reverse=bool((res.path.direction[res.path.s <= res.connection_s] < 0).any())))
+                            reverse=bool((res.path.direction[res.path.s <= res.connection_s] < 0).any()),
+                            jam_cleared=True if cleared else None))
+
+    def _jam_gone(self, jam: tuple[float, float], perception: Perception) -> bool:
+        """Whether the jam at ``jam`` (m) has gone: the sensors cover it (within the longest free-space
+        range they report) and perceive no object within ``JAM_SAME_M`` of it (centre distance less
+        half the object's length, so that a long vehicle standing over the point counts) that is not
+        parked in a bay (the cars beside the aisle never made the jam)."""
+        cov = perception.coverage
+        e = self.sensed
+        if cov is None or not len(cov) or math.hypot(jam[0] - e.x, jam[1] - e.y) + JAM_SAME_M > float(np.max(cov)):
+            return False
+        d = np.hypot(perception.x - jam[0], perception.y - jam[1]) - 0.5 * perception.length
+        return not bool(((d <= JAM_SAME_M) & ~perception.parked.astype(bool)).any())
 
     def _arrived(self, t: float, world: WorldSnapshot) -> None:
         """After a driving step (``t`` = its end): at the proximity pose, park; at the pick-up point, stop."""

@@ -128,13 +128,16 @@ class MinimalRiskResume(Event, kind=EventKind.MINIMAL_RISK_RESUME):
 
 
 class Replan(Event, kind=EventKind.REPLAN):
-    """Global-in-the-loop found a new route: bays, the jam (m), the connection's length, whether it reverses."""
+    """Global-in-the-loop found a new route: bays, the jam (m), the connection's length, whether it reverses.
+    ``jam_cleared``: True when the re-plan was for a stalled connection whose jam is gone (nothing perceived
+    there any more): that jam's blocks were lifted and the route may lead through it again."""
 
     from_bay: str
     to_bay: str
     jam: tuple[float, float]
     connection_m: float
     reverse: bool
+    jam_cleared: bool | None = _opt()
 
 
 class ReplanFailed(Because, kind=EventKind.REPLAN_FAILED):

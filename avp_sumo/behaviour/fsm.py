@@ -115,7 +115,9 @@ class TransitionRecord:
 
 @dataclass(frozen=True, slots=True)
 class ReplanRequest:
-    """Global-in-the-loop request (section III-C): jam position (m), time (s), ego state, last route node."""
+    """Global-in-the-loop request (section III-C): jam position (m), time (s), ego state, last route node.
+    ``stalled``: asked again because the connection run stood still (``stall_time``); ``jam`` is then
+    the one of the earlier request and may have gone since (a queue that moved on)."""
 
     x_jam: float
     y_jam: float
@@ -123,6 +125,7 @@ class ReplanRequest:
     ego: VehicleState
     last_node: int | None
     jam: JamDetection
+    stalled: bool = False
 
     @property
     def jam_xy(self) -> tuple[float, float]:
@@ -621,7 +624,7 @@ class BehaviourLogic:
             if self._stalled >= self.cfg.stall_time:
                 self._stalled = 0.0
                 self._plan_received = False
-                self._request = self._make_request(t, ego, self._last_jam)
+                self._request = replace(self._make_request(t, ego, self._last_jam), stalled=True)
         else:
             self._stalled = 0.0
         # a connection run blocked by something standing on it (e.g. cars queued behind a

@@ -471,9 +471,12 @@ def test_a_stalled_connection_is_planned_again_from_where_the_car_stands() -> No
     cfg = BehaviourConfig(jam_time=1.0, stall_time=4.0)
     bl = BehaviourLogic(cfg, SensorConfig(), VEH, W)
     asked: list[float] = []
+    stalled: list[bool] = []
 
     def replanner(d: Decision, ego: VehicleState):
         asked.append(d.t)
+        assert d.replan_request is not None
+        stalled.append(d.replan_request.stalled)
         return _back_and_on(d, ego)
 
     run(bl, _jam_world(), aisle(), VehicleState(0.0, LANE_Y, 0.0, 2.5), 40.0, driver=_StuckInConnection(bl),
@@ -482,6 +485,8 @@ def test_a_stalled_connection_is_planned_again_from_where_the_car_stands() -> No
     gaps = np.diff(asked)
     assert np.all(gaps >= cfg.stall_time - 1e-9) and np.all(gaps <= cfg.stall_time + 1.0 + 1e-9), gaps
     assert bl.mode is Mode.PATH_RECOMPUTATION
+    # the jam's request first; then the stall's, marked (the agent may find that jam gone by then)
+    assert stalled[0] is False and all(stalled[1:]), stalled
 
 
 def test_precedence_never_targets_beyond_a_car_queued_before_the_stop_line() -> None:
