@@ -780,10 +780,16 @@ class SumoBridge:
                     cur_pos = float(veh.getLanePosition(v))
                 except self._err:
                     continue
+                here = covered.get(cur_lane)
+                if here is not None and here[0] - 0.5 <= cur_pos <= here[1]:
+                    # already inside a corridor: not held at all, also not for the lanes it covers
+                    # further on (seen: a car held at a junction inside the straight connection of
+                    # the AVP queued behind it, which waited for that car; both stood for good)
+                    continue
                 dist = math.inf
                 for lane, (lo, _hi) in covered.items():
                     if lane == cur_lane:
-                        if cur_pos >= lo - 0.5:  # inside or past it: not held
+                        if cur_pos >= lo - 0.5:  # past it: not held for it
                             continue
                         d = lo - cur_pos
                     else:

@@ -127,3 +127,52 @@ def test_sumo_car_stops_before_a_reversing_avp(lot: Path, where: str) -> None:
 def test_without_the_hold_the_car_drives_into_the_aisle_manoeuvre(lot: Path) -> None:
     r = _run(lot, "aisle", hold=False)
     assert r["min_clearance"] == 0.0, (r["min_clearance"], r["track"])
+
+
+def _inside_case(sumocfg: str) -> dict[str, bool]:
+    """A car held before a corridor, then inside a corridor (on its lane): is it held."""
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--time-to-teleport", "-1"])
+    try:
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        east = "n1_0_n1_1"
+        (x0, y0) = conn.lane.getShape(f"{east}_0")[0]
+        length = float(conn.lane.getLength(f"{east}_0"))
+        conn.route.add("r_car", [east, "n1_1_n1_2"])
+        # standing 4.2 m before the junction
+        conn.vehicle.add("car", "r_car", departPos=f"{length - 4.2:.2f}", departSpeed="0")
+        conn.simulationStep()
+        br.update_membership()
+        conn.vehicle.setSpeed("car", 0.0)  # it stands where it is
+        conn.simulationStep()
+        pos = float(conn.vehicle.getLanePosition("car"))
+        hw = 0.5 * veh.width + 0.3
+
+        def line(start: float) -> np.ndarray:  # a straight corridor along the lane from `start` (lane pos, m)
+            xs = np.arange(x0 + start, x0 + length + 12.0, 0.5)
+            return np.column_stack([xs, np.full(len(xs), y0)])
+
+        out = {}
+        # an AVP crossing the junction ahead: the car is held before it
+        out["before"] = "car" in br.hold_traffic({"avp": (line(length + 0.5), hw)})
+        # then an AVP's straight connection along the lane from behind the car on into that junction
+        # (the AVP queued behind it): the car stands inside that corridor
+        out["inside"] = "car" in br.hold_traffic({"avp": (line(pos - 8.0), hw)})
+        br.hold_traffic({})
+        return out
+    finally:
+        conn.close()
+
+
+def test_a_car_inside_a_corridor_is_not_held_for_the_lanes_it_covers_further_on(lot: Path) -> None:
+    """The car must clear the corridor; held at the junction inside the straight connection of an AVP
+    queued behind it (which waited for that car), both stood for good (throughput bench, 240/h)."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        r = ex.submit(_inside_case, str(lot)).result(timeout=180)
+    assert r == {"inside": False, "before": True}, r
