@@ -226,6 +226,10 @@ class SumoBridge:
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
+        # AVPs standing in their bay (notify_parked, "bay" / "proximity"): parked in the snapshot, as
+        # SUMO's own parked cars are (else a car standing in a bay beside a junction blocks its
+        # crossing area for good: seen at the throughput lot's entry)
+        self._in_bay: set[str] = set()
         self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
@@ -396,7 +400,7 @@ class SumoBridge:
                 spd[i] = r[VAR_SPEED]
             ln[i] = r[VAR_LENGTH]
             wd[i] = r[VAR_WIDTH]
-            stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
+            stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT) or vid in self._in_bay
         return self._compose_snapshot(mids, xf, yf, ang, spd, ln, wd, stopped, batched=False)
 
     def snapshot_batched(self) -> WorldSnapshot:
@@ -418,6 +422,8 @@ class SumoBridge:
         ln = np.array([r[VAR_LENGTH] for r in rs], dtype=float)
         wd = np.array([r[VAR_WIDTH] for r in rs], dtype=float)
         stopped = (np.array([int(r[VAR_STOPSTATE]) for r in rs], dtype=np.int64) & _PARKING_BIT) != 0
+        if self._in_bay:
+            stopped |= np.array([vid in self._in_bay for vid in mids], dtype=bool)
         true = self._true
         if true:
             for i, vid in enumerate(mids):
@@ -443,7 +449,7 @@ class SumoBridge:
                 continue
             ids.append(vid)
             rows.append((xf, yf, ang, spd, veh.getLength(vid), veh.getWidth(vid),
-                         bool(int(veh.getStopState(vid)) & _PARKING_BIT)))
+                         bool(int(veh.getStopState(vid)) & _PARKING_BIT) or vid in self._in_bay))
         a = np.array(rows, dtype=float).reshape(-1, 7)
         h = sumo_angles_to_headings(a[:, 2])
         cx, cy = front_bumpers_to_centres(a[:, 0], a[:, 1], h, a[:, 4])
@@ -974,6 +980,8 @@ class SumoBridge:
     def notify_parked(self, vid: str, bay_id: str, how: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` reached ``bay_id``."""
         area, _, idx = bay_id.rpartition(":")
+        if how in ("bay", "proximity"):  # a manoeuvre that timed out may leave it across the aisle
+            self._in_bay.add(vid)
         self.conn.vehicle.setParameter(vid, "avp.parked", bay_id)
         self.conn.vehicle.setParameter(vid, "avp.parked_in", how)
         try:
@@ -985,6 +993,7 @@ class SumoBridge:
     def remove(self, vid: str) -> None:
         """Take ``vid`` out of the simulation (an AVP handed back to its driver at the pick-up)."""
         self._controlled.discard(vid)
+        self._in_bay.discard(vid)
         self._true.pop(vid, None)
         self._tracked.pop(vid, None)
         self._routes.pop(vid, None)
@@ -1041,9 +1050,14 @@ class SumoBridge:
         except self._err as exc:  # gone
             log.debug("setColor %s: %s", vid, exc)
 
+    def not_in_bay(self, vid: str) -> None:
+        """``vid`` no longer stands in its bay (unparking): the snapshot stops calling it parked."""
+        self._in_bay.discard(vid)
+
     def notify_left(self, vid: str, bay_id: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` has left ``bay_id`` (summoned)."""
         area, _, idx = bay_id.rpartition(":")
+        self._in_bay.discard(vid)
         self.conn.vehicle.setParameter(vid, "avp.parked", "")
         self.conn.vehicle.setParameter(vid, "avp.left", bay_id)
         try:

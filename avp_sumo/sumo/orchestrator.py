@@ -410,6 +410,7 @@ class Orchestrator:
                 book.route_dirty = False
             if not ag.parked:
                 self.bridge.sync_route(vid, book.sumo_edges)
+                self.bridge.not_in_bay(vid)  # unparking (or never parked): not a parked car any more
             if book.parked is not None:
                 self.bridge.notify_parked(vid, book.parked.bay, book.parked.parked_in)
                 book.parked, book.notified = None, True

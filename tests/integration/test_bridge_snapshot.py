@@ -77,3 +77,58 @@ def test_subscription_snapshots_equal_the_getter_snapshot() -> None:
     assert r["bad"] == []
     assert set(r["dups"]) <= set(r["parked_ids"]), r["dups"]  # only cars parked in bays
     assert r["controlled"] >= 2 and r["parked"] >= 5 and r["max_size"] >= 10, r
+
+
+def _bay_flag(sumocfg: str) -> dict[str, list[bool]]:
+    """The snapshots' parked flag of a taken-over AVP as the infrastructure is told it parked / left."""
+    from avp_sumo.basetypes import VehicleState
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.sumo import bridge
+
+    conn = bridge.connection(False)
+    bridge.start(conn, sumocfg, seed=1)
+    try:
+        br = bridge.SumoBridge(conn, VehicleConfig().rear_to_front_bumper)
+        east = "n1_0_n1_1"
+        conn.route.add("r_avp", [east])
+        conn.vehicle.add("avp", "r_avp", departPos="5")
+        conn.simulationStep()
+        br.update_membership()
+        br.take_over("avp")
+        (x0, y0) = conn.lane.getShape(f"{east}_0")[0]
+        out: dict[str, list[bool]] = {}
+
+        def flags() -> list[bool]:
+            br.reposition("avp", VehicleState(x0 + 8.0, y0, 0.0, 0.0), in_bay=True)
+            conn.simulationStep()
+            br.update_membership()
+            snaps = (br.snapshot(), br.snapshot_batched(), br.snapshot_from_getters())
+            return [bool(s.parked[s.ids.index("avp")]) for s in snaps]
+
+        out["driving"] = flags()
+        bay = next(iter(conn.parkingarea.getIDList())) + ":0"
+        br.notify_parked("avp", bay, "manoeuvre_timeout")
+        out["timed_out"] = flags()
+        br.notify_parked("avp", bay, "bay")
+        out["in_bay"] = flags()
+        br.not_in_bay("avp")
+        out["unparking"] = flags()
+        br.notify_parked("avp", bay, "proximity")
+        br.notify_left("avp", bay)
+        out["left"] = flags()
+        return out
+    finally:
+        conn.close()
+
+
+def test_an_avp_standing_in_its_bay_is_a_parked_car_in_every_snapshot(tmp_path: Path) -> None:
+    """As SUMO's own parked cars: else one standing in a bay beside a junction blocks its crossing
+    area for good (the detections ignore parked cars there; seen at the throughput lot's entry)."""
+    from avp_sumo.infrastructure.lotgen import LotParams, make_lot
+
+    lot = make_lot(LotParams(aisles=3, cross_aisles=3, occupancy=0.0, seed=3), tmp_path, "lot").sumocfg
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        r = pool.submit(_bay_flag, str(lot)).result()
+    no, yes = [False] * 3, [True] * 3
+    assert r == {"driving": no, "timed_out": no, "in_bay": yes, "unparking": no, "left": no}, r
