@@ -200,6 +200,16 @@ class _Tracked:
     width: float
 
 
+def _merge_cover(parts: Iterable[dict[str, tuple[float, float]]]) -> dict[str, tuple[float, float]]:
+    """The union of covered lane intervals: per lane the hull of the intervals (m)."""
+    out: dict[str, tuple[float, float]] = {}
+    for part in parts:
+        for lane, (lo, hi) in part.items():
+            old = out.get(lane)
+            out[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+    return out
+
+
 class SumoBridge:
     """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation.
 
@@ -744,20 +754,24 @@ class SumoBridge:
         junction lanes included) gets a speed cap ``sqrt(2·b·(d − HOLD_GAP_M))`` through
         ``setSpeed`` (b: ``HOLD_DECEL_FACTOR`` × its vType decel; its speed mode stays, so SUMO
         still keeps it safe behind its leader): it comes to a halt ``HOLD_GAP_M`` before the
-        corridor and waits. A car already inside a covered interval is not held (it must clear
-        it; the AVP's own logic waits for it). Cars no longer heading for any corridor get
-        ``setSpeed(-1)`` back. Returns the held cars and their caps (m/s); :attr:`waiting` has
-        every car heading for a corridor within the look-ahead (the held ones and the queue
-        behind them).
+        corridor and waits. A car already inside a covered interval is not held for that lane (it
+        must clear it; the AVP's own logic waits for it), and not at all for the corridor of an
+        AVP that SUMO has behind it on its lane (a straight connection of the AVP queued behind
+        it: held further on, inside that corridor, the car and the AVP would wait for each other).
+        Cars no longer heading for any corridor get ``setSpeed(-1)`` back. Returns the held cars
+        and their caps (m/s); :attr:`waiting` has every car heading for a corridor within the
+        look-ahead (the held ones and the queue behind them).
         """
         veh = self.conn.vehicle
-        covered: dict[str, tuple[float, float]] = {}
-
-        def cover(lane: str, lo: float, hi: float) -> None:
-            old = covered.get(lane)
-            covered[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+        per: dict[str, dict[str, tuple[float, float]]] = {}  # AVP -> its covered lane intervals
 
         for avp, (pts, hw) in corridors.items():
+            mine: dict[str, tuple[float, float]] = {}
+
+            def cover(lane: str, lo: float, hi: float, mine: dict[str, tuple[float, float]] = mine) -> None:
+                old = mine.get(lane)
+                mine[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+
             # SUMO may map the AVP onto a covered lane at any body point, its image then running
             # its length back along the lane from there: the covered interval starts that much
             # earlier (see _cover_sumo_image for the image it has now)
@@ -767,6 +781,8 @@ class SumoBridge:
                 self._cover_from(lane, lo - image, hi, cover)
             if avp in self._controlled:
                 self._cover_sumo_image(avp, cover)
+            per[avp] = mine
+        covered = _merge_cover(per.values())
         held: dict[str, float] = {}
         waiting: set[str] = set()
         if covered:
@@ -786,14 +802,15 @@ class SumoBridge:
                     cur_pos = float(veh.getLanePosition(v))
                 except self._err:
                     continue
-                here = covered.get(cur_lane)
-                if here is not None and here[0] - 0.5 <= cur_pos <= here[1]:
-                    # already inside a corridor: not held at all, also not for the lanes it covers
-                    # further on (seen: a car held at a junction inside the straight connection of
-                    # the AVP queued behind it, which waited for that car; both stood for good)
-                    continue
+                # a car inside the corridor of an AVP that stands behind it on its lane (a straight
+                # connection of the AVP queued behind it) is not held for that corridor: it must
+                # drive out of it (seen: such a car held at the junction ahead, inside the corridor,
+                # the AVP waiting for it; both stood for good)
+                mine_ = [a for a, c in per.items() if (iv := c.get(cur_lane)) is not None
+                         and iv[0] - 0.5 <= cur_pos <= iv[1] and self._behind_on(a, cur_lane, cur_pos)]
+                lanes = covered if not mine_ else _merge_cover(c for a, c in per.items() if a not in mine_)
                 dist = math.inf
-                for lane, (lo, _hi) in covered.items():
+                for lane, (lo, _hi) in lanes.items():
                     if lane == cur_lane:
                         if cur_pos >= lo - 0.5:  # past it: not held for it
                             continue
@@ -828,6 +845,13 @@ class SumoBridge:
         self._held = held
         self._waiting = frozenset(waiting)
         return dict(held)
+
+    def _behind_on(self, avp: str, lane: str, pos: float) -> bool:
+        """Whether SUMO has AVP ``avp`` on ``lane`` behind lane position ``pos`` (m)."""
+        try:
+            return str(self.conn.vehicle.getLaneID(avp)) == lane and float(self.conn.vehicle.getLanePosition(avp)) < pos
+        except self._err:
+            return False
 
     @property
     def waiting(self) -> frozenset[str]:

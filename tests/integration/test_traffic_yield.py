@@ -130,11 +130,12 @@ def test_without_the_hold_the_car_drives_into_the_aisle_manoeuvre(lot: Path) -> 
 
 
 def _inside_case(sumocfg: str) -> dict[str, bool]:
-    """A car held before a corridor, then inside a corridor (on its lane): is it held."""
+    """A car held before a corridor, then inside the corridor of an AVP behind it / ahead of it."""
     import libsumo as conn
     import numpy as np
 
     from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
     from avp_sumo.sumo.bridge import SumoBridge
 
     conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--time-to-teleport", "-1"])
@@ -145,13 +146,23 @@ def _inside_case(sumocfg: str) -> dict[str, bool]:
         (x0, y0) = conn.lane.getShape(f"{east}_0")[0]
         length = float(conn.lane.getLength(f"{east}_0"))
         conn.route.add("r_car", [east, "n1_1_n1_2"])
-        # standing 4.2 m before the junction
-        conn.vehicle.add("car", "r_car", departPos=f"{length - 4.2:.2f}", departSpeed="0")
+        # standing 7.5 m before the junction (just outside the corridor that starts there: it reaches
+        # back by the AVP's SUMO image); AVPs on the same lane behind it and beyond the junction
+        conn.vehicle.add("car", "r_car", departPos=f"{length - 7.5:.2f}", departSpeed="0")
+        conn.route.add("r_avp", [east])
+        conn.vehicle.add("behind", "r_avp", departPos="3")
+        conn.route.add("r_ahead", ["n1_1_n1_2"])
+        conn.vehicle.add("ahead", "r_ahead", departPos="10")
         conn.simulationStep()
         br.update_membership()
+        for v in ("behind", "ahead"):
+            br.take_over(v)
         conn.vehicle.setSpeed("car", 0.0)  # it stands where it is
-        conn.simulationStep()
         pos = float(conn.vehicle.getLanePosition("car"))
+        (ax, ay) = conn.lane.getShape("n1_1_n1_2_0")[0]
+        br.reposition("behind", VehicleState(x0 + pos - 12.0, y0, 0.0, 0.0))
+        br.reposition("ahead", VehicleState(ax + 10.0, ay, 0.0, 0.0))
+        conn.simulationStep()
         hw = 0.5 * veh.width + 0.3
 
         def line(start: float) -> np.ndarray:  # a straight corridor along the lane from `start` (lane pos, m)
@@ -160,19 +171,27 @@ def _inside_case(sumocfg: str) -> dict[str, bool]:
 
         out = {}
         # an AVP crossing the junction ahead: the car is held before it
-        out["before"] = "car" in br.hold_traffic({"avp": (line(length + 0.5), hw)})
-        # then an AVP's straight connection along the lane from behind the car on into that junction
-        # (the AVP queued behind it): the car stands inside that corridor
-        out["inside"] = "car" in br.hold_traffic({"avp": (line(pos - 8.0), hw)})
+        out["before"] = "car" in br.hold_traffic({"ahead": (line(length + 0.5), hw)})
+        # the same corridor along the lane from behind the car on into the junction, of the AVP
+        # behind it (its straight connection): the car stands inside it and must drive out of it
+        out["inside, its AVP behind"] = "car" in br.hold_traffic({"behind": (line(pos - 8.0), hw)})
+        br.hold_traffic({})
+        out["before, again"] = "car" in br.hold_traffic({"ahead": (line(length + 0.5), hw)})
+        # ... of an AVP not behind it on the lane (e.g. swinging back out of a bay beside the car):
+        # held for the lanes further on, as before
+        out["inside, its AVP not behind"] = "car" in br.hold_traffic({"ahead": (line(pos - 8.0), hw)})
         br.hold_traffic({})
         return out
     finally:
         conn.close()
 
 
-def test_a_car_inside_a_corridor_is_not_held_for_the_lanes_it_covers_further_on(lot: Path) -> None:
+def test_a_car_inside_the_corridor_of_the_avp_behind_it_is_not_held_for_it(lot: Path) -> None:
     """The car must clear the corridor; held at the junction inside the straight connection of an AVP
-    queued behind it (which waited for that car), both stood for good (throughput bench, 240/h)."""
+    queued behind it (which waited for that car), both stood for good (throughput bench, 240/h).
+    Released for every corridor, a car inside a parking manoeuvre's corridor drove into the AVP
+    (throughput bench, 240/h, seed 2): only the corridor of the AVP behind it releases it."""
     with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
         r = ex.submit(_inside_case, str(lot)).result(timeout=180)
-    assert r == {"inside": False, "before": True}, r
+    assert r == {"before": True, "inside, its AVP behind": False, "before, again": True,
+                 "inside, its AVP not behind": True}, r
