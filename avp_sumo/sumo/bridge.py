@@ -200,6 +200,16 @@ class _Tracked:
     width: float
 
 
+def _merge_cover(parts: Iterable[dict[str, tuple[float, float]]]) -> dict[str, tuple[float, float]]:
+    """The union of covered lane intervals: per lane the hull of the intervals (m)."""
+    out: dict[str, tuple[float, float]] = {}
+    for part in parts:
+        for lane, (lo, hi) in part.items():
+            old = out.get(lane)
+            out[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+    return out
+
+
 class SumoBridge:
     """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation.
 
@@ -226,6 +236,10 @@ class SumoBridge:
         self._parked: dict[str, tuple[float, float, float]] = {}  # front x, y, compass angle
         self._static: tuple[tuple[str, ...], np.ndarray] | None = None  # cached parked-car arrays
         self._controlled: set[str] = set()
+        # AVPs standing in their bay (notify_parked, "bay" / "proximity"): parked in the snapshot, as
+        # SUMO's own parked cars are (else a car standing in a bay beside a junction blocks its
+        # crossing area for good: seen at the throughput lot's entry)
+        self._in_bay: set[str] = set()
         self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
@@ -396,7 +410,7 @@ class SumoBridge:
                 spd[i] = r[VAR_SPEED]
             ln[i] = r[VAR_LENGTH]
             wd[i] = r[VAR_WIDTH]
-            stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT)
+            stopped[i] = bool(int(r[VAR_STOPSTATE]) & _PARKING_BIT) or vid in self._in_bay
         return self._compose_snapshot(mids, xf, yf, ang, spd, ln, wd, stopped, batched=False)
 
     def snapshot_batched(self) -> WorldSnapshot:
@@ -418,6 +432,8 @@ class SumoBridge:
         ln = np.array([r[VAR_LENGTH] for r in rs], dtype=float)
         wd = np.array([r[VAR_WIDTH] for r in rs], dtype=float)
         stopped = (np.array([int(r[VAR_STOPSTATE]) for r in rs], dtype=np.int64) & _PARKING_BIT) != 0
+        if self._in_bay:
+            stopped |= np.array([vid in self._in_bay for vid in mids], dtype=bool)
         true = self._true
         if true:
             for i, vid in enumerate(mids):
@@ -443,7 +459,7 @@ class SumoBridge:
                 continue
             ids.append(vid)
             rows.append((xf, yf, ang, spd, veh.getLength(vid), veh.getWidth(vid),
-                         bool(int(veh.getStopState(vid)) & _PARKING_BIT)))
+                         bool(int(veh.getStopState(vid)) & _PARKING_BIT) or vid in self._in_bay))
         a = np.array(rows, dtype=float).reshape(-1, 7)
         h = sumo_angles_to_headings(a[:, 2])
         cx, cy = front_bumpers_to_centres(a[:, 0], a[:, 1], h, a[:, 4])
@@ -738,20 +754,24 @@ class SumoBridge:
         junction lanes included) gets a speed cap ``sqrt(2·b·(d − HOLD_GAP_M))`` through
         ``setSpeed`` (b: ``HOLD_DECEL_FACTOR`` × its vType decel; its speed mode stays, so SUMO
         still keeps it safe behind its leader): it comes to a halt ``HOLD_GAP_M`` before the
-        corridor and waits. A car already inside a covered interval is not held (it must clear
-        it; the AVP's own logic waits for it). Cars no longer heading for any corridor get
-        ``setSpeed(-1)`` back. Returns the held cars and their caps (m/s); :attr:`waiting` has
-        every car heading for a corridor within the look-ahead (the held ones and the queue
-        behind them).
+        corridor and waits. A car already inside a covered interval is not held for that lane (it
+        must clear it; the AVP's own logic waits for it), and not at all for the corridor of an
+        AVP that SUMO has behind it on its lane (a straight connection of the AVP queued behind
+        it: held further on, inside that corridor, the car and the AVP would wait for each other).
+        Cars no longer heading for any corridor get ``setSpeed(-1)`` back. Returns the held cars
+        and their caps (m/s); :attr:`waiting` has every car heading for a corridor within the
+        look-ahead (the held ones and the queue behind them).
         """
         veh = self.conn.vehicle
-        covered: dict[str, tuple[float, float]] = {}
-
-        def cover(lane: str, lo: float, hi: float) -> None:
-            old = covered.get(lane)
-            covered[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+        per: dict[str, dict[str, tuple[float, float]]] = {}  # AVP -> its covered lane intervals
 
         for avp, (pts, hw) in corridors.items():
+            mine: dict[str, tuple[float, float]] = {}
+
+            def cover(lane: str, lo: float, hi: float, mine: dict[str, tuple[float, float]] = mine) -> None:
+                old = mine.get(lane)
+                mine[lane] = (lo, hi) if old is None else (min(lo, old[0]), max(hi, old[1]))
+
             # SUMO may map the AVP onto a covered lane at any body point, its image then running
             # its length back along the lane from there: the covered interval starts that much
             # earlier (see _cover_sumo_image for the image it has now)
@@ -761,6 +781,8 @@ class SumoBridge:
                 self._cover_from(lane, lo - image, hi, cover)
             if avp in self._controlled:
                 self._cover_sumo_image(avp, cover)
+            per[avp] = mine
+        covered = _merge_cover(per.values())
         held: dict[str, float] = {}
         waiting: set[str] = set()
         if covered:
@@ -780,10 +802,17 @@ class SumoBridge:
                     cur_pos = float(veh.getLanePosition(v))
                 except self._err:
                     continue
+                # a car inside the corridor of an AVP that stands behind it on its lane (a straight
+                # connection of the AVP queued behind it) is not held for that corridor: it must
+                # drive out of it (seen: such a car held at the junction ahead, inside the corridor,
+                # the AVP waiting for it; both stood for good)
+                mine_ = [a for a, c in per.items() if (iv := c.get(cur_lane)) is not None
+                         and iv[0] - 0.5 <= cur_pos <= iv[1] and self._behind_on(a, cur_lane, cur_pos)]
+                lanes = covered if not mine_ else _merge_cover(c for a, c in per.items() if a not in mine_)
                 dist = math.inf
-                for lane, (lo, _hi) in covered.items():
+                for lane, (lo, _hi) in lanes.items():
                     if lane == cur_lane:
-                        if cur_pos >= lo - 0.5:  # inside or past it: not held
+                        if cur_pos >= lo - 0.5:  # past it: not held for it
                             continue
                         d = lo - cur_pos
                     else:
@@ -816,6 +845,13 @@ class SumoBridge:
         self._held = held
         self._waiting = frozenset(waiting)
         return dict(held)
+
+    def _behind_on(self, avp: str, lane: str, pos: float) -> bool:
+        """Whether SUMO has AVP ``avp`` on ``lane`` behind lane position ``pos`` (m)."""
+        try:
+            return str(self.conn.vehicle.getLaneID(avp)) == lane and float(self.conn.vehicle.getLanePosition(avp)) < pos
+        except self._err:
+            return False
 
     @property
     def waiting(self) -> frozenset[str]:
@@ -968,6 +1004,8 @@ class SumoBridge:
     def notify_parked(self, vid: str, bay_id: str, how: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` reached ``bay_id``."""
         area, _, idx = bay_id.rpartition(":")
+        if how in ("bay", "proximity"):  # a manoeuvre that timed out may leave it across the aisle
+            self._in_bay.add(vid)
         self.conn.vehicle.setParameter(vid, "avp.parked", bay_id)
         self.conn.vehicle.setParameter(vid, "avp.parked_in", how)
         try:
@@ -979,6 +1017,7 @@ class SumoBridge:
     def remove(self, vid: str) -> None:
         """Take ``vid`` out of the simulation (an AVP handed back to its driver at the pick-up)."""
         self._controlled.discard(vid)
+        self._in_bay.discard(vid)
         self._true.pop(vid, None)
         self._tracked.pop(vid, None)
         self._routes.pop(vid, None)
@@ -1035,9 +1074,14 @@ class SumoBridge:
         except self._err as exc:  # gone
             log.debug("setColor %s: %s", vid, exc)
 
+    def not_in_bay(self, vid: str) -> None:
+        """``vid`` no longer stands in its bay (unparking): the snapshot stops calling it parked."""
+        self._in_bay.discard(vid)
+
     def notify_left(self, vid: str, bay_id: str) -> None:
         """Tell the infrastructure (SUMO params) that ``vid`` has left ``bay_id`` (summoned)."""
         area, _, idx = bay_id.rpartition(":")
+        self._in_bay.discard(vid)
         self.conn.vehicle.setParameter(vid, "avp.parked", "")
         self.conn.vehicle.setParameter(vid, "avp.left", bay_id)
         try:
