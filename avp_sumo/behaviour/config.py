@@ -228,8 +228,8 @@ class TrackingConfig:
     the sensor configuration's (``SensorConfig.noise_std`` …): with noise-free
     sensors the filter passes measurements through unchanged. A track unseen
     while it should be visible (dropout) for ``coast_time`` s is dropped;
-    until then, while the fused health is degraded, it is reported at its
-    predicted pose. A missed track with a new
+    until then it is reported at its predicted pose (with its grown margins),
+    whatever the fused health. A missed track with a new
     measurement of its size within ``jump_gate`` m (SUMO places a parking car
     into its bay in one step), or one that duplicates an updated track, is
     dropped without counting as a miss. A track out of view

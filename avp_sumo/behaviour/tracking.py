@@ -187,7 +187,8 @@ class Tracker:
         self.r_head = math.radians(sensors.heading_noise_std_deg) ** 2
         self.exact = self.r_pos == 0.0 and self.r_speed == 0.0 and self.r_head == 0.0
         self._next = 0
-        self._t: float | None = None
+        self._t: float | None = None  # s, time the tracks were last predicted to
+        self._t_update: float | None = None  # s, time of the last update (the miss clock's step)
         z = np.zeros(0)
         self.X = np.zeros((0, 4))  # x, y, vx, vy
         self.P = np.zeros((0, 4, 4))
@@ -215,6 +216,7 @@ class Tracker:
         keep = np.zeros(len(self), dtype=bool)
         self._select(keep)
         self._t = None
+        self._t_update = None
 
     # -- the filter ------------------------------------------------------------------------
     def predict(self, t: float) -> None:
@@ -274,7 +276,10 @@ class Tracker:
         One pass on purpose: predict, associate, correct, start and drop act in this order on the same track arrays
         and masks of one step.
         """
-        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        # the step since the last update, not since the last predict: the pipeline predicts to t before
+        # it asks what should be seen, and a dt from the predict left the miss clock at 0 for ever
+        dt = 0.0 if self._t_update is None else max(0.0, t - self._t_update)
+        self._t_update = t
         self.predict(t)
         n0 = len(self)
         if expected is None or expected.size != n0:
@@ -695,11 +700,10 @@ class PerceptionPipeline:
         health = self.health.update(t, ego, tr, hit, smask, exp_now, ranges, births, scene_clear)
         self._prev = (ego, t, ranges, (tr.X[:, 0].copy(), tr.X[:, 1].copy(), tr.h.copy(), tr.length.copy(),
                                        tr.width.copy(), tr.sigma_pos()))
+        # a confirmed track missed where it should be visible coasts at its predicted pose (grown
+        # margins) whatever the health: a car standing ahead that dropout hid for one step vanished
+        # right after a resume to healthy, and the AVP drove into it (soak, dropout 0.5)
         missed = exp_now.any(axis=0) & ~hit
-        if health.fused.state not in ("degraded", "blind"):
-            # a single miss of healthy sensors is more likely our visibility estimate than the
-            # sensor (an object hidden by something we do not track): no phantom at its prediction
-            missed[:] = False
         return tr.output(p, row_of, missed, ego_sigma), health
 
     def _births(self, t: float, p: Perception) -> np.ndarray:

@@ -80,7 +80,9 @@ def test_dropout_0_99_is_reported_and_stops() -> None:
     out = run(SensorConfig(dropout=0.99, seed=4), 40)
     states = [h.fused.state for _, _, h in out]
     assert states[-1] in ("degraded", "blind")
-    assert out[-1][2].fault(1, 4.0) is not None and "detections missing" in out[-1][2].fault(1, 4.0)
+    # the car stops either way: no track was seen twice where expected (start-up check pending), or returns missing
+    fault = out[-1][2].fault(1, 4.0)
+    assert fault is not None and ("detections missing" in fault or "start-up check" in fault)
 
 
 def test_dropout_0_9_coasts_tracks_and_degrades() -> None:
@@ -235,3 +237,40 @@ def test_config_validation() -> None:
         TrackingConfig(health_min=1.5)
     with pytest.raises(ConfigError, match="enabled"):
         TrackingConfig(enabled=1)  # type: ignore[arg-type]
+
+
+def test_a_confirmed_track_missed_once_by_healthy_sensors_coasts() -> None:
+    """A car standing 8 m ahead, seen by every sensor for 3 s (health ok), missed at one step: it is
+    reported at its predicted pose with grown margins, whatever the fused health (dropout hid the car
+    standing ahead right after a minimal-risk stop resumed to healthy, and the AVP drove into it)."""
+    sensors = SensorConfig()
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, SensorModel(sensors, VEH))
+    ego = VehicleState(0.0, 0.0, 0.0, 0.0)
+    health = None
+    for k in range(7):
+        t = 0.5 * k
+        tp, health = pipe.step(t, ego, meas(t, [(8.0, 0.0)]))
+        assert len(tp.perception) == 1 and not tp.coasted.any()
+    assert health is not None and health.fused.state not in ("degraded", "blind")
+    tp, health = pipe.step(3.5, ego, meas(3.5, []))
+    p = tp.perception
+    assert len(p) == 1 and tp.coasted.all()
+    assert p.x[0] == pytest.approx(8.0, abs=0.05) and p.y[0] == pytest.approx(0.0, abs=0.05)
+    assert p.length[0] >= 4.5 and p.width[0] >= 1.8
+
+
+def test_the_pipeline_drops_a_track_missed_for_coast_time() -> None:
+    """The pipeline predicts the tracks to t before it updates them: the miss clock must still advance
+    (it stayed at 0, so a standing track missed where it should be seen was kept and coasted for
+    hold_time instead of coast_time)."""
+    sensors = SensorConfig()
+    cfg = TrackingConfig(coast_time=1.0, hold_time=10.0)
+    pipe = PerceptionPipeline(cfg, sensors, VEH, SensorModel(sensors, VEH))
+    ego = VehicleState(0.0, 0.0, 0.0, 0.0)
+    for k in range(7):
+        pipe.step(0.5 * k, ego, meas(0.5 * k, [(8.0, 0.0)]))
+    for t in (3.5, 4.0):
+        tp, _ = pipe.step(t, ego, meas(t, []))
+        assert len(pipe.tracker) == 1 and tp.coasted.all()
+    tp, _ = pipe.step(4.5, ego, meas(4.5, []))
+    assert len(pipe.tracker) == 0 and len(tp.perception) == 0
