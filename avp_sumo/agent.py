@@ -106,6 +106,7 @@ class _Move:
     where: Callable[[VehicleState], tuple[float, int]]
     then: Callable[[float, WorldSnapshot], None] | None = None
     hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
+    brake: int = 0  # the FSM's Decision.brake: no acceleration in this direction (v_des = 0)
 
 
 class AvpAgent:
@@ -334,6 +335,19 @@ class AvpAgent:
         a = min(max(cap * direction, lo), hi)
         return replace(res_c, a=a)
 
+    def _brake_clip(self, res_c: ControlResult, direction: int) -> ControlResult:
+        """``res_c`` with its acceleration along ``direction`` (+1 forward, -1 reverse) at most
+        max(0, the least the jerk and acceleration bounds of (3) allow from the current one): a car
+        told to stop (v_des = 0) is never accelerated towards its stop (docs/behaviour.md, design
+        notes 9). Unchanged when the MPC brakes or coasts."""
+        veh, ts = self.cfg.vehicle, self.cfg.mpc.ts
+        a_p = min(max(self.sensed.a, veh.a_min), veh.a_max)
+        if direction > 0:
+            cap = max(0.0, max(veh.a_min, a_p + veh.jerk_min * ts))
+            return res_c if res_c.a <= cap else replace(res_c, a=cap)
+        cap = min(0.0, min(veh.a_max, a_p + veh.jerk_max * ts))
+        return res_c if res_c.a >= cap else replace(res_c, a=cap)
+
     def _corridor(self) -> tuple[np.ndarray, float] | None:
         """What the vehicle will sweep while it manoeuvres (for the simulator's traffic to stop before):
         the rest of a parking / unparking manoeuvre, or the rest of a connection manoeuvre (at least
@@ -359,6 +373,8 @@ class AvpAgent:
         c1 = _time.perf_counter()
         ref = move.ref
         res_c = self._hold(move, res_c)
+        if move.brake:
+            res_c = self._brake_clip(res_c, move.brake)
         # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
@@ -424,7 +440,7 @@ class AvpAgent:
         self.last_mode = dec.mode
         s_ego, i = self.behaviour.s_ego, dec.path_index
         return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
-                     self._arrived, dec.hold)
+                     self._arrived, dec.hold, dec.brake)
 
     def _watch(self, t: float) -> bool:
         """Feed the watchdog one driving step (before it is taken); True when it gave up.

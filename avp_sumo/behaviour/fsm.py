@@ -141,6 +141,9 @@ class Decision:
     MPC reference. ``hold``: +1 / −1 when the car must stand (v_des = 0) and has no room in its
     direction of travel (forward / reverse): a car that stands then may not be set in motion that
     way (design notes 8; applied by the agent, ``AvpAgent._hold_clip``); 0 otherwise.
+    ``brake``: +1 / −1 (the direction of travel) whenever v_des = 0: the car may then not be
+    accelerated that way beyond what the jerk bound forces (applied by the agent,
+    ``AvpAgent._brake_clip``; design notes 9); 0 otherwise.
     """
 
     t: float
@@ -158,6 +161,7 @@ class Decision:
     lane_width: float
     mpc_hint: int | None = None
     hold: int = 0
+    brake: int = 0
 
     def to_mpc_reference(self) -> MpcReference:
         """The :class:`MpcReference` for the Local Planner.
@@ -825,9 +829,12 @@ class BehaviourLogic:
         # told to stand with no room ahead: the MPC's potential terms (noisy tracks beside the car) must
         # not set a standing car in motion towards what stands within stop_standoff (design notes 8)
         hold = self._direction() if v_des == 0.0 and self._no_room(det) else 0
+        # told to stop: whatever the MPC's terms say, never accelerate towards the stop (design notes 9:
+        # after a resume into Nominal the MPC kept accelerating in Stop into the car it had stopped for)
+        brake = self._direction() if v_des == 0.0 else 0
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
-                        self._mpc_hint(), hold)
+                        self._mpc_hint(), hold, brake)
 
     def _no_room(self, det: Detections) -> bool:
         """Nothing may be approached in the direction of travel: an object on the path is within

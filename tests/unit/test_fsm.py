@@ -554,6 +554,8 @@ def test_a_connection_run_never_targets_beyond_what_stands_on_it() -> None:
     held = [d for d, _ in runs if d.hold]
     assert held and all(d.hold == 1 and d.v_des == 0.0 for d in held)
     assert all(d.hold == 0 for d in tr.decisions if d.v_des != 0.0)
+    # every decision with v_des = 0 forbids accelerating the car in its direction of travel (forward)
+    assert all(d.brake == (1 if d.v_des == 0.0 else 0) for d in tr.decisions)
 
 
 def test_a_held_car_is_not_set_in_motion_by_the_controller() -> None:
@@ -587,6 +589,37 @@ def test_a_held_car_is_not_set_in_motion_by_the_controller() -> None:
     me.sensed = VehicleState(HOLD_SLACK, 0.0, 0.0, 0.0, 0.0, 1.0)
     lo = max(cfg.vehicle.a_min, 1.0 + cfg.vehicle.jerk_min * ts)
     assert clip(me, res(0.8), 1, anchor).a == pytest.approx(min(0.8, max(0.0, lo)))  # type: ignore[arg-type]
+
+
+def test_a_car_told_to_stop_is_not_accelerated_towards_its_stop() -> None:
+    """Decision.brake: with v_des = 0 the agent clips the controller's acceleration along the direction
+    of travel to max(0, the least the jerk bound allows). In the soak (paper, dropout 0.5) the MPC kept
+    accelerating in Stop (a = 1.13, 1.33, 1.08 m/s² after a = 1.0) into the car it had stopped for."""
+    from types import SimpleNamespace
+
+    from avp_sumo.agent import AvpAgent
+    from avp_sumo.config import AvpConfig
+    from avp_sumo.control.interface import ControlResult
+
+    cfg = AvpConfig()
+    veh, ts = cfg.vehicle, cfg.mpc.ts
+
+    def res(a: float) -> ControlResult:
+        return ControlResult(a=a, w_delta=0.1, predicted=np.zeros((1, 5)), solve_time_s=0.0)
+
+    clip = AvpAgent._brake_clip
+    me = SimpleNamespace(cfg=cfg, sensed=VehicleState(0.0, 0.0, 0.0, 0.5, 0.0, 1.0))
+    out = clip(me, res(1.13), 1)  # type: ignore[arg-type]
+    assert out.a == pytest.approx(max(0.0, 1.0 + veh.jerk_min * ts)) and out.w_delta == 0.1
+    braking = res(-0.5)
+    assert clip(me, braking, 1) is braking  # type: ignore[arg-type]  # braking or coasting passes
+    # from a hard acceleration the jerk bound forces a positive one for a step: no more than that
+    me.sensed = VehicleState(0.0, 0.0, 0.0, 0.5, 0.0, veh.a_max)
+    assert clip(me, res(veh.a_max), 1).a == pytest.approx(max(0.0, veh.a_max + veh.jerk_min * ts))  # type: ignore[arg-type]
+    # reverse: no acceleration backwards (a < 0) beyond the jerk bound's least
+    me.sensed = VehicleState(0.0, 0.0, 0.0, -0.5, 0.0, -1.0)
+    assert clip(me, res(-1.2), -1).a == pytest.approx(min(0.0, -1.0 + veh.jerk_max * ts))  # type: ignore[arg-type]
+    assert clip(me, res(0.4), -1).a == 0.4  # type: ignore[arg-type]
 
 
 # -- left-hand nets: precedence type 2 is the right turn, the opposite lane lies right ------------
