@@ -83,6 +83,7 @@ from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
 PARK_POS_TOL = 0.3  # m
+BRAKE_V_EPS = 1e-6  # m/s below which the brake clip takes the path's direction as the car's motion
 HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
 PARK_SPEED_TOL = 0.05  # m/s
@@ -336,17 +337,21 @@ class AvpAgent:
         return replace(res_c, a=a)
 
     def _brake_clip(self, res_c: ControlResult, direction: int) -> ControlResult:
-        """``res_c`` with its acceleration along ``direction`` (+1 forward, -1 reverse) at most
-        max(0, the least the jerk and acceleration bounds of (3) allow from the current one): a car
-        told to stop (v_des = 0) is never accelerated towards its stop (docs/behaviour.md, design
-        notes 9). Unchanged when the MPC brakes or coasts."""
-        veh, ts = self.cfg.vehicle, self.cfg.mpc.ts
-        a_p = min(max(self.sensed.a, veh.a_min), veh.a_max)
-        if direction > 0:
-            cap = max(0.0, max(veh.a_min, a_p + veh.jerk_min * ts))
-            return res_c if res_c.a <= cap else replace(res_c, a=cap)
-        cap = min(0.0, min(veh.a_max, a_p + veh.jerk_max * ts))
-        return res_c if res_c.a >= cap else replace(res_c, a=cap)
+        """``res_c`` unless it accelerates the car away from standstill although v_des = 0: then a
+        braking at up to b_comf, within the jerk and acceleration bounds of (3) (docs/behaviour.md,
+        design notes 9). "Away" is along the car's motion, or along ``direction`` (+1 forward, -1 reverse:
+        the path's direction of travel) when it stands; braking and coasting pass."""
+        veh, ts, st = self.cfg.vehicle, self.cfg.mpc.ts, self.sensed
+        u = (1 if st.v > 0.0 else -1) if abs(st.v) > BRAKE_V_EPS else direction
+        a_p = min(max(st.a, veh.a_min), veh.a_max)
+        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
+        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        if res_c.a * u <= max(0.0, lo * u if u > 0 else hi * u):
+            return res_c
+        # braked at up to b_comf (the FSM's stop target lies within that braking distance) along its
+        # motion: a car still rolling forward on a reverse run is braked, not held at its speed
+        b = math.copysign(min(abs(st.v) / ts, self.cfg.behaviour.b_comf), st.v)
+        return replace(res_c, a=min(max(-b, lo), hi))
 
     def _corridor(self) -> tuple[np.ndarray, float] | None:
         """What the vehicle will sweep while it manoeuvres (for the simulator's traffic to stop before):

@@ -620,6 +620,14 @@ def test_a_car_told_to_stop_is_not_accelerated_towards_its_stop() -> None:
     me.sensed = VehicleState(0.0, 0.0, 0.0, -0.5, 0.0, -1.0)
     assert clip(me, res(-1.2), -1).a == pytest.approx(min(0.0, -1.0 + veh.jerk_max * ts))  # type: ignore[arg-type]
     assert clip(me, res(0.4), -1).a == 0.4  # type: ignore[arg-type]
+    # still rolling forward on a reverse run (a cusp): braking that motion passes, the car is not held at its speed
+    me.sensed = VehicleState(0.0, 0.0, 0.0, 0.04, 0.0, -0.05)
+    braking = res(-0.096)
+    assert clip(me, braking, -1) is braking  # type: ignore[arg-type]
+    # moving at 2 m/s, the MPC asks for more: braked (at most b_comf) within the jerk bound
+    me.sensed = VehicleState(0.0, 0.0, 0.0, 2.0, 0.0, 0.0)
+    a = clip(me, res(0.5), 1).a  # type: ignore[arg-type]
+    assert max(veh.a_min, veh.jerk_min * ts, -cfg.behaviour.b_comf) - 1e-12 <= a < 0.0
 
 
 # -- left-hand nets: precedence type 2 is the right turn, the opposite lane lies right ------------
