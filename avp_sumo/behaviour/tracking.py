@@ -207,6 +207,7 @@ class Tracker:
         self.last_born_excused = np.zeros(0, dtype=bool)
         self.labels: list[str] = []
         self.last_keep = np.zeros(0, dtype=bool)
+        self.last_jumped = np.zeros(0, dtype=bool)  # rows (after the update) kept this step although jumped
 
     def __len__(self) -> int:
         return len(self.labels)
@@ -331,7 +332,7 @@ class Tracker:
         unmatched = np.ones(len(p), dtype=bool)
         unmatched[mi] = False
         new = unmatched.nonzero()[0]  # = np.setdiff1d(np.arange(len(p)), mi)
-        vanished = self._vanished(ti, new, p, n0)
+        vanished, jumped = self._vanished(ti, new, p, n0)
         self.last_born = new
         self.last_born_excused = np.zeros(new.size, dtype=bool)
         if vanished.any() and new.size:  # the other half of a jump
@@ -365,11 +366,17 @@ class Tracker:
             smask = np.concatenate([smask, p.sensors[new]])
         unseen = t - self.last_seen
         standing = np.hypot(self.X[:, 2], self.X[:, 3]) < _V_STAND
-        gone = np.concatenate([(stale & ~hit[:n0]) | vanished,  # back in view and not there / moved away
+        # a jump is kept (and reported at its prediction, out of view) for this step: with dropout a car
+        # standing in the aisle was taken for one jumped into a bay whenever a parked car of its size was
+        # seen again within jump_gate, dropped, and the AVP behind drove into it (soak, dropout 0.5)
+        self.in_view[:n0] &= ~jumped
+        self.last_jumped = np.concatenate([jumped, np.zeros(len(self) - n0, dtype=bool)])
+        gone = np.concatenate([(stale & ~hit[:n0]) | (vanished & ~jumped),  # back in view and not there / moved away
                                np.zeros(len(self) - n0, dtype=bool)])
         keep = (self.missed <= self.cfg.coast_time + 1e-9) & ~gone & \
             (unseen <= np.where(standing, self.cfg.hold_time, self.cfg.coast_time) + 1e-9)
         self.last_keep = keep  # over the rows before the update, then the new tracks
+        self.last_jumped = self.last_jumped[keep]
         if not keep.all():
             remap = np.cumsum(keep) - 1
             row_of = np.where(row_of >= 0, remap[np.maximum(row_of, 0)], -1)
@@ -377,19 +384,21 @@ class Tracker:
             self._select(keep)
         return row_of, hit, smask
 
-    def _vanished(self, ti: np.ndarray, new: np.ndarray, p: Perception, n0: int) -> np.ndarray:
-        """Missed tracks (of the first ``n0``) explained without a missed return (N0,) boolean.
+    def _vanished(self, ti: np.ndarray, new: np.ndarray, p: Perception, n0: int) -> tuple[np.ndarray, np.ndarray]:
+        """Missed tracks (of the first ``n0``) explained without a missed return, and those of them
+        explained by a jump only: two (N0,) booleans.
 
         A duplicate: its centre within half a car width of a track updated this step. A jump: a
         new measurement of the same size within ``jump_gate`` m (SUMO places a parking car into its
         bay in one step, as our instant placement does).
         """
         out = np.zeros(n0, dtype=bool)
+        jump = np.zeros(n0, dtype=bool)
         missed = np.ones(n0, dtype=bool)
         missed[ti] = False
         cand = missed.nonzero()[0]
         if cand.size == 0:
-            return out
+            return out, jump
         cx, cy = self.X[cand, 0], self.X[cand, 1]
         if ti.size:
             d = np.hypot(cx[:, None] - self.X[ti, 0][None, :], cy[:, None] - self.X[ti, 1][None, :])
@@ -399,8 +408,10 @@ class Tracker:
             d = np.hypot(cx[:, None] - p.x[new][None, :], cy[:, None] - p.y[new][None, :])
             same = (np.abs(self.length[cand][:, None] - p.length[new][None, :]) < 0.5) & \
                 (np.abs(self.width[cand][:, None] - p.width[new][None, :]) < 0.3)
-            out[cand[((d <= self.cfg.jump_gate) & same).any(axis=1)]] = True
-        return out
+            jump[cand[((d <= self.cfg.jump_gate) & same).any(axis=1)]] = True
+            jump &= ~out
+            out |= jump
+        return out, jump
 
     def _label(self, oid: str, used: set[str]) -> str:
         """A unique label for a new track: the measurement's id, suffixed when a track already has it."""
@@ -703,7 +714,7 @@ class PerceptionPipeline:
         # a confirmed track missed where it should be visible coasts at its predicted pose (grown
         # margins) whatever the health: a car standing ahead that dropout hid for one step vanished
         # right after a resume to healthy, and the AVP drove into it (soak, dropout 0.5)
-        missed = exp_now.any(axis=0) & ~hit
+        missed = (exp_now.any(axis=0) & ~hit) | tr.last_jumped
         return tr.output(p, row_of, missed, ego_sigma), health
 
     def _births(self, t: float, p: Perception) -> np.ndarray:

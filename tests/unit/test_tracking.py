@@ -274,3 +274,23 @@ def test_the_pipeline_drops_a_track_missed_for_coast_time() -> None:
         assert len(pipe.tracker) == 1 and tp.coasted.all()
     tp, _ = pipe.step(4.5, ego, meas(4.5, []))
     assert len(pipe.tracker) == 0 and len(tp.perception) == 0
+
+
+def test_a_track_taken_for_a_jump_is_still_reported_at_that_step() -> None:
+    """A car standing 8 m ahead, missed (dropout) at the step where a parked car of its size is first
+    seen 4.5 m beside it: the jump rule (SUMO places a parking car into its bay in one step) took the
+    pair for one car that jumped and dropped the track, so the car ahead vanished from the detections
+    (soak, dropout 0.5: ego2 drove into ego1 standing in the aisle). It is reported at its predicted
+    pose for that step, and seen again it continues the same track."""
+    sensors = SensorConfig()
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, SensorModel(sensors, VEH))
+    ego = VehicleState(0.0, 0.0, 0.0, 0.0)
+    for k in range(4):
+        pipe.step(0.5 * k, ego, meas(0.5 * k, [(8.0, 0.0)]))
+    tp, _ = pipe.step(2.0, ego, meas(2.0, [(8.0, 4.5)], heading=math.pi / 2))
+    p = tp.perception
+    ahead = [i for i in range(len(p)) if abs(p.y[i]) < 0.5]
+    assert len(ahead) == 1 and tp.coasted[ahead[0]] and p.x[ahead[0]] == pytest.approx(8.0, abs=0.05)
+    pipe.step(2.5, ego, meas(2.5, [(8.0, 0.0), (8.0, 4.5)], heading=[0.0, math.pi / 2]))
+    tr = pipe.tracker
+    assert len(tr) == 2 and max(tr.hits) == 5  # the track ahead: 4 hits before, 1 now
