@@ -26,6 +26,8 @@ LOT = LotParams(aisles=3, cross_aisles=3, occupancy=0.6, seed=3, arrivals_per_ho
 
 FAULTS: dict[str, dict[str, object]] = {
     "dropout_0.99": {"sensors": SensorConfig(dropout=0.99, seed=1)},
+    # half the returns lost: tracks must coast through single misses (soak at 090ef04: 117 collisions)
+    "dropout_0.5": {"sensors": SensorConfig(dropout=0.5, seed=1)},
     "blind_sensors": {"sensors": SensorConfig(blind=("long_radar", "short_radar", "camera", "surround"))},
     "noise_0.5m_10deg_1mps": {"sensors": SensorConfig(noise_std=0.5, heading_noise_std_deg=10.0,
                                                       speed_noise_std=1.0, seed=1)},
