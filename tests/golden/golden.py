@@ -20,6 +20,15 @@ the whole car stands inside the drivable area (it was the exit lane's end at a d
 lot_summon's time_to_pickup_s 88.5/85.0 -> 75.0/71.5 s, distance 204 -> 172 m, sim 204.5 -> 191.0 s; lot_narrow's n0
 returns to node 18 instead of 17), and parking manoeuvres stay inside the drivable area with the bay rows (lot_multi's
 m1 parked at 74.5 s instead of 68.5 s, max_off_road_m 0.159 -> 0; m0 0.076 -> 0).
+Re-recorded for the soak's dropout collisions (branch hsafe; every AVP ends as before, no collision, no new
+failure): a track missed where it should be seen coasts whatever the health, the miss clock advances, a track taken
+for a jump is reported for that step, and a car told to stop (v_des = 0) is never accelerated away from standstill
+(design notes 9). paper: ego4 max_abs_accel 1.7458 -> 1.7526, max_speed 11.551 -> 11.559 km/h (a one-step phantom
+of a jumped car). lot_summon: a1 max_abs_accel 1.691 -> 1.6917, max_speed 11.071 -> 11.073; a2 1.6674 -> 1.6675.
+lot_multi: m1 saw the parked car p_pa_n1_0_n1_1_1 (missed while m0 parked beside it, taken for a jump) on its path
+at 40.5 s, so its Stop behind m0 became a confirmed jam: 2 re-plans, parked at 100.5 s instead of 74.5 s (same bay),
+max_speed 11.261 -> 10.14 km/h; m3 min_clearance 1.893 -> 2.006 m; m4 distance 22.973 -> 22.86 m; 861 -> 863 events.
+lot_narrow: n0's jam 13.88 -> 13.86 m (x), n1 distance 51.513 -> 51.489 m.
 """
 
 from __future__ import annotations
