@@ -231,7 +231,8 @@ class TrackingConfig:
     until then it is reported at its predicted pose (with its grown margins),
     whatever the fused health. A missed track with a new
     measurement of its size within ``jump_gate`` m (SUMO places a parking car
-    into its bay in one step), or one that duplicates an updated track, is
+    into its bay in one step) does not count as a miss and is reported at its
+    prediction for that step only; one that duplicates an updated track is
     dropped without counting as a miss. A track out of view
     (occluded, out of range) is not reported but kept, for ``hold_time`` s if
     it stands (so that it is recognised when it reappears), else ``coast_time``.
