@@ -83,6 +83,7 @@ from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
 PARK_POS_TOL = 0.3  # m
+BRAKE_V_EPS = 1e-6  # m/s below which the brake clip takes the path's direction as the car's motion
 HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
 PARK_SPEED_TOL = 0.05  # m/s
@@ -107,6 +108,7 @@ class _Move:
     where: Callable[[VehicleState], tuple[float, int]]
     then: Callable[[float, WorldSnapshot], None] | None = None
     hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
+    brake: int = 0  # the FSM's Decision.brake: no acceleration in this direction (v_des = 0)
 
 
 class AvpAgent:
@@ -337,6 +339,23 @@ class AvpAgent:
         a = min(max(cap * direction, lo), hi)
         return replace(res_c, a=a)
 
+    def _brake_clip(self, res_c: ControlResult, direction: int) -> ControlResult:
+        """``res_c`` unless it accelerates the car away from standstill although v_des = 0: then a
+        braking at up to b_comf, within the jerk and acceleration bounds of (3) (docs/behaviour.md,
+        design notes 9). "Away" is along the car's motion, or along ``direction`` (+1 forward, -1 reverse:
+        the path's direction of travel) when it stands; braking and coasting pass."""
+        veh, ts, st = self.cfg.vehicle, self.cfg.mpc.ts, self.sensed
+        u = (1 if st.v > 0.0 else -1) if abs(st.v) > BRAKE_V_EPS else direction
+        a_p = min(max(st.a, veh.a_min), veh.a_max)
+        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
+        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        if res_c.a * u <= max(0.0, lo * u if u > 0 else hi * u):
+            return res_c
+        # braked at up to b_comf (the FSM's stop target lies within that braking distance) along its
+        # motion: a car still rolling forward on a reverse run is braked, not held at its speed
+        b = math.copysign(min(abs(st.v) / ts, self.cfg.behaviour.b_comf), st.v)
+        return replace(res_c, a=min(max(-b, lo), hi))
+
     def _corridor(self) -> tuple[np.ndarray, float] | None:
         """What the vehicle will sweep while it manoeuvres (for the simulator's traffic to stop before):
         the rest of a parking / unparking manoeuvre, or the rest of a connection manoeuvre (at least
@@ -362,6 +381,8 @@ class AvpAgent:
         c1 = _time.perf_counter()
         ref = move.ref
         res_c = self._hold(move, res_c)
+        if move.brake:
+            res_c = self._brake_clip(res_c, move.brake)
         # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
@@ -427,7 +448,7 @@ class AvpAgent:
         self.last_mode = dec.mode
         s_ego, i = self.behaviour.s_ego, dec.path_index
         return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
-                     self._arrived, dec.hold)
+                     self._arrived, dec.hold, dec.brake)
 
     def _watch(self, t: float) -> bool:
         """Feed the watchdog one driving step (before it is taken); True when it gave up.

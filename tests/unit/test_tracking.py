@@ -80,7 +80,9 @@ def test_dropout_0_99_is_reported_and_stops() -> None:
     out = run(SensorConfig(dropout=0.99, seed=4), 40)
     states = [h.fused.state for _, _, h in out]
     assert states[-1] in ("degraded", "blind")
-    assert out[-1][2].fault(1, 4.0) is not None and "detections missing" in out[-1][2].fault(1, 4.0)
+    # the car stops either way: no track was seen twice where expected (start-up check pending), or returns missing
+    fault = out[-1][2].fault(1, 4.0)
+    assert fault is not None and ("detections missing" in fault or "start-up check" in fault)
 
 
 def test_dropout_0_9_coasts_tracks_and_degrades() -> None:
@@ -235,3 +237,60 @@ def test_config_validation() -> None:
         TrackingConfig(health_min=1.5)
     with pytest.raises(ConfigError, match="enabled"):
         TrackingConfig(enabled=1)  # type: ignore[arg-type]
+
+
+def test_a_confirmed_track_missed_once_by_healthy_sensors_coasts() -> None:
+    """A car standing 8 m ahead, seen by every sensor for 3 s (health ok), missed at one step: it is
+    reported at its predicted pose with grown margins, whatever the fused health (dropout hid the car
+    standing ahead right after a minimal-risk stop resumed to healthy, and the AVP drove into it)."""
+    sensors = SensorConfig()
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, SensorModel(sensors, VEH))
+    ego = VehicleState(0.0, 0.0, 0.0, 0.0)
+    health = None
+    for k in range(7):
+        t = 0.5 * k
+        tp, health = pipe.step(t, ego, meas(t, [(8.0, 0.0)]))
+        assert len(tp.perception) == 1 and not tp.coasted.any()
+    assert health is not None and health.fused.state not in ("degraded", "blind")
+    tp, health = pipe.step(3.5, ego, meas(3.5, []))
+    p = tp.perception
+    assert len(p) == 1 and tp.coasted.all()
+    assert p.x[0] == pytest.approx(8.0, abs=0.05) and p.y[0] == pytest.approx(0.0, abs=0.05)
+    assert p.length[0] >= 4.5 and p.width[0] >= 1.8
+
+
+def test_the_pipeline_drops_a_track_missed_for_coast_time() -> None:
+    """The pipeline predicts the tracks to t before it updates them: the miss clock must still advance
+    (it stayed at 0, so a standing track missed where it should be seen was kept and coasted for
+    hold_time instead of coast_time)."""
+    sensors = SensorConfig()
+    cfg = TrackingConfig(coast_time=1.0, hold_time=10.0)
+    pipe = PerceptionPipeline(cfg, sensors, VEH, SensorModel(sensors, VEH))
+    ego = VehicleState(0.0, 0.0, 0.0, 0.0)
+    for k in range(7):
+        pipe.step(0.5 * k, ego, meas(0.5 * k, [(8.0, 0.0)]))
+    for t in (3.5, 4.0):
+        tp, _ = pipe.step(t, ego, meas(t, []))
+        assert len(pipe.tracker) == 1 and tp.coasted.all()
+    tp, _ = pipe.step(4.5, ego, meas(4.5, []))
+    assert len(pipe.tracker) == 0 and len(tp.perception) == 0
+
+
+def test_a_track_taken_for_a_jump_is_still_reported_at_that_step() -> None:
+    """A car standing 8 m ahead, missed (dropout) at the step where a parked car of its size is first
+    seen 4.5 m beside it: the jump rule (SUMO places a parking car into its bay in one step) took the
+    pair for one car that jumped and dropped the track, so the car ahead vanished from the detections
+    (soak, dropout 0.5: ego2 drove into ego1 standing in the aisle). It is reported at its predicted
+    pose for that step, and seen again it continues the same track."""
+    sensors = SensorConfig()
+    pipe = PerceptionPipeline(TrackingConfig(), sensors, VEH, SensorModel(sensors, VEH))
+    ego = VehicleState(0.0, 0.0, 0.0, 0.0)
+    for k in range(4):
+        pipe.step(0.5 * k, ego, meas(0.5 * k, [(8.0, 0.0)]))
+    tp, _ = pipe.step(2.0, ego, meas(2.0, [(8.0, 4.5)], heading=math.pi / 2))
+    p = tp.perception
+    ahead = [i for i in range(len(p)) if abs(p.y[i]) < 0.5]
+    assert len(ahead) == 1 and tp.coasted[ahead[0]] and p.x[ahead[0]] == pytest.approx(8.0, abs=0.05)
+    pipe.step(2.5, ego, meas(2.5, [(8.0, 0.0), (8.0, 4.5)], heading=[0.0, math.pi / 2]))
+    tr = pipe.tracker
+    assert len(tr) == 2 and max(tr.hits) == 5  # the track ahead: 4 hits before, 1 now
