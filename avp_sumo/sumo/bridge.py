@@ -64,6 +64,10 @@ HOLD_LOOKAHEAD_M = 40.0  # m of driving distance within which a car heading for 
 HOLD_GAP_M = 2.0  # m; a held car stops this far before the corridor's first covered lane position
 HOLD_OCCUPANT_HALF_WIDTH_M = 1.0  # m; half width of a car on a lane (1.8 m cars, lateral play)
 HOLD_DECEL_FACTOR = 0.8  # of the car's vType decel: the braking the speed cap asks for
+# s; a parked SUMO car whose way back onto its lane lies in a corridor keeps at least this much of
+# its stop (SUMO puts a car ending its parking straight onto the lane at the stop's end position:
+# no speed cap can keep it out of a corridor there)
+HOLD_PARKED_S = 2.0
 
 #: options the co-simulation needs; the scenario may set others but not these
 SAFE_OPTIONS: dict[str, str] = {
@@ -241,6 +245,9 @@ class SumoBridge:
         # crossing area for good: seen at the throughput lot's entry)
         self._in_bay: set[str] = set()
         self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
+        # SUMO cars parked in a parkingArea → (lane, stop end position m, length m): where SUMO puts
+        # them back onto the lane when their parking ends (hold_traffic keeps them parked)
+        self._park_exit: dict[str, tuple[str, float, float]] = {}
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
         self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -276,6 +283,7 @@ class SumoBridge:
             self._tracked[vid] = _Tracked(float(veh.getLength(vid)), float(veh.getWidth(vid)))
             self._note_next_stop(vid)
         for vid in sim.getParkingEndingVehiclesIDList():
+            self._park_exit.pop(vid, None)
             self._note_next_stop(vid)
             if self._parked.pop(vid, None) is not None:
                 self._static = None
@@ -287,6 +295,7 @@ class SumoBridge:
                 self._parked[vid] = (float(xf), float(yf), float(veh.getAngle(vid)))
                 self._static = None
                 veh.unsubscribe(vid)
+                self._note_park_exit(vid)
         for vid in sim.getArrivedIDList():
             self.heading_to.pop(vid, None)
             if vid in self._controlled:  # SUMO removed a vehicle we control (not through remove())
@@ -296,6 +305,7 @@ class SumoBridge:
             self._tracked.pop(vid, None)
             self._routes.pop(vid, None)
             self._held.pop(vid, None)
+            self._park_exit.pop(vid, None)
             self._decel.pop(vid, None)
             if self._parked.pop(vid, None) is not None:
                 self._static = None
@@ -314,6 +324,17 @@ class SumoBridge:
                 self.heading_to[vid] = pa
                 return
         self.heading_to.pop(vid, None)
+
+    def _note_park_exit(self, vid: str) -> None:
+        """Remember where parked car ``vid`` will come back onto its lane (its current stop's lane and end)."""
+        try:
+            stops = self.conn.vehicle.getStops(vid, 1)
+        except self._err as exc:
+            log.debug("getStops(%s): %s", vid, exc)
+            return
+        tr = self._tracked.get(vid)
+        if stops and str(stops[0].lane) and tr is not None:
+            self._park_exit[vid] = (str(stops[0].lane), float(stops[0].endPos), tr.length)
 
     def parked_front_positions_in(self, area: str) -> np.ndarray:
         """(N, 2) front bumpers of the SUMO cars parked in ``area`` now."""
@@ -758,9 +779,11 @@ class SumoBridge:
         must clear it; the AVP's own logic waits for it), and not at all for the corridor of an
         AVP that SUMO has behind it on its lane (a straight connection of the AVP queued behind
         it: held further on, inside that corridor, the car and the AVP would wait for each other).
-        Cars no longer heading for any corridor get ``setSpeed(-1)`` back. Returns the held cars
-        and their caps (m/s); :attr:`waiting` has every car heading for a corridor within the
-        look-ahead (the held ones and the queue behind them).
+        Cars no longer heading for any corridor get ``setSpeed(-1)`` back. A car parked in a
+        parkingArea whose way back onto its lane lies in a corridor stays parked
+        (:meth:`_keep_parked`). Returns the held cars and their caps (m/s; 0 for the cars kept
+        parked); :attr:`waiting` has every car heading for a corridor within the look-ahead (the
+        held ones and the queue behind them).
         """
         veh = self.conn.vehicle
         per: dict[str, dict[str, tuple[float, float]]] = {}  # AVP -> its covered lane intervals
@@ -832,6 +855,7 @@ class SumoBridge:
                 cap = math.sqrt(2.0 * b * max(0.0, dist - HOLD_GAP_M))
                 if cap < float(spd[i]) + 2.0 or v in self._held:  # binding soon or already held
                     held[v] = cap
+        kept = self._keep_parked(covered) if covered else set()
         for v, cap in held.items():
             try:
                 veh.setSpeed(v, cap)
@@ -844,7 +868,35 @@ class SumoBridge:
                 pass
         self._held = held
         self._waiting = frozenset(waiting)
-        return dict(held)
+        return {**held, **{v: 0.0 for v in sorted(kept)}}
+
+    def _keep_parked(self, covered: dict[str, tuple[float, float]]) -> set[str]:
+        """Keep the SUMO cars parked whose way back onto their lane lies in a covered interval.
+
+        SUMO ends a parking by putting the car onto the stop's lane at its end position, the body
+        running its length back from there, and only checks for a gap among the vehicles it has on
+        that lane (not for a manoeuvring AVP off the lanes, or mapped onto another lane). A car
+        coming out inside a corridor is past any speed cap (seen: bg1 leaving its space straight
+        into avp009 reversing into the bay beside it, throughput bench 240/h seed 3). So a parked
+        car whose exit [end − length, end + HOLD_GAP_M] meets a covered interval keeps at least
+        ``HOLD_PARKED_S`` of its stop (``setStopParameter`` "duration", the remaining time); it
+        leaves that long after the corridor has moved off. Returns the cars kept this step.
+        """
+        veh = self.conn.vehicle
+        kept: set[str] = set()
+        for v, (lane, end, length) in self._park_exit.items():
+            iv = covered.get(lane)
+            if iv is None or not (iv[0] < end + HOLD_GAP_M and iv[1] > end - length - 0.5):
+                continue
+            try:
+                stops = veh.getStops(v, 1)
+                if stops and float(stops[0].duration) < HOLD_PARKED_S:
+                    veh.setStopParameter(v, 0, "duration", f"{HOLD_PARKED_S:g}")
+            except self._err as exc:
+                log.debug("keeping %s parked: %s", v, exc)
+                continue
+            kept.add(v)
+        return kept
 
     def _behind_on(self, avp: str, lane: str, pos: float) -> bool:
         """Whether SUMO has AVP ``avp`` on ``lane`` behind lane position ``pos`` (m)."""
