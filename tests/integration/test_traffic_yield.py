@@ -195,3 +195,85 @@ def test_a_car_inside_the_corridor_of_the_avp_behind_it_is_not_held_for_it(lot: 
         r = ex.submit(_inside_case, str(lot)).result(timeout=180)
     assert r == {"before": True, "inside, its AVP behind": False, "before, again": True,
                  "inside, its AVP not behind": True}, r
+
+
+def _parked_case(sumocfg: str, hold: bool) -> dict[str, object]:
+    """A SUMO car whose parking ends while an AVP stands across the lane at its way out (reversing
+    into the bay beside it), kept off SUMO's lanes: SUMO puts the car back onto the lane at the
+    stop's end position, inside the corridor."""
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
+    from avp_sumo.metrics import clearances, footprint
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--time-to-teleport", "-1"])
+    try:
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        east = "n1_0_n1_1"  # its parkingArea pa_n1_0_n1_1 ends 2.2 m before the lane's end
+        (x0, y0) = conn.lane.getShape(f"{east}_0")[0]
+        end = 22.2  # the parkingArea's endPos: where SUMO puts the car back onto the lane
+        conn.route.add("r_car", [east, "n1_1_n1_2"])
+        conn.vehicle.add("car", "r_car", departPos="0", departSpeed="4")
+        conn.vehicle.setParkingAreaStop("car", "pa_n1_0_n1_1", duration=3.0)
+        conn.route.add("r_avp", [east])
+        conn.vehicle.add("avp", "r_avp", departPos="1")
+        conn.simulationStep()
+        br.update_membership()
+        br.take_over("avp")
+        xa = x0 + end - 2.5  # the AVP's x: 2.5 m behind the car's way-out front, across the lane
+        in_bay = VehicleState(xa, y0 - 8.0, -math.pi / 2, 0.0)  # in the bay south of the lane
+        across = VehicleState(xa, y0 + 0.5, -math.pi / 2, 0.0)  # reversing south into it
+        hw = 0.5 * veh.width + 0.3
+        corridor = np.column_stack([np.full(16, xa), np.linspace(y0 + 3.0, y0 - 10.0, 16)])
+        t, t_parked, t_left, covered_until = 0.0, None, None, None
+        clear, kept_any = [], False
+        while (t_left is None and t < 60.0) or (t_left is not None and t < t_left + 5.0):
+            parked = bool(int(conn.vehicle.getStopState("car")) & 2) if "car" in conn.vehicle.getIDList() else False
+            if parked and t_parked is None:
+                t_parked, covered_until = t, t + 15.0  # the AVP arrives: it manoeuvres for 15 s
+            manoeuvring = covered_until is not None and t < covered_until
+            st = across if manoeuvring else in_bay
+            br.reposition("avp", st, in_bay=True)  # off SUMO's lanes: SUMO ends the parking regardless
+            if hold and manoeuvring:
+                kept_any = "car" in br.hold_traffic({"avp": (corridor, hw)}) or kept_any
+            else:
+                br.hold_traffic({})
+            conn.simulationStep()
+            br.update_membership()
+            t += br.step_length()
+            if "car" not in conn.vehicle.getIDList():
+                break
+            if t_parked is not None and t_left is None and not int(conn.vehicle.getStopState("car")) & 2:
+                t_left = t
+            if t_left is not None:
+                snap = br.snapshot()
+                i = snap.index("car")
+                d = float(clearances(footprint(st.x, st.y, st.theta, veh), snap.x[i:i + 1], snap.y[i:i + 1],
+                                     snap.heading[i:i + 1], snap.length[i:i + 1], snap.width[i:i + 1])[0])
+                clear.append(d)
+        return {"parked_at": t_parked, "left_at": t_left, "covered_until": covered_until, "kept": kept_any,
+                "min_clearance": min(clear) if clear else math.inf}
+    finally:
+        conn.close()
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_a_parked_car_stays_parked_while_its_way_out_is_in_a_corridor(lot: Path, hold: bool) -> None:
+    """SUMO ends a parking by putting the car onto the lane at the stop's end, past any speed cap:
+    bg1 left its space straight into avp009 reversing into the bay beside it (throughput bench,
+    240/h, seed 3). Held, it stays parked until the corridor has gone; without, it comes out into
+    the AVP (the control case: a real conflict)."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        r = ex.submit(_parked_case, str(lot), hold).result(timeout=180)
+    assert r["parked_at"] is not None and r["left_at"] is not None, r
+    if hold:
+        assert r["kept"], r
+        assert r["left_at"] >= r["covered_until"], r
+        assert r["min_clearance"] > 1.0, r
+    else:
+        assert r["left_at"] < r["covered_until"], r
+        assert r["min_clearance"] == 0.0, r
