@@ -248,6 +248,7 @@ class SumoBridge:
         # SUMO cars parked in a parkingArea → (lane, stop end position m, length m): where SUMO puts
         # them back onto the lane when their parking ends (hold_traffic keeps them parked)
         self._park_exit: dict[str, tuple[str, float, float]] = {}
+        self._kept: set[str] = set()  # parked cars whose stop hold_traffic prolonged (exit still covered)
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
         self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -855,7 +856,7 @@ class SumoBridge:
                 cap = math.sqrt(2.0 * b * max(0.0, dist - HOLD_GAP_M))
                 if cap < float(spd[i]) + 2.0 or v in self._held:  # binding soon or already held
                     held[v] = cap
-        kept = self._keep_parked(covered) if covered else set()
+        kept = self._keep_parked(covered)
         for v, cap in held.items():
             try:
                 veh.setSpeed(v, cap)
@@ -880,7 +881,8 @@ class SumoBridge:
         into avp009 reversing into the bay beside it, throughput bench 240/h seed 3). So a parked
         car whose exit [end − length, end + HOLD_GAP_M] meets a covered interval keeps at least
         ``HOLD_PARKED_S`` of its stop (``setStopParameter`` "duration", the remaining time); it
-        leaves that long after the corridor has moved off. Returns the cars kept this step.
+        leaves that long after the corridor has moved off. Returns the cars kept parked: prolonged
+        once and their exit still covered (a car parked for longer yet is left alone).
         """
         veh = self.conn.vehicle
         kept: set[str] = set()
@@ -892,10 +894,13 @@ class SumoBridge:
                 stops = veh.getStops(v, 1)
                 if stops and float(stops[0].duration) < HOLD_PARKED_S:
                     veh.setStopParameter(v, 0, "duration", f"{HOLD_PARKED_S:g}")
+                elif v not in self._kept:
+                    continue  # parked for a while yet (most parked cars): nothing to do, nothing to report
             except self._err as exc:
                 log.debug("keeping %s parked: %s", v, exc)
                 continue
             kept.add(v)
+        self._kept = kept
         return kept
 
     def _behind_on(self, avp: str, lane: str, pos: float) -> bool:
