@@ -214,6 +214,20 @@ def _merge_cover(parts: Iterable[dict[str, tuple[float, float]]]) -> dict[str, t
     return out
 
 
+def _segment_near(seg: tuple[float, float, float, float], pts: np.ndarray, r: float) -> bool:
+    """Whether any of ``pts`` (N, 2) lies within ``r`` (m) of the segment (x0, y0, x1, y1)."""
+    if not len(pts):
+        return False
+    x0, y0, x1, y1 = seg
+    if (pts[:, 0].max() < min(x0, x1) - r or pts[:, 0].min() > max(x0, x1) + r
+            or pts[:, 1].max() < min(y0, y1) - r or pts[:, 1].min() > max(y0, y1) + r):
+        return False
+    d = np.array([x1 - x0, y1 - y0])
+    rel = pts - np.array([x0, y0])
+    u = np.clip(rel @ d / max(float(d @ d), 1e-9), 0.0, 1.0)
+    return bool(np.min(np.hypot(rel[:, 0] - u * d[0], rel[:, 1] - u * d[1])) < r)
+
+
 class SumoBridge:
     """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation.
 
@@ -247,7 +261,8 @@ class SumoBridge:
         self._held: dict[str, float] = {}  # SUMO cars held by hold_traffic → the speed cap sent (m/s)
         # SUMO cars parked in a parkingArea → (lane, stop end position m, length m): where SUMO puts
         # them back onto the lane when their parking ends (hold_traffic keeps them parked)
-        self._park_exit: dict[str, tuple[str, float, float]] = {}
+        # and the segment (m, front of the car in its space → that point) it jumps along in one step
+        self._park_exit: dict[str, tuple[str, float, float, tuple[float, float, float, float]]] = {}
         self._kept: set[str] = set()  # parked cars whose stop hold_traffic prolonged (exit still covered)
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
@@ -334,8 +349,17 @@ class SumoBridge:
             log.debug("getStops(%s): %s", vid, exc)
             return
         tr = self._tracked.get(vid)
-        if stops and str(stops[0].lane) and tr is not None:
-            self._park_exit[vid] = (str(stops[0].lane), float(stops[0].endPos), tr.length)
+        if not stops or not str(stops[0].lane) or tr is None or vid not in self._parked:
+            return
+        lane, end = str(stops[0].lane), float(stops[0].endPos)
+        edge, _, idx = lane.rpartition("_")
+        try:
+            ex, ey = self.conn.simulation.convert2D(edge, end, int(idx))
+        except (self._err, ValueError) as exc:
+            log.debug("convert2D(%s, %.1f): %s", lane, end, exc)
+            return
+        sx, sy = self._parked[vid][:2]
+        self._park_exit[vid] = (lane, end, tr.length, (float(sx), float(sy), float(ex), float(ey)))
 
     def parked_front_positions_in(self, area: str) -> np.ndarray:
         """(N, 2) front bumpers of the SUMO cars parked in ``area`` now."""
@@ -856,7 +880,7 @@ class SumoBridge:
                 cap = math.sqrt(2.0 * b * max(0.0, dist - HOLD_GAP_M))
                 if cap < float(spd[i]) + 2.0 or v in self._held:  # binding soon or already held
                     held[v] = cap
-        kept = self._keep_parked(covered)
+        kept = self._keep_parked(covered, corridors)
         for v, cap in held.items():
             try:
                 veh.setSpeed(v, cap)
@@ -871,7 +895,8 @@ class SumoBridge:
         self._waiting = frozenset(waiting)
         return {**held, **{v: 0.0 for v in sorted(kept)}}
 
-    def _keep_parked(self, covered: dict[str, tuple[float, float]]) -> set[str]:
+    def _keep_parked(self, covered: dict[str, tuple[float, float]],
+                     corridors: dict[str, tuple[np.ndarray, float]]) -> set[str]:
         """Keep the SUMO cars parked whose way back onto their lane lies in a covered interval.
 
         SUMO ends a parking by putting the car onto the stop's lane at its end position, the body
@@ -881,14 +906,21 @@ class SumoBridge:
         into avp009 reversing into the bay beside it, throughput bench 240/h seed 3). So a parked
         car whose exit [end − length, end + HOLD_GAP_M] meets a covered interval keeps at least
         ``HOLD_PARKED_S`` of its stop (``setStopParameter`` "duration", the remaining time); it
-        leaves that long after the corridor has moved off. Returns the cars kept parked: prolonged
-        once and their exit still covered (a car parked for longer yet is left alone).
+        leaves that long after the corridor has moved off. So does a car whose way out, the
+        straight line from its front in the space to that exit point (SUMO moves it there in one
+        step; a real car drives across the bay mouths), passes within the corridor's half width +
+        ``HOLD_OCCUPANT_HALF_WIDTH_M`` of a corridor point (seen: bg3 jumping from its space across
+        the mouth of the bay avp032 was reversing into, 240/h seed 2). Returns the cars kept
+        parked: prolonged once and their way out still blocked (a car parked for longer yet is left
+        alone).
         """
         veh = self.conn.vehicle
         kept: set[str] = set()
-        for v, (lane, end, length) in self._park_exit.items():
+        for v, (lane, end, length, seg) in self._park_exit.items():
             iv = covered.get(lane)
-            if iv is None or not (iv[0] < end + HOLD_GAP_M and iv[1] > end - length - 0.5):
+            if not (iv is not None and iv[0] < end + HOLD_GAP_M and iv[1] > end - length - 0.5) \
+                    and not any(_segment_near(seg, pts, hw + HOLD_OCCUPANT_HALF_WIDTH_M)
+                                for pts, hw in corridors.values()):
                 continue
             try:
                 stops = veh.getStops(v, 1)

@@ -40,3 +40,16 @@ def test_corridor_clips_to_the_path_and_accepts_reversed_bounds() -> None:
     b = corridor_points(path, 30.0, 8.0, VEH)
     assert np.array_equal(a, b)
     assert a[:, 0].max() <= 10.0 + VEH.rear_to_front_bumper + 1e-9
+
+
+def test_a_parked_cars_way_out_is_blocked_by_a_corridor_across_it() -> None:
+    """bg3 (240/h seed 2) jumped from its space to its lane across the mouth of the bay avp032 was
+    reversing into: the straight way out (space front → lane exit point) meets that corridor."""
+    from avp_sumo.sumo.bridge import _segment_near
+
+    seg = (93.75, 13.3, 110.25, 19.9)  # bg3's front in its space → its exit point on the lane (m)
+    across = np.column_stack([np.full(10, 100.0), np.linspace(10.0, 20.0, 10)])  # reversing into a bay there
+    assert _segment_near(seg, across, 1.0 + 1.0)
+    assert not _segment_near(seg, across + np.array([20.0, 0.0]), 2.0)  # a bay mouth further along
+    assert not _segment_near(seg, across + np.array([0.0, -12.0]), 2.0)  # the bay row behind the space
+    assert not _segment_near(seg, np.zeros((0, 2)), 2.0)
