@@ -37,7 +37,6 @@ import json
 import math
 import os
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -292,6 +291,8 @@ def _preload() -> None:
 def _fork_server() -> int:
     """Serve runs: one JSON task a line on stdin -> fork a child that runs it -> one JSON line
     ``{"code": exit code or null (timed out), "err": stderr tail}`` on stdout."""
+    from avp_sumo.experiments.runone import run_forked
+
     _preload()
     for line in sys.stdin:
         if not line.strip():
@@ -299,39 +300,11 @@ def _fork_server() -> int:
         task = json.loads(line)
         err_file = record_path(task).with_suffix(".stderr")
         err_file.parent.mkdir(parents=True, exist_ok=True)
-        sys.stdout.flush()
-        sys.stderr.flush()
-        pid = os.fork()
-        if pid == 0:  # the child: one run, then leave without running the server's cleanup
-            code = 1
-            try:
-                fd = os.open(err_file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-                os.dup2(fd, 2)
-                os.dup2(fd, 1)
-                rec = run_one(task)
-                _atomic_json(record_path(task), rec)
-                code = 0
-            except BaseException:  # noqa: BLE001 - reported by the exit code and the stderr tail
-                import traceback
 
-                traceback.print_exc()
-            finally:
-                sys.stdout.flush()
-                sys.stderr.flush()
-                os._exit(code)
-        deadline = time.monotonic() + float(task["timeout"])
-        status: int | None = None
-        while status is None:
-            done, st = os.waitpid(pid, os.WNOHANG)
-            if done:
-                status = st
-            elif time.monotonic() > deadline:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-                break
-            else:
-                time.sleep(0.05)
-        code = None if status is None else (os.waitstatus_to_exitcode(status))
+        def job(task: dict[str, Any] = task) -> None:
+            _atomic_json(record_path(task), run_one(task))
+
+        code = run_forked(job, err_file, float(task["timeout"]))
         try:
             tail = [ln for ln in err_file.read_text(encoding="utf-8", errors="replace").splitlines() if ln.strip()]
         except OSError:

@@ -41,6 +41,7 @@ import sys
 import time
 import traceback
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -478,6 +479,47 @@ def _preload() -> None:
     bridge.connection(False)  # imports libsumo; no simulation is started in the server
 
 
+def run_forked(job: Callable[[], None], stderr_path: Path, timeout: float, cwd: Path | None = None) -> int | None:
+    """Run ``job()`` in a forked child whose stdout and stderr go to ``stderr_path``; wait for it.
+
+    Returns the child's exit code (0 when ``job`` returned, 1 when it raised: the traceback is in
+    ``stderr_path``), or None when it was killed after ``timeout`` s. The child leaves with
+    ``os._exit``, without the parent's cleanup. Used by the fork servers of this module and of
+    ``benchmarks/soak.py``.
+    """
+    import signal
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: one run, then leave without the server's cleanup
+        code = 1
+        try:
+            fd = os.open(stderr_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+            os.dup2(fd, 1)
+            os.dup2(fd, 2)
+            if cwd is not None:
+                os.chdir(cwd)
+            job()
+            code = 0
+        except BaseException:  # noqa: BLE001 - reported through the exit code and the stderr file
+            traceback.print_exc()
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
+    deadline = time.monotonic() + float(timeout)
+    while True:
+        done, st = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return os.waitstatus_to_exitcode(st)
+        if time.monotonic() > deadline:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            return None
+        time.sleep(0.02)
+
+
 def serve() -> int:
     """Fork server (``python -m avp_sumo.experiments.runone --serve``): one JSON task a line on stdin ->
     a forked child runs it like a fresh ``runone`` process (its own libsumo simulation, result.json)
@@ -487,8 +529,6 @@ def serve() -> int:
     of its own, so a crash or a hang kills only that child. The children start from the same
     state as a fresh interpreter after the imports (nothing has run), so the results are the same.
     """
-    import signal
-
     _preload()
     for line in sys.stdin:
         if not line.strip():
@@ -496,38 +536,14 @@ def serve() -> int:
         task = json.loads(line)
         err = stderr_file(task)
         err.parent.mkdir(parents=True, exist_ok=True)
-        sys.stdout.flush()
-        sys.stderr.flush()
-        pid = os.fork()
-        if pid == 0:  # the child: one run, then leave without the server's cleanup
-            code = 1
-            try:
-                fd = os.open(err, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-                os.dup2(fd, 1)
-                os.dup2(fd, 2)
-                os.chdir(Path(task["run_dir"]).parent)  # as execute_task's cwd (CasADi's JIT temp files)
-                result = run_task(task)
-                _atomic_json(Path(task["run_dir"]) / "result.json", result)
-                code = 0
-            except BaseException:  # noqa: BLE001 - reported through the exit code and the stderr file
-                traceback.print_exc()
-            finally:
-                sys.stdout.flush()
-                sys.stderr.flush()
-                os._exit(code)
-        deadline = time.monotonic() + float(task["timeout"])
-        status: int | None = None
-        while status is None:
-            done, st = os.waitpid(pid, os.WNOHANG)
-            if done:
-                status = st
-            elif time.monotonic() > deadline:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-                break
-            else:
-                time.sleep(0.02)
-        print(json.dumps({"code": None if status is None else os.waitstatus_to_exitcode(status)}), flush=True)
+        run_dir = Path(task["run_dir"])
+
+        def job(task: dict = task, run_dir: Path = run_dir) -> None:
+            _atomic_json(run_dir / "result.json", run_task(task))
+
+        # cwd as execute_task's (CasADi's JIT temp files)
+        code = run_forked(job, err, float(task["timeout"]), cwd=run_dir.parent)
+        print(json.dumps({"code": code}), flush=True)
     return 0
 
 
