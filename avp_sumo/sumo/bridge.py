@@ -914,14 +914,23 @@ class SumoBridge:
         parked: prolonged once and their way out still blocked (a car parked for longer yet is left
         alone).
         """
-        veh = self.conn.vehicle
         kept: set[str] = set()
+        if not corridors:  # every tick without a manoeuvre: nothing to test the parked cars against
+            self._kept = kept
+            return kept
+        veh = self.conn.vehicle
+        # each corridor's points, reach and bounding box (grown by the reach) once, not per parked car
+        near = [(pts, r, pts[:, 0].min() - r, pts[:, 0].max() + r, pts[:, 1].min() - r, pts[:, 1].max() + r)
+                for pts, hw in corridors.values() if len(pts)
+                for r in (hw + HOLD_OCCUPANT_HALF_WIDTH_M,)]
         for v, (lane, end, length, seg) in self._park_exit.items():
             iv = covered.get(lane)
-            if not (iv is not None and iv[0] < end + HOLD_GAP_M and iv[1] > end - length - 0.5) \
-                    and not any(_segment_near(seg, pts, hw + HOLD_OCCUPANT_HALF_WIDTH_M)
-                                for pts, hw in corridors.values()):
-                continue
+            if not (iv is not None and iv[0] < end + HOLD_GAP_M and iv[1] > end - length - 0.5):
+                x0, y0, x1, y1 = seg
+                if not any(min(x0, x1) <= bx1 and max(x0, x1) >= bx0 and min(y0, y1) <= by1
+                           and max(y0, y1) >= by0 and _segment_near(seg, pts, r)
+                           for pts, r, bx0, bx1, by0, by1 in near):
+                    continue
             try:
                 stops = veh.getStops(v, 1)
                 if stops and float(stops[0].duration) < HOLD_PARKED_S:
