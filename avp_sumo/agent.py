@@ -46,7 +46,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from avp_sumo import events as E
-from avp_sumo.basetypes import Pose, VehicleState, wrap_angle
+from avp_sumo.basetypes import Pose, VehicleConfig, VehicleState, wrap_angle
 from avp_sumo.behaviour.fsm import BehaviourLogic, Mode, ReplanRequest
 from avp_sumo.behaviour.localisation import Localiser, reexpress
 from avp_sumo.behaviour.parking import (
@@ -110,6 +110,13 @@ class _Move:
     hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
     brake: int = 0  # the FSM's Decision.brake: no acceleration in this direction (v_des = 0)
 
+
+
+def accel_window(veh: VehicleConfig, ts: float, a: float) -> tuple[float, float]:
+    """The accelerations (m/s²) reachable from ``a`` in one step of ``ts`` s within the jerk and
+    acceleration bounds of (3)."""
+    a_p = min(max(a, veh.a_min), veh.a_max)
+    return max(veh.a_min, a_p + veh.jerk_min * ts), min(veh.a_max, a_p + veh.jerk_max * ts)
 
 class AvpAgent:
     """The AVP stack of one vehicle, from the drop-off until it is parked (or picked up).
@@ -325,7 +332,7 @@ class AvpAgent:
         """``res_c`` with its acceleration clipped so that the car ends the step no more than
         HOLD_SLACK beyond ``anchor`` (x, y, where it stood) in ``direction`` (+1 forward, -1 reverse),
         within the jerk and acceleration bounds of (3); unchanged when it stays within that."""
-        veh, ts, st = self.cfg.vehicle, self.cfg.mpc.ts, self.sensed
+        ts, st = self.cfg.mpc.ts, self.sensed
         u = st.v * direction  # speed along the direction of travel
         moved = ((st.x - anchor[0]) * math.cos(st.theta) + (st.y - anchor[1]) * math.sin(st.theta)) * direction
         room = max(0.0, HOLD_SLACK - moved)
@@ -333,9 +340,7 @@ class AvpAgent:
         cap = (u_cap - u) / ts  # largest acceleration along the direction of travel
         if res_c.a * direction <= cap:
             return res_c
-        a_p = min(max(st.a, veh.a_min), veh.a_max)
-        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
-        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        lo, hi = accel_window(self.cfg.vehicle, ts, st.a)
         a = min(max(cap * direction, lo), hi)
         return replace(res_c, a=a)
 
@@ -344,11 +349,9 @@ class AvpAgent:
         braking at up to b_comf, within the jerk and acceleration bounds of (3) (docs/behaviour.md,
         design notes 9). "Away" is along the car's motion, or along ``direction`` (+1 forward, -1 reverse:
         the path's direction of travel) when it stands; braking and coasting pass."""
-        veh, ts, st = self.cfg.vehicle, self.cfg.mpc.ts, self.sensed
+        ts, st = self.cfg.mpc.ts, self.sensed
         u = (1 if st.v > 0.0 else -1) if abs(st.v) > BRAKE_V_EPS else direction
-        a_p = min(max(st.a, veh.a_min), veh.a_max)
-        lo = max(veh.a_min, a_p + veh.jerk_min * ts)
-        hi = min(veh.a_max, a_p + veh.jerk_max * ts)
+        lo, hi = accel_window(self.cfg.vehicle, ts, st.a)
         if res_c.a * u <= max(0.0, lo * u if u > 0 else hi * u):
             return res_c
         # braked at up to b_comf (the FSM's stop target lies within that braking distance) along its
