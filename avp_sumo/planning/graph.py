@@ -56,7 +56,9 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import shapely
 from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from avp_sumo.config import VehicleConfig
@@ -654,32 +656,23 @@ class WaypointGraph:
         self._curves[(j, k)] = curve
 
     def _cluster_junctions(self) -> tuple[list[Junction], dict[int, int]]:
-        """Junctions: the nodes joined by crossing arcs (union-find), each with its crossing area
-        (hull of its nodes, grown by the turns it must contain), and each node's junction.
-        One function: the union-find's state is local to it and the areas are built from its groups."""
-        parent = list(range(self.n))
-
-        def find(i: int) -> int:
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
-        for a in self.arcs:
-            if a.crossing:
-                parent[find(a.j)] = find(a.k)
-        groups: dict[int, list[int]] = {}
-        for a in self.arcs:
-            if a.crossing:
-                for i in (a.j, a.k):
-                    groups.setdefault(find(i), [])
-        for i in range(self.n):
-            r = find(i)
-            if r in groups:
-                groups[r].append(i)
+        """Junctions: the nodes joined by crossing arcs (connected components), each with its crossing
+        area (hull of its nodes, grown by the turns it must contain), and each node's junction.
+        One function: the areas are built from its groups, every stage's hulls in one batched call."""
+        crossing = [a for a in self.arcs if a.crossing]
+        if not crossing:
+            return [], {}
+        ends = np.array([(a.j, a.k) for a in crossing], dtype=np.int64)
+        adj = csr_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(self.n, self.n))
+        _, label = connected_components(adj, directed=True, connection="weak")
+        # junctions in the order their first node appears among the crossing arcs' ends (j, then k)
+        end_labels = label[ends.ravel()]
+        _, first = np.unique(end_labels, return_index=True)
+        order = end_labels[np.sort(first)].tolist()
+        by_label = np.argsort(label, kind="stable")  # ascending node ids within each label
+        bounds = np.searchsorted(label[by_label], np.arange(label.max() + 2))
+        groups = [by_label[bounds[g]:bounds[g + 1]] for g in order]
         four = set(self.msg.four_way)
-        junctions: list[Junction] = []
-        node_junction: dict[int, int] = {}
         half = 0.5 * self.msg.lane_width
         # a junction's crossing area must contain its turns. An S-arc-S turn lies in the triangle
         # (entry, corner of the two lane lines, exit); where that corner lies inside the nodes' hull
@@ -689,33 +682,46 @@ class WaypointGraph:
         turns: dict[int, list[Arc]] = {}
         for a in self.arcs:
             if a.kind in ("left", "right") or (a.crossing and (a.j, a.k) in self._fixed):
-                turns.setdefault(find(a.j), []).append(a)
+                turns.setdefault(int(label[a.j]), []).append(a)
+        big = [i for i, m in enumerate(groups) if len(m) >= 3]
+        hulls: list[np.ndarray | None] = [None] * len(groups)
+        for i, h in zip(big, _convex_hulls([self.xy[groups[i]] for i in big]), strict=True):
+            hulls[i] = h
         wps = self.msg.waypoints
-        for root, members in groups.items():
-            members = sorted(set(members))
-            pts = self.xy[members]
-            hull = _convex_hull(pts) if len(members) >= 3 else None
+        clouds: list[np.ndarray] = []  # per junction: the points whose hull, grown, is its area
+        for g, members in enumerate(groups):
+            hull = hulls[g]
+            hull_list = hull.tolist() if hull is not None and len(hull) >= 3 else None
             more: list[np.ndarray] = []
-            for a in turns.get(root, ()):
-                wa, wb = wps[a.j], wps[a.k]
-                if (a.j, a.k) not in self._fixed and self._curves.get((a.j, a.k)) is None and hull is not None \
-                        and len(hull) >= 3:
+            for a in turns.get(order[g], ()):
+                if (a.j, a.k) not in self._fixed and self._curves.get((a.j, a.k)) is None and hull_list is not None:
                     # Pose.to_local / to_world inlined
+                    wa, wb = wps[a.j], wps[a.k]
                     c, s = math.cos(wa.heading), math.sin(wa.heading)
                     ub = c * (wb.x - wa.x) + s * (wb.y - wa.y)
-                    if _in_convex(hull, wa.x + c * ub, wa.y + s * ub):
+                    if _in_convex(hull_list, wa.x + c * ub, wa.y + s * ub):
                         continue
                     # not inside: fall through to the samples
                 smp = self.arc_path(a.j, a.k)
                 more.append(np.column_stack([smp.x, smp.y]))
-            if more:
-                pts = np.vstack([pts, *more])
-            # without extra points, reuse the nodes' hull (what _grown_hull computes first anyway)
-            area = _grown_hull(hull, half, hulled=True) if not more and hull is not None and len(members) > 3 \
-                else _grown_hull(pts, half)
-            for i in members:
-                node_junction[i] = len(junctions)
-            junctions.append(Junction(tuple(members), area, any(i in four for i in members)))
+            # without extra points, the nodes' hull is the grown hull's first stage
+            if not more and hull is not None and len(members) > 3:
+                clouds.append(hull)
+            else:
+                clouds.append(np.vstack([self.xy[members], *more]) if more else self.xy[members])
+        # only the points' hull vertices can contribute vertices to the grown hull (Minkowski sum)
+        again = [g for g, m in enumerate(groups) if clouds[g] is not hulls[g] and len(clouds[g]) > 3]
+        for g, h in zip(again, _convex_hulls([clouds[g] for g in again]), strict=True):
+            clouds[g] = h
+        offs = np.array([[half, half], [-half, half], [-half, -half], [half, -half]])
+        areas = _convex_hulls([(c[:, None, :] + offs[None, :, :]).reshape(-1, 2) for c in clouds])
+        junctions: list[Junction] = []
+        node_junction: dict[int, int] = {}
+        for g, members in enumerate(groups):
+            ids = members.tolist()
+            for i in ids:
+                node_junction[i] = g
+            junctions.append(Junction(tuple(ids), areas[g], any(i in four for i in ids)))
         return junctions, node_junction
 
     # -- queries ---------------------------------------------------------------------------
@@ -770,45 +776,41 @@ class WaypointGraph:
         return np.vstack(pts) if pts else np.zeros((0, 2))
 
 
-def _in_convex(hull: np.ndarray, x: float, y: float, eps: float = 1e-9) -> bool:
-    """Whether (x, y) lies inside or on the counter-clockwise convex polygon ``hull``."""
-    h = hull.tolist()
-    for (x0, y0), (x1, y1) in zip(h, h[1:] + h[:1], strict=True):
+def _in_convex(hull: list[list[float]], x: float, y: float, eps: float = 1e-9) -> bool:
+    """Whether (x, y) lies inside or on the counter-clockwise convex polygon ``hull`` (vertex list)."""
+    for (x0, y0), (x1, y1) in zip(hull, hull[1:] + hull[:1], strict=True):
         if (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0) < -eps:
             return False
     return True
 
 
-def _grown_hull(pts: np.ndarray, grow: float, hulled: bool = False) -> np.ndarray:
-    """Convex hull of points, each grown into a square of half-side ``grow`` (CCW polygon).
+def _convex_hulls(arrays: list[np.ndarray]) -> list[np.ndarray]:
+    """The convex hull of each non-empty (N, 2) point array, counter-clockwise from its lexicographically
+    smallest vertex, without collinear vertices; points rounded to 1e-9 m first. A set of one point, or
+    of collinear points, gives its distinct extreme points in ascending order.
 
-    ``hulled``: ``pts`` is already ``_convex_hull`` of the points.
+    All sets in one vectorised GEOS call (one call per junction cost ~70 µs of Python each).
     """
-    offs = np.array([[grow, grow], [-grow, grow], [-grow, -grow], [grow, -grow]])
-    # only the points' hull vertices can contribute vertices to the grown hull (Minkowski sum)
-    if len(pts) > 3 and not hulled:
-        pts = _convex_hull(pts)
-    cloud = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 2)
-    return _convex_hull(cloud)
-
-
-def _convex_hull(p: np.ndarray) -> np.ndarray:
-    """Andrew's monotone chain; returns the hull counter-clockwise."""
-    pts = sorted(set(map(tuple, np.round(p, 9).tolist())))  # python floats: fast, same arithmetic
-    if len(pts) <= 2:
-        return np.array(pts, dtype=float)
-
-    # monotone chain with the cross product (a - o) x (b - o) inlined (hot loop)
-    lower: list[tuple[float, float]] = []
-    for q in pts:
-        while len(lower) >= 2 and ((lower[-1][0] - lower[-2][0]) * (q[1] - lower[-2][1])
-                                   - (lower[-1][1] - lower[-2][1]) * (q[0] - lower[-2][0])) <= 0:
-            lower.pop()
-        lower.append(q)
-    upper: list[tuple[float, float]] = []
-    for q in reversed(pts):
-        while len(upper) >= 2 and ((upper[-1][0] - upper[-2][0]) * (q[1] - upper[-2][1])
-                                   - (upper[-1][1] - upper[-2][1]) * (q[0] - upper[-2][0])) <= 0:
-            upper.pop()
-        upper.append(q)
-    return np.array(lower[:-1] + upper[:-1], dtype=float)
+    if not arrays:
+        return []
+    # a line string through each point set: one coordinate sequence, much cheaper to build than a multipoint
+    arrays = [a if len(a) > 1 else np.vstack([a, a]) for a in arrays]
+    sizes = np.fromiter((len(a) for a in arrays), np.int64, len(arrays))
+    pts = np.round(np.concatenate(arrays), 9)
+    hulls = shapely.convex_hull(shapely.linestrings(pts, indices=np.repeat(np.arange(len(arrays)), sizes)))
+    coords, idx = shapely.get_coordinates(hulls, return_index=True)
+    cuts = np.r_[0, np.searchsorted(idx, np.arange(1, len(arrays))), len(idx)].tolist()
+    poly = (shapely.get_type_id(hulls) == shapely.GeometryType.POLYGON).tolist()
+    ccw = shapely.is_ccw(shapely.get_exterior_ring(hulls)).tolist()
+    flat = coords.tolist()
+    out = []
+    for i, is_poly in enumerate(poly):
+        ring = flat[cuts[i]:cuts[i + 1]]
+        if is_poly:
+            ring = ring[:-1] if ccw[i] else ring[:0:-1]  # drop the closing vertex; counter-clockwise
+            k = ring.index(min(ring))
+            ring = ring[k:] + ring[:k]
+        else:  # a point or a segment
+            ring = sorted(set(map(tuple, ring)))
+        out.append(np.array(ring, dtype=float))
+    return out
