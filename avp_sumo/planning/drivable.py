@@ -54,8 +54,15 @@ class DrivableArea:
         """From the message's polygons (shell, holes…); None when there are none."""
         if not polys:
             return None
-        # the infrastructure sends the valid, disjoint polygons of a shapely union: no repair needed
-        parts = [Polygon(p[0], p[1:]) for p in polys]
+        # the infrastructure sends the valid, disjoint polygons of a shapely union: no repair needed.
+        # Every ring from one coordinate array (a Polygon per nested tuple list cost 3x as much)
+        rings = [r for p in polys for r in p]
+        coords = np.array([xy for r in rings for xy in r], dtype=float).reshape(-1, 2)
+        lr = shapely.linearrings(coords, indices=np.repeat(np.arange(len(rings)), [len(r) for r in rings]))
+        parts, i = [], 0
+        for p in polys:
+            parts.append(shapely.polygons(lr[i], holes=lr[i + 1:i + len(p)] if len(p) > 1 else None))
+            i += len(p)
         return DrivableArea(parts[0] if len(parts) == 1 else shapely.MultiPolygon(parts))
 
     @staticmethod

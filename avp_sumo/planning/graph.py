@@ -269,7 +269,23 @@ def _sas_length(ax: float, ay: float, ath: float, bx: float, by: float, bth: flo
     return None
 
 
-_SHARED: dict[tuple[object, ...], WaypointGraph] = {}
+class _NetworkKey:
+    """A graph-cache key whose hash is computed once (hashing thousands of waypoints is ~1 ms)."""
+
+    __slots__ = ("key", "_hash")
+
+    def __init__(self, key: tuple[object, ...]) -> None:
+        self.key = key
+        self._hash = hash(key)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _NetworkKey) and self._hash == other._hash and self.key == other.key
+
+
+_SHARED: dict[_NetworkKey, WaypointGraph] = {}
 _SHARED_MAX = 8
 
 
@@ -282,7 +298,7 @@ def shared_graph(msg: V2IMessage, vehicle: VehicleConfig, cfg: PlannerConfig) ->
     ``msg`` is its own message; the arcs, arrays and the lazily built arc paths are shared (they
     are pure functions of the network).
     """
-    key = (msg.waypoints, msg.four_way, msg.lane_width, vehicle.r_min, cfg)
+    key = _NetworkKey((msg.waypoints, msg.four_way, msg.lane_width, vehicle.r_min, cfg))
     g = _SHARED.get(key)
     if g is None:
         if len(_SHARED) >= _SHARED_MAX:
@@ -497,8 +513,9 @@ class WaypointGraph:
                 nxt.setdefault(j, k)
         # the S-arc-S turn of the criterion stays in its quarter box of the lanes; what may stick out is the
         # car's body (its front at the lane end, its outer corners on the arc): all such turns in one call
-        sas = [_sas_length(wps[j].x, wps[j].y, wps[j].heading, wps[k].x, wps[k].y, wps[k].heading, self.r_min)
-               is not None for j, k, _kind, _via in turns]
+        sas_len = [_sas_length(wps[j].x, wps[j].y, wps[j].heading, wps[k].x, wps[k].y, wps[k].heading, self.r_min)
+                   for j, k, _kind, _via in turns]
+        sas = [ln is not None for ln in sas_len]
         start_ok = entry_ok[np.array([t[0] for t in turns], dtype=np.int64)] if turns else np.ones(0, dtype=bool)
         sas_ok = np.ones(len(turns), dtype=bool)
         if self.drivable is not None and turns:
@@ -507,11 +524,21 @@ class WaypointGraph:
                 ends = np.array([(turns[i][0], turns[i][1]) for i in idx], dtype=np.int64)
                 pose = np.column_stack([self.xy, self.heading])
                 poses, first = _sas_poses(pose[ends[:, 0]], pose[ends[:, 1]], self._vehicle)
-                ok = self.drivable.contains_each_fast(poses[:, 0], poses[:, 1], poses[:, 2], self._vehicle)
-                sas_ok[idx] = np.logical_and.reduceat(ok, first)
+                # each turn's first pose is its entry node's, checked as entry_ok (start_ok); its last is its exit
+                # node's, shared by the turns into that node: each checked once
+                last = np.r_[first[1:], len(poses)] - 1
+                inner = np.ones(len(poses), dtype=bool)
+                inner[first] = inner[last] = False
+                exits, exit_of = np.unique(ends[:, 1], return_inverse=True)
+                pi = poses[inner]
+                ok = self.drivable.contains_each_fast(pi[:, 0], pi[:, 1], pi[:, 2], self._vehicle)
+                ok_exit = self.drivable.contains_each_fast(self.xy[exits, 0], self.xy[exits, 1],
+                                                           self.heading[exits], self._vehicle)
+                # without the ends, turn t's interior poses start at first[t] - 2 t
+                sas_ok[idx] = np.logical_and.reduceat(ok, first - 2 * np.arange(len(first))) & ok_exit[exit_of]
         for t, (j, k, kind, via) in enumerate(turns):
             if sas[t] and start_ok[t] and sas_ok[t]:
-                self._add_arc(j, k, kind, None, crossing=True)  # the S-arc-S turn of the criterion
+                self._add_arc(j, k, kind, sas_len[t], crossing=True)  # the S-arc-S turn of the criterion
                 continue
             path = self._follow(j, k, via) if start_ok[t] else None
             if path is not None:
@@ -639,13 +666,13 @@ class WaypointGraph:
 
     def _add_arc(self, j: int, k: int, kind: ArcKind, length: float | None, crossing: bool,
                  curve: CurvePath | None = None) -> None:
-        """A criterion arc; a turn is the S-arc-S curve (its length summed, sampled on first use) unless
-        ``curve`` (the checked Dubins fallback of :meth:`_criterion_turn`) is given."""
+        """A criterion arc; a turn is the S-arc-S curve (its length summed unless given, sampled on first use)
+        unless ``curve`` (the checked Dubins fallback of :meth:`_criterion_turn`) is given."""
         if kind == "straight":
             assert length is not None
         elif curve is not None:
             length = curve.length
-        else:
+        elif length is None:
             wa, wb = self.msg.waypoints[j], self.msg.waypoints[k]
             length = _sas_length(wa.x, wa.y, wa.heading, wb.x, wb.y, wb.heading, self.r_min)
             assert length is not None, "a turn without a curve must come with one (_criterion_turn)"
