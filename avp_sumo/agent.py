@@ -109,6 +109,7 @@ class _Move:
     then: Callable[[float, WorldSnapshot], None] | None = None
     hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
     brake: int = 0  # the FSM's Decision.brake: no acceleration in this direction (v_des = 0)
+    stand: bool = False  # a manoeuvre's v_des = 0 (held or presteering): no motion in either direction
 
 
 
@@ -151,7 +152,7 @@ class AvpAgent:
         self.proximity_error: float | None = None  # m, true distance from the proximity pose on arrival
         self.last_motion: tuple[VehicleState, float, float] | None = None  # (state, a, w_delta) of the last Ts
         self.minimal_risk_stops = 0
-        self._hold_anchor: tuple[float, float, int] | None = None  # where a held car stood (x, y, direction)
+        self._hold_anchor: tuple[float, float, int] | None = None  # where a held car stood (x, y, direction; 2 both)
         self._mrs_t: float | None = None
         self._mrs_reason = ""  # why the current (or last) minimal-risk stop began
         self._seen: tuple[float, Perception] | None = None
@@ -315,18 +316,22 @@ class AvpAgent:
 
     def _hold(self, move: _Move, res_c: ControlResult) -> ControlResult:
         """The FSM holds the car (``move.hold``, docs/behaviour.md design notes 8): from the pose where
-        it stood when the hold began, it may roll at most HOLD_SLACK in the held direction."""
+        it stood when the hold began, it may roll at most HOLD_SLACK in the held direction. A
+        manoeuvre that must stand (``move.stand``) is held so in both directions."""
         st = self.sensed
-        if not move.hold:
+        key = 2 if move.stand else move.hold  # 2: both directions
+        if not key:
             self._hold_anchor = None
             return res_c
-        if self._hold_anchor is not None and self._hold_anchor[2] != move.hold:
+        if self._hold_anchor is not None and self._hold_anchor[2] != key:
             self._hold_anchor = None
         if self._hold_anchor is None:
             if abs(st.v) >= self.cfg.behaviour.v_stopped:
-                return res_c  # a moving car is braked by the MPC's stop reference, not here
-            self._hold_anchor = (st.x, st.y, move.hold)
-        return self._hold_clip(res_c, move.hold, self._hold_anchor)
+                return res_c  # a moving car is braked by the MPC's stop reference (and the brake clip), not here
+            self._hold_anchor = (st.x, st.y, key)
+        for d in ((1, -1) if key == 2 else (key,)):
+            res_c = self._hold_clip(res_c, d, self._hold_anchor)
+        return res_c
 
     def _hold_clip(self, res_c: ControlResult, direction: int, anchor: tuple[float, float, int]) -> ControlResult:
         """``res_c`` with its acceleration clipped so that the car ends the step no more than
@@ -386,6 +391,9 @@ class AvpAgent:
         res_c = self._hold(move, res_c)
         if move.brake:
             res_c = self._brake_clip(res_c, move.brake)
+        elif move.stand and abs(self.sensed.v) >= self.cfg.behaviour.v_stopped:
+            # a manoeuvre told to stand while it still moves: not set faster (once it stands, the hold)
+            res_c = self._brake_clip(res_c, 1 if self.sensed.v > 0.0 else -1)
         # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
@@ -740,7 +748,10 @@ class AvpAgent:
             i = p.project(new.x, new.y, hint)
             return float(p.s[i]), i
 
-        return _Move(ref, label, None, False, where, self._after_manoeuvre_step)
+        # v_des = 0 (presteering at standstill, or held for what is in the way) means standing: the
+        # MPC alone does not stand (design notes 8, 9; in the soak, noise 0.1 seed 6, ego1 held on its
+        # reverse segment crept on at -0.07 m/s for 14 s into ego2 standing behind it)
+        return _Move(ref, label, None, False, where, self._after_manoeuvre_step, stand=ref.v_des == 0.0)
 
     def _blocked_for_long(self, t: float, view: Objects) -> bool:
         """Held (parking only): re-plan the manoeuvre after ``replan_after`` s (backing off), give the
