@@ -237,7 +237,27 @@ class AvpAgent:
         """Whether the vehicle may be off its lanes now: a parking/unparking manoeuvre or a
         connection manoeuvre (path re-computation)."""
         return self.phase in (Phase.PARKING, Phase.UNPARKING) or (not self.parked and (
-            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self.plan.connection_s))
+            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self._connection_until()))
+
+    def _connection_until(self) -> float:
+        """Rear-axle arc length (m) on the plan up to which the vehicle is still off its lanes after a
+        connection manoeuvre: the connection's end, or, when the car ends it with its body inside a
+        junction crossing, where its rear bumper leaves that junction (0: no connection).
+
+        Why: ended inside a junction, the car restarts from standstill on its route's link, but SUMO
+        has it on the junction lane nearest its pose (a right turn's, in the soak's
+        ``small_noise_0.5_a480_o0.5_s5``), with that lane's route (synced again only on a normal edge):
+        no foe for the cars crossing the junction. There the corridor hold ended with the connection and
+        bg4, released, drove at 4.2 m/s across ego1's crossing into it. So the corridor (and the
+        manoeuvring placement) lasts until the car has crossed."""
+        cs = self.plan.connection_s
+        if cs <= 0.0:
+            return 0.0
+        veh = self.cfg.vehicle
+        for jc in self.plan.junctions:
+            if cs + veh.rear_to_front_bumper > jc.s_entry and cs - veh.rear_overhang < jc.s_exit:
+                return max(cs, jc.s_exit + veh.rear_overhang)
+        return cs
 
     @property
     def bay_id(self) -> str:
@@ -382,7 +402,7 @@ class AvpAgent:
         if self.parked:
             return None
         s = self.behaviour.s_ego
-        return corridor_points(self.plan.path, s, max(s, self.plan.connection_s), veh), hw
+        return corridor_points(self.plan.path, s, max(s, self._connection_until()), veh), hw
 
     def _apply(self, t: float, move: _Move, clearance: Clearance, res_c: ControlResult) -> None:
         """Model → metrics for one Ts, with the controller's result ``res_c`` for ``move.ref``."""

@@ -20,6 +20,7 @@ import pytest
 from avp_sumo.infrastructure.lotgen import LotParams, make_lot
 
 REVERSE_SPEED = -1.0  # m/s, the paper's reverse speed
+STAND_S = 3.0  # s the AVP restarting in the junction stands before it drives off
 
 
 def _case(sumocfg: str, where: str, hold: bool) -> dict[str, object]:
@@ -277,3 +278,92 @@ def test_a_parked_car_stays_parked_while_its_way_out_is_in_a_corridor(lot: Path,
     else:
         assert r["left_at"] < r["covered_until"], r
         assert r["min_clearance"] == 0.0, r
+
+
+def _restart_case(sumocfg: str, corridor: bool) -> dict[str, object]:
+    """An AVP that ended a connection manoeuvre standing inside junction n1_1 (on the cross aisle's
+    major link, heading south) drives off across it; a car comes east along the minor aisle
+    n1_0_n1_1 (soak, ``small_noise_0.5_a480_o0.5_s5``: ego1 and bg4 at 127.5 s). ``corridor``: the
+    AVP counts as off its lanes until its rear has left the junction (its corridor the rest of the
+    crossing, the manoeuvring placement), as the agent now says; else the plain placement."""
+    import libsumo as conn
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
+    from avp_sumo.corridor import corridor_half_width, corridor_points
+    from avp_sumo.metrics import clearances, footprint
+    from avp_sumo.planning.path import Path as PPath
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--collision.action", "warn",
+                "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--time-to-teleport", "-1"])
+    try:
+        import numpy as np
+
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        # the soak's pose: front bumper 5 m inside the junction box, 0.75 m west of the southbound link's
+        # centre, heading 10 deg west of south (SUMO maps it onto the right turn :n1_1_0_0: no foe of the car)
+        h = -math.pi / 2 - math.radians(10.0)
+        xf, yf = 37.65, 24.15
+        rx, ry = xf - veh.rear_to_front_bumper * math.cos(h), yf - veh.rear_to_front_bumper * math.sin(h)
+        s = np.arange(0.0, 30.0, 0.25)
+        path = PPath(rx + s * math.cos(h), ry + s * math.sin(h), np.full(len(s), h), np.zeros(len(s)),
+                     np.ones(len(s)), s)
+        box_exit_y = 13.7  # the junction box's south edge (n1_1's shape)
+        s_clear = (ry - box_exit_y) / -math.sin(h) + veh.rear_overhang  # rear bumper out of the box
+        # the route SUMO had given it after the connection (the lanes it was mapped onto on its way there;
+        # sync_route sets the plan's again only on a normal edge): the right turn west
+        conn.route.add("r_avp", ["n2_1_n1_1", "n1_1_n1_0"])
+        conn.vehicle.add("avp", "r_avp", departPos="1")
+        conn.route.add("r_car", ["n1_0_n1_1", "n1_1_n1_2"])
+        conn.vehicle.add("car", "r_car", departPos="8", departSpeed="4")
+        conn.simulationStep()
+        br.update_membership()
+        br.take_over("avp")
+        dt = br.step_length()
+        t, sa, v, clear, sumo_hits, held_any, track = 0.0, 0.0, 0.0, [], 0, False, []
+        while t < 14.0:
+            st = VehicleState(float(np.interp(sa, s, path.x)), float(np.interp(sa, s, path.y)), h, v)
+            off = corridor and sa < s_clear
+            br.reposition("avp", st, manoeuvring=off)
+            held = br.hold_traffic({"avp": (corridor_points(path, sa, s_clear, veh), corridor_half_width(veh))}
+                                   if off else {})
+            held_any = held_any or "car" in held
+            conn.simulationStep()
+            br.update_membership()
+            t += dt
+            if t >= STAND_S:  # it stands a while (the car comes closer), then drives off at 1 m/s² to 2.5 m/s
+                v2 = min(2.5, v + 1.0 * dt)
+                sa += 0.5 * (v + v2) * dt
+                v = v2
+            sumo_hits += sum(1 for c_ in conn.simulation.getCollisions() if "car" in (c_.collider, c_.victim))
+            if "car" not in conn.vehicle.getIDList():
+                continue
+            snap = br.snapshot()
+            i = snap.index("car")
+            d = float(clearances(footprint(st.x, st.y, st.theta, veh), snap.x[i:i + 1], snap.y[i:i + 1],
+                                 snap.heading[i:i + 1], snap.length[i:i + 1], snap.width[i:i + 1])[0])
+            clear.append(d)
+            track.append((round(t, 1), round(float(conn.vehicle.getSpeed("car")), 2),
+                          str(conn.vehicle.getLaneID("car")), str(conn.vehicle.getLaneID("avp")), round(d, 2)))
+        return {"min_clearance": min(clear) if clear else math.inf, "sumo_collisions": sumo_hits,
+                "held": held_any, "track": track}
+    finally:
+        conn.close()
+
+
+@pytest.mark.parametrize("corridor", [True, False])
+def test_an_avp_restarting_inside_a_junction_is_crossed_only_with_its_corridor(lot: Path, corridor: bool) -> None:
+    """After a connection manoeuvre that ends inside a junction SUMO has the AVP on the junction lane
+    nearest its pose, not its route's link: the car on the minor road does not yield to it (the
+    control case drives into it). With the corridor of the rest of the crossing (the agent's
+    ``_connection_until``) the car is held before it."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        r = ex.submit(_restart_case, str(lot), corridor).result(timeout=180)
+    if corridor:
+        assert r["held"], r["track"]
+        assert r["min_clearance"] > 1.0, (r["min_clearance"], r["track"])
+        assert r["sumo_collisions"] == 0, r["track"]
+    else:
+        assert r["min_clearance"] == 0.0, (r["min_clearance"], r["track"])
