@@ -62,3 +62,4 @@ def test_a_connection_ending_before_a_junction_ends_where_it_ends(end: float) ->
     assert cs + ag.cfg.vehicle.rear_to_front_bumper <= ag.plan.junctions[0].s_entry
     assert _at(ag, cs - 0.5)[0]
     assert not _at(ag, cs + 0.1)[0]
+
