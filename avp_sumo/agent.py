@@ -86,6 +86,9 @@ PARK_POS_TOL = 0.3  # m
 BRAKE_V_EPS = 1e-6  # m/s below which the brake clip takes the path's direction as the car's motion
 HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
+# the pick-up point is a handover to the driver, not a bay: the heading need only be roughly the lane's (a car
+# braked at the end of a turn stood 0.00 m from its goal, 6.0 deg off, for good: paper lot with summon, seed 1)
+PICKUP_ANGLE_TOL = math.radians(15.0)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
 JAM_SAME_M = 3.0  # m; jams closer than this are the same one (as BehaviourLogic.recently_failed)
@@ -595,8 +598,9 @@ class AvpAgent:
     def _at_proximity(self) -> bool:
         end = self.plan.path.end
         s = self.sensed
+        tol = PICKUP_ANGLE_TOL if self.phase is Phase.TO_PICKUP else PARK_ANGLE_TOL
         return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
-                and abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL and abs(s.v) <= PARK_SPEED_TOL)
+                and abs(wrap_angle(s.theta - end.theta)) <= tol and abs(s.v) <= PARK_SPEED_TOL)
 
     def _park(self, t: float, reason: str, how: str = "proximity") -> None:
         """Parked at ``t``: ``how`` is ``"proximity"`` (placed in the bay), ``"bay"`` (manoeuvre done) or
