@@ -86,6 +86,9 @@ PARK_POS_TOL = 0.3  # m
 BRAKE_V_EPS = 1e-6  # m/s below which the brake clip takes the path's direction as the car's motion
 HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
+# the pick-up point is a handover to the driver, not a bay: the heading need only be roughly the lane's (a car
+# braked at the end of a turn stood 0.00 m from its goal, 6.0 deg off, for good: paper lot with summon, seed 1)
+PICKUP_ANGLE_TOL = math.radians(15.0)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
 JAM_SAME_M = 3.0  # m; jams closer than this are the same one (as BehaviourLogic.recently_failed)
@@ -109,6 +112,7 @@ class _Move:
     then: Callable[[float, WorldSnapshot], None] | None = None
     hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
     brake: int = 0  # the FSM's Decision.brake: no acceleration in this direction (v_des = 0)
+    stand: bool = False  # a manoeuvre's v_des = 0 (held or presteering): no motion in either direction
 
 
 
@@ -151,7 +155,7 @@ class AvpAgent:
         self.proximity_error: float | None = None  # m, true distance from the proximity pose on arrival
         self.last_motion: tuple[VehicleState, float, float] | None = None  # (state, a, w_delta) of the last Ts
         self.minimal_risk_stops = 0
-        self._hold_anchor: tuple[float, float, int] | None = None  # where a held car stood (x, y, direction)
+        self._hold_anchor: tuple[float, float, int] | None = None  # where a held car stood (x, y, direction; 2 both)
         self._mrs_t: float | None = None
         self._mrs_reason = ""  # why the current (or last) minimal-risk stop began
         self._seen: tuple[float, Perception] | None = None
@@ -236,7 +240,27 @@ class AvpAgent:
         """Whether the vehicle may be off its lanes now: a parking/unparking manoeuvre or a
         connection manoeuvre (path re-computation)."""
         return self.phase in (Phase.PARKING, Phase.UNPARKING) or (not self.parked and (
-            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self.plan.connection_s))
+            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self._connection_until()))
+
+    def _connection_until(self) -> float:
+        """Rear-axle arc length (m) on the plan up to which the vehicle is still off its lanes after a
+        connection manoeuvre: the connection's end, or, when the car ends it with its body inside a
+        junction crossing, where its rear bumper leaves that junction (0: no connection).
+
+        Why: ended inside a junction, the car restarts from standstill on its route's link, but SUMO
+        has it on the junction lane nearest its pose (a right turn's, in the soak's
+        ``small_noise_0.5_a480_o0.5_s5``), with that lane's route (synced again only on a normal edge):
+        no foe for the cars crossing the junction. There the corridor hold ended with the connection and
+        bg4, released, drove at 4.2 m/s across ego1's crossing into it. So the corridor (and the
+        manoeuvring placement) lasts until the car has crossed."""
+        cs = self.plan.connection_s
+        if cs <= 0.0:
+            return 0.0
+        veh = self.cfg.vehicle
+        for jc in self.plan.junctions:
+            if cs + veh.rear_to_front_bumper > jc.s_entry and cs - veh.rear_overhang < jc.s_exit:
+                return max(cs, jc.s_exit + veh.rear_overhang)
+        return cs
 
     @property
     def bay_id(self) -> str:
@@ -315,18 +339,22 @@ class AvpAgent:
 
     def _hold(self, move: _Move, res_c: ControlResult) -> ControlResult:
         """The FSM holds the car (``move.hold``, docs/behaviour.md design notes 8): from the pose where
-        it stood when the hold began, it may roll at most HOLD_SLACK in the held direction."""
+        it stood when the hold began, it may roll at most HOLD_SLACK in the held direction. A
+        manoeuvre that must stand (``move.stand``) is held so in both directions."""
         st = self.sensed
-        if not move.hold:
+        key = 2 if move.stand else move.hold  # 2: both directions
+        if not key:
             self._hold_anchor = None
             return res_c
-        if self._hold_anchor is not None and self._hold_anchor[2] != move.hold:
+        if self._hold_anchor is not None and self._hold_anchor[2] != key:
             self._hold_anchor = None
         if self._hold_anchor is None:
             if abs(st.v) >= self.cfg.behaviour.v_stopped:
-                return res_c  # a moving car is braked by the MPC's stop reference, not here
-            self._hold_anchor = (st.x, st.y, move.hold)
-        return self._hold_clip(res_c, move.hold, self._hold_anchor)
+                return res_c  # a moving car is braked by the MPC's stop reference (and the brake clip), not here
+            self._hold_anchor = (st.x, st.y, key)
+        for d in ((1, -1) if key == 2 else (key,)):
+            res_c = self._hold_clip(res_c, d, self._hold_anchor)
+        return res_c
 
     def _hold_clip(self, res_c: ControlResult, direction: int, anchor: tuple[float, float, int]) -> ControlResult:
         """``res_c`` with its acceleration clipped so that the car ends the step no more than
@@ -377,7 +405,7 @@ class AvpAgent:
         if self.parked:
             return None
         s = self.behaviour.s_ego
-        return corridor_points(self.plan.path, s, max(s, self.plan.connection_s), veh), hw
+        return corridor_points(self.plan.path, s, max(s, self._connection_until()), veh), hw
 
     def _apply(self, t: float, move: _Move, clearance: Clearance, res_c: ControlResult) -> None:
         """Model → metrics for one Ts, with the controller's result ``res_c`` for ``move.ref``."""
@@ -386,6 +414,9 @@ class AvpAgent:
         res_c = self._hold(move, res_c)
         if move.brake:
             res_c = self._brake_clip(res_c, move.brake)
+        elif move.stand and abs(self.sensed.v) >= self.cfg.behaviour.v_stopped:
+            # a manoeuvre told to stand while it still moves: not set faster (once it stands, the hold)
+            res_c = self._brake_clip(res_c, 1 if self.sensed.v > 0.0 else -1)
         # the plant moves the true state with the controls computed from the sensed one
         new = step_model(self.state, res_c.a, res_c.w_delta, self.cfg.mpc.ts, self.cfg.vehicle)
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
@@ -567,8 +598,9 @@ class AvpAgent:
     def _at_proximity(self) -> bool:
         end = self.plan.path.end
         s = self.sensed
+        tol = PICKUP_ANGLE_TOL if self.phase is Phase.TO_PICKUP else PARK_ANGLE_TOL
         return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
-                and abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL and abs(s.v) <= PARK_SPEED_TOL)
+                and abs(wrap_angle(s.theta - end.theta)) <= tol and abs(s.v) <= PARK_SPEED_TOL)
 
     def _park(self, t: float, reason: str, how: str = "proximity") -> None:
         """Parked at ``t``: ``how`` is ``"proximity"`` (placed in the bay), ``"bay"`` (manoeuvre done) or
@@ -740,7 +772,10 @@ class AvpAgent:
             i = p.project(new.x, new.y, hint)
             return float(p.s[i]), i
 
-        return _Move(ref, label, None, False, where, self._after_manoeuvre_step)
+        # v_des = 0 (presteering at standstill, or held for what is in the way) means standing: the
+        # MPC alone does not stand (design notes 8, 9; in the soak, noise 0.1 seed 6, ego1 held on its
+        # reverse segment crept on at -0.07 m/s for 14 s into ego2 standing behind it)
+        return _Move(ref, label, None, False, where, self._after_manoeuvre_step, stand=ref.v_des == 0.0)
 
     def _blocked_for_long(self, t: float, view: Objects) -> bool:
         """Held (parking only): re-plan the manoeuvre after ``replan_after`` s (backing off), give the
