@@ -19,7 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from avp_sumo.basetypes import Obstacle, VehicleConfig, VehicleState
+from avp_sumo.basetypes import Obstacle, Pose, VehicleConfig, VehicleState
 from avp_sumo.behaviour.sensing import Perception
 from avp_sumo.control.interface import MpcReference
 from avp_sumo.infrastructure.v2i import Bay, Waypoint
@@ -64,7 +64,8 @@ def parking_scene(bay: Bay, access: Waypoint, lane_width: float, objects: Object
             continue
         obs.append(Obstacle(float(objects.x[i]), float(objects.y[i]), float(objects.heading[i]),
                             float(objects.length[i]), float(objects.width[i])))
-    return ParkingScene(bay, aisle, tuple(obs), area=area)
+    return ParkingScene(bay, aisle, tuple(obs), area=area,
+                        aisle=Pose(access.x, access.y, access.heading))
 
 
 def standing_near(state: VehicleState, objects: Objects, exclude: tuple[Obstacle, ...] = ()

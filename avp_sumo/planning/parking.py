@@ -66,7 +66,12 @@ class ParkingScene:
     side; ``obstacles``: parked cars around (footprint rectangles); ``back_clearance``: extra room
     (m) behind the bay row's back line (0: the back line is a wall); ``area``: the drivable area
     (the message's, with this bay and its access strip) that every footprint must stay inside,
-    grown by nothing (None: only the two walls bound the manoeuvre).
+    grown by nothing (None: only the two walls bound the manoeuvre); ``aisle``: a pose on the
+    aisle at the bay (world frame: the access node, its heading the aisle's direction), which
+    decides whether the bay is across the aisle or parallel to it and on which side
+    (:func:`entrance_bay`). None: the start pose decides, which is right only for a start on the
+    aisle (the proximity pose): a re-plan from half inside a perpendicular bay would see a
+    parallel one, its walls turned by 90°.
     """
 
     bay: Bay
@@ -74,6 +79,7 @@ class ParkingScene:
     obstacles: tuple[Obstacle, ...] = ()
     back_clearance: float = 0.0
     area: DrivableArea | None = None
+    aisle: Pose | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -574,7 +580,10 @@ def plan_parking(start: Pose, scene: ParkingScene, vehicle: VehicleConfig, cfg: 
     if narrow is not None:
         return ParkingFailure(bid, narrow, time.perf_counter() - t0)
     real_bay = scene.bay
-    wall = entrance_bay(real_bay, start.x, start.y, start.theta)  # parallel bays: the walls turn by 90°
+    # parallel bays: the walls turn by 90°; which kind the bay is follows the aisle, not the start
+    # (a car reversing into a perpendicular bay stands almost along the bay's axis)
+    ap = start if scene.aisle is None else scene.aisle
+    wall = entrance_bay(real_bay, ap.x, ap.y, ap.theta)
     fr = _Frame(wall, start)
     wstart = start
     start = fr.pose(start)

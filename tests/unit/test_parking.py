@@ -12,10 +12,12 @@ with geometry.rectangles_overlap (inflated by the margin) and with its corners a
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from avp_sumo.behaviour.parking import parking_scene
 from avp_sumo.config import AvpConfig, VehicleConfig
 from avp_sumo.configtools import from_mapping
 from avp_sumo.control.config import MpcConfig
@@ -24,7 +26,7 @@ from avp_sumo.control.model import step_model
 from avp_sumo.control.mpc import build_controller
 from avp_sumo.errors import ConfigError
 from avp_sumo.geometry import Pose, rectangle_corners, rectangles_overlap, wrap_angle
-from avp_sumo.infrastructure.v2i import Bay
+from avp_sumo.infrastructure.v2i import Bay, Waypoint
 from avp_sumo.planning.parking import (
     ParkingFailure,
     ParkingManoeuvre,
@@ -37,6 +39,7 @@ from avp_sumo.planning.parking import (
     proximity_pose,
 )
 from avp_sumo.planning.parking_config import ParkingConfig
+from avp_sumo.world import WorldSnapshot
 
 VEH = VehicleConfig()
 CFG = ParkingConfig()
@@ -201,6 +204,37 @@ def test_unpark_leaves_the_bay_to_the_aisle(direction: str) -> None:
     assert abs(wrap_angle(p.heading[-1] - start.theta)) < 1e-6
     assert_feasible(m, parked)
     assert_collision_free(m, scene)
+
+
+@pytest.mark.parametrize(("aisle", "rot", "left"), SCENES)
+def test_replan_from_half_inside_the_bay_keeps_the_bay_perpendicular(aisle: float, rot: float, left: bool) -> None:
+    """A re-plan from a pose half inside a perpendicular bay (the car reversing in stands almost along
+    the bay's axis) plans into the same bay. Throughput bench 60/h seed 3: the start heading made the
+    planner see a parallel bay (walls turned by 90°), "goal pose touches the bay row's back line"
+    for both directions, and the AVP stood in the aisle until the 180 s manoeuvre timeout."""
+    scene, start = make_scene(aisle, rot, left)
+    m = plan_parking(start, scene, VEH, CFG, "reverse")
+    assert isinstance(m, ParkingManoeuvre), m
+    last = m.segments()[-1]
+    i = int(0.5 * len(last))  # halfway along the reverse run into the bay
+    here = Pose(float(last.x[i]), float(last.y[i]), float(last.heading[i]))
+    assert abs(math.cos(here.theta - scene.bay.heading)) > math.cos(math.radians(45.0))  # along the bay axis
+    on_aisle = replace(scene, aisle=start)  # the access node: the aisle's pose at the bay
+    for direction in ("reverse", "auto"):
+        m2 = plan_parking(here, on_aisle, VEH, CFG, direction)
+        assert isinstance(m2, ParkingManoeuvre), m2
+        assert_feasible(m2, here)
+        assert_collision_free(m2, scene)
+        g = m2.path.end
+        assert_in_bay(g.x, g.y, g.theta, scene.bay)
+
+
+def test_parking_scene_carries_the_aisle_pose() -> None:
+    """The behaviour's scene gives the planner the access node's pose (not the ego's) as the aisle."""
+    scene, start = make_scene(6.0, rot=0.7)
+    acc = Waypoint(0, start.x, start.y, start.theta)
+    sc = parking_scene(scene.bay, acc, 3.2, WorldSnapshot.empty(), CFG)
+    assert sc.aisle == Pose(start.x, start.y, start.theta)
 
 
 def test_config_validation_and_toml_section() -> None:
