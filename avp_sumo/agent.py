@@ -86,6 +86,7 @@ PARK_POS_TOL = 0.3  # m
 BRAKE_V_EPS = 1e-6  # m/s below which the brake clip takes the path's direction as the car's motion
 HOLD_SLACK = 0.05  # m a held car may still roll from where it stood (a standstill, not a clamp on noise)
 PARK_ANGLE_TOL = math.radians(5.0)
+END_S_TOL = 1.0  # m of path left: at its end, whatever the heading (the manoeuvre is planned from the pose)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
 JAM_SAME_M = 3.0  # m; jams closer than this are the same one (as BehaviourLogic.recently_failed)
@@ -565,10 +566,20 @@ class AvpAgent:
                                  time_to_park_s=round(self.time_parked - self.t0, 2)))
 
     def _at_proximity(self) -> bool:
-        end = self.plan.path.end
+        """Stopped at the path's end: within PARK_POS_TOL of its end pose, and either within PARK_ANGLE_TOL
+        of its heading or with at most END_S_TOL of the path left. A car the MPC left a few degrees off
+        the heading at the end (seen: 7.4° after a tight turn just before the bay) is not asked for more
+        by the FSM, so the heading test alone let it stand there for good; the manoeuvre is planned from
+        the pose it stands in (a failure is reported and the next bay tried), a placement or a hand-over
+        at the pick-up does not need the heading. The heading test stays for the rest of the path, which
+        may pass near its own end (a loop round a block)."""
+        p = self.plan.path
+        end = p.end
         s = self.sensed
-        return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
-                and abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL and abs(s.v) <= PARK_SPEED_TOL)
+        if math.hypot(s.x - end.x, s.y - end.y) > PARK_POS_TOL or abs(s.v) > PARK_SPEED_TOL:
+            return False
+        return (abs(wrap_angle(s.theta - end.theta)) <= PARK_ANGLE_TOL
+                or float(p.s[-1]) - self.behaviour.s_ego <= END_S_TOL)
 
     def _park(self, t: float, reason: str, how: str = "proximity") -> None:
         """Parked at ``t``: ``how`` is ``"proximity"`` (placed in the bay), ``"bay"`` (manoeuvre done) or
@@ -628,9 +639,12 @@ class AvpAgent:
             return
         self._start_manoeuvre(m, t)
         self.mission.go(Phase.PARKING, t, "at the proximity pose: manoeuvre into the bay planned")
+        off = wrap_angle(start.theta - self.plan.path.end.theta)
         self._emit(E.ParkingManoeuvre(bay=bay.id, direction=m.direction, method=m.method, cusps=m.cusps,
                                       length_m=round(m.curve.length, 2), word=m.curve.word,
-                                      plan_ms=round(m.plan_time_s * 1e3, 2), neighbours=len(scene.obstacles)))
+                                      plan_ms=round(m.plan_time_s * 1e3, 2), neighbours=len(scene.obstacles),
+                                      heading_off_deg=round(math.degrees(off), 2)
+                                      if abs(off) > PARK_ANGLE_TOL else None))
 
     def _start_manoeuvre(self, m: ParkingManoeuvre, t: float) -> None:
         self.manoeuvre = m

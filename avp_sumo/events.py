@@ -158,7 +158,9 @@ class Watchdog(Because, kind=EventKind.WATCHDOG):
 
 # -- parking -----------------------------------------------------------------------------------
 class ParkingManoeuvre(AboutBay, kind=EventKind.PARKING_MANOEUVRE):
-    """A manoeuvre into the bay was planned (``plan_ms`` is wall-clock time)."""
+    """A manoeuvre into the bay was planned (``plan_ms`` is wall-clock time). ``heading_off_deg``: set
+    when the car stood at its path's end more than the proximity test's 5° off the proximity pose's
+    heading (°, signed): the manoeuvre was planned from that pose."""
 
     direction: str
     method: str
@@ -167,6 +169,7 @@ class ParkingManoeuvre(AboutBay, kind=EventKind.PARKING_MANOEUVRE):
     word: str
     plan_ms: float
     neighbours: int
+    heading_off_deg: float | None = _opt()
 
 
 class ParkingReplanned(AboutBay, kind=EventKind.PARKING_REPLANNED):
