@@ -969,6 +969,38 @@ class AvpAgent:
         self._emit(E.PickedUp(node=self._pickup_node, time_to_pickup_s=round(t - req, 2)))
 
     # -- results ----------------------------------------------------------------------------
+    def unfinished(self, t: float) -> str | None:
+        """Why the vehicle is not done at ``t`` (s, the run's end), in one line; None when it is done.
+
+        So that an AVP still on its way at the horizon is reported with what it does and what holds
+        it, not only as ``driving``: the FSM mode, the time without progress (the watchdog's), the stop
+        cause and the object behind it, the watchdog's recoveries; or the manoeuvre and how long it is
+        held."""
+        if self.done:
+            return None
+        ph = self.phase
+        if ph in (Phase.PARKING, Phase.UNPARKING):
+            held = f", held {self._held:.0f} s" if self.tracker is not None and self.tracker.held else ""
+            where = f"into {self.plan.bay.id}" if ph is Phase.PARKING else \
+                f"out of {self._parked_bay.id if self._parked_bay is not None else self.bay_id}"
+            return f"{ph.value} {where} for {t - self._man_t0:.0f} s{held}"
+        if ph not in (Phase.DRIVING, Phase.TO_PICKUP):
+            return f"{ph.value}"
+        parts = [f"{self.behaviour.mode.value}, {self.watchdog.no_progress_s(t):.0f} s without progress"]
+        dec = self.last_decision
+        if dec is not None:
+            d = dec.detections
+            cause = d.stop_cause
+            if cause is not None:
+                who = (", ".join(d.jam.ids) if d.jam is not None
+                       else (d.parking_leader or d.close_obstacle).id)  # type: ignore[union-attr]
+                parts.append(f"{cause} ({who})")
+            elif d.crossing or d.oncoming:
+                parts.append(f"giving way ({', '.join(d.crossing + d.oncoming)})")
+        if self.watchdog.trips:
+            parts.append(f"watchdog: {self.watchdog.recoveries} recoveries, last: {self.watchdog.trips[-1][1]}")
+        return "; ".join(parts)
+
     def _fault_summary(self) -> dict[str, object]:
         """Issue 15's figures: minimal-risk stops, the tracker's expected / missed returns, localisation."""
         h = self.behaviour.pipeline.health if self.behaviour.pipeline is not None else None

@@ -97,6 +97,10 @@ class Watchdog:
         self.reset(t)
         self._fail_key, self._fail_run = None, 0
 
+    def no_progress_s(self, t: float) -> float:
+        """Time (s) without progress at ``t``, minimal-risk holds not counted (0 before the first step)."""
+        return 0.0 if self._t_progress is None else max(0.0, t - self._t_progress - self._held)
+
     def replan_failed(self, reason: str, jam: tuple[float, float]) -> None:
         """Count a failed re-plan (consecutive identical ones form a loop)."""
         k = self._fail_key

@@ -597,12 +597,14 @@ class Orchestrator:
 
     # -- results ---------------------------------------------------------------------------
     def summaries(self) -> list[dict[str, object]]:
+        t = self._now  # SUMO may be closed by now
+        # an AVP not done at the end says why ("unfinished"; the runner copies it into not_handled)
         out = [{**self.agents[v].summary(self.books[v].safety), **self.books[v].pedestrians.summary(),
-                **({"admission_wait_s": self._waited[v]} if v in self._waited else {})}
+                **({"admission_wait_s": self._waited[v]} if v in self._waited else {}),
+                **({"unfinished": u} if (u := self.agents[v].unfinished(t)) is not None else {})}
                for v in sorted(self.agents)]
         for vid, reason in sorted(self.failed.items()):
             out.append({"id": vid, "parked": False, "error": reason})
-        t = self._now  # SUMO may be closed by now
         for vid, t_arr in sorted(self.admission.waiting.items()):
             # not taken over yet: standing at the drop-off, the lot full of AVPs on their way
             out.append({"id": vid, "parked": False, "status": "waiting_admission",

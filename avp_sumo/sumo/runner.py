@@ -259,8 +259,8 @@ def _finish(sumocfg: str | os.PathLike[str], scenario: Any, config: AvpConfig, c
                                    or by_id[v].get("status") in ("no_bay", "lost", "summon_failed")) for v in expected)
     rejected = [{"id": a["id"], "reason": a["error"]} for a in avp if a.get("error")]
     lost = [{"id": a["id"], "reason": "the vehicle left the SUMO simulation"} for a in avp if a.get("status") == "lost"]
-    not_handled = [{"id": v, "status": _status_of(by_id.get(v))} for v in sorted(expected)
-                   if _status_of(by_id.get(v)) not in _HANDLED]
+    not_handled = [{"id": v, "status": _status_of(by_id.get(v)), **_why_unfinished(by_id.get(v))}
+                   for v in sorted(expected) if _status_of(by_id.get(v)) not in _HANDLED]
     complete = error is None and interrupted is None and bool(expected) and terminal and not rejected and not lost
     summary: dict[str, object] = {
         "scenario": str(sumocfg),
@@ -289,6 +289,16 @@ def _finish(sumocfg: str | os.PathLike[str], scenario: Any, config: AvpConfig, c
         if orch is not None and plots:
             _write_plots(out_dir, orch, world_end, config)
     return summary
+
+
+def _why_unfinished(a: dict[str, object] | None) -> dict[str, object]:
+    """``{"reason": ...}`` for an AVP still on its way at the end (what it does, what holds it), or for one
+    SUMO never inserted / still waiting at the drop-off; ``{}`` otherwise (a terminal status says it)."""
+    if a is None:
+        return {"reason": "not inserted by SUMO by the end (the drop-off lane occupied)"}
+    if a.get("status") == "waiting_admission":
+        return {"reason": f"waiting at the drop-off for admission for {a.get('admission_wait_s')} s"}
+    return {"reason": a["unfinished"]} if a.get("unfinished") else {}
 
 
 def _status_of(a: dict[str, object] | None) -> str:

@@ -50,7 +50,9 @@ _DROP_AVP = {"mpc_ms_median", "mpc_ms_p99"}
 # fields added to summary.json after the recording (issue 15: faults, localisation, SUMO's collisions);
 # their values in these fault-free runs are checked by tests/integration/test_faults.py
 _NEW_AVP = {"collisions_between_instants", "sumo_collisions", "minimal_risk_stops", "perception_expected",
-            "perception_missed", "localisation_error_max_m", "proximity_error_m"}
+            "perception_missed", "localisation_error_max_m", "proximity_error_m",
+            # issue 16: why an AVP is not done at the end (lot_multi's m0, on its way to the pick-up)
+            "unfinished"}
 _DROP_EVENT = {"plan_ms"}
 # event kinds added after the recording (issue 15): SUMO's own collision reports, which the runner
 # did not read before (docs/safety.md explains the one in lot_multi)

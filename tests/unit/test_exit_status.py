@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from avp_sumo.sumo.runner import EXIT_CODES, _status_of, exit_status
+from avp_sumo.sumo.runner import EXIT_CODES, _status_of, _why_unfinished, exit_status
 
 
 def _s(**kw: object) -> dict[str, object]:
@@ -29,3 +29,14 @@ def test_status_of_an_avp() -> None:
     assert _status_of({"status": "parked", "parked": True, "parked_in": "manoeuvre_timeout"}) == "manoeuvre_timeout"
     assert _status_of({"status": "picked_up", "picked_up": True}) == "picked_up"
     assert _status_of({"status": "lost"}) == "lost"
+
+
+def test_an_unfinished_avp_says_why() -> None:
+    """not_handled carries a reason for AVPs still on their way, waiting or never inserted (issue 16)."""
+    assert "not inserted" in _why_unfinished(None)["reason"]  # type: ignore[operator]
+    w = _why_unfinished({"id": "a", "status": "waiting_admission", "admission_wait_s": 12.5})
+    assert w == {"reason": "waiting at the drop-off for admission for 12.5 s"}
+    d = _why_unfinished({"id": "a", "status": "driving", "unfinished": "stop, 90 s without progress"})
+    assert d == {"reason": "stop, 90 s without progress"}
+    # a terminal status says it already (and the watchdog's give-up reason is in the events)
+    assert _why_unfinished({"id": "a", "status": "failed"}) == {}

@@ -84,3 +84,17 @@ def test_proximity_cycle_places_the_car_in_its_bay() -> None:
     assert ag.phase is Phase.PARKED and ag.parked_in == "proximity"
     lat, lon, dh = bay_pose_error(ag.state.x, ag.state.y, ag.state.theta, ag.plan.bay, ag.cfg.vehicle)
     assert max(abs(lat), abs(lon), abs(dh)) < 1e-6
+
+
+def test_an_unfinished_agent_says_what_it_does() -> None:
+    """AvpAgent.unfinished: the FSM mode and the time without progress while driving, the manoeuvre
+    while parking, nothing once parked (the runner's not_handled reason)."""
+    ag = _agent()
+    assert ag.unfinished(3.0).startswith("nominal, 0 s without progress")  # type: ignore[union-attr]
+    _stand(ag, 0.07, 0.0)
+    ag._arrived(10.0, WorldSnapshot.empty(10.0))
+    assert ag.unfinished(25.0) == "parking into pa:1 for 15 s"
+    ag2 = _agent("proximity")
+    _stand(ag2, 0.07, 0.0)
+    ag2._arrived(10.0, WorldSnapshot.empty(10.0))
+    assert ag2.unfinished(25.0) is None
