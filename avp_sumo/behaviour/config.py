@@ -130,6 +130,9 @@ class BehaviourConfig:
     stop_standoff: float = 2.0  # m left between the front bumper and an obstacle when stopping
     parking_standoff: float = 6.0  # m left behind a leader that is parking (room for its manoeuvre)
     parking_heading_deg: float = 15.0  # leader misaligned by more than this is parking
+    # a car facing the ego more than this is not turning into a bay ahead of it (it never waits for one
+    # that faces it: an AVP manoeuvring across its path, seen as a "parking leader" for good)
+    parking_heading_max_deg: float = 135.0
     parking_lateral: float = 0.6  # m; leader centre this far off the path is parking
     parking_range: float = 15.0  # m; gap up to which a parking leader stops the ego
     v_parking: float = 1.5  # m/s; a misaligned former leader slower than this is parking
@@ -184,6 +187,7 @@ class BehaviourConfig:
         check_range(self, "v_stopped", 0.0, 2.0, lo_open=True)
         check_range(self, ("acc_range", "jam_range"), 1.0, 500.0)
         check_range(self, ("leader_heading_tol_deg", "parking_heading_deg"), 1.0, 90.0)
+        check_range(self, ("parking_heading_max_deg",), 90.0, 180.0)
         check_range(self, ("leader_lost_time", "stop_clear_time", "track_timeout", "crossing_clear_time",
                            "mandatory_stop_time", "target_lead_time"), 0.0, 60.0)
         check_range(self, ("leader_min_gap", "release_distance"), 0.0, 50.0)

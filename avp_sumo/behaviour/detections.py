@@ -20,7 +20,8 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
 * *parking leading vehicle*: the nearest on-path object, seen moving before,
   now slower than ``v_parking`` and misaligned with the path (heading off by more
   than ``parking_heading_deg`` or centre more than ``parking_lateral`` off the
-  path): it is turning into a bay; within ``parking_range``;
+  path) but not facing the ego (heading off by at most ``parking_heading_max_deg``):
+  it is turning into a bay; within ``parking_range``;
 * *close-range obstacle*: the nearest on-path object within ``close_range`` when it
   is not the leading vehicle and not driving away along the path, or a standing
   leader closer than ``leader_min_gap``;
@@ -436,7 +437,8 @@ class Detector:
             standing = abs(first.speed) < cfg.v_still
             aligned = abs(first.heading_error) <= math.radians(cfg.leader_heading_tol_deg)
             misaligned = (abs(first.heading_error) > math.radians(cfg.parking_heading_deg)
-                          or abs(first.lateral) > cfg.parking_lateral)
+                          or abs(first.lateral) > cfg.parking_lateral) \
+                and abs(first.heading_error) <= math.radians(cfg.parking_heading_max_deg)
             before_limit = leader_limit_s is None or first.s_far <= leader_limit_s
             if (not first.person and first.was_moving and misaligned and abs(first.speed) < cfg.v_parking
                     and first.gap <= cfg.parking_range):

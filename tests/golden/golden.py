@@ -29,6 +29,10 @@ lot_multi: m1 saw the parked car p_pa_n1_0_n1_1_1 (missed while m0 parked beside
 at 40.5 s, so its Stop behind m0 became a confirmed jam: 2 re-plans, parked at 100.5 s instead of 74.5 s (same bay),
 max_speed 11.261 -> 10.14 km/h; m3 min_clearance 1.893 -> 2.006 m; m4 distance 22.973 -> 22.86 m; 861 -> 863 events.
 lot_narrow: n0's jam 13.88 -> 13.86 m (x), n1 distance 51.513 -> 51.489 m.
+Re-recorded for issue 16 (branch h16; throughput bench deadlock): a slow car on the path that faces the ego more
+than ``parking_heading_max_deg`` (135 deg) is no parking leader. lot_narrow only: n0's stop at 34.0 s is reported as
+"close-range obstacle on the path" instead of "parking leading vehicle" (the car ahead faces it); every time, pose,
+event and figure else is identical (850 events). paper, lot_summon, lot_multi unchanged.
 """
 
 from __future__ import annotations

@@ -115,6 +115,27 @@ def test_parking_leader_is_a_slow_misaligned_former_leader() -> None:
     assert d1.stop_cause == "parking leading vehicle"
 
 
+def test_a_slow_car_facing_the_ego_is_no_parking_leader() -> None:
+    """A car on the path that faces the ego (more than parking_heading_max_deg off the path) is not
+    turning into a bay ahead of it: never a parking leader, which the ego would wait behind for good.
+    Throughput bench 240/h seed 1: avp017 waited 150 s to the horizon behind avp019, which shuttled
+    back and forth across its path (a connection re-planned round avp017 as a jam every 1-2 s)."""
+    path = straight(0.0, LANE_Y, 0.0, 100.0)
+    ego = VehicleState(5.0, LANE_Y, 0.0, 0.0)
+    for heading_deg, parking in ((160.0, False), (-150.0, False), (60.0, True), (120.0, True)):
+        h = math.radians(heading_deg)
+        det = Detector(BehaviourConfig(), VEH)
+        x0, y0 = 20.0, LANE_Y
+        pts = np.array([[x0, y0], [x0 + 20.0 * math.cos(h), y0 + 20.0 * math.sin(h)]])
+        car = TestWorld([Mover("C", pts, 1.0)])  # slow (< v_parking), seen moving, misaligned
+        d0 = detect_once(car, path, ego, 0.0, det=det)
+        d = detect_once(car, path, ego, 0.5, det=det)
+        assert d0.on_path and d.on_path and d.on_path[0].id == "C", heading_deg
+        assert (d.parking_leader is not None) is parking, heading_deg
+        if not parking:
+            assert d.stop_cause != "parking leading vehicle"
+
+
 def test_jam_needs_standing_time_and_reports_both_lanes() -> None:
     path = straight(0.0, LANE_Y, 0.0, 100.0)
     ego = VehicleState(0.0, LANE_Y, 0.0, 2.0)
