@@ -89,6 +89,7 @@ PARK_ANGLE_TOL = math.radians(5.0)
 # the pick-up point is a handover to the driver, not a bay: the heading need only be roughly the lane's (a car
 # braked at the end of a turn stood 0.00 m from its goal, 6.0 deg off, for good: paper lot with summon, seed 1)
 PICKUP_ANGLE_TOL = math.radians(15.0)
+END_S_TOL = 1.0  # m of path left: at its end, whatever the heading (the manoeuvre is planned from the pose)
 PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
 JAM_SAME_M = 3.0  # m; jams closer than this are the same one (as BehaviourLogic.recently_failed)
@@ -596,11 +597,20 @@ class AvpAgent:
                                  time_to_park_s=round(self.time_parked - self.t0, 2)))
 
     def _at_proximity(self) -> bool:
-        end = self.plan.path.end
+        """Stopped at the path's end: within PARK_POS_TOL of its end pose, and either within PARK_ANGLE_TOL
+        (PICKUP_ANGLE_TOL at the pick-up point) of its heading or with at most END_S_TOL of the path left.
+        A car the MPC left a few degrees off the heading at the end (seen: 7.4° after a tight turn just
+        before the bay) is not asked for more by the FSM, so the heading test alone let it stand there for
+        good; the manoeuvre is planned from the pose it stands in (a failure is reported and the next bay
+        tried), a placement or a hand-over at the pick-up does not need the heading. The heading test
+        stays for the rest of the path, which may pass near its own end (a loop round a block)."""
+        p = self.plan.path
+        end = p.end
         s = self.sensed
+        if math.hypot(s.x - end.x, s.y - end.y) > PARK_POS_TOL or abs(s.v) > PARK_SPEED_TOL:
+            return False
         tol = PICKUP_ANGLE_TOL if self.phase is Phase.TO_PICKUP else PARK_ANGLE_TOL
-        return (math.hypot(s.x - end.x, s.y - end.y) <= PARK_POS_TOL
-                and abs(wrap_angle(s.theta - end.theta)) <= tol and abs(s.v) <= PARK_SPEED_TOL)
+        return abs(wrap_angle(s.theta - end.theta)) <= tol or float(p.s[-1]) - self.behaviour.s_ego <= END_S_TOL
 
     def _park(self, t: float, reason: str, how: str = "proximity") -> None:
         """Parked at ``t``: ``how`` is ``"proximity"`` (placed in the bay), ``"bay"`` (manoeuvre done) or
@@ -660,9 +670,12 @@ class AvpAgent:
             return
         self._start_manoeuvre(m, t)
         self.mission.go(Phase.PARKING, t, "at the proximity pose: manoeuvre into the bay planned")
+        off = wrap_angle(start.theta - self.plan.path.end.theta)
         self._emit(E.ParkingManoeuvre(bay=bay.id, direction=m.direction, method=m.method, cusps=m.cusps,
                                       length_m=round(m.curve.length, 2), word=m.curve.word,
-                                      plan_ms=round(m.plan_time_s * 1e3, 2), neighbours=len(scene.obstacles)))
+                                      plan_ms=round(m.plan_time_s * 1e3, 2), neighbours=len(scene.obstacles),
+                                      heading_off_deg=round(math.degrees(off), 2)
+                                      if abs(off) > PARK_ANGLE_TOL else None))
 
     def _start_manoeuvre(self, m: ParkingManoeuvre, t: float) -> None:
         self.manoeuvre = m
@@ -990,6 +1003,38 @@ class AvpAgent:
         self._emit(E.PickedUp(node=self._pickup_node, time_to_pickup_s=round(t - req, 2)))
 
     # -- results ----------------------------------------------------------------------------
+    def unfinished(self, t: float) -> str | None:
+        """Why the vehicle is not done at ``t`` (s, the run's end), in one line; None when it is done.
+
+        So that an AVP still on its way at the horizon is reported with what it does and what holds
+        it, not only as ``driving``: the FSM mode, the time without progress (the watchdog's), the stop
+        cause and the object behind it, the watchdog's recoveries; or the manoeuvre and how long it is
+        held."""
+        if self.done:
+            return None
+        ph = self.phase
+        if ph in (Phase.PARKING, Phase.UNPARKING):
+            held = f", held {self._held:.0f} s" if self.tracker is not None and self.tracker.held else ""
+            where = f"into {self.plan.bay.id}" if ph is Phase.PARKING else \
+                f"out of {self._parked_bay.id if self._parked_bay is not None else self.bay_id}"
+            return f"{ph.value} {where} for {t - self._man_t0:.0f} s{held}"
+        if ph not in (Phase.DRIVING, Phase.TO_PICKUP):
+            return f"{ph.value}"
+        parts = [f"{self.behaviour.mode.value}, {self.watchdog.no_progress_s(t):.0f} s without progress"]
+        dec = self.last_decision
+        if dec is not None:
+            d = dec.detections
+            cause = d.stop_cause
+            if cause is not None:
+                who = (", ".join(d.jam.ids) if d.jam is not None
+                       else (d.parking_leader or d.close_obstacle).id)  # type: ignore[union-attr]
+                parts.append(f"{cause} ({who})")
+            elif d.crossing or d.oncoming:
+                parts.append(f"giving way ({', '.join(d.crossing + d.oncoming)})")
+        if self.watchdog.trips:
+            parts.append(f"watchdog: {self.watchdog.recoveries} recoveries, last: {self.watchdog.trips[-1][1]}")
+        return "; ".join(parts)
+
     def _fault_summary(self) -> dict[str, object]:
         """Issue 15's figures: minimal-risk stops, the tracker's expected / missed returns, localisation."""
         h = self.behaviour.pipeline.health if self.behaviour.pipeline is not None else None
