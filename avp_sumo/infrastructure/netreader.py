@@ -64,6 +64,7 @@ TIGHT_TURN_RADIUS = 6.3  # m: SUMO turns tighter than this get approach nodes (a
 APPROACH = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)  # m before a lane end / after a lane start: where a turn may begin
 MAX_SAMPLE_DS = 5.0  # m: largest spacing of the samples of a curved lane
 MAX_SAMPLE_DH = math.radians(8.0)  # largest heading change between consecutive samples (tolerance: 10°)
+FILLET_DEV = 0.25  # lane widths: how far a curved lane's rounded vertex may cut its polyline corner
 MIN_SPACE_LENGTH, MIN_SPACE_WIDTH = 2.0, 1.0  # m: roadside spaces below either fit no car (not laid out)
 BAY_MARGIN_LENGTH = 0.0  # m a bay must exceed the vehicle's length by (SUMO parks a 5 m car in a 5 m space)
 BAY_MARGIN_WIDTH = 0.2  # m ... and its width
@@ -774,6 +775,47 @@ def _smooth_poses(shape: np.ndarray, cl: np.ndarray, s: np.ndarray) -> tuple[np.
     return x, y, h
 
 
+def _fillet(shape: np.ndarray, max_dev: float, step: float = 0.25) -> np.ndarray:
+    """The polyline with each vertex rounded by a circular arc tangent to its two segments (dense points).
+
+    SUMO draws curved lanes as polylines (a roundabout: 11° kinks every 4 m); a car
+    following the polyline itself would turn infinitely sharply at each vertex, and
+    nodes on it with smoothed headings cannot be joined within 1/r_min. Each fillet
+    is as large as fits: its tangent points at most half way along each segment (the
+    whole first and last segment), and it cuts the corner by at most ``max_dev`` m.
+    A polyline approximating an arc becomes (nearly) that arc; the ends, and the
+    headings there, are the polyline's. Points at most ``step`` m apart on the arcs.
+    """
+    keep = np.r_[True, np.hypot(*np.diff(shape, axis=0).T) > 1e-6]
+    pts = shape[keep]
+    if len(pts) < 3:
+        return pts
+    d = np.diff(pts, axis=0)
+    seg_len = np.hypot(d[:, 0], d[:, 1])
+    u = d / seg_len[:, None]
+    n = len(pts)
+    out = [pts[0]]
+    for i in range(1, n - 1):
+        turn = math.atan2(u[i - 1, 0] * u[i, 1] - u[i - 1, 1] * u[i, 0], float(u[i - 1] @ u[i]))
+        half = 0.5 * abs(turn)
+        if half < 1e-4:
+            out.append(pts[i])
+            continue
+        room = min(seg_len[i - 1] * (1.0 if i == 1 else 0.5), seg_len[i] * (1.0 if i == n - 2 else 0.5))
+        radius = min(room / math.tan(half), max_dev / (1.0 / math.cos(half) - 1.0))
+        t = radius * math.tan(half)
+        a = pts[i] - t * u[i - 1]  # tangent points on the incoming / outgoing segment
+        side = 1.0 if turn > 0 else -1.0
+        centre = a + side * radius * np.array([-u[i - 1, 1], u[i - 1, 0]])
+        k = max(2, int(math.ceil(radius * abs(turn) / step)) + 1)
+        phi0 = math.atan2(a[1] - centre[1], a[0] - centre[0])
+        phis = phi0 + np.linspace(0.0, turn, k)
+        out.extend(np.column_stack([centre[0] + radius * np.cos(phis), centre[1] + radius * np.sin(phis)]))
+    out.append(pts[-1])
+    res = np.array(out)
+    return res[np.r_[True, np.hypot(*np.diff(res, axis=0).T) > 1e-6]]
+
+
 def _curve_samples(shape: np.ndarray, cl: np.ndarray) -> list[float]:
     """Arc lengths (0, L) exclusive at which a curved polyline is sampled.
 
@@ -808,10 +850,15 @@ def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict]:
     shapes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for lid, ln in lane_graph.lanes.items():
         shape = np.asarray(ln.getShape(), dtype=float)  # type: ignore[attr-defined]
+        bends = _bends(shape)
+        pts = [(0.0, *_lane_pose_at(shape, 0.0), "start")]
+        end = _lane_pose_at(shape, _cumlen(shape)[-1])
+        h_end = math.atan2(*(shape[-1] - shape[-2])[::-1])
+        if bends:  # nodes on the filleted line (same ends and end headings): drivable at the lane's curvature
+            shape = _fillet(shape, FILLET_DEV * ln.getWidth())  # type: ignore[attr-defined]
         cl = _cumlen(shape)
         shapes[lid] = (shape, cl)
-        pts = [(0.0, *_lane_pose_at(shape, 0.0), "start")]
-        if _bends(shape):
+        if bends:
             ss = np.array(_curve_samples(shape, cl))
             if len(ss):
                 xs, ys, hs = _smooth_poses(shape, cl, ss)
@@ -822,16 +869,14 @@ def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict]:
                         if cl[-1] - d > 1.0 + (APPROACH[-1] if lid in lane_graph.tight_start else 0.0))
         if lid in lane_graph.tight_start:
             appr.extend(d for d in APPROACH if d < cl[-1] - 1.0)
-        if appr:
-            xs, ys, hs = _lane_poses(shape, cl, np.array(appr))
+        if appr:  # on a curved lane with the samples' headings (a segment's heading beside a sample is a kink)
+            xs, ys, hs = (_smooth_poses if bends else _lane_poses)(shape, cl, np.array(appr))
             pts.extend(zip(appr, xs.tolist(), ys.tolist(), hs.tolist(), ["approach"] * len(appr), strict=True))
         if lane_graph.changes[lid]:
             ss = np.arange(LC_STEP, cl[-1] - 0.3, LC_STEP)
             if len(ss):
                 xs, ys, hs = _smooth_poses(shape, cl, ss)
                 pts.extend(zip(ss.tolist(), xs.tolist(), ys.tolist(), hs.tolist(), ["lc"] * len(ss), strict=True))
-        end = _lane_pose_at(shape, cl[-1])
-        h_end = math.atan2(*(shape[-1] - shape[-2])[::-1])
         pts.append((float(cl[-1]), end[0], end[1], h_end, "end"))
         static[lid] = pts
     internal: dict[str, list[list[tuple[float, float, float]]]] = {}

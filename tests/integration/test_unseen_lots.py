@@ -1,0 +1,96 @@
+"""Nets probed after issue 13's own test nets (``test_any_lot.py``): regressions found on them.
+
+* A roundabout (netconvert ``<roundabout>``, ring of 20 m radius drawn as a polyline
+  with 11° kinks every 4.2 m) with parkingAreas on its approaches, exits and ring.
+  Before, the ring had no arcs: nodes on the polyline with smoothed headings cannot be
+  joined within 1/r_min (a chord heading over ±0.5 m turns by the kink per metre), so
+  the planner reached only the bays before the ring while SUMO reached all of them.
+  Curved lanes' nodes now lie on the filleted polyline (``netreader._fillet``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import dijkstra
+
+from avp_sumo.config import VehicleConfig
+from avp_sumo.infrastructure.netreader import bay_rejection, build_message, load_scenario
+from avp_sumo.planning.config import PlannerConfig
+from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.graph import WaypointGraph
+from tests.integration.test_any_lot import _build, _run, _with_bay, sumo_reach
+
+VEH = VehicleConfig()
+RING_R, ARM = 20.0, 75.0
+
+
+def _roundabout_xml() -> tuple[str, str]:
+    nod, edg = ["<nodes>"], ["<edges>"]
+    for i in range(4):
+        a = math.radians(90 * i)
+        nod.append(f'<node id="R{i}" x="{RING_R * math.cos(a):.3f}" y="{RING_R * math.sin(a):.3f}" type="priority"/>')
+        nod.append(f'<node id="A{i}" x="{ARM * math.cos(a):.3f}" y="{ARM * math.sin(a):.3f}"/>')
+    nod.append('<node id="X" x="115" y="0"/>')
+    for i in range(4):
+        j = (i + 1) % 4
+        ts = np.linspace(math.radians(90 * i), math.radians(90 * i + 90), 9)  # 11.25° per vertex
+        shape = " ".join(f"{RING_R * math.cos(t):.3f},{RING_R * math.sin(t):.3f}" for t in ts)
+        edg.append(f'<edge id="R{i}R{j}" from="R{i}" to="R{j}" numLanes="1" shape="{shape}"/>')
+        edg.append(f'<edge id="A{i}R{i}" from="A{i}" to="R{i}" numLanes="1"/>')
+        edg.append(f'<edge id="R{i}A{i}" from="R{i}" to="A{i}" numLanes="1"/>')
+    edg.append('<edge id="XA0" from="X" to="A0" numLanes="1"/><edge id="A0X" from="A0" to="X" numLanes="1"/>')
+    edg.append('<roundabout nodes="R0 R1 R2 R3" edges="R0R1 R1R2 R2R3 R3R0"/>')
+    return "\n".join([*nod, "</nodes>"]), "\n".join([*edg, "</edges>"])
+
+
+ROUNDABOUT_ADD = """<additional>
+  <parkingArea id="pin0" lane="A0R0_0" startPos="10" endPos="36" roadsideCapacity="4" length="6"/>
+  <parkingArea id="pin2" lane="A2R2_0" startPos="10" endPos="36" roadsideCapacity="4" length="6"/>
+  <parkingArea id="pout1" lane="R1A1_0" startPos="10" endPos="36" roadsideCapacity="4" length="6"/>
+  <parkingArea id="pout2" lane="R2A2_0" startPos="10" endPos="36" roadsideCapacity="4" length="6"/>
+  <parkingArea id="pout3" lane="R3A3_0" startPos="10" endPos="36" roadsideCapacity="4" length="6"/>
+  <parkingArea id="pring" lane="R1R2_0" startPos="5" endPos="20" roadsideCapacity="2" length="6"/>
+</additional>"""
+
+
+@pytest.fixture(scope="module")
+def roundabout(tmp_path_factory) -> Path:
+    nod, edg = _roundabout_xml()
+    return _build(tmp_path_factory.mktemp("roundabout"), nod, edg, ROUNDABOUT_ADD, "XA0")
+
+
+def test_planner_reaches_the_bays_sumo_reaches_through_a_roundabout(roundabout: Path) -> None:
+    sc = load_scenario(roundabout)
+    length, width = sc.vehicle_size("ego1")
+    bays = [b for b in sc.bays.values() if bay_rejection(b, length, width) is None]
+    msg = build_message(sc, "ego1", bays=bays, occupied=set(), rear_to_front=VEH.rear_to_front_bumper)
+    g = WaypointGraph(msg, VEH, PlannerConfig())
+    dist = dijkstra(g.csr(), directed=True, indices=msg.drop_off_node)
+    ours = {b.id: bool(np.isfinite(dist[b.access_node])) for b in msg.bays}
+    edges = [sc.net.getLane(sc.bays[b].lane).getEdge().getID() for b in ours]
+    theirs = dict(zip(ours, sumo_reach(sc.net_file, "XA0", edges), strict=True))
+    assert ours == theirs, {b: (ours[b], theirs[b]) for b in ours if ours[b] != theirs[b]}
+    assert theirs["pout2:2"] and theirs["pring:1"] and not theirs["pin2:0"]  # pin2: the ring is one-way
+    # the ring's arcs: within 1/r_min and the footprint inside the drivable area
+    area = DrivableArea.from_message(msg)
+    assert area is not None
+    on_ring = [abs(math.hypot(*xy) - (RING_R + 1.6)) < 1.0 for xy in g.xy]
+    ring = [a for a in g.arcs if np.isfinite(dist[a.j]) and np.isfinite(dist[a.k]) and on_ring[a.j] and on_ring[a.k]]
+    assert len(ring) >= 20
+    for a in ring:
+        p = g.arc_path(a.j, a.k)
+        assert float(np.max(np.abs(p.curvature))) <= 1.03 / VEH.r_min, a
+        assert float(np.max(area.off_road(p.x, p.y, p.heading, VEH))) == 0.0, a
+
+
+def test_avp_parks_beyond_the_roundabout(roundabout: Path, tmp_path: Path) -> None:
+    """Into the roundabout, half way round, out on the third exit and into a parallel bay there."""
+    a = _run(_with_bay(roundabout, "pout2:2", tmp_path), tmp_path, True, 200.0)
+    assert a["parked"] and a["bay"] == "pout2:2" and a["parked_in"] == "bay", (a.get("status"), a.get("parking"))
+    assert a["proximity_error_m"] is not None and a["proximity_error_m"] <= 0.3
+    assert a["collisions"] == 0 and a["constraint_violations"] == 0
+    assert a["max_off_road_m"] == 0.0
