@@ -88,6 +88,10 @@ class DrivableArea:
         except shapely.errors.GEOSException:  # a message polygon GEOS finds invalid: repair, then add
             return DrivableArea(shapely.union(shapely.make_valid(self.geom), rect))
 
+    def eroded(self, margin: float) -> DrivableArea:
+        """The area shrunk by ``margin`` m (a footprint inside it keeps that distance from the edge)."""
+        return DrivableArea(shapely.buffer(self.geom, -margin))
+
     def footprints(self, x: np.ndarray, y: np.ndarray, h: np.ndarray, vehicle: VehicleConfig,
                    margin: float = 0.0) -> np.ndarray:
         return shapely.polygons(footprint_corners(x, y, h, vehicle, margin))

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Literal
 
@@ -77,6 +78,8 @@ WIDE_OFFSETS = (0.0, 0.4, 0.8, 1.2, 1.6)  # m: a tight turn may swing this far t
 APPROACH_REACH = 12.5  # m: a turn too tight from the lane end may begin this far before it (and end after)
 MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal lane is no turn but a loop
 SWEEP_SAGITTA = 0.01  # m: how far a footprint corner may stray between two checked poses of a turn's arc
+TRACKING_MARGIN = 0.15  # m: a tight turn's footprint keeps this from the area's edge where it can (MPC tracking)
+MARGIN_SEARCH = 10.0  # m: how much longer a lead than the first feasible one's is searched for that margin
 
 
 @dataclass(frozen=True, slots=True)
@@ -334,6 +337,7 @@ class WaypointGraph:
         self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
         self.infeasible: list[tuple[int, int, str]] = []  # (j, k, kind): turns no curve can drive, no arc
         self._drivable: DrivableArea | None | bool = False  # built on first use
+        self._eroded: DrivableArea | None | bool = False  # the drivable area shrunk by TRACKING_MARGIN, idem
         self._vehicle = vehicle
         self.penalised: ArcKind = "right" if msg.lefthand else "left"
         if any(w.successors for w in msg.waypoints):
@@ -544,22 +548,26 @@ class WaypointGraph:
             if path is not None:
                 self._add_fixed(j, k, kind, path, crossing=True)
                 continue
-            # tighter than r_min: begin the turn earlier / end it later on the straight approach nodes
+            # tighter than r_min: begin the turn earlier / end it later on the straight approach nodes. The first
+            # geometry (shortest lead; wide turns, then Dubins) whose footprint keeps TRACKING_MARGIN from the
+            # edge of the drivable area; else the first one inside it, as before (a turn at r_min tangent to the
+            # lane lines kept 2 cm at a 108° corner and the tracked car left it by 4 cm)
             back, fwd = self._chain(j, pred, APPROACH_REACH), self._chain(k, nxt, APPROACH_REACH)
-            found = None
+            found = fallback = None
+            fallback_lead = 0.0
             for lead, p, q in sorted((a + b, p, q) for a, p in back for b, q in fwd if (p, q) != (j, k)):
-                for delta in WIDE_OFFSETS:
-                    path = wide_turn(wps[p].pose, wps[q].pose, self.r_min, delta, self.cfg.path_spacing)
-                    if path is not None and self._feasible(path):
+                if fallback is not None and lead > fallback_lead + MARGIN_SEARCH:
+                    break
+                for path in self._tight_turns(wps[p].pose, wps[q].pose,
+                                              MAX_DETOUR * (hermite_len(wps, j, k, via) + lead)):
+                    if self._clear(path):
                         found = (p, q, path)
                         break
-                if found is None:
-                    limit = MAX_DETOUR * (hermite_len(wps, j, k, via) + lead)
-                    path = self._dubins_inside(wps[p].pose, wps[q].pose, limit)
-                    if path is not None:
-                        found = (p, q, path)
+                    if fallback is None:
+                        fallback, fallback_lead = (p, q, path), lead
                 if found is not None:
                     break
+            found = found or fallback
             if found is not None:
                 p, q, path = found
                 self._add_fixed(p, q, kind, path, crossing=True)
@@ -579,6 +587,34 @@ class WaypointGraph:
             out.append((d, nb))
             node = nb
         return out
+
+    def _tight_turns(self, a: Pose, b: Pose, max_length: float) -> Iterator[Path]:
+        """The candidate geometries of a turn from a to b, in order: the wide turns that are feasible
+        (:meth:`_feasible`), then the Dubins curves at r_min no longer than max_length with the footprint
+        inside the drivable area (shortest first; the first two)."""
+        for delta in WIDE_OFFSETS:
+            path = wide_turn(a, b, self.r_min, delta, self.cfg.path_spacing)
+            if path is not None and self._feasible(path):
+                yield path
+        if self.drivable is None:
+            return
+        n = 0
+        for curve in sorted(dubins_all(a, b, self.r_min), key=lambda c: c.length):
+            if curve.length > max_length or n >= 2:
+                break
+            path = curve.sample(self.cfg.path_spacing)
+            if self.drivable.contains_path(path, self._vehicle):
+                n += 1
+                yield path
+
+    def _clear(self, path: Path) -> bool:
+        """Whether the footprint keeps TRACKING_MARGIN from the drivable area's edge along the path (its
+        corners and edge midpoints inside the shrunk area: the distance, not a grown rectangle's)."""
+        if self.drivable is None:
+            return True
+        if self._eroded is False:
+            self._eroded = self.drivable.eroded(TRACKING_MARGIN)
+        return self._eroded.contains_path(path, self._vehicle)  # type: ignore[union-attr]
 
     def _dubins_inside(self, a: Pose, b: Pose, max_length: float) -> Path | None:
         """The shortest Dubins curve at r_min from a to b no longer than max_length with the footprint inside."""

@@ -6,6 +6,10 @@
   joined within 1/r_min (a chord heading over ±0.5 m turns by the kink per metre), so
   the planner reached only the bays before the ring while SUMO reached all of them.
   Curved lanes' nodes now lie on the filleted polyline (``netreader._fillet``).
+* ``netgenerate --spider`` (5 arms, ring edges meeting the arms at 54°/126°): the left turn onto
+  an arm is tighter than r_min; its turn at r_min tangent to the lane lines kept 2 cm from the
+  drivable area's edge and the tracked car left the area by 4 cm (max_off_road_m 0.042). Tight
+  turns now keep ``graph.TRACKING_MARGIN`` where some candidate does.
 """
 
 from __future__ import annotations
@@ -21,8 +25,9 @@ from avp_sumo.config import VehicleConfig
 from avp_sumo.infrastructure.netreader import bay_rejection, build_message, load_scenario
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.drivable import DrivableArea
-from avp_sumo.planning.graph import WaypointGraph
-from tests.integration.test_any_lot import _build, _run, _with_bay, sumo_reach
+from avp_sumo.planning.global_planner import GlobalPlanner
+from avp_sumo.planning.graph import TRACKING_MARGIN, WaypointGraph
+from tests.integration.test_any_lot import ROU, _build, _run, _with_bay, sumo_reach
 
 VEH = VehicleConfig()
 RING_R, ARM = 20.0, 75.0
@@ -92,5 +97,59 @@ def test_avp_parks_beyond_the_roundabout(roundabout: Path, tmp_path: Path) -> No
     a = _run(_with_bay(roundabout, "pout2:2", tmp_path), tmp_path, True, 200.0)
     assert a["parked"] and a["bay"] == "pout2:2" and a["parked_in"] == "bay", (a.get("status"), a.get("parking"))
     assert a["proximity_error_m"] is not None and a["proximity_error_m"] <= 0.3
+    assert a["collisions"] == 0 and a["constraint_violations"] == 0
+    assert a["max_off_road_m"] == 0.0
+
+
+# ----------------------------------------------------------------------------- spider net
+SPIDER_ADD = """<additional>
+  <parkingArea id="pring" lane="B3B4_0" startPos="7.9" endPos="20.9" roadsideCapacity="2" length="6"/>
+  <parkingArea id="pouter" lane="C3C4_0" startPos="22" endPos="41.5" roadsideCapacity="3" length="6"/>
+  <parkingArea id="pspoke" lane="B3A1_0" startPos="6.4" endPos="12.9" roadsideCapacity="1" length="6"/>
+</additional>"""
+
+
+@pytest.fixture(scope="module")
+def spider(tmp_path_factory) -> Path:
+    """``netgenerate --spider``: 5 arms (72°), 2 rings 40 m apart, 1-lane two-way roads. The ring
+    edges meet the arms at 54°/126°: the left turn from the inner ring onto an arm (108°) is tighter
+    than r_min from the lane end."""
+    import subprocess
+
+    from avp_sumo.infrastructure.lotgen import sumo_binary
+
+    d = tmp_path_factory.mktemp("spider")
+    subprocess.run([sumo_binary("netgenerate"), "--spider", "--spider.arm-number", "5", "--spider.circle-number", "2",
+                    "--spider.space-radius", "40", "--spider.attach-length", "40", "-L", "1",
+                    "--no-turnarounds", "true", "--offset.disable-normalization", "true", "-o", str(d / "n.net.xml")],
+                   check=True, capture_output=True, timeout=60)
+    (d / "n.add.xml").write_text(SPIDER_ADD)
+    (d / "n.rou.xml").write_text(ROU.format(edge="D1C1"))
+    (d / "n.sumocfg").write_text('<configuration><input><net-file value="n.net.xml"/><route-files value="n.rou.xml"/>'
+                                 '<additional-files value="n.add.xml"/></input></configuration>')
+    return d / "n.sumocfg"
+
+
+def test_tight_turns_keep_a_tracking_margin_on_the_spider_net(spider: Path, tmp_path: Path) -> None:
+    """The planner reaches SUMO's bays; the AVP's left turn onto the inner ring's arm (108°, tighter than
+    r_min) keeps the tracking margin where it can, and the tracked car stays inside the drivable area
+    (before: the turn at r_min tangent to the lane lines kept 2 cm, the car left the area by 4 cm)."""
+    sc = load_scenario(spider)
+    msg = build_message(sc, "ego1", bays=list(sc.bays.values()), occupied=set(), rear_to_front=VEH.rear_to_front_bumper)
+    g = WaypointGraph(msg, VEH, PlannerConfig())
+    dist = dijkstra(g.csr(), directed=True, indices=msg.drop_off_node)
+    ours = {b.id: bool(np.isfinite(dist[b.access_node])) for b in msg.bays}
+    edges = [sc.net.getLane(sc.bays[b].lane).getEdge().getID() for b in ours]
+    assert ours == dict(zip(ours, sumo_reach(sc.net_file, "D1C1", edges), strict=True))
+    assert all(ours.values())
+    gp = GlobalPlanner(build_message(sc, "ego1", bays=[sc.bays["pring:1"]], rear_to_front=VEH.rear_to_front_bumper),
+                       VEH)
+    route = gp.plan().route_nodes
+    area = gp.graph.drivable.eroded(TRACKING_MARGIN)  # type: ignore[union-attr]
+    turns = [gp.graph.arcs[gp.graph.arc_index[(j, k)]] for j, k in zip(route[:-1], route[1:], strict=True)]
+    left = [t for t in turns if t.kind == "left"]
+    assert left and all(area.contains_path(gp.graph.arc_path(t.j, t.k), VEH) for t in left)
+    a = _run(_with_bay(spider, "pring:1", tmp_path), tmp_path, True, 200.0)
+    assert a["parked"] and a["bay"] == "pring:1" and a["parked_in"] == "bay", (a.get("status"), a.get("parking"))
     assert a["collisions"] == 0 and a["constraint_violations"] == 0
     assert a["max_off_road_m"] == 0.0
