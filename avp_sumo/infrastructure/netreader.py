@@ -64,6 +64,7 @@ TIGHT_TURN_RADIUS = 6.3  # m: SUMO turns tighter than this get approach nodes (a
 APPROACH = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0)  # m before a lane end / after a lane start: where a turn may begin
 MAX_SAMPLE_DS = 5.0  # m: largest spacing of the samples of a curved lane
 MAX_SAMPLE_DH = math.radians(8.0)  # largest heading change between consecutive samples (tolerance: 10°)
+ROUND_GROW = 0.0075  # m: the drivable area grows by this before its 1 cm rounding (half a cell's diagonal)
 FILLET_DEV = 0.25  # lane widths: how far a curved lane's rounded vertex may cut its polyline corner
 MIN_SPACE_LENGTH, MIN_SPACE_WIDTH = 2.0, 1.0  # m: roadside spaces below either fit no car (not laid out)
 BAY_MARGIN_LENGTH = 0.0  # m a bay must exceed the vehicle's length by (SUMO parks a 5 m car in a 5 m space)
@@ -1271,8 +1272,12 @@ def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
             geoms.append(shapely.convex_hull(shapely.multipoints([p[:2] for p in sh])))
     area = shapely.union_all(geoms) if geoms else Polygon()
     polys = list(getattr(area, "geoms", [area]))
-    # rounded to 1 cm; rounding can make a ring touch itself: repaired, so the ego gets valid polygons
-    rounded = shapely.set_precision(shapely.MultiPolygon([pg for pg in polys if pg.geom_type == "Polygon"]), 0.01)
+    # rounded to 1 cm, after growing by ROUND_GROW: rounding moves a vertex up to 7 mm, which put the rear of a car
+    # standing at the start of a diagonal lane 2 mm outside; grown first, the message's area contains the lanes.
+    # Rounding can make a ring touch itself: repaired, so the ego gets valid polygons
+    grown = shapely.buffer(shapely.MultiPolygon([pg for pg in polys if pg.geom_type == "Polygon"]), ROUND_GROW,
+                           join_style="mitre")
+    rounded = shapely.set_precision(grown, 0.01)
     if not rounded.is_valid:
         rounded = shapely.make_valid(rounded)
     out = []

@@ -153,3 +153,24 @@ def test_tight_turns_keep_a_tracking_margin_on_the_spider_net(spider: Path, tmp_
     assert a["parked"] and a["bay"] == "pring:1" and a["parked_in"] == "bay", (a.get("status"), a.get("parking"))
     assert a["collisions"] == 0 and a["constraint_violations"] == 0
     assert a["max_off_road_m"] == 0.0
+
+
+@pytest.mark.parametrize("which", ["roundabout", "spider"])
+def test_the_message_area_contains_every_lane(which: str, request: pytest.FixtureRequest) -> None:
+    """The message's drivable area (rounded to 1 cm) contains each usable lane at its width, exactly: a
+    car whose rear stands at the start of a diagonal entry lane (netgenerate --rand's fringe) was 2 mm
+    outside the rounded area before it was grown by netreader.ROUND_GROW."""
+    import shapely
+
+    sc = load_scenario(request.getfixturevalue(which))
+    msg = build_message(sc, "ego1", rear_to_front=VEH.rear_to_front_bumper)
+    area = DrivableArea.from_message(msg)
+    assert area is not None
+    lanes = [ln for e in sc.net.getEdges(withInternal=False) for ln in e.getLanes() if ln.allows("passenger")]
+    polys = shapely.buffer([shapely.linestrings(ln.getShape()) for ln in lanes], [0.5 * ln.getWidth() for ln in lanes],
+                           cap_style="flat", join_style="round", quad_segs=4)
+    inside = shapely.contains(shapely.buffer(area.geom, 1e-6), polys)
+    assert inside.all(), [ln.getID() for ln, ok in zip(lanes, inside, strict=True) if not ok]
+    # the drop-off pose (rear bumper at the entry lane's start) is on the road
+    w = msg.waypoints[msg.drop_off_node]
+    assert float(area.off_road(np.array([w.x]), np.array([w.y]), np.array([w.heading]), VEH)[0]) == 0.0
