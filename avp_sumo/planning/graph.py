@@ -172,6 +172,20 @@ def hermite_path(poses: list[Pose], spacing: float) -> Path:
     return Path(x, y, h, np.concatenate(ks), np.ones(len(x)), s)
 
 
+def hermite_end_curvature(a: Pose, b: Pose) -> float:
+    """max |curvature| (1/m) at the two ends of the Hermite piece a → b of :func:`hermite_path` (tangents of the
+    chord's length d): 6 (h_a × Δ) / d² − 2 sin Δθ / d at a, −6 (h_b × Δ) / d² − 2 sin Δθ / d at b. Both
+    ends are samples of the path, so a piece whose end curvature exceeds a limit has a sample beyond it."""
+    dx, dy = b.x - a.x, b.y - a.y
+    d2 = dx * dx + dy * dy
+    if d2 < 1e-12:
+        return math.inf
+    d = math.sqrt(d2)
+    ca, sa, cb, sb = math.cos(a.theta), math.sin(a.theta), math.cos(b.theta), math.sin(b.theta)
+    turn = 2.0 * (ca * sb - sa * cb) / d
+    return max(abs(6.0 * (ca * dy - sa * dx) / d2 - turn), abs(-6.0 * (cb * dy - sb * dx) / d2 - turn))
+
+
 def wide_turn(a: Pose, b: Pose, r: float, delta: float, spacing: float) -> Path | None:
     """A turn from lane pose ``a`` to lane pose ``b`` that swings ``delta`` m to its outside.
 
@@ -503,8 +517,11 @@ class WaypointGraph:
             path = self._follow(j, k, via)
             if path is not None:
                 self._add_fixed(j, k, "straight", path, crossing=bool(has_turn[j]))
+        limit = CURVATURE_TOL / self.r_min * (1.0 + 1e-6)
         for (j, _side), cands in changes.items():
             for _u, k in sorted(cands):
+                if hermite_end_curvature(wps[j].pose, wps[k].pose) > limit:
+                    continue  # too short a change: its curve's ends already curve beyond 1/r_min (no sampling)
                 path = hermite_path([wps[j].pose, wps[k].pose], cfg.path_spacing)
                 if self._feasible(path):
                     self._add_fixed(j, k, "change", path, crossing=False)
