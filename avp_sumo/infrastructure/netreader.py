@@ -1264,12 +1264,29 @@ def drivable_polygons(sc: Scenario, vclass: str = "passenger") -> tuple:
         geoms.extend(shapely.buffer(np.array(lines, dtype=object), np.array(widths), cap_style="flat",
                                     join_style="round", quad_segs=4).tolist())
     geoms.extend(_bay_rows(sc, lg))
-    for nd in nodes.values():
+    # the corners of each usable lane's flat ends, per junction: where netconvert cuts a stop line obliquely
+    # (a 51° spider junction) the lane's perpendicular end and the junction's edge leave a triangle between them
+    # that a car driving on crosses with a front corner (3.4 cm outside)
+    corners: dict[str, list[np.ndarray]] = {}
+    for ln in lg.lanes.values():
+        shape = np.asarray(ln.getShape(), dtype=float)  # type: ignore[attr-defined]
+        if len(shape) < 2:
+            continue
+        e = ln.getEdge()  # type: ignore[attr-defined]
+        half = 0.5 * ln.getWidth()  # type: ignore[attr-defined]
+        for nid, p, q in ((e.getFromNode().getID(), shape[0], shape[1]), (e.getToNode().getID(), shape[-1], shape[-2])):
+            d = p - q
+            norm = math.hypot(d[0], d[1])
+            if norm > 1e-9:
+                n = half * np.array([-d[1], d[0]]) / norm
+                corners.setdefault(nid, []).extend((p + n, p - n))
+    for nid, nd in nodes.items():
         sh = nd.getShape() if hasattr(nd, "getShape") else None
         if sh and len(sh) >= 3:
             # the junction's convex hull: netconvert rounds a junction's corners by its radius, while
             # a car at the stop line reaches into the junction with its front overhang
-            geoms.append(shapely.convex_hull(shapely.multipoints([p[:2] for p in sh])))
+            pts = [p[:2] for p in sh] + [tuple(c) for c in corners.get(nid, [])]
+            geoms.append(shapely.convex_hull(shapely.multipoints(pts)))
     area = shapely.union_all(geoms) if geoms else Polygon()
     polys = list(getattr(area, "geoms", [area]))
     # rounded to 1 cm, after growing by ROUND_GROW: rounding moves a vertex up to 7 mm, which put the rear of a car

@@ -174,3 +174,52 @@ def test_the_message_area_contains_every_lane(which: str, request: pytest.Fixtur
     # the drop-off pose (rear bumper at the entry lane's start) is on the road
     w = msg.waypoints[msg.drop_off_node]
     assert float(area.off_road(np.array([w.x]), np.array([w.y]), np.array([w.heading]), VEH)[0]) == 0.0
+
+
+SPIDER7_ADD = """<additional>
+  <parkingArea id="pB3C3_1" lane="B3C3_1" startPos="6.8" endPos="13.3" roadsideCapacity="1" length="6"/>
+  <parkingArea id="pC1C2_1" lane="C1C2_1" startPos="14.9" endPos="34.4" roadsideCapacity="3" length="6"/>
+  <parkingArea id="pC2C1_0" lane="C2C1_0" startPos="14.9" endPos="34.4" roadsideCapacity="3" length="6"/>
+  <parkingArea id="pC4C3_0" lane="C4C3_0" startPos="15.3" endPos="34.8" roadsideCapacity="3" length="6"/>
+  <parkingArea id="pC5C4_1" lane="C5C4_1" startPos="18.9" endPos="38.4" roadsideCapacity="3" length="6"/>
+  <parkingArea id="pC7C1_1" lane="C7C1_1" startPos="16.1" endPos="35.6" roadsideCapacity="3" length="6"/>
+</additional>"""
+
+
+def test_oblique_stop_lines_leave_no_gap_in_the_area(tmp_path: Path) -> None:
+    """``netgenerate --spider`` with 7 arms and 2-lane roads: netconvert cuts the outer ring's stop lines
+    obliquely (51° junctions), so a lane's perpendicular flat end and the junction's edge left a triangle
+    outside the area that a car driving on along its lane crossed with a front corner (3.4 cm). Each
+    junction's hull now includes its lanes' end corners: every arc on a route to a bay stays inside."""
+    import subprocess
+
+    from avp_sumo.infrastructure.lotgen import sumo_binary
+
+    subprocess.run([sumo_binary("netgenerate"), "--spider", "--spider.arm-number", "7", "--spider.circle-number", "2",
+                    "--spider.space-radius", "45", "--spider.attach-length", "30", "-L", "2",
+                    "--no-turnarounds", "true", "--offset.disable-normalization", "true",
+                    "-o", str(tmp_path / "n.net.xml")], check=True, capture_output=True, timeout=60)
+    (tmp_path / "n.add.xml").write_text(SPIDER7_ADD)
+    (tmp_path / "n.rou.xml").write_text(ROU.format(edge="D1C1"))
+    cfg = tmp_path / "n.sumocfg"
+    cfg.write_text('<configuration><input><net-file value="n.net.xml"/><route-files value="n.rou.xml"/>'
+                   '<additional-files value="n.add.xml"/></input></configuration>')
+    sc = load_scenario(cfg)
+    msg = build_message(sc, "ego1", bays=list(sc.bays.values()), occupied=set(), rear_to_front=VEH.rear_to_front_bumper)
+    g = WaypointGraph(msg, VEH, PlannerConfig())
+    dist = dijkstra(g.csr(), directed=True, indices=msg.drop_off_node)
+    ours = {b.id: bool(np.isfinite(dist[b.access_node])) for b in msg.bays}
+    edges = [sc.net.getLane(sc.bays[b].lane).getEdge().getID() for b in ours]
+    assert ours == dict(zip(ours, sumo_reach(sc.net_file, "D1C1", edges), strict=True)) and all(ours.values())
+    area = DrivableArea.from_message(msg)
+    assert area is not None
+    to_bay = np.isfinite(dijkstra(g.csr().T.tocsr(), directed=True, indices=[b.access_node for b in msg.bays])
+                         .min(axis=0))
+    off = {}
+    for a in g.arcs:
+        if to_bay[a.k] and np.isfinite(dist[a.j]):
+            p = g.arc_path(a.j, a.k)
+            o = float(np.max(area.off_road(p.x, p.y, p.heading, VEH)))
+            if o > 0.0:
+                off[(a.j, a.k)] = o
+    assert not off, off
