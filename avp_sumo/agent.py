@@ -94,6 +94,10 @@ PARK_SPEED_TOL = 0.05  # m/s
 PICKUP_ID = "pickup"  # the pseudo bay of the pick-up point
 JAM_SAME_M = 3.0  # m; jams closer than this are the same one (as BehaviourLogic.recently_failed)
 NO_CLEARANCE = Clearance()  # nothing measured
+# m before a junction's entry (front bumper) from which a car driving through it on its lanes announces
+# its crossing to the simulator's traffic: 3.6 s at the lot's 2.78 m/s, room for a 4.17 m/s car to
+# brake (docs/traffic.md, "SUMO cars yield to an AVP crossing a junction")
+CROSSING_ANNOUNCE_M = 10.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -336,7 +340,8 @@ class AvpAgent:
                 move.then(t + self.cfg.mpc.ts, world)
         off = self.off_lanes
         return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
-                          off, self._notice, self._bay_left, self._corridor() if off else None)
+                          off, self._notice, self._bay_left, self._corridor() if off else None,
+                          None if off or not self.cfg.sim.crossing_yield else self._crossing_corridor())
 
     def _hold(self, move: _Move, res_c: ControlResult) -> ControlResult:
         """The FSM holds the car (``move.hold``, docs/behaviour.md design notes 8): from the pose where
@@ -407,6 +412,32 @@ class AvpAgent:
             return None
         s = self.behaviour.s_ego
         return corridor_points(self.plan.path, s, max(s, self._connection_until()), veh), hw
+
+    def _crossing_corridor(self) -> tuple[np.ndarray, float] | None:
+        """What the vehicle will sweep in the junctions it drives through on its lanes: for each crossing
+        of the plan from when its front is ``CROSSING_ANNOUNCE_M`` before the entry (moving; standing,
+        only once inside) until its rear bumper has left, the rest of the crossing (None: none).
+
+        Why: the FSM yields only at a precedence node (stop node, across turn; Table I), and SUMO's cars
+        do not yield to an AVP whose link SUMO ranks below theirs (at the 6 x 6 lot's entry junction the
+        entering straight link yields to the exiting left turn): four collisions in the throughput bench
+        at 240/h, the SUMO car turning into the AVP's flank or the AVP's nose. A crossing whose precedence
+        manoeuvre is still open is not announced: there the FSM waits for the crossing area itself."""
+        if self.phase not in (Phase.DRIVING, Phase.TO_PICKUP) or self.parked:
+            return None
+        bl, veh = self.behaviour, self.cfg.vehicle
+        s = bl.s_ego
+        front, rear = s + veh.rear_to_front_bumper, s - veh.rear_overhang
+        moving = abs(self.state.v) >= self.cfg.behaviour.v_stopped
+        parts = []
+        for j, jc in enumerate(bl.plan.junctions):
+            if rear >= jc.s_exit or front < jc.s_entry - CROSSING_ANNOUNCE_M:
+                continue
+            if (front < jc.s_entry and not moving) or bl.precedence_open(j):
+                continue
+            s_from = max(s, jc.s_entry - veh.rear_to_front_bumper)
+            parts.append(corridor_points(bl.plan.path, s_from, jc.s_exit + veh.rear_overhang, veh))
+        return (np.concatenate(parts), corridor_half_width(veh)) if parts else None
 
     def _apply(self, t: float, move: _Move, clearance: Clearance, res_c: ControlResult) -> None:
         """Model → metrics for one Ts, with the controller's result ``res_c`` for ``move.ref``."""

@@ -39,6 +39,10 @@ class SimConfig:
     # SUMO cars stop before the corridor a manoeuvring AVP will sweep (SumoBridge.hold_traffic) and
     # the AVPs are told which cars are held (no jam); docs/traffic.md. Off: SUMO's cars drive on
     traffic_yield: bool = True
+    # with traffic_yield: an AVP driving through a junction on its lanes also announces the crossing
+    # (StepResult.crossing) and SUMO's cars are held before it (docs/parking.md, open points: the
+    # entry-junction collisions of the throughput bench). Off by default: not yet evaluated beyond them
+    crossing_yield: bool = False
     # sumo-gui draws each AVP's planned path and target bay and colours it by its FSM mode
     # (orchestrator, via the bridge's polygons / POIs); None: on with --gui, off otherwise
     draw_plans: bool | None = None
@@ -47,6 +51,7 @@ class SimConfig:
         check_range(self, "step_length", 0.01, 5.0)
         check_range(self, "end_time", 0.0, 1e7, lo_open=True)
         check_bool(self, "traffic_yield")
+        check_bool(self, "crossing_yield")
         if self.draw_plans is not None:
             check_bool(self, "draw_plans")
 

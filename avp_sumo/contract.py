@@ -51,7 +51,8 @@ class StepResult:
     step it came to stand in a bay (tell the infrastructure); ``bay_left``: set on the step it
     left its bay (tell the infrastructure); ``corridor``: while it manoeuvres, the centre-line
     points (N, 2) (m) of the footprints it will sweep and their half width (m)
-    (:mod:`avp_sumo.corridor`), for the simulator's traffic to stop before.
+    (:mod:`avp_sumo.corridor`), for the simulator's traffic to stop before; ``crossing``: the same
+    for the junction it is about to cross or crossing on its lanes (``AvpAgent._crossing_corridor``).
     """
 
     state: VehicleState
@@ -63,3 +64,4 @@ class StepResult:
     parked: BayNotice | None = None
     bay_left: str | None = None
     corridor: tuple[np.ndarray, float] | None = None
+    crossing: tuple[np.ndarray, float] | None = None

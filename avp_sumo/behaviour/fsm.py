@@ -561,6 +561,11 @@ class BehaviourLogic:
     def _is_precedence(self, jc: JunctionCrossing) -> bool:
         return jc.stop or jc.turn == self.across_turn
 
+    def precedence_open(self, j: int) -> bool:
+        """Whether junction crossing ``j`` of the plan still needs its precedence manoeuvre (a stop
+        node or the across turn not yet handled, or the one handled now)."""
+        return self._is_precedence(self.plan.junctions[j]) and j not in self._handled
+
     def _update_junctions(self) -> None:
         s_front = self.s_ego + self.vehicle.rear_to_front_bumper
         self._pending = None

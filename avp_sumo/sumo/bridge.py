@@ -64,6 +64,7 @@ HOLD_LOOKAHEAD_M = 40.0  # m of driving distance within which a car heading for 
 HOLD_GAP_M = 2.0  # m; a held car stops this far before the corridor's first covered lane position
 HOLD_OCCUPANT_HALF_WIDTH_M = 1.0  # m; half width of a car on a lane (1.8 m cars, lateral play)
 HOLD_DECEL_FACTOR = 0.8  # of the car's vType decel: the braking the speed cap asks for
+CROSSING_LEADER_DEG = 45.0  # deg; a car ahead of an AVP crossing a junction heading this close to its way leads it
 # s; a parked SUMO car whose way back onto its lane lies in a corridor keeps at least this much of
 # its stop (SUMO puts a car ending its parking straight onto the lane at the stop's end position:
 # no speed cap can keep it out of a corridor there)
@@ -791,7 +792,8 @@ class SumoBridge:
         np.maximum.at(hi, inv, pos + along)
         return {lanes[int(r)]: (max(0.0, float(a)), float(b)) for r, a, b in zip(uniq, lo, hi, strict=True)}
 
-    def hold_traffic(self, corridors: dict[str, tuple[np.ndarray, float]]) -> dict[str, float]:
+    def hold_traffic(self, corridors: dict[str, tuple[np.ndarray, float]],
+                     crossings: dict[str, tuple[np.ndarray, float]] | None = None) -> dict[str, float]:
         """Make SUMO cars stop before the corridors manoeuvring AVPs will sweep; call every step.
 
         ``corridors``: AVP id → (points (N, 2), half width) as in :meth:`corridor_lanes` (an empty
@@ -806,9 +808,14 @@ class SumoBridge:
         it: held further on, inside that corridor, the car and the AVP would wait for each other).
         Cars no longer heading for any corridor get ``setSpeed(-1)`` back. A car parked in a
         parkingArea whose way back onto its lane lies in a corridor stays parked
-        (:meth:`_keep_parked`). Returns the held cars and their caps (m/s; 0 for the cars kept
-        parked); :attr:`waiting` has every car heading for a corridor within the look-ahead (the
-        held ones and the queue behind them).
+        (:meth:`_keep_parked`). ``crossings``: AVP id → the same for the junction an AVP drives
+        through on its lanes (``StepResult.crossing``): cars are held before it alike (no image
+        extension: SUMO has that AVP on its lanes), except the cars ahead of that AVP driving its way
+        (front beyond its front bumper, heading within ``CROSSING_LEADER_DEG``: its leaders, which it
+        follows; held, they would wait for it and it for them); parked cars are not kept for it.
+        Returns the held cars and their caps (m/s; 0 for the cars kept parked); :attr:`waiting` has
+        every car heading for a corridor within the look-ahead (the held ones and the queue behind
+        them).
         """
         veh = self.conn.vehicle
         per: dict[str, dict[str, tuple[float, float]]] = {}  # AVP -> its covered lane intervals
@@ -831,11 +838,25 @@ class SumoBridge:
                 self._cover_sumo_image(avp, cover)
             per[avp] = mine
         covered = _merge_cover(per.values())
+        crossings = crossings or {}
+        per_x: dict[str, dict[str, tuple[float, float]]] = {}  # crossing AVP -> its covered lane intervals
+        pose_x: dict[str, tuple[float, float, float]] = {}  # crossing AVP -> front bumper (m), heading (rad)
+        for avp, (pts, hw) in crossings.items():
+            iv = self.corridor_lanes(pts, hw)
+            if not iv:
+                continue
+            try:
+                fx, fy = veh.getPosition(avp)
+                fh = float(sumo_angles_to_headings(np.array([float(veh.getAngle(avp))]))[0])
+            except self._err:
+                continue
+            per_x[avp], pose_x[avp] = iv, (float(fx), float(fy), fh)
         held: dict[str, float] = {}
         waiting: set[str] = set()
-        if covered:
-            ids, xy, _, spd = self._sumo_traffic()
-            box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in corridors.values() if len(p)])
+        if covered or per_x:
+            ids, xy, head, spd = self._sumo_traffic()
+            box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in (*corridors.values(), *crossings.values())
+                            if len(p)])
             reach = HOLD_LOOKAHEAD_M + 10.0
             for i, v in enumerate(ids):
                 x, y = float(xy[i, 0]), float(xy[i, 1])
@@ -857,6 +878,11 @@ class SumoBridge:
                 mine_ = [a for a, c in per.items() if (iv := c.get(cur_lane)) is not None
                          and iv[0] - 0.5 <= cur_pos <= iv[1] and self._behind_on(a, cur_lane, cur_pos)]
                 lanes = covered if not mine_ else _merge_cover(c for a, c in per.items() if a not in mine_)
+                if per_x:  # a crossing AVP's leaders drive its way out of the junction: not held for it
+                    hx = float(head[i])
+                    lanes = _merge_cover([lanes, *(c for a, c in per_x.items() if not (
+                        (x - pose_x[a][0]) * math.cos(pose_x[a][2]) + (y - pose_x[a][1]) * math.sin(pose_x[a][2]) > 0.0
+                        and abs(math.remainder(hx - pose_x[a][2], math.tau)) < math.radians(CROSSING_LEADER_DEG)))])
                 dist = math.inf
                 for lane, (lo, _hi) in lanes.items():
                     if lane == cur_lane:

@@ -112,12 +112,14 @@ class VehicleBook:
     safety: SafetyRecord = field(default_factory=SafetyRecord)
     pedestrians: PedestrianMetrics = field(default_factory=PedestrianMetrics)
     corridor: tuple[np.ndarray, float] | None = None
+    crossing: tuple[np.ndarray, float] | None = None
 
     def take(self, res: StepResult) -> None:
         """Note what an agent step asks of SUMO."""
         self.route_dirty |= res.route_changed
         self.in_bay, self.off_lanes = res.in_bay, res.off_lanes
         self.corridor = res.corridor
+        self.crossing = res.crossing
         if res.parked is not None and not self.notified:
             self.parked = res.parked
         if res.bay_left is not None:
@@ -582,10 +584,13 @@ class Orchestrator:
         """SUMO cars stop before the corridors of the manoeuvring AVPs (SumoBridge.hold_traffic)."""
         corridors = {vid: b.corridor for vid, b in sorted(self.books.items())
                      if b.corridor is not None and not self.agents[vid].done}
+        crossings = {vid: b.crossing for vid, b in sorted(self.books.items())
+                     if b.crossing is not None and not self.agents[vid].done}
         before = set(self._held)
-        self._held = self.bridge.hold_traffic(corridors)
+        self._held = self.bridge.hold_traffic(corridors, crossings)
         for car in sorted(set(self._held) - before):
-            self.emit(car, E.TrafficHeld(avps=tuple(corridors), speed_cap=round(self._held[car], 3)))
+            self.emit(car, E.TrafficHeld(avps=tuple(sorted({*corridors, *crossings})),
+                                         speed_cap=round(self._held[car], 3)))
 
     def _contact(self, vid: str, safety: SafetyRecord, hit: list[str], between: list[str]) -> None:
         """Count the contacts (``hit`` at this instant, ``between`` only in the swept interval before it)."""

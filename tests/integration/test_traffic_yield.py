@@ -367,3 +367,87 @@ def test_an_avp_restarting_inside_a_junction_is_crossed_only_with_its_corridor(l
         assert r["sumo_collisions"] == 0, r["track"]
     else:
         assert r["min_clearance"] == 0.0, (r["min_clearance"], r["track"])
+
+
+def _crossing_case(sumocfg: str, announce: bool, car_pos: float) -> dict[str, object]:
+    """An AVP enters the lot and drives straight through its entry junction n1_0 on its lanes at the
+    lot's 2.78 m/s without looking (the FSM yields only at a precedence node); a car leaving the lot
+    turns left across it from the perimeter n0_0_n1_0 onto n1_0_entry, a link SUMO ranks above the
+    AVP's (throughput bench 240/h: bay seeds 5 and 6, proximity seed 2, four collisions).
+    ``announce``: the AVP's crossing corridor (``AvpAgent._crossing_corridor``: from its front
+    ``CROSSING_ANNOUNCE_M`` before the junction until its rear has left) goes to ``hold_traffic``."""
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.agent import CROSSING_ANNOUNCE_M
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
+    from avp_sumo.corridor import corridor_half_width, corridor_points
+    from avp_sumo.metrics import clearances, footprint
+    from avp_sumo.planning.path import Path as PPath
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--collision.action", "warn",
+                "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--time-to-teleport", "-1"])
+    try:
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        (x0, y0), (xe, _) = conn.lane.getShape("entry_n1_0_0")  # the entry lane, eastbound, to the box's edge
+        box_w = float(conn.lane.getLength(":n1_0_10_0"))  # the straight link across the box
+        s = np.arange(0.0, 80.0, 0.25)
+        rx0 = x0 + 4.0 - veh.rear_to_front_bumper
+        path = PPath(rx0 + s, np.full(len(s), y0), np.zeros(len(s)), np.zeros(len(s)), np.ones(len(s)), s)
+        s_entry = xe - rx0  # front-bumper arc length of the box entry (rear axle + rear_to_front_bumper)
+        s_exit = s_entry + box_w
+        conn.route.add("r_avp", ["entry_n1_0", "n1_0_n1_1"])  # its plan's edges (sync_route)
+        conn.vehicle.add("avp", "r_avp", departPos="4")
+        conn.route.add("r_car", ["n0_1_n0_0", "n0_0_n1_0", "n1_0_entry"])
+        conn.vehicle.add("car", "r_car", departPos=f"{car_pos:g}", departSpeed="4")
+        conn.simulationStep()
+        br.update_membership()
+        br.take_over("avp")
+        dt, v = br.step_length(), 25.0 / 9.0
+        t, sa, clear, sumo_hits, held_any, track = 0.0, 0.0, [], 0, False, []
+        while t < 20.0:
+            st = VehicleState(float(np.interp(sa, s, path.x)), y0, 0.0, v)
+            br.reposition("avp", st)
+            front, rear = sa + veh.rear_to_front_bumper, sa - veh.rear_overhang
+            on = announce and front >= s_entry - CROSSING_ANNOUNCE_M and rear < s_exit
+            pts = corridor_points(path, max(sa, s_entry - veh.rear_to_front_bumper), s_exit + veh.rear_overhang, veh)
+            held = br.hold_traffic({}, {"avp": (pts, corridor_half_width(veh))} if on else {})
+            held_any = held_any or "car" in held
+            conn.simulationStep()
+            br.update_membership()
+            t += dt
+            sa += v * dt
+            sumo_hits += sum(1 for c_ in conn.simulation.getCollisions() if "car" in (c_.collider, c_.victim))
+            if "car" not in conn.vehicle.getIDList():
+                continue
+            snap = br.snapshot()
+            i = snap.index("car")
+            d = float(clearances(footprint(st.x, st.y, st.theta, veh), snap.x[i:i + 1], snap.y[i:i + 1],
+                                 snap.heading[i:i + 1], snap.length[i:i + 1], snap.width[i:i + 1])[0])
+            clear.append(d)
+            track.append((round(t, 1), round(float(conn.vehicle.getSpeed("car")), 2),
+                          str(conn.vehicle.getLaneID("car")), round(front, 1), round(d, 2)))
+        return {"min_clearance": min(clear) if clear else math.inf, "sumo_collisions": sumo_hits,
+                "held": held_any, "moved_on": "car" not in conn.vehicle.getIDList()
+                or str(conn.vehicle.getRoadID("car")) == "n1_0_entry", "track": track}
+    finally:
+        conn.close()
+
+
+@pytest.mark.parametrize("announce", [True, False])
+def test_a_car_with_right_of_way_is_held_before_an_avp_crossing_the_entry(lot: Path, announce: bool) -> None:
+    """SUMO's car has the right of way over the AVP's straight link and the AVP does not yield there:
+    without the crossing corridor it drives into the AVP (contact, SUMO's reports too); with it the
+    car is held before the junction, then drives on."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        r = ex.submit(_crossing_case, str(lot), announce, 0.0).result(timeout=180)
+    if announce:
+        assert r["held"], r["track"]
+        assert r["min_clearance"] > 1.0, (r["min_clearance"], r["track"])
+        assert r["sumo_collisions"] == 0, r["track"]
+        assert r["moved_on"], r["track"]
+    else:
+        assert r["min_clearance"] == 0.0, (r["min_clearance"], r["track"])
