@@ -280,6 +280,21 @@ def test_a_parked_car_stays_parked_while_its_way_out_is_in_a_corridor(lot: Path,
         assert r["min_clearance"] == 0.0, r
 
 
+def _after_step(conn, br, st, veh) -> tuple[int, float | None]:
+    """After a SUMO step: SUMO's collision reports involving "car", and the AVP's footprint clearance (m)
+    to it at state ``st`` (None when the car has left)."""
+    from avp_sumo.metrics import clearances, footprint
+
+    hits = sum(1 for c_ in conn.simulation.getCollisions() if "car" in (c_.collider, c_.victim))
+    if "car" not in conn.vehicle.getIDList():
+        return hits, None
+    snap = br.snapshot()
+    i = snap.index("car")
+    d = float(clearances(footprint(st.x, st.y, st.theta, veh), snap.x[i:i + 1], snap.y[i:i + 1],
+                         snap.heading[i:i + 1], snap.length[i:i + 1], snap.width[i:i + 1])[0])
+    return hits, d
+
+
 def _restart_case(sumocfg: str, corridor: bool) -> dict[str, object]:
     """An AVP that ended a connection manoeuvre standing inside junction n1_1 (on the cross aisle's
     major link, heading south) drives off across it; a car comes east along the minor aisle
@@ -291,7 +306,6 @@ def _restart_case(sumocfg: str, corridor: bool) -> dict[str, object]:
     from avp_sumo.config import VehicleConfig
     from avp_sumo.control.interface import VehicleState
     from avp_sumo.corridor import corridor_half_width, corridor_points
-    from avp_sumo.metrics import clearances, footprint
     from avp_sumo.planning.path import Path as PPath
     from avp_sumo.sumo.bridge import SumoBridge
 
@@ -337,13 +351,10 @@ def _restart_case(sumocfg: str, corridor: bool) -> dict[str, object]:
                 v2 = min(2.5, v + 1.0 * dt)
                 sa += 0.5 * (v + v2) * dt
                 v = v2
-            sumo_hits += sum(1 for c_ in conn.simulation.getCollisions() if "car" in (c_.collider, c_.victim))
-            if "car" not in conn.vehicle.getIDList():
+            hits, d = _after_step(conn, br, st, veh)
+            sumo_hits += hits
+            if d is None:
                 continue
-            snap = br.snapshot()
-            i = snap.index("car")
-            d = float(clearances(footprint(st.x, st.y, st.theta, veh), snap.x[i:i + 1], snap.y[i:i + 1],
-                                 snap.heading[i:i + 1], snap.length[i:i + 1], snap.width[i:i + 1])[0])
             clear.append(d)
             track.append((round(t, 1), round(float(conn.vehicle.getSpeed("car")), 2),
                           str(conn.vehicle.getLaneID("car")), str(conn.vehicle.getLaneID("avp")), round(d, 2)))
@@ -383,7 +394,6 @@ def _crossing_case(sumocfg: str, announce: bool, car_pos: float) -> dict[str, ob
     from avp_sumo.config import VehicleConfig
     from avp_sumo.control.interface import VehicleState
     from avp_sumo.corridor import corridor_half_width, corridor_points
-    from avp_sumo.metrics import clearances, footprint
     from avp_sumo.planning.path import Path as PPath
     from avp_sumo.sumo.bridge import SumoBridge
 
@@ -420,13 +430,10 @@ def _crossing_case(sumocfg: str, announce: bool, car_pos: float) -> dict[str, ob
             br.update_membership()
             t += dt
             sa += v * dt
-            sumo_hits += sum(1 for c_ in conn.simulation.getCollisions() if "car" in (c_.collider, c_.victim))
-            if "car" not in conn.vehicle.getIDList():
+            hits, d = _after_step(conn, br, st, veh)
+            sumo_hits += hits
+            if d is None:
                 continue
-            snap = br.snapshot()
-            i = snap.index("car")
-            d = float(clearances(footprint(st.x, st.y, st.theta, veh), snap.x[i:i + 1], snap.y[i:i + 1],
-                                 snap.heading[i:i + 1], snap.length[i:i + 1], snap.width[i:i + 1])[0])
             clear.append(d)
             track.append((round(t, 1), round(float(conn.vehicle.getSpeed("car")), 2),
                           str(conn.vehicle.getLaneID("car")), round(front, 1), round(d, 2)))
