@@ -215,6 +215,14 @@ def _merge_cover(parts: Iterable[dict[str, tuple[float, float]]]) -> dict[str, t
     return out
 
 
+def _leads(x: float, y: float, heading: float, front: tuple[float, float, float]) -> bool:
+    """Whether a car at (x, y) m heading ``heading`` (rad) is ahead of an AVP's front bumper ``front``
+    (x, y, heading) and drives its way (within CROSSING_LEADER_DEG): one of the leaders it follows."""
+    fx, fy, fh = front
+    return ((x - fx) * math.cos(fh) + (y - fy) * math.sin(fh) > 0.0
+            and abs(math.remainder(heading - fh, math.tau)) < math.radians(CROSSING_LEADER_DEG))
+
+
 def _segment_near(seg: tuple[float, float, float, float], pts: np.ndarray, r: float) -> bool:
     """Whether any of ``pts`` (N, 2) lies within ``r`` (m) of the segment (x0, y0, x1, y1)."""
     if not len(pts):
@@ -858,6 +866,7 @@ class SumoBridge:
             box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in (*corridors.values(), *crossings.values())
                             if len(p)])
             reach = HOLD_LOOKAHEAD_M + 10.0
+            covered_x = _merge_cover([covered, *per_x.values()])  # a car held for every corridor and crossing
             for i, v in enumerate(ids):
                 x, y = float(xy[i, 0]), float(xy[i, 1])
                 if not len(box) or not np.any((box[:, 0] - reach < x) & (x < box[:, 2] + reach)
@@ -880,9 +889,8 @@ class SumoBridge:
                 lanes = covered if not mine_ else _merge_cover(c for a, c in per.items() if a not in mine_)
                 if per_x:  # a crossing AVP's leaders drive its way out of the junction: not held for it
                     hx = float(head[i])
-                    lanes = _merge_cover([lanes, *(c for a, c in per_x.items() if not (
-                        (x - pose_x[a][0]) * math.cos(pose_x[a][2]) + (y - pose_x[a][1]) * math.sin(pose_x[a][2]) > 0.0
-                        and abs(math.remainder(hx - pose_x[a][2], math.tau)) < math.radians(CROSSING_LEADER_DEG)))])
+                    for_x = [c for a, c in per_x.items() if not _leads(x, y, hx, pose_x[a])]
+                    lanes = covered_x if not mine_ and len(for_x) == len(per_x) else _merge_cover([lanes, *for_x])
                 dist = math.inf
                 for lane, (lo, _hi) in lanes.items():
                     if lane == cur_lane:
