@@ -51,6 +51,7 @@ Dubins fallbacks) so that it contains the junction's turn paths.
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -613,16 +614,7 @@ class WaypointGraph:
             path = wide_turn(a, b, self.r_min, delta, self.cfg.path_spacing)
             if path is not None and self._feasible(path):
                 yield path
-        if self.drivable is None:
-            return
-        n = 0
-        for curve in sorted(dubins_all(a, b, self.r_min), key=lambda c: c.length):
-            if curve.length > max_length or n >= 2:
-                break
-            path = curve.sample(self.cfg.path_spacing)
-            if self.drivable.contains_path(path, self._vehicle):
-                n += 1
-                yield path
+        yield from itertools.islice(self._dubins_inside_all(a, b, max_length), 2)
 
     def _clear(self, path: Path) -> bool:
         """Whether the footprint keeps TRACKING_MARGIN from the drivable area's edge along the path (its
@@ -635,15 +627,20 @@ class WaypointGraph:
 
     def _dubins_inside(self, a: Pose, b: Pose, max_length: float) -> Path | None:
         """The shortest Dubins curve at r_min from a to b no longer than max_length with the footprint inside."""
+        return next(self._dubins_inside_all(a, b, max_length), None)
+
+    def _dubins_inside_all(self, a: Pose, b: Pose, max_length: float) -> Iterator[Path]:
+        """The Dubins curves at r_min from a to b no longer than max_length with the footprint inside the
+        drivable area, shortest first, sampled (none without a drivable area); lazily: each is checked when
+        asked for."""
         if self.drivable is None:
-            return None
+            return
         for curve in sorted(dubins_all(a, b, self.r_min), key=lambda c: c.length):
             if curve.length > max_length:
-                break
+                return
             path = curve.sample(self.cfg.path_spacing)
             if self.drivable.contains_path(path, self._vehicle):
-                return path
-        return None
+                yield path
 
     def _feasible(self, path: Path, check_area: bool = True) -> bool:
         """Curvature within 1/r_min and, when the message has a drivable area, the footprint inside it."""
