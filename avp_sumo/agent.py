@@ -1057,9 +1057,7 @@ class AvpAgent:
             d = dec.detections
             cause = d.stop_cause
             if cause is not None:
-                who = (", ".join(d.jam.ids) if d.jam is not None
-                       else (d.parking_leader or d.close_obstacle).id)  # type: ignore[union-attr]
-                parts.append(f"{cause} ({who})")
+                parts.append(f"{cause} ({', '.join(d.stop_by)})")
             elif d.crossing or d.oncoming:
                 parts.append(f"giving way ({', '.join(d.crossing + d.oncoming)})")
         if self.watchdog.trips:

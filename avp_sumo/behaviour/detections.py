@@ -156,6 +156,14 @@ class Detections:
         return None
 
     @property
+    def stop_by(self) -> tuple[str, ...]:
+        """The ids of what makes :attr:`stop_cause` hold (the jam's vehicles, or the one object); () if none."""
+        if self.jam is not None:
+            return tuple(self.jam.ids)
+        obj = self.parking_leader or self.close_obstacle
+        return () if obj is None else (obj.id,)
+
+    @property
     def crossing_clear(self) -> bool:
         """Nothing in the scanned crossing area and nothing oncoming."""
         return not self.crossing and not self.oncoming
