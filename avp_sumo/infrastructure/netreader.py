@@ -530,7 +530,10 @@ class _LaneGraph:
 
     ``lanes``: the normal lanes ``vclass`` may use; ``succ``: per lane its SUMO
     connections to such lanes (U-turns excluded) as (to lane, internal length m,
-    internal lane chain); ``changes``: per lane the neighbour lanes of the same
+    internal lane chain); ``turnarounds``: per lane its turnaround connections
+    (SUMO direction ``t``) in the same form, kept apart so that distances, approach
+    nodes and the drivable area stay as without them (the graph makes them U-turn
+    arcs, a multi-point turn inside the area); ``changes``: per lane the neighbour lanes of the same
     edge a car may change to (both allow ``vclass`` and the lane's
     ``changeLeft``/``changeRight`` permits it).
 
@@ -549,10 +552,11 @@ class _LaneGraph:
                     self.lanes[ln.getID()] = ln
         # lane-level successor map with connection lengths (via internal lanes)
         self.succ: dict[str, list[tuple[str, float, tuple[object, ...]]]] = {lid: [] for lid in self.lanes}
+        self.turnarounds: dict[str, list[tuple[str, float, tuple[object, ...]]]] = {lid: [] for lid in self.lanes}
         for lid, ln in self.lanes.items():
             for c in ln.getOutgoing():  # type: ignore[attr-defined]
                 to = c.getToLane().getID()
-                if to not in self.lanes or c.getDirection() == "t":
+                if to not in self.lanes:
                     continue
                 via_len = 0.0
                 chain: list[object] = []
@@ -565,7 +569,7 @@ class _LaneGraph:
                     # internal lanes can chain (":n_8_0 -> :n_13_0") before the target lane: sumolib
                     # lists the internal lane's connection to the target with the next internal lane as via
                     via = outs[0].getViaLaneID() if outs else ""
-                self.succ[lid].append((to, via_len, tuple(chain)))
+                (self.turnarounds if c.getDirection() == "t" else self.succ)[lid].append((to, via_len, tuple(chain)))
         self.changes: dict[str, list[str]] = {lid: [] for lid in self.lanes}
         for lid, ln in self.lanes.items():
             lanes = ln.getEdge().getLanes()  # type: ignore[attr-defined]
@@ -841,9 +845,10 @@ def _curve_samples(shape: np.ndarray, cl: np.ndarray) -> list[float]:
     return out
 
 
-def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict]:
+def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict, dict]:
     """Per lane the nodes that do not depend on the vehicle (start, bends, lane-change and approach
-    nodes, end), the lane shapes, and per connection its internal-lane samples; cached on the lane graph."""
+    nodes, end), the lane shapes, and per connection (then per turnaround connection) its internal-lane
+    samples; cached on the lane graph."""
     cached = getattr(lane_graph, "_layout", None)
     if cached is not None:
         return cached
@@ -881,22 +886,27 @@ def _static_layout(lane_graph: _LaneGraph) -> tuple[dict, dict, dict]:
         pts.append((float(cl[-1]), end[0], end[1], h_end, "end"))
         static[lid] = pts
     internal: dict[str, list[list[tuple[float, float, float]]]] = {}
+    turnaround: dict[str, list[list[tuple[float, float, float]]]] = {}
     for lid in lane_graph.lanes:
-        internal[lid] = []
-        for _to, _vl, chain in lane_graph.succ[lid]:
-            samples: list[tuple[float, float, float]] = []
-            if chain:
-                shape = np.vstack([np.asarray(vl.getShape(), dtype=float) for vl in chain])  # type: ignore[attr-defined]
-                shape = shape[np.r_[True, np.hypot(*np.diff(shape, axis=0).T) > 1e-6]]
-                if len(shape) >= 2 and _bends(shape):
-                    cl = _cumlen(shape)
-                    ss = np.array(_curve_samples(shape, cl))
-                    if len(ss):
-                        xs, ys, hs = _smooth_poses(shape, cl, ss)
-                        samples = list(zip(xs.tolist(), ys.tolist(), hs.tolist(), strict=True))
-            internal[lid].append(samples)
-    lane_graph._layout = (static, shapes, internal)  # type: ignore[attr-defined]
+        internal[lid] = [_chain_samples(chain) for _to, _vl, chain in lane_graph.succ[lid]]
+        turnaround[lid] = [_chain_samples(chain) for _to, _vl, chain in lane_graph.turnarounds[lid]]
+    lane_graph._layout = (static, shapes, internal, turnaround)  # type: ignore[attr-defined]
     return lane_graph._layout  # type: ignore[attr-defined]
+
+
+def _chain_samples(chain: tuple[object, ...]) -> list[tuple[float, float, float]]:
+    """(x, y, heading) samples along a connection's internal lanes where they bend (none when straight)."""
+    if not chain:
+        return []
+    shape = np.vstack([np.asarray(vl.getShape(), dtype=float) for vl in chain])  # type: ignore[attr-defined]
+    shape = shape[np.r_[True, np.hypot(*np.diff(shape, axis=0).T) > 1e-6]]
+    if len(shape) >= 2 and _bends(shape):
+        cl = _cumlen(shape)
+        ss = np.array(_curve_samples(shape, cl))
+        if len(ss):
+            xs, ys, hs = _smooth_poses(shape, cl, ss)
+            return list(zip(xs.tolist(), ys.tolist(), hs.tolist(), strict=True))
+    return []
 
 
 def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInfo],
@@ -911,11 +921,13 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
     Successors: the next node along the lane; from a lane end, the first node of
     each connection (internal samples, then the target lane's start); from each
     lane node, the nodes of each permitted neighbour lane LC_MIN..LC_MAX ahead.
+    Turnaround connections come last, their internal nodes numbered after all
+    others, and the lane end lists their first nodes in ``turnarounds`` too.
 
     One pass on purpose: the node numbering follows the order in which lanes and internal lanes are sampled, so
     sampling and successors stay together.
     """
-    static, shapes, internal = _static_layout(lane_graph)
+    static, shapes, internal, turnaround = _static_layout(lane_graph)
     per_lane = {lid: list(pts) for lid, pts in static.items()}
     for b in bays:
         if b.lane not in per_lane:
@@ -986,8 +998,26 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
                 succ[prev].append(wid)
                 prev = wid
             succ[prev].append(lane_nodes[to][0][1])
+    # turnaround connections last (a net without them, or with them at dead ends only, keeps every other
+    # node's number); the lane end marks the first node of each as a turnaround
+    uturn: dict[int, list[int]] = {}
+    for lid, nodes in lane_nodes.items():
+        end_id = nodes[-1][1]
+        for (to, _vl, _chain), samples in zip(lane_graph.turnarounds[lid], turnaround[lid], strict=True):
+            prev = end_id
+            for x, y, h in samples:
+                wid = len(waypoints)
+                waypoints.append(Waypoint(wid, x, y, h, internal=True))
+                succ[wid] = []
+                succ[prev].append(wid)
+                if prev == end_id:
+                    uturn.setdefault(end_id, []).append(wid)
+                prev = wid
+            succ[prev].append(lane_nodes[to][0][1])
+            if prev == end_id:
+                uturn.setdefault(end_id, []).append(lane_nodes[to][0][1])
     waypoints = [Waypoint(w.id, w.x, w.y, w.heading, w.stop, w.perimeter, tuple(dict.fromkeys(succ[w.id])),
-                          w.internal) for w in waypoints]
+                          w.internal, tuple(dict.fromkeys(uturn.get(w.id, ())))) for w in waypoints]
     return _MapBuild(waypoints, access, four_way, drop_id)
 
 

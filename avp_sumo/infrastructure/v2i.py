@@ -24,6 +24,9 @@ docs/global_planner.md, "Any SUMO lot"):
   graph takes its arcs from them instead of the paper's geometric criterion.
 * ``Waypoint.internal``: the waypoint samples a junction's internal lane;
   such nodes are never route nodes, they give a turn its SUMO shape.
+* ``Waypoint.turnarounds``: those of a lane end's successors that begin one of
+  SUMO's turnaround connections (direction ``t``): the graph makes each a U-turn
+  arc, a multi-point turn inside the drivable area, or lists it as infeasible.
 * ``lefthand``: the net drives on the left (the turn that crosses oncoming
   traffic, and so carries the eq.-(1) penalty, is the right turn).
 * ``drivable``: the drivable area as polygons, each a shell followed by its
@@ -57,6 +60,7 @@ class Waypoint:
     perimeter: bool = False  # lies on the lot's external perimeter road
     successors: tuple[int, ...] = ()  # waypoints reachable next as SUMO connects them (addition)
     internal: bool = False  # samples a junction's internal lane: shape only, never a route node (addition)
+    turnarounds: tuple[int, ...] = ()  # the successors that begin a turnaround (U-turn) connection (addition)
 
     @property
     def pose(self) -> Pose:
@@ -127,6 +131,8 @@ class V2IMessage:
             for k in w.successors:
                 if not 0 <= k < n or k == i:
                     raise ScenarioError(f"V2I message: waypoint {i} names invalid successor {k}")
+            if not set(w.turnarounds) <= set(w.successors):
+                raise ScenarioError(f"V2I message: waypoint {i} names a turnaround that is not a successor")
         for poly in self.drivable:
             if not poly or any(len(ring) < 3 for ring in poly):
                 raise ScenarioError("V2I message: a drivable polygon has a ring with fewer than 3 points")
@@ -169,6 +175,10 @@ class V2IMessage:
         d["bays"] = [asdict(b) for b in self.bays]
         for w in d["waypoints"]:
             w["successors"] = list(w["successors"])
+            if w["turnarounds"]:
+                w["turnarounds"] = list(w["turnarounds"])
+            else:  # omitted when empty: a message without turnarounds reads as before
+                del w["turnarounds"]
         d["four_way"] = list(self.four_way)
         d["drivable"] = [[[list(p) for p in ring] for ring in poly] for poly in self.drivable]
         return d
@@ -231,8 +241,9 @@ def _waypoint(w: dict[str, Any]) -> Waypoint:
     for k in ("stop", "perimeter", "internal"):
         if k in w:
             w[k] = _flag(w[k], f"waypoint {k}")
-    if "successors" in w:
-        w["successors"] = tuple(_int(k, "waypoint successor") for k in w["successors"])
+    for key in ("successors", "turnarounds"):
+        if key in w:
+            w[key] = tuple(_int(k, f"waypoint {key[:-1]}") for k in w[key])
     return Waypoint(**w)
 
 

@@ -71,6 +71,7 @@ from avp_sumo.planning.curves import CurvePath, Segment
 from avp_sumo.planning.drivable import DrivableArea
 from avp_sumo.planning.dubins import dubins_all, dubins_shortest
 from avp_sumo.planning.path import Path
+from avp_sumo.planning.uturn import cusp_count, multi_point_turn
 
 ArcKind = Literal["straight", "left", "right", "change"]
 TURN_MIN_DEG = 30.0  # a junction connection turning less than this is "straight" (successor mode)
@@ -81,6 +82,10 @@ MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal
 SWEEP_SAGITTA = 0.01  # m: how far a footprint corner may stray between two checked poses of a turn's arc
 TRACKING_MARGIN = 0.15  # m: a tight turn's footprint keeps this from the area's edge where it can (MPC tracking)
 MARGIN_SEARCH = 10.0  # m: how much longer a lead than the first feasible one's is searched for that margin
+UTURN_REACH = 25.0  # m: a U-turn may begin this far before the lane end (along its straight lane line)
+UTURN_STARTS = (0.0, 3.0, 8.0)  # m behind the first start inside the area: the U-turn starts tried
+UTURN_PENALTY = 20.0  # m-equivalent a U-turn costs (k1 units): a loop round a block up to this much longer wins
+UTURN_CUSP_PENALTY = 10.0  # m-equivalent per cusp of a U-turn's multi-point turn (k1 units)
 
 
 @dataclass(frozen=True, slots=True)
@@ -351,6 +356,7 @@ class WaypointGraph:
         self._paths: dict[tuple[int, int], Path] = {}
         self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
         self.infeasible: list[tuple[int, int, str]] = []  # (j, k, kind): turns no curve can drive, no arc
+        self.uturns: dict[tuple[int, int], int] = {}  # U-turn arcs (SUMO turnarounds) and their cusps
         self._drivable: DrivableArea | None | bool = False  # built on first use
         self._eroded: DrivableArea | None | bool = False  # the drivable area shrunk by TRACKING_MARGIN, idem
         self._vehicle = vehicle
@@ -471,10 +477,12 @@ class WaypointGraph:
         straight: list[tuple[int, int, float, tuple[int, ...]]] = []
         turns: list[tuple[int, int, ArcKind, tuple[int, ...]]] = []
         changes: dict[tuple[int, int], list[tuple[float, int]]] = {}
+        uturns: list[tuple[int, int, tuple[int, ...]]] = []
         for j, wj in enumerate(wps):
             if internal[j]:
                 continue
             for first in wj.successors:
+                is_uturn = first in wj.turnarounds
                 via: list[int] = []
                 k = first
                 while internal[k] and len(via) < 1000:
@@ -484,6 +492,9 @@ class WaypointGraph:
                     k = wps[k].successors[0]
                 if internal[k] or k == j:
                     continue  # a dead internal chain or a loop onto itself
+                if is_uturn:  # SUMO's turnaround: a U-turn arc (_add_uturns), never a turn of its own
+                    uturns.append((j, k, tuple(via)))
+                    continue
                 wk = wps[k]
                 c, s_ = math.cos(wj.heading), math.sin(wj.heading)
                 u = c * (wk.x - wj.x) + s_ * (wk.y - wj.y)
@@ -592,6 +603,113 @@ class WaypointGraph:
                 has_turn[p] = True
             else:
                 self.infeasible.append((j, k, kind))
+        if uturns:
+            self._add_uturns(uturns, pred, nxt)
+
+    def _add_uturns(self, uturns: list[tuple[int, int, tuple[int, ...]]], pred: dict[int, int],
+                    nxt: dict[int, int]) -> None:
+        """U-turn arcs for SUMO's turnaround connections j → k (see the module docstring).
+
+        The turn begins ``d`` m before the lane end j, along j's straight lane line: d = d0 + UTURN_STARTS
+        (d0 the first 0.5 m step back whose footprint is inside, d ≤ UTURN_REACH; the first start whose
+        manoeuvre fits) and is :func:`~avp_sumo.planning.uturn.multi_point_turn`
+        at r_min with the footprint inside the drivable area shrunk by TRACKING_MARGIN; the arc runs from
+        the node p at or before the start (a straight lead) to the first node q on k's straight lane line
+        at or beyond the manoeuvre's end (a straight after it). Its weight: k1·(L + UTURN_PENALTY +
+        UTURN_CUSP_PENALTY·cusps) + k2·S, with S = 1 for the U-turn across the opposite lane (left in a
+        right-hand net, right in a left-hand one) unless both ends lie on the perimeter. No fit, or no
+        drivable area to check it against: no arc, (j, k, kind) in ``infeasible``.
+        """
+        wps = self.msg.waypoints
+        for j, k, _via in uturns:
+            wj, wk = wps[j], wps[k]
+            _u, v = wj.pose.to_local(wk.x, wk.y)
+            sense = 1 if v > 0 else -1
+            kind: ArcKind = "left" if sense > 0 else "right"
+            found = None if self.drivable is None else self._uturn(j, k, sense, pred, nxt)
+            if found is None:
+                self.infeasible.append((j, k, kind))
+                continue
+            p, q, path, cusps = found
+            penalty = 1.0 if kind == self.penalised and not (self.perimeter[p] and self.perimeter[q]) else 0.0
+            w = self.cfg.k1 * (path.length + UTURN_PENALTY + UTURN_CUSP_PENALTY * cusps) + self.cfg.k2 * penalty
+            self.arc_index[(p, q)] = len(self.arcs)
+            self.arcs.append(Arc(p, q, kind, float(path.length), float(w), True))
+            self._curves[(p, q)] = None
+            self._paths[(p, q)] = path
+            self._fixed.add((p, q))
+            self.uturns[(p, q)] = cusps
+
+    def _line_nodes(self, start: int, step: dict[int, int], sign: float, reach: float) -> list[tuple[float, int]]:
+        """(signed distance m along ``start``'s heading, node) of the nodes on its straight lane line, walking
+        ``step`` (pred: sign −1, behind; nxt: +1, ahead) up to ``reach`` m."""
+        out = [(0.0, start)]
+        w0 = self.msg.waypoints[start]
+        node = start
+        while node in step and len(out) < 64:
+            node = step[node]
+            w = self.msg.waypoints[node]
+            u, v = w0.pose.to_local(w.x, w.y)
+            dth = abs((w.heading - w0.heading + math.pi) % (2 * math.pi) - math.pi)
+            if abs(v) > 0.05 or dth > math.radians(0.5) or sign * u < out[-1][0] * sign - 1e-9 or abs(u) > reach:
+                break
+            out.append((u, node))
+        return out
+
+    def _uturn(self, j: int, k: int, sense: int, pred: dict[int, int], nxt: dict[int, int]
+               ) -> tuple[int, int, Path, int] | None:
+        """(p, q, path, cusps) of the U-turn arc replacing the turnaround j → k, or None (:meth:`_add_uturns`)."""
+        wps = self.msg.waypoints
+        # the area near the turn only, shrunk by the margin (eroding a whole lot's area cost 20 ms): the box holds
+        # every start and any manoeuvre from it (a cut edge only makes the check stricter)
+        reach = UTURN_REACH + 2.0 * self.r_min + self._vehicle.length + 2.0 * TRACKING_MARGIN
+        x0, y0 = wps[j].x, wps[j].y
+        area = DrivableArea(shapely.buffer(shapely.clip_by_rect(self.drivable.geom,  # type: ignore[union-attr]
+                                                                x0 - reach, y0 - reach, x0 + reach, y0 + reach),
+                                           -TRACKING_MARGIN))
+
+        def ok(x: np.ndarray, y: np.ndarray, h: np.ndarray) -> np.ndarray:
+            return area.contains_each_fast(x, y, h, self._vehicle)
+
+        back = self._line_nodes(j, pred, -1.0, 1e9)  # u <= 0: the lead may be longer than UTURN_REACH
+        ahead = self._line_nodes(k, nxt, 1.0, 1e9)
+        a, line = wps[j].pose, wps[k].pose
+        spacing = self.cfg.path_spacing
+        # the starts: the first pose back from the lane end whose footprint is inside (one vectorised check), then
+        # UTURN_STARTS further back (beyond the end's own shape the road looks the same: more starts found nothing)
+        room = -back[-1][0]
+        ds = np.arange(0.0, min(UTURN_REACH, room) + 1e-9, 0.5)
+        c, s_ = math.cos(a.theta), math.sin(a.theta)
+        inside = np.nonzero(ok(a.x - ds * c, a.y - ds * s_, np.full(len(ds), a.theta)))[0]
+        if not len(inside):
+            return None
+        d0 = float(ds[inside[0]])
+        for d in [d0 + e for e in UTURN_STARTS if d0 + e <= room + 1e-9]:
+            behind = [(u, n) for u, n in back if u <= -d + 1e-6]
+            if not behind:
+                break
+            u_p, p = behind[0]
+            start = Pose(*a.to_world(-d, 0.0), a.theta)
+            curve = multi_point_turn(start, line, self.r_min, ok, spacing, sense)
+            if curve is None:
+                continue
+            end = curve.end()
+            u_end, _ = line.to_local(end.x, end.y)
+            beyond = [(u, n) for u, n in ahead if u >= u_end - 1e-6]
+            if not beyond:
+                continue
+            u_q, q = beyond[0]
+            parts = []
+            if -d - u_p > 1e-6:
+                parts.append(straight_path(wps[p].pose, start, spacing))
+            parts.append(curve.sample(spacing))
+            if u_q - u_end > 1e-6:
+                parts.append(straight_path(Pose(end.x, end.y, line.theta), wps[q].pose, spacing))
+            path = Path.concatenate(parts)
+            if p == q or (p, q) in self.arc_index or not self._clear(path):
+                continue
+            return p, q, path, cusp_count(curve)
+        return None
 
     def _chain(self, start: int, step: dict[int, int], reach: float) -> list[tuple[float, int]]:
         """(distance m, node) along straight lane arcs from ``start`` (``step``: pred or next) up to ``reach``."""
