@@ -79,6 +79,7 @@ from avp_sumo.planning.parking import (
     plan_parking,
     plan_unpark,
 )
+from avp_sumo.planning.path import Path
 from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
@@ -118,6 +119,7 @@ class _Move:
     hold: int = 0  # the FSM's Decision.hold: no motion in this direction (+1 forward, -1 reverse)
     brake: int = 0  # the FSM's Decision.brake: no acceleration in this direction (v_des = 0)
     stand: bool = False  # a manoeuvre's v_des = 0 (held or presteering): no motion in either direction
+    path: Path | None = None  # the path ``where`` indexes when not ``ref.path`` (a multi-point turn's run to the MPC)
 
 
 
@@ -454,7 +456,7 @@ class AvpAgent:
         self.last_motion = (self.state, res_c.a, res_c.w_delta)
         new = VehicleState(new.x, new.y, wrap_angle(new.theta), new.v, new.delta, new.a)
         s, i = move.where(new)
-        p = ref.path
+        p = ref.path if move.path is None else move.path
         lat = -(new.x - p.x[i]) * math.sin(p.heading[i]) + (new.y - p.y[i]) * math.cos(p.heading[i])
         # stamped on SUMO's clock: the state integrated to t + Ts is written to SUMO at this tick, and
         # SUMO shows it (FCD, other vehicles) from time t on (docs/reliability.md, "Telemetry clock")
@@ -514,7 +516,7 @@ class AvpAgent:
         self.last_mode = dec.mode
         s_ego, i = self.behaviour.s_ego, dec.path_index
         return _Move(dec.to_mpc_reference(), dec.mode.value, dec.precedence_type, True, lambda _new: (s_ego, i),
-                     self._arrived, dec.hold, dec.brake)
+                     self._arrived, dec.hold, dec.brake, path=dec.path)
 
     def _watch(self, t: float) -> bool:
         """Feed the watchdog one driving step (before it is taken); True when it gave up.

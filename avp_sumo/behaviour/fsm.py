@@ -165,6 +165,7 @@ class Decision:
     mpc_hint: int | None = None
     hold: int = 0
     brake: int = 0
+    mpc_run: tuple[int, Path] | None = None  # within a multi-point turn: (first sample, the current run alone)
 
     def to_mpc_reference(self) -> MpcReference:
         """The :class:`MpcReference` for the Local Planner.
@@ -175,7 +176,12 @@ class Decision:
         (the car stops a little short of the cusp).
         """
         hint = self.path_index if self.mpc_hint is None else self.mpc_hint
-        return MpcReference(path=self.path, weights=self.weights, v_des=self.v_des, lane_width=self.lane_width,
+        path = self.path
+        if self.mpc_run is not None:
+            # a multi-point turn's runs cross: the MPC gets the current run only (it projects onto its own path)
+            lo, path = self.mpc_run
+            hint = min(max(hint - lo, 0), len(path) - 1)
+        return MpcReference(path=path, weights=self.weights, v_des=self.v_des, lane_width=self.lane_width,
                             target=self.target, leader=self.leader, obstacles=self.obstacles,
                             path_index=hint)
 
@@ -288,6 +294,40 @@ def _resume_to(mode: Mode) -> Guard:
 
 
 CUSP_TOL = 0.15  # m before a cusp / the connection end where v_des becomes 0 in path re-computation
+ROUTE_PRESTEER_TOL = math.radians(3.0)  # rad: at a route cusp the wheels steer at standstill until this close
+MANOEUVRE_WINDOW = 8  # samples ahead localisation searches within a multi-point turn
+TURN_GAP = 40.0  # m: route cusps further apart than this belong to two multi-point turns
+ENTRY_STOP = 3  # samples into a multi-point turn's first arc where the car stops to steer to lock
+
+
+def route_stops(path: Path, connection_s: float) -> tuple[list[int], list[tuple[int, int]]]:
+    """The samples where the car stops and steers at standstill on a route with multi-point turns (U-turn
+    arcs), and each turn's sample range.
+
+    The route's cusps after the connection manoeuvre, grouped into turns (cusps within TURN_GAP m); per
+    turn, also a sample just after the full-lock arc that ends at its first cusp begins (ENTRY_STOP samples
+    past the straight lead's end: the car stops there and steers to lock, else the steering-rate limit
+    cuts the arc's corner).
+    Returns (sorted stop indices, [(first sample of the turn, its last cusp)]).
+    """
+    cusps = [int(i) for i in path.cusps() if path.s[i] > connection_s + 1e-6]
+    stops: list[int] = []
+    zones: list[tuple[int, int]] = []
+    for c in cusps:
+        if not zones or path.s[c] - path.s[zones[-1][1]] > TURN_GAP:
+            k = path.curvature[c]
+            i = c
+            while i > 0 and abs(path.curvature[i - 1] - k) < 1e-9 and path.direction[i - 1] == path.direction[c]:
+                i -= 1
+            # the stop ENTRY_STOP samples into the arc (sample i is its first): the MPC's feedforward steering
+            # at a standing car comes from the sample at its arc length, which must be one of the arc's
+            start = min(i + ENTRY_STOP, c - 1)
+            if path.s[start] > connection_s + 1e-6 and start > i - 1:
+                stops.append(start)
+            zones.append((max(i - 1, 0), c))
+        zones[-1] = (zones[-1][0], c)
+        stops.append(c)
+    return stops, zones
 
 STALL_V_DES = 0.3  # m/s; a connection run asking at least this much is expected to move
 
@@ -424,6 +464,7 @@ class BehaviourLogic:
         """Adopt ``plan`` at time ``t`` (s): the initial route, or the answer to a replan request."""
         self._plan = plan
         self._reset_plan_state()
+        self._route_stops, self._zones = route_stops(plan.path, plan.connection_s)
         # a precedence manoeuvre belongs to the plan it was entered on (its junction is an index into that
         # plan's junctions, cleared just now): leave it, also when a minimal-risk stop interrupted it; from
         # Nominal, transition 2 enters it again on the new plan while the junction is still ahead
@@ -483,6 +524,8 @@ class BehaviourLogic:
         self._localise(ego)
         if self.mode is Mode.PATH_RECOMPUTATION and self._plan_received:
             self._pass_cusp(ego)
+        elif self.mode is Mode.NOMINAL or self.mode is Mode.ACC:
+            self._pass_route_cusp(ego)
         self._v_now = ego.v
         self._update_junctions()
         self.last_perception = perception
@@ -541,6 +584,10 @@ class BehaviourLogic:
         self._stop_cache: dict[int, float] = {}
         self._need_global_projection = True
         self._floor_index = 0  # localisation never goes back before this sample (past a tracked connection)
+        self._route_stops: list[int] = []  # samples where the car stops and steers: U-turn arcs' (set_plan)
+        self._zones: list[tuple[int, int]] = []  # sample ranges of those multi-point turns (first, last cusp)
+        self._runs: dict[tuple[int, int], Path] = {}  # their direction runs as Paths of their own (the MPC's)
+        self._presteer = False  # stopped at a route stop: steering at standstill before the next run
 
     def _localise(self, ego: VehicleState) -> None:
         path = self.plan.path
@@ -548,8 +595,14 @@ class BehaviourLogic:
             self.path_index = path.project(ego.x, ego.y)
             self._need_global_projection = False
         else:
-            self.path_index = path.project(ego.x, ego.y, hint=max(self.path_index, self._floor_index), window=120)
+            # within a multi-point turn its runs cross: a short window (the car moves < 2 m per step at 1 m/s)
+            window = MANOEUVRE_WINDOW if any(a <= self.path_index <= b for a, b in self._zones) else 120
+            self.path_index = path.project(ego.x, ego.y, hint=max(self.path_index, self._floor_index), window=window)
         self.path_index = max(self.path_index, self._floor_index)
+        c = self._next_stop()
+        if c is not None and self.path_index > c:
+            # never onto the next run before the car has stopped at the cusp (the two runs touch there)
+            self.path_index = c
         i = self.path_index
         # refine within the segment for a continuous s
         j = min(i, len(path) - 2)
@@ -777,6 +830,13 @@ class BehaviourLogic:
             if nb is not None:
                 weights, v_des, target = nb
                 target = path_pose_at(path, min(path.length, self._free_s(det)))
+            rc = self._route_cusp_output(c.ego, weights, v_des)
+            if rc is not None:  # (target: None while steering at standstill; inf: unchanged)
+                weights, v_des, s_cusp = rc
+                if s_cusp is None:
+                    target = None
+                elif math.isfinite(s_cusp):
+                    target = path_pose_at(path, min(s_cusp, self._free_s(det)))
             # (after the near-bay profile, and on reverse segments too)
             v_des = math.copysign(min(abs(v_des), self._free_speed(det)), v_des)
         elif mode is Mode.STOP:
@@ -844,7 +904,33 @@ class BehaviourLogic:
         brake = self._direction() if v_des == 0.0 else 0
         return Decision(c.t, mode, self.precedence_type, weights, float(v_des), target, leader,
                         self._obstacles(c.ego), request, det, path, self.path_index, self.lane_width,
-                        self._mpc_hint(), hold, brake)
+                        self._mpc_hint(), hold, brake, self._mpc_run())
+
+    def _mpc_run(self) -> tuple[int, Path] | None:
+        """(first sample, the run as its own Path) of the direction run the car is on, inside a multi-point turn
+        (from its first arc to the run after its last cusp); None elsewhere. Cached per run."""
+        i = self.path_index
+        if not any(a <= i <= b for a, b in self._zones) and not any(b < i <= self._run_end_index(b + 1)
+                                                                     for _a, b in self._zones):
+            return None
+        path = self.plan.path
+        lo = max([a for a, _b in self._zones if a <= i] + [c + 1 for c in self._route_stops
+                                                             if c < i and path.direction[c] != path.direction[c + 1]])
+        hi = self._run_end_index(lo)
+        key = (lo, hi)
+        run = self._runs.get(key)
+        if run is None:
+            sl = slice(lo, hi + 1)
+            run = self._runs[key] = Path(path.x[sl], path.y[sl], path.heading[sl], path.curvature[sl],
+                                         path.direction[sl], path.s[sl] - path.s[lo])
+        return lo, run
+
+    def _run_end_index(self, i: int) -> int:
+        """Last sample of the direction run at sample ``i`` (the next cusp, or the path's end)."""
+        path = self.plan.path
+        i = min(i, len(path) - 1)
+        k = np.nonzero(path.direction[i:] != path.direction[i])[0]
+        return i + int(k[0]) - 1 if k.size else len(path) - 1
 
     def _no_room(self, det: Detections) -> bool:
         """Nothing may be approached in the direction of travel: an object on the path is within
@@ -897,6 +983,54 @@ class BehaviourLogic:
             self._floor_index = min(j + 1, len(self.plan.path) - 1)
             self.path_index = self._floor_index
             self.s_ego = float(self.plan.path.s[self.path_index])
+
+    def _next_stop(self) -> int | None:
+        """Sample index of the next route stop (a cusp, or where a multi-point turn begins) not yet passed."""
+        for c in self._route_stops:
+            if c >= self._floor_index:
+                return c
+        return None
+
+    def _pass_route_cusp(self, ego: VehicleState) -> None:
+        """Stopped at a route stop (a U-turn arc's multi-point turn: its start or a cusp): localise on the next
+        run from now on and steer at standstill first (:meth:`_route_cusp_output`), as at a connection's cusp."""
+        c = self._next_stop()
+        if c is None or abs(ego.v) >= self.cfg.v_stopped:
+            return
+        if float(self.plan.path.s[c]) - self.s_ego <= CUSP_TOL + 0.5:
+            self._floor_index = min(c + 1, len(self.plan.path) - 1)
+            self.path_index = self._floor_index
+            self.s_ego = float(self.plan.path.s[self.path_index])
+            self._presteer = True
+
+    def _route_cusp_output(self, ego: VehicleState, weights: ModeWeights, v_des: float
+                           ) -> tuple[ModeWeights, float, float | None] | None:
+        """(weights, v_des, target arc length: None no target, inf unchanged) at a multi-point turn, None elsewhere.
+
+        Just past a cusp the car first steers at standstill (v_des 0, no target) until the wheels are
+        within ROUTE_PRESTEER_TOL of the next run's steering (the steering-rate limit would otherwise
+        cost the run its curvature at full lock). Within ``near_bay_distance`` before a cusp v_des falls
+        on a comfortable braking profile (b_comf) to 0 at it and the target-pose terms (the Stop column's
+        Q1..Q3) pull to it, as near the bay. On reverse runs v_des is the base speed's, ``v_reverse``.
+        """
+        path = self.plan.path
+        if self._presteer:
+            i = min(self.path_index + 1, len(path) - 1)
+            ff = math.atan(self.vehicle.wheelbase * float(path.direction[i] * path.curvature[i]))
+            if abs(ego.delta - ff) > ROUTE_PRESTEER_TOL:
+                return weights, 0.0, None
+            self._presteer = False
+        in_turn = any(a <= self.path_index <= b for a, b in self._zones)
+        if in_turn:  # inside the multi-point turn: at manoeuvring speed, |v_reverse| both ways
+            v_des = math.copysign(min(abs(v_des), abs(self.cfg.v_reverse)), v_des)
+        c = self._next_stop()
+        if c is None or float(path.s[c]) - self.s_ego > self.cfg.near_bay_distance:
+            return (weights, v_des, math.inf) if in_turn else None
+        s_c = float(path.s[c])
+        st = self.weights.stop
+        rem = s_c - self.s_ego - abs(self._v_now) * self.cfg.step_preview
+        v = 0.0 if rem <= CUSP_TOL else min(abs(v_des), math.sqrt(2.0 * self.cfg.b_comf * rem))
+        return replace(weights, Q1=st.Q1, Q2=st.Q2, Q3=st.Q3), math.copysign(v, v_des), s_c
 
     def _mpc_hint(self) -> int | None:
         if self._floor_index <= 0 or (self.mode is Mode.PATH_RECOMPUTATION and not self._plan_received):

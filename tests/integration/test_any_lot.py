@@ -114,13 +114,14 @@ def _arc(cx: float, cy: float, r: float, a0: float, a1: float, n: int = 12) -> s
 
 
 def _build(d: Path, nod: str, edg: str, add: str, entry: str, extra: tuple[str, ...] = (),
-           gz: bool = False) -> Path:
+           gz: bool = False, turnarounds: bool = False) -> Path:
     d.mkdir(parents=True, exist_ok=True)
     (d / "n.nod.xml").write_text(nod)
     (d / "n.edg.xml").write_text(edg)
     net = d / ("n.net.xml.gz" if gz else "n.net.xml")
     subprocess.run([sumo_binary("netconvert"), "-n", str(d / "n.nod.xml"), "-e", str(d / "n.edg.xml"),
-                    "--no-turnarounds", "true", "--offset.disable-normalization", "true", *extra,
+                    *(() if turnarounds else ("--no-turnarounds", "true")), "--offset.disable-normalization", "true",
+                    *extra,
                     "-o", str(net)], check=True, capture_output=True, timeout=60)
     add_name = "n.add.xml.gz" if gz else "n.add.xml"
     if gz:
