@@ -17,7 +17,8 @@ line (a pose on it, heading = the return heading):
    (less ``BACK_OFF`` for the car's stop at the cusp), reverse at the opposite lock as far as it
    stays inside, and so on — each run turns the heading further the same way — until a forward
    Dubins join onto the return lane line fits (tried after each run, once the heading has turned by
-   ``JOIN_FROM`` or more). A run shorter than ``MIN_RUN``, more than ``max_cusps`` cusps, or no
+   ``JOIN_FROM`` or more; from the end of a reverse run or, where that went too far, from 3/4 or half of
+   it). A run shorter than ``MIN_RUN``, more than ``max_cusps`` cusps, or no
    join: no manoeuvre (None; the graph lists the arc as infeasible).
 
 Every piece is a :class:`~avp_sumo.planning.curves.Segment` of one
@@ -43,6 +44,7 @@ BACK_OFF = 0.2  # m of travel a run stops short of where its footprint would lea
 MIN_RUN = 1.0  # m: a shorter run between cusps is no manoeuvre (the car would only nudge)
 ONE_SWEEP_FROM = math.radians(120.0)  # rad the first run at lock must turn before a one-sweep U-turn is tried
 JOIN_FROM = math.radians(100.0)  # the join onto the return lane is tried once the heading has turned this much
+JOIN_FRACTIONS = (1.0, 0.75, 0.5)  # parts of a reverse run the join onto the lane is tried from (its end first)
 JOIN_LEADS = (0.0, 1.0, 2.0, 4.0, 7.0, 11.0)  # m along the return lane (beyond the car's abreast point) tried
 JOIN_DETOUR = 1.6  # a join longer than this multiple of its chord (+ 2πr/4) is a loop, not a join
 STEP_ANGLE = math.radians(4.0)  # rad between checked poses of a run (a corner 8 m out strays < 5 mm)
@@ -130,17 +132,25 @@ def multi_point_turn(a: Pose, line: Pose, r: float, ok: Inside, spacing: float, 
         length = first if i == 0 else _run(p, steer, direction, r, max(left, 0.0), ok)
         if length < MIN_RUN and left - length / r > HEADING_TOL:
             return None
+        if (turned + length / r >= JOIN_FROM and direction < 0) or turned + length / r >= math.pi - HEADING_TOL:
+            # after a reverse run (or turned fully) the next piece is forward: join the lane if it fits, from the
+            # run's end or, where the run went too far (past the lane, against the far edge), from part of it
+            for f in (JOIN_FRACTIONS if direction < 0 else (1.0,)):
+                part = f * length
+                if part < MIN_RUN or turned + part / r < JOIN_FROM:
+                    break
+                x, y, h = arc_poses(p, steer, direction, r, np.array([part]))
+                q = Pose(float(x[0]), float(y[0]), float(h[0]))
+                join = join_line(q, line, r, ok, spacing)
+                if join is not None:
+                    return CurvePath(start=a, segments=(*segs, Segment(kind, part, direction), *join),  # type: ignore[arg-type]
+                                     radius=r, word="K")
+            if turned + length / r >= math.pi - HEADING_TOL and direction > 0:
+                return None  # turned but no way onto the lane from here
         segs.append(Segment(kind, length, direction))  # type: ignore[arg-type]
         x, y, h = arc_poses(p, steer, direction, r, np.array([length]))
         p = Pose(float(x[0]), float(y[0]), float(h[0]))
         turned += length / r
-        if turned >= JOIN_FROM and direction < 0 or turned >= math.pi - HEADING_TOL:
-            # after a reverse run (or turned fully) the next piece is forward: join the lane if it fits
-            join = join_line(p, line, r, ok, spacing)
-            if join is not None:
-                return CurvePath(start=a, segments=(*segs, *join), radius=r, word="K")
-            if turned >= math.pi - HEADING_TOL and direction > 0:
-                return None  # turned but no way onto the lane from here
     return None
 
 
