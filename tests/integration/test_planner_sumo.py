@@ -275,10 +275,15 @@ def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
         for a, b in zip(nodes[:-1], nodes[1:], strict=True):
             expected[(f"{lid}#{a}", f"{lid}#{b}")] = "straight"
     n_conn = 0
+    turnarounds: set[tuple[str, str]] = set()
     for ln in lanes:
         for c in ln.getOutgoing():
             to = c.getToLane()
-            if c.getDirection() in ("t", "T") or to.getEdge().getFunction() != "" or not to.allows("passenger"):
+            if c.getDirection() == "T" or to.getEdge().getFunction() != "" or not to.allows("passenger"):
+                continue
+            if c.getDirection() == "t":  # a turnaround: a U-turn arc (a left one in these right-hand nets)
+                turnarounds.add((ln.getID(), to.getID()))
+                expected[(ln.getID(), to.getID())] = "left"
                 continue
             n_conn += 1
             expected[(ln.getID(), to.getID())] = SUMO_KIND[c.getDirection()]
@@ -295,7 +300,12 @@ def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
     infeasible = {(nc.lane_of[j].lane, nc.lane_of[k].lane): kind for j, k, kind in g.infeasible}
     assert len(infeasible) == len(g.infeasible)
     assert missing == infeasible, f"{name}: SUMO connections / lane steps without an arc: {missing}"
-    assert bool(infeasible) == (name == NARROW), (name, infeasible)
+    # the dead-end entry's U-turn: infeasible on a 6.4 m road (no multi-point turn fits this car), a U-turn arc
+    # on the 4 m lanes of wide_lanes_4x2 (the netgenerate grids have no turnarounds)
+    assert all((jk in infeasible) == (name != "wide_lanes_4x2") for jk in turnarounds), name
+    assert len(g.uturns) == (len(turnarounds) if name == "wide_lanes_4x2" else 0)
+    turns_infeasible = {jk: kind for jk, kind in infeasible.items() if jk not in turnarounds}
+    assert bool(turns_infeasible) == (name == NARROW), (name, turns_infeasible)
     assert not extra, f"{name}: arcs SUMO does not connect: {extra}"
     wrong = {jk: (actual[jk], kind) for jk, kind in expected.items() if jk in actual and actual[jk] != kind}
     assert not wrong, f"{name}: arc kind differs from SUMO's direction: {wrong}"
@@ -320,6 +330,11 @@ def test_turn_lengths_against_sumo_internal_lanes(scenarios, name: str) -> None:
     for a in g.arcs:
         la, lb = nc.lane_of[a.j].lane, nc.lane_of[a.k].lane
         if la == lb:
+            continue
+        if (a.j, a.k) in g.uturns:  # a multi-point turn (test_uturns.py): on the road at r_min, not SUMO's shape
+            p = g.arc_path(a.j, a.k)
+            assert float(np.max(np.abs(p.curvature))) <= 1.0 / VEH.r_min + 1e-9, (name, a)
+            assert g.drivable.contains_each(p.x, p.y, p.heading, VEH).all(), (name, a)
             continue
         pre, internal, post = turn_span(nc, a.j, a.k)
         sumo_len = pre + internal + post
