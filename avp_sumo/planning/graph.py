@@ -634,7 +634,9 @@ class WaypointGraph:
             penalty = 1.0 if kind == self.penalised and not (self.perimeter[p] and self.perimeter[q]) else 0.0
             w = self.cfg.k1 * (path.length + UTURN_PENALTY + UTURN_CUSP_PENALTY * cusps) + self.cfg.k2 * penalty
             self.arc_index[(p, q)] = len(self.arcs)
-            self.arcs.append(Arc(p, q, kind, float(path.length), float(w), True))
+            # no junction crossing: its lead and trail would merge nodes far apart into one junction whose area
+            # (and precedence manoeuvre) covers them; the multi-point turn stops at each cusp anyway
+            self.arcs.append(Arc(p, q, kind, float(path.length), float(w), False))
             self._curves[(p, q)] = None
             self._paths[(p, q)] = path
             self._fixed.add((p, q))

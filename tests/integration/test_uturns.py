@@ -23,7 +23,7 @@ from avp_sumo.infrastructure.netreader import bay_rejection, build_message, load
 from avp_sumo.planning.config import PlannerConfig
 from avp_sumo.planning.drivable import DrivableArea
 from avp_sumo.planning.global_planner import GlobalPlanner
-from avp_sumo.planning.graph import WaypointGraph
+from avp_sumo.planning.graph import UTURN_CUSP_PENALTY, UTURN_PENALTY, WaypointGraph
 from tests.integration.test_any_lot import _build, _run, _with_bay, sumo_reach
 
 VEH = VehicleConfig()
@@ -85,8 +85,15 @@ def test_planner_reaches_exactly_the_bays_sumo_reaches_with_turnarounds(net: Pat
     # every U-turn: a multi-point turn at r_min with the whole footprint inside the drivable area
     area = DrivableArea.from_message(msg)
     assert area is not None
+    cfg = PlannerConfig()
     for (p, q), cusps in g.uturns.items():
         path = g.arc_path(p, q)
+        # the weight (graph._add_uturns): L + UTURN_PENALTY + UTURN_CUSP_PENALTY per cusp, + k2 across the
+        # oncoming lane (a left U-turn here): a loop round a block up to that much longer is preferred
+        arc = g.arc(p, q)
+        assert arc.kind == "left" and not arc.crossing
+        assert arc.weight == pytest.approx(cfg.k1 * (arc.length + UTURN_PENALTY + UTURN_CUSP_PENALTY * cusps)
+                                           + cfg.k2)
         assert float(np.max(area.off_road(path.x, path.y, path.heading, VEH))) == 0.0, (p, q)
         assert float(np.max(np.abs(path.curvature))) <= 1.0 / VEH.r_min + 1e-9
         assert len(path.cusps()) == cusps and cusps >= 2  # 9 m: no one-sweep U-turn
