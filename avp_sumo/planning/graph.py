@@ -18,7 +18,8 @@ criterion so that arcs follow lanes and the junction turns a car can drive:
   j's lane line between j and k (condition 2: only the last node before a
   junction, its stop line, can turn). Among the candidates of one turn sense,
   the nearest one is the junction exit (the first node after the turn).
-  Heading changes of 180° (U-turns) are never arcs. A turn the S-arc-S curve
+  Heading changes of 180° (U-turns) are never arcs of the criterion (successor
+  mode: SUMO's turnaround connections, below). A turn the S-arc-S curve
   below cannot make takes the shortest Dubins curve at r_min only when that is
   no loop and stays inside the message's drivable area (if it has one); else
   there is no arc and the turn is listed in ``infeasible``.
@@ -40,6 +41,22 @@ internal lane (a smooth curve through its samples) where that curves within
 turns take the shortest Dubins curve at r_min whose footprint stays inside the
 message's drivable area (the junction's full area), and otherwise there is no
 arc.
+
+**U-turn arcs** (successor mode). A successor the message marks as a turnaround
+(``Waypoint.turnarounds``: SUMO's connections of direction ``t``, at a dead end or a
+junction of a two-way road) is no turn of the above: its geometry is a U-turn at
+r_min made by :func:`avp_sumo.planning.uturn.multi_point_turn` — one forward sweep
+where the area allows, else a multi-point turn (forward at full lock towards the far
+edge, reverse at the opposite lock, …, a forward Dubins join onto the return lane),
+with the whole footprint inside the drivable area shrunk by ``TRACKING_MARGIN``. It
+begins on j's straight lane line up to ``UTURN_REACH`` before the lane end and ends on
+k's; the arc runs from the node at or before its start to the first node at or after
+its end (straight lead and trail). Weight: k1·(L + UTURN_PENALTY + UTURN_CUSP_PENALTY
+· cusps) + k2·S (20 m and 10 m per cusp: Dijkstra takes a loop round a block when it
+is at most that much longer; S = 1 for a left U-turn in a right-hand net, a right one
+in a left-hand net). No fit (a 6.4 m road with this car's r_min of 5.9 m), or no
+drivable area: no arc, the turnaround is listed in ``infeasible``. U-turn arcs are no
+junction crossings; ``uturns`` maps each to its number of cusps.
 
 Junction crossings (used by the behavioural logic) are the turn arcs and the
 straight arcs leaving a node that also has turn arcs; the nodes they join are
