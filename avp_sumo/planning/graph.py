@@ -99,7 +99,7 @@ MAX_DETOUR = 2.0  # a fallback turn longer than this multiple of SUMO's internal
 SWEEP_SAGITTA = 0.01  # m: how far a footprint corner may stray between two checked poses of a turn's arc
 TRACKING_MARGIN = 0.15  # m: a tight turn's footprint keeps this from the area's edge where it can (MPC tracking)
 MARGIN_SEARCH = 10.0  # m: how much longer a lead than the first feasible one's is searched for that margin
-UTURN_REACH = 25.0  # m: a U-turn may begin this far before the lane end (along its straight lane line)
+UTURN_REACH = 14.0  # m: a U-turn may begin this far before the lane end (along its straight lane line)
 UTURN_STARTS = (0.0, 3.0, 8.0)  # m behind the first start inside the area: the U-turn starts tried
 UTURN_PENALTY = 20.0  # m-equivalent a U-turn costs (k1 units): a loop round a block up to this much longer wins
 UTURN_CUSP_PENALTY = 10.0  # m-equivalent per cusp of a U-turn's multi-point turn (k1 units)
@@ -628,7 +628,7 @@ class WaypointGraph:
         """U-turn arcs for SUMO's turnaround connections j → k (see the module docstring).
 
         The turn begins ``d`` m before the lane end j, along j's straight lane line: d = d0 + UTURN_STARTS
-        (d0 the first 0.5 m step back whose footprint is inside, d ≤ UTURN_REACH; the first start whose
+        (d0 the first 0.5 m step back whose footprint is inside, d ≤ UTURN_REACH = 14 m; the first start whose
         manoeuvre fits) and is :func:`~avp_sumo.planning.uturn.multi_point_turn`
         at r_min with the footprint inside the drivable area shrunk by TRACKING_MARGIN; the arc runs from
         the node p at or before the start (a straight lead) to the first node q on k's straight lane line
@@ -681,7 +681,7 @@ class WaypointGraph:
         wps = self.msg.waypoints
         # the area near the turn only, shrunk by the margin (eroding a whole lot's area cost 20 ms): the box holds
         # every start and any manoeuvre from it (a cut edge only makes the check stricter)
-        reach = UTURN_REACH + 2.0 * self.r_min + self._vehicle.length + 2.0 * TRACKING_MARGIN
+        reach = UTURN_REACH + 2.0 * self.r_min + self._vehicle.length + 2.0
         x0, y0 = wps[j].x, wps[j].y
         area = DrivableArea(shapely.buffer(shapely.clip_by_rect(self.drivable.geom,  # type: ignore[union-attr]
                                                                 x0 - reach, y0 - reach, x0 + reach, y0 + reach),
@@ -699,17 +699,20 @@ class WaypointGraph:
         room = -back[-1][0]
         ds = np.arange(0.0, min(UTURN_REACH, room) + 1e-9, 0.5)
         c, s_ = math.cos(a.theta), math.sin(a.theta)
-        inside = np.nonzero(ok(a.x - ds * c, a.y - ds * s_, np.full(len(ds), a.theta)))[0]
+        fits = ok(a.x - ds * c, a.y - ds * s_, np.full(len(ds), a.theta))
+        inside = np.nonzero(fits)[0]
         if not len(inside):
             return None
-        d0 = float(ds[inside[0]])
-        for d in [d0 + e for e in UTURN_STARTS if d0 + e <= room + 1e-9]:
+        for i in [inside[0] + int(round(e / 0.5)) for e in UTURN_STARTS]:
+            if i >= len(ds) or not fits[i]:
+                continue
+            d = float(ds[i])
             behind = [(u, n) for u, n in back if u <= -d + 1e-6]
             if not behind:
                 break
             u_p, p = behind[0]
             start = Pose(*a.to_world(-d, 0.0), a.theta)
-            curve = multi_point_turn(start, line, self.r_min, ok, spacing, sense)
+            curve = multi_point_turn(start, line, self.r_min, ok, spacing, sense, start_checked=True)
             if curve is None:
                 continue
             end = curve.end()

@@ -65,22 +65,25 @@ def arc_poses(p: Pose, steer: float, direction: int, r: float, sig: np.ndarray) 
 def _run(p: Pose, steer: float, direction: int, r: float, max_turn: float, ok: Inside) -> float:
     """Longest travel (m) from ``p`` at full lock (``steer``, ``direction``) with the footprint inside, up to
     turning the heading by ``max_turn`` (rad), less BACK_OFF when the area ends the run."""
-    # coarse poses first (COARSE_STEPS of STEP_ANGLE): only the stretch up to the first coarse pose outside
-    # is checked at STEP_ANGLE (the run ends before it anyway)
+    # one check of the first COARSE_STEPS poses and every COARSE_STEPS-th after them; only where a coarse pose
+    # is outside, the stretch before it is checked pose by pose (the run ends there anyway)
     n = max(2, int(math.ceil(max_turn / STEP_ANGLE)) + 1)
     sig = np.linspace(0.0, max_turn * r, n)
-    coarse = np.r_[0:n:COARSE_STEPS, n - 1] if n > COARSE_STEPS else np.arange(n)
-    x, y, h = arc_poses(p, steer, direction, r, sig[coarse])
+    idx = np.unique(np.r_[0:min(n, COARSE_STEPS + 1), COARSE_STEPS:n:COARSE_STEPS, n - 1])
+    x, y, h = arc_poses(p, steer, direction, r, sig[idx])
     bad = np.nonzero(~ok(x, y, h))[0]
-    hi = int(coarse[bad[0]]) if len(bad) else n - 1
-    fine = np.arange(hi + 1)
-    x, y, h = arc_poses(p, steer, direction, r, sig[fine])
-    bad = np.nonzero(~ok(x, y, h))[0]
-    if not len(bad):
+    if len(bad) and idx[bad[0]] > COARSE_STEPS and idx[bad[0]] - idx[bad[0] - 1] > 1:
+        lo, hi = int(idx[bad[0] - 1]), int(idx[bad[0]])
+        x, y, h = arc_poses(p, steer, direction, r, sig[lo + 1:hi])
+        inner = np.nonzero(~ok(x, y, h))[0]
+        first = lo + 1 + int(inner[0]) if len(inner) else hi
+    else:
+        first = int(idx[bad[0]]) if len(bad) else n
+    if first >= n:
         return float(sig[-1])
-    if bad[0] == 0:
+    if first == 0:
         return 0.0
-    return max(0.0, float(sig[bad[0] - 1]) - BACK_OFF)
+    return max(0.0, float(sig[first - 1]) - BACK_OFF)
 
 
 def join_line(p: Pose, line: Pose, r: float, ok: Inside, spacing: float) -> tuple[Segment, ...] | None:
@@ -104,15 +107,15 @@ def join_line(p: Pose, line: Pose, r: float, ok: Inside, spacing: float) -> tupl
 
 
 def multi_point_turn(a: Pose, line: Pose, r: float, ok: Inside, spacing: float, sense: int = 1,
-                     max_cusps: int = 8) -> CurvePath | None:
+                     max_cusps: int = 8, start_checked: bool = False) -> CurvePath | None:
     """A U-turn from ``a`` onto the return lane line ``line`` (a point and the return heading) at radius r.
 
     ``sense`` +1 turns left (heading increases by about π), −1 right. Returns the manoeuvre as one
     :class:`CurvePath` at radius r (one sweep, or forward / reverse runs at alternating full lock and a
     forward Dubins join; see the module docstring), or None when nothing fits inside ``ok`` with at
-    most ``max_cusps`` cusps. The start pose itself must be inside.
+    most ``max_cusps`` cusps. The start pose itself must be inside (``start_checked``: the caller knows it is).
     """
-    if not bool(ok(np.array([a.x]), np.array([a.y]), np.array([a.theta]))[0]):
+    if not start_checked and not bool(ok(np.array([a.x]), np.array([a.y]), np.array([a.theta]))[0]):
         return None
     # one sweep only where the first run at lock turns by ONE_SWEEP_FROM or more: a narrower area leaves no room
     # for a forward U-turn (swinging wide first gains about a lane's offset), and trying it costs most of the time
