@@ -531,7 +531,7 @@ class _LaneGraph:
     ``lanes``: the normal lanes ``vclass`` may use; ``succ``: per lane its SUMO
     connections to such lanes (U-turns excluded) as (to lane, internal length m,
     internal lane chain); ``turnarounds``: per lane its turnaround connections
-    (SUMO direction ``t``) in the same form, kept apart so that distances, approach
+    (SUMO direction ``t``, ``T`` in a left-hand net) in the same form, kept apart so that distances, approach
     nodes and the drivable area stay as without them (the graph makes them U-turn
     arcs, a multi-point turn inside the area); ``changes``: per lane the neighbour lanes of the same
     edge a car may change to (both allow ``vclass`` and the lane's
@@ -569,7 +569,9 @@ class _LaneGraph:
                     # internal lanes can chain (":n_8_0 -> :n_13_0") before the target lane: sumolib
                     # lists the internal lane's connection to the target with the next internal lane as via
                     via = outs[0].getViaLaneID() if outs else ""
-                (self.turnarounds if c.getDirection() == "t" else self.succ)[lid].append((to, via_len, tuple(chain)))
+                # turnarounds: "t", and "T" in a left-hand net (it was a plain connection here before)
+                turnaround = c.getDirection() in ("t", "T")
+                (self.turnarounds if turnaround else self.succ)[lid].append((to, via_len, tuple(chain)))
         self.changes: dict[str, list[str]] = {lid: [] for lid in self.lanes}
         for lid, ln in self.lanes.items():
             lanes = ln.getEdge().getLanes()  # type: ignore[attr-defined]

@@ -25,7 +25,7 @@ docs/global_planner.md, "Any SUMO lot"):
 * ``Waypoint.internal``: the waypoint samples a junction's internal lane;
   such nodes are never route nodes, they give a turn its SUMO shape.
 * ``Waypoint.turnarounds``: those of a lane end's successors that begin one of
-  SUMO's turnaround connections (direction ``t``): the graph makes each a U-turn
+  SUMO's turnaround connections (direction ``t``; ``T`` in a left-hand net): the graph makes each a U-turn
   arc, a multi-point turn inside the drivable area, or lists it as infeasible.
 * ``lefthand``: the net drives on the left (the turn that crosses oncoming
   traffic, and so carries the eq.-(1) penalty, is the right turn).

@@ -279,9 +279,9 @@ def test_graph_arcs_equal_sumo_lane_connectivity(scenarios, name: str) -> None:
     for ln in lanes:
         for c in ln.getOutgoing():
             to = c.getToLane()
-            if c.getDirection() == "T" or to.getEdge().getFunction() != "" or not to.allows("passenger"):
+            if to.getEdge().getFunction() != "" or not to.allows("passenger"):
                 continue
-            if c.getDirection() == "t":  # a turnaround: a U-turn arc (a left one in these right-hand nets)
+            if c.getDirection() in ("t", "T"):  # a turnaround: a U-turn arc (a left one in these right-hand nets)
                 turnarounds.add((ln.getID(), to.getID()))
                 expected[(ln.getID(), to.getID())] = "left"
                 continue

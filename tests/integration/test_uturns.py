@@ -51,6 +51,12 @@ def net(tmp_path_factory) -> Path:
     return _build(tmp_path_factory.mktemp("uturn"), NOD, EDG, ADD, "WJ", turnarounds=True)
 
 
+@pytest.fixture(scope="module")
+def left_net(tmp_path_factory) -> Path:
+    return _build(tmp_path_factory.mktemp("uturn_left"), NOD, EDG, ADD, "WJ", extra=("--lefthand", "true"),
+                  turnarounds=True)
+
+
 def _message(cfg: Path):
     sc = load_scenario(cfg)
     length, width = sc.vehicle_size("ego1")
@@ -67,8 +73,13 @@ def test_turnarounds_are_marked_successors(net: Path) -> None:
     assert type(msg).from_json(msg.to_json()).waypoints == msg.waypoints
 
 
-def test_planner_reaches_exactly_the_bays_sumo_reaches_with_turnarounds(net: Path) -> None:
-    sc, msg = _message(net)
+@pytest.mark.parametrize("hand", ["right", "left"])
+def test_planner_reaches_exactly_the_bays_sumo_reaches_with_turnarounds(net: Path, left_net: Path,
+                                                                         hand: str) -> None:
+    """In the --lefthand copy every U-turn is a right one (the return lane lies right of the car), and
+    it carries the k2 penalty there."""
+    sc, msg = _message(net if hand == "right" else left_net)
+    assert msg.lefthand == (hand == "left")
     g = WaypointGraph(msg, VEH, PlannerConfig())
     assert g.uturns and not g.infeasible
     dist = dijkstra(g.csr(), directed=True, indices=msg.drop_off_node)
@@ -91,7 +102,7 @@ def test_planner_reaches_exactly_the_bays_sumo_reaches_with_turnarounds(net: Pat
         # the weight (graph._add_uturns): L + UTURN_PENALTY + UTURN_CUSP_PENALTY per cusp, + k2 across the
         # oncoming lane (a left U-turn here): a loop round a block up to that much longer is preferred
         arc = g.arc(p, q)
-        assert arc.kind == "left" and not arc.crossing
+        assert arc.kind == ("left" if hand == "right" else "right") and not arc.crossing
         assert arc.weight == pytest.approx(cfg.k1 * (arc.length + UTURN_PENALTY + UTURN_CUSP_PENALTY * cusps)
                                            + cfg.k2)
         assert float(np.max(area.off_road(path.x, path.y, path.heading, VEH))) == 0.0, (p, q)
