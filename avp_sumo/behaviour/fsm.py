@@ -54,6 +54,11 @@ State outputs (v_des, target):
   target = that run's end pose; stopped there at an inner cusp, the ego is
   localised on the next run.
 
+A route with a multi-point turn (a U-turn arc, issue 13) is driven the same way in
+Nominal/ACC: brake to 0 at each *route stop* (its cusps, and just inside its first
+arc), steer at standstill to the next run's steering, runs at |v_reverse|, the MPC
+given the current run only (:func:`route_stops`; docs/behaviour.md, design note 10).
+
 Usage (one instance per vehicle)::
 
     logic = BehaviourLogic(cfg.behaviour, cfg.sensors, cfg.vehicle, cfg.mpc.weights)
