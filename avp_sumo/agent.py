@@ -247,7 +247,25 @@ class AvpAgent:
         """Whether the vehicle may be off its lanes now: a parking/unparking manoeuvre or a
         connection manoeuvre (path re-computation)."""
         return self.phase in (Phase.PARKING, Phase.UNPARKING) or (not self.parked and (
-            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self._connection_until()))
+            self.last_mode is Mode.PATH_RECOMPUTATION or self.behaviour.s_ego < self._connection_until()
+            or self._turn_span() is not None))
+
+    def _turn_span(self) -> tuple[float, float] | None:
+        """The rear-axle arc-length span (m) of the route's multi-point turn (a U-turn arc) the vehicle is
+        in or about to begin: from when its front is ``CROSSING_ANNOUNCE_M`` before the turn until its rear
+        bumper has passed the turn's end (None: none).
+
+        Why: the turn sweeps both lanes and reverses over its own lane; SUMO's cars, oncoming or following,
+        must stop before it (seen: a follower queued 2.5 m behind the turn's start left the reverse run no
+        room, and the AVP re-planned to the same turn for 30 minutes)."""
+        if self.phase not in (Phase.DRIVING, Phase.TO_PICKUP) or self.parked:
+            return None
+        veh, s = self.cfg.vehicle, self.behaviour.s_ego
+        front, rear = s + veh.rear_to_front_bumper, s - veh.rear_overhang
+        for a, b in self.behaviour.turn_spans():
+            if front >= a - CROSSING_ANNOUNCE_M and rear < b:
+                return a, b
+        return None
 
     def _connection_until(self) -> float:
         """Rear-axle arc length (m) on the plan up to which the vehicle is still off its lanes after a
@@ -413,6 +431,10 @@ class AvpAgent:
         if self.parked:
             return None
         s = self.behaviour.s_ego
+        span = self._turn_span()
+        if span is not None and self.last_mode is not Mode.PATH_RECOMPUTATION:
+            # from the rear axle now (the turn's reverse runs come back over it) to the turn's end
+            return corridor_points(self.plan.path, min(s, span[0]), max(s, span[1]), veh), hw
         return corridor_points(self.plan.path, s, max(s, self._connection_until()), veh), hw
 
     def _crossing_corridor(self) -> tuple[np.ndarray, float] | None:

@@ -414,10 +414,14 @@ class Detector:
                 qx, qy = px[sel], py[sel]
             sp, dp, _, _ = frame.frenet(qx, qy, s_ego - self.vehicle.rear_overhang, s_front + cfg.path_horizon)
             lo_r, hi_r = np.minimum.reduce, np.maximum.reduce  # no Python wrapper per call
-            dmin, dmax = lo_r(dp, axis=1), hi_r(dp, axis=1)
             smin, smax = lo_r(sp, axis=1), hi_r(sp, axis=1)
-            in_corr_all[sel] = (dmin < half) & (dmax > -half) & (smax > s_front) \
-                & (smin < s_front + cfg.path_horizon)
+            # the lateral extent over the points projected onto the path ahead only: on a path that comes
+            # back beside itself (a U-turn) a car behind the ego has points nearest the start of the window
+            # (d ~ 0) and others nearest the return run (d ~ one lane), and the two would make a straddle
+            ahead_p = (sp > s_front) & (sp < s_front + cfg.path_horizon)
+            dmin = lo_r(np.where(ahead_p, dp, np.inf), axis=1)
+            dmax = hi_r(np.where(ahead_p, dp, -np.inf), axis=1)
+            in_corr_all[sel] = (dmin < half) & (dmax > -half)
             smin_all[sel], smax_all[sel] = smin, smax
         is_person = p.person
         if np.logical_or.reduce(is_person):

@@ -619,6 +619,18 @@ class BehaviourLogic:
     def _is_precedence(self, jc: JunctionCrossing) -> bool:
         return jc.stop or jc.turn == self.across_turn
 
+    def turn_spans(self) -> tuple[tuple[float, float], ...]:
+        """Rear-axle arc-length spans (m) of the plan's multi-point turns (U-turn arcs): from the sample
+        before the full-lock arc that ends at the turn's first cusp to the U-turn arc's end node (the first
+        route node after its last cusp: the join onto the return lane ends there). Empty: none."""
+        path, plan = self.plan.path, self.plan
+        out = []
+        for a, c in self._zones:
+            s_c = float(path.s[c])
+            end = min((ns for ns in plan.node_s if ns > s_c + 1e-6), default=float(path.s[-1]))
+            out.append((float(path.s[a]), end))
+        return tuple(out)
+
     def precedence_open(self, j: int) -> bool:
         """Whether junction crossing ``j`` of the plan still needs its precedence manoeuvre (a stop
         node or the across turn not yet handled, or the one handled now)."""
