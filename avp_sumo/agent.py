@@ -291,6 +291,16 @@ class AvpAgent:
         self._seen = (world.t, p)
         return p
 
+    def tracks_at(self, t: float) -> bool:
+        """Whether this agent's step at ``t`` (s, the snapshot's time) runs its tracker, as far as can be
+        told before it: a tracker on, not yet run at ``t``, and a phase whose handler perceives (driving;
+        a manoeuvre watching through the sensors). The batched tick prepares the tracking of these."""
+        if self.behaviour.pipeline is None or (self._seen is not None and self._seen[0] == t):
+            return False
+        ph = self.mission.phase
+        return ph in (Phase.DRIVING, Phase.TO_PICKUP) or (
+            ph in (Phase.PARKING, Phase.UNPARKING) and self.cfg.parking.perception != "ground_truth")
+
     def _place(self, state: VehicleState) -> None:
         """Put the car at ``state`` without driving there (placed in / taken out of a bay, as SUMO
         parks its cars): the localiser starts again from the known pose."""

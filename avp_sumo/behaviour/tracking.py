@@ -173,6 +173,18 @@ class PerceptionHealth:
                 "sensors": {s.name: s.state for s in self.sensors}}
 
 
+@dataclass(frozen=True, eq=False)
+class Prediction:
+    """The tracks predicted to ``t`` (s) from revision ``rev`` of a :class:`Tracker`: state ``X`` (N, 4),
+    covariance ``P`` (N, 4, 4), heading variance ``ph`` (N,) (rad²)."""
+
+    t: float
+    rev: int
+    X: np.ndarray
+    P: np.ndarray
+    ph: np.ndarray
+
+
 class Tracker:
     """Multi-object tracker of one AVP: :meth:`update` once per step with the step's Perception.
 
@@ -208,6 +220,8 @@ class Tracker:
         self.labels: list[str] = []
         self.last_keep = np.zeros(0, dtype=bool)
         self.last_jumped = np.zeros(0, dtype=bool)  # rows (after the update) kept this step although jumped
+        self._rev = 0  # changes with every change of the tracks (a Prediction is for one revision)
+        self._fq: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
     def __len__(self) -> int:
         return len(self.labels)
@@ -216,23 +230,47 @@ class Tracker:
         """Forget every track."""
         keep = np.zeros(len(self), dtype=bool)
         self._select(keep)
+        self._rev += 1
         self._t = None
         self._t_update = None
 
     # -- the filter ------------------------------------------------------------------------
     def predict(self, t: float) -> None:
         """Propagate every track to time ``t`` (s) at constant velocity."""
+        self.adopt(self.predicted(t))
+
+    def predicted(self, t: float) -> Prediction:
+        """What :meth:`predict` to ``t`` would make of the tracks, without changing them (the batched
+        tick computes it ahead, :mod:`avp_sumo.behaviour.batch_tracking`)."""
         dt = 0.0 if self._t is None else max(0.0, t - self._t)
-        self._t = t
         if dt <= 0.0 or len(self) == 0:
-            return
-        F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=float)
-        q = self.cfg.accel_std ** 2
-        a, b, c = q * dt ** 4 / 4.0, q * dt ** 3 / 2.0, q * dt ** 2
-        Q = np.array([[a, 0, b, 0], [0, a, 0, b], [b, 0, c, 0], [0, b, 0, c]])
-        self.X = self.X @ F.T
-        self.P = F @ self.P @ F.T + Q
-        self.ph = self.ph + (math.radians(self.cfg.heading_rate_std_deg) * dt) ** 2
+            return Prediction(t, self._rev, self.X, self.P, self.ph)
+        F, Q = self._motion(dt)
+        return Prediction(t, self._rev, self.X @ F.T, F @ self.P @ F.T + Q,
+                          self.ph + (math.radians(self.cfg.heading_rate_std_deg) * dt) ** 2)
+
+    def adopt(self, pred: Prediction) -> None:
+        """Take ``pred`` (from :meth:`predicted` on the present tracks) as the tracks' state."""
+        if pred.rev != self._rev:
+            raise ValueError("Tracker.adopt: the prediction was made for other tracks")
+        self._t = pred.t
+        self.X, self.P, self.ph = pred.X, pred.P, pred.ph
+        self._rev += 1
+
+    def _motion(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """The transition F and process noise Q over ``dt`` s (read-only; cached: dt is nearly always Ts)."""
+        fq = self._fq.get(dt)
+        if fq is None:
+            F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=float)
+            q = self.cfg.accel_std ** 2
+            a, b, c = q * dt ** 4 / 4.0, q * dt ** 3 / 2.0, q * dt ** 2
+            Q = np.array([[a, 0, b, 0], [0, a, 0, b], [b, 0, c, 0], [0, b, 0, c]])
+            F.setflags(write=False)
+            Q.setflags(write=False)
+            if len(self._fq) > 8:  # irregular steps: keep the cache small
+                self._fq.clear()
+            fq = self._fq[dt] = (F, Q)
+        return fq
 
     def _meas(self, p: Perception) -> tuple[np.ndarray, np.ndarray]:
         """Measurement vectors (K, 4) and their covariances (K, 4, 4) from the sensors' noise figures."""
@@ -282,6 +320,7 @@ class Tracker:
         dt = 0.0 if self._t_update is None else max(0.0, t - self._t_update)
         self._t_update = t
         self.predict(t)
+        self._rev += 1
         n0 = len(self)
         if expected is None or expected.size != n0:
             expected = np.zeros(n0, dtype=bool)
@@ -433,8 +472,7 @@ class Tracker:
     # -- uncertainty -------------------------------------------------------------------------
     def sigma_pos(self) -> np.ndarray:
         """1-σ position uncertainty (m) per track: √ of the larger eigenvalue of the 2x2 block."""
-        a, b, c = self.P[:, 0, 0], self.P[:, 0, 1], self.P[:, 1, 1]
-        return np.sqrt(np.maximum(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b), 0.0))
+        return sigma_pos(self.P)
 
     def sigma_vel(self) -> np.ndarray:
         a, b, c = self.P[:, 2, 2], self.P[:, 2, 3], self.P[:, 3, 3]
@@ -476,6 +514,12 @@ class Tracker:
                          self.length[order] + 2.0 * margin, self.width[order] + 2.0 * margin, speed,
                          self.parked[order].copy(), sensors, self.person[order].copy(), p.coverage)
         return TrackedPerception(out, sp, sv, coasted, margin)
+
+
+def sigma_pos(P: np.ndarray) -> np.ndarray:
+    """:meth:`Tracker.sigma_pos` of covariances ``P`` (N, 4, 4): m."""
+    a, b, c = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
+    return np.sqrt(np.maximum(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b), 0.0))
 
 
 class _Geometry:
@@ -535,6 +579,14 @@ class SensorHealth:
         """(S, N) which tracks each sensor should see now (predicted poses, ``ranges`` per sensor in m)."""
         return self.visible(ego, tr.X[:, 0], tr.X[:, 1], tr.h, tr.length, tr.width, ranges,
                             (tr.X[:, 0], tr.X[:, 1], tr.h, tr.length, tr.width, tr.sigma_pos()), owned=True)
+
+    @property
+    def geometry_key(self) -> tuple[object, ...]:
+        """What :meth:`visible` depends on besides its arguments: monitors with equal keys compute alike
+        (the batched tick groups them, :mod:`avp_sumo.behaviour.batch_tracking`)."""
+        c = self.cfg
+        return (self.sensors, self.front_origin, self.vehicle.rear_to_centre, c.fov_margin_deg, c.coverage_shrink,
+                c.occlusion_margin, self.min_points, self.occlusion)
 
     def visible(self, ego: VehicleState, x: np.ndarray, y: np.ndarray, h: np.ndarray, length: np.ndarray,
                 width: np.ndarray, ranges: np.ndarray, occluders: tuple[np.ndarray, ...], owned: bool = False
@@ -698,6 +750,27 @@ class PerceptionPipeline:
         nominal = model.coverage if model is not None else SensorModel(sensors, vehicle).coverage
         self._nominal = np.asarray(nominal, dtype=float)
         self._prev: tuple[VehicleState, float, np.ndarray, tuple[np.ndarray, ...]] | None = None
+        self._prepared: tuple[tuple[float, float, float], np.ndarray, Prediction, np.ndarray] | None = None
+
+    def prepare(self, ego: VehicleState, ranges: np.ndarray, pred: Prediction, expected: np.ndarray) -> None:
+        """Hand in the start of the next :meth:`step`, computed elsewhere (the batched tick's one pass for
+        all AVPs, :mod:`avp_sumo.behaviour.batch_tracking`): the tracks predicted to the step's time
+        (``pred``, from :meth:`Tracker.predicted`) and what each sensor should see of them from ``ego``
+        with ``ranges`` (``expected`` (S, N), as :meth:`SensorHealth.expected`). Used only by a step at
+        ``pred.t`` from the same pose and ranges on the tracks it was made for, and only once."""
+        self._prepared = ((ego.x, ego.y, ego.theta), ranges, pred, expected)
+
+    def _take_prepared(self, t: float, ego: VehicleState, ranges: np.ndarray) -> np.ndarray | None:
+        """The prepared expectations for this step (the prediction adopted), or None (then predict here)."""
+        pre, self._prepared = self._prepared, None
+        if pre is None:
+            return None
+        pose, rng, pred, exp = pre
+        if pred.t != t or pred.rev != self.tracker._rev or pose != (ego.x, ego.y, ego.theta) or not (
+                rng is ranges or np.array_equal(rng, ranges)):
+            return None
+        self.tracker.adopt(pred)
+        return exp
 
     def step(self, t: float, ego: VehicleState, p: Perception, ego_sigma: float = 0.0,
              scene_clear: bool | None = None) -> tuple[TrackedPerception, PerceptionHealth]:
@@ -705,8 +778,10 @@ class PerceptionPipeline:
         ``scene_clear``: the infrastructure reports nothing within the sensors' reach (start-up check)."""
         tr = self.tracker
         ranges = self._nominal if p.coverage is None else np.asarray(p.coverage, dtype=float)
-        tr.predict(t)
-        exp = self.health.expected(ego, tr, ranges)  # before the update: what should be seen now
+        exp = self._take_prepared(t, ego, ranges)
+        if exp is None:
+            tr.predict(t)
+            exp = self.health.expected(ego, tr, ranges)  # before the update: what should be seen now
         row_of, hit, smask = tr.update(t, p, exp.any(axis=0))
         exp &= tr.last_evidence[None, :]  # only tracks in view all along are evidence
         # onto the tracks after the update: tracks are only appended (new ones: not expected) and

@@ -6,7 +6,10 @@ agent, in three batched stages instead of agent by agent:
 1. perception of every agent in one pass over (AVP, object) pairs
    (:func:`avp_sumo.behaviour.batch_sensing.perceive_batch` on the tick's grid index), handed to
    each agent's sensor model with :meth:`SensorModel.prepare` — only for sensor models that draw
-   no noise or dropout (their streams must be consumed exactly as in the per-vehicle tick);
+   no noise or dropout (their streams must be consumed exactly as in the per-vehicle tick); then
+   the tracks' prediction and the sensor-health expectations of every agent that tracks this tick
+   in one pass (:func:`avp_sumo.behaviour.batch_tracking.prepare_tracking`, handed to each
+   agent's pipeline with :meth:`PerceptionPipeline.prepare`; no randomness there);
 2. each agent's :meth:`~avp_sumo.agent.AvpAgent.begin_step` (its mission phase's handler: decide,
    plan; it perceives through the prepared result) gives the move to track, then **one** batched
    MPC step for all of them (:class:`avp_sumo.control.batch.BatchMpc`);
@@ -26,6 +29,7 @@ import numpy as np
 
 from avp_sumo.agent import AvpAgent
 from avp_sumo.behaviour.batch_sensing import perceive_batch
+from avp_sumo.behaviour.batch_tracking import prepare_tracking
 from avp_sumo.contract import Clearance, StepResult
 from avp_sumo.control.batch import BatchMpc
 from avp_sumo.control.interface import ControlResult
@@ -41,7 +45,8 @@ def _noise_free(agent: AvpAgent) -> bool:
 class BatchStepper:
     """One tick of many agents, batched; ``solver``: the batched MPC's QP solver (``"loop"``, ``"block"``).
 
-    ``cost``: cumulative wall time (s) of the stages: ``perceive`` (the batched perception),
+    ``cost``: cumulative wall time (s) of the stages: ``perceive`` (the batched perception and
+    tracking expectations),
     ``agents`` (the handlers and follow-ups, i.e. decisions, planning, model, metrics), ``mpc``.
     """
 
@@ -62,6 +67,10 @@ class BatchStepper:
                                    [agents[k].state for k in pre], world, own, grid)
             for k, p in zip(pre, percs, strict=True):
                 agents[k].behaviour.sensor_model.prepare(agents[k].state, worlds[k], p)
+        trk = [ag for ag in agents if ag.tracks_at(world.t)]
+        if trk:
+            prepare_tracking(world.t, [ag.behaviour.pipeline for ag in trk],  # type: ignore[misc]
+                             [ag.sensed for ag in trk], [ag.behaviour.sensor_model.coverage for ag in trk])
         t1 = time.perf_counter()
         c["perceive"] += t1 - t0
         moves = [ag.begin_step(t, w) for ag, w in zip(agents, worlds, strict=True)]
