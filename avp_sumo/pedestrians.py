@@ -62,6 +62,10 @@ class PedestrianMetrics:
         self.min_clearance = min(self.min_clearance, step_min)
         return step_min
 
+    def clear(self) -> None:
+        """One step without any person (nor SUMO contact): :meth:`update` on an empty world, without the arrays."""
+        self._contacts = set()
+
     def summary(self) -> dict[str, object]:
         """``pedestrian_collisions`` and ``min_pedestrian_clearance_m`` (None: no person ever seen)."""
         return {"pedestrian_collisions": self.collisions,

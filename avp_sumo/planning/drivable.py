@@ -131,8 +131,24 @@ class DrivableArea:
         boundary; corners and edge midpoints sample it (exact for straight area edges
         parallel or perpendicular to the car, within a few cm otherwise).
         """
-        cor = footprint_corners(x, y, h, vehicle)
-        mids = 0.5 * (cor + np.roll(cor, -1, axis=1))
-        pts = np.concatenate([cor, mids], axis=1).reshape(-1, 2)
-        d = shapely.distance(self.geom, shapely.points(pts)).reshape(len(cor), -1)
-        return np.where(d <= CONTAIN_TOL, 0.0, d).max(axis=1)
+        return _off_road(self.geom, footprint_corners(x, y, h, vehicle))
+
+
+def off_road_each(areas: Sequence[DrivableArea], x: np.ndarray, y: np.ndarray, h: np.ndarray,
+                  vehicle: VehicleConfig) -> np.ndarray:
+    """``areas[k].off_road`` of pose k for every k (m), in one pass: one shapely call for all poses,
+    each point against its own pose's area (the same GEOS distance per point, so the same values)."""
+    if not len(areas):
+        return np.zeros(0)
+    geoms = np.empty(len(areas), dtype=object)
+    geoms[:] = [a.geom for a in areas]
+    return _off_road(np.repeat(geoms, 8), footprint_corners(x, y, h, vehicle))
+
+
+def _off_road(geom: shapely.Geometry | np.ndarray, cor: np.ndarray) -> np.ndarray:
+    """:meth:`DrivableArea.off_road` of the footprints with corners ``cor`` (N, 4, 2) against ``geom``
+    (one geometry, or one per sample point: 8 per footprint)."""
+    mids = 0.5 * (cor + np.roll(cor, -1, axis=1))
+    pts = np.concatenate([cor, mids], axis=1).reshape(-1, 2)
+    d = shapely.distance(geom, shapely.points(pts)).reshape(len(cor), -1)
+    return np.where(d <= CONTAIN_TOL, 0.0, d).max(axis=1)

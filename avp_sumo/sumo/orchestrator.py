@@ -54,7 +54,7 @@ from avp_sumo.infrastructure.netreader import Scenario, build_message, drop_off_
 from avp_sumo.metrics import SafetyRecord, clearances_pairs, footprint
 from avp_sumo.mission import Phase
 from avp_sumo.pedestrians import PedestrianMetrics
-from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.drivable import DrivableArea, off_road_each
 from avp_sumo.planning.parking import entrance_bay
 from avp_sumo.safety import swept_apart, swept_contacts
 from avp_sumo.spatial import SnapshotGrid, clearance_pairs_near
@@ -151,6 +151,8 @@ class Orchestrator:
         self.agents: dict[str, AvpAgent] = {}
         self.books: dict[str, VehicleBook] = {}
         self._areas: dict[str, DrivableArea | None] = {}  # per AVP: drivable area + its bays (off-road check)
+        # per AVP: the last off-road check (area, rear-axle pose, m): a car standing still is not measured again
+        self._off_road_last: dict[str, tuple[DrivableArea, tuple[float, float, float], float]] = {}
         self.failed: dict[str, str] = {}  # AVP ids we could not take over, with the reason
         self.events: list[dict[str, object]] = []
         self.on_event = on_event
@@ -442,13 +444,26 @@ class Orchestrator:
 
     def _off_road(self) -> None:
         """Each AVP's footprint against its drivable area (summary.json max_off_road_m)."""
+        todo: list[tuple[str, DrivableArea, tuple[float, float, float]]] = []
         for vid, ag in self.agents.items():
             area = self._areas.get(vid)
             if area is None or ag.picked_up:
                 continue
             st = ag.state
-            off = area.off_road(np.array([st.x]), np.array([st.y]), np.array([st.theta]), self.cfg.vehicle)
-            self.books[vid].safety.off_road(float(off[0]))
+            pose = (st.x, st.y, st.theta)
+            hit = self._off_road_last.get(vid)
+            if hit is not None and hit[0] is area and hit[1] == pose:  # standing (parked): the same value
+                self.books[vid].safety.off_road(hit[2])
+            else:
+                todo.append((vid, area, pose))
+        if not todo:
+            return
+        off = off_road_each([a for _, a, _ in todo], np.array([p[0] for _, _, p in todo]),
+                            np.array([p[1] for _, _, p in todo]), np.array([p[2] for _, _, p in todo]),
+                            self.cfg.vehicle)
+        for (vid, area, pose), d in zip(todo, off.tolist(), strict=True):
+            self._off_road_last[vid] = (area, pose, d)
+            self.books[vid].safety.off_road(d)
 
     def _sumo_collisions(self) -> None:
         """SUMO's own collision reports (every SUMO step), counted per AVP and contact episode."""
@@ -567,7 +582,13 @@ class Orchestrator:
 
     def _pedestrian_safety(self, persons: WorldSnapshot) -> None:
         """Our footprint check against every SUMO person, plus SUMO's own person collisions (once per episode)."""
-        hits = self.bridge.person_collisions() if len(persons) else []
+        if not len(persons):
+            # no person in the lot (nor SUMO contacts with one): every AVP's check finds none
+            for vid, ag in self.agents.items():
+                if not ag.picked_up:
+                    self.books[vid].pedestrians.clear()
+            return
+        hits = self.bridge.person_collisions()
         for vid in sorted(self.agents):
             ag = self.agents[vid]
             if ag.picked_up:

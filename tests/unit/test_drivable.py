@@ -10,7 +10,7 @@ from avp_sumo.config import VehicleConfig
 from avp_sumo.geometry import Pose
 from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
 from avp_sumo.planning.config import PlannerConfig
-from avp_sumo.planning.drivable import DrivableArea
+from avp_sumo.planning.drivable import DrivableArea, off_road_each
 from avp_sumo.planning.graph import WaypointGraph, hermite_path, wide_turn
 from avp_sumo.plotting import map_window
 
@@ -28,6 +28,24 @@ def test_footprint_inside_and_off_road_distance() -> None:
     off = area.off_road(x, y, h, VEH)
     assert off[0] == 0.0
     assert abs(off[1] - (3.0 + 0.9 - 3.2)) < 1e-9  # the right side 0.7 m below the road edge
+
+
+def test_off_road_of_many_poses_and_areas_in_one_pass_equals_one_call_each() -> None:
+    # the orchestrator's batched off-road check: pose k against areas[k], bit for bit
+    rng = np.random.default_rng(4)
+    base = DrivableArea.from_polygons(ROADS)
+    assert base is not None
+    areas = [base, base.with_bay(Bay("pa:0", 20.0, -8.0, -math.pi / 2, 2.5, 5.0, 0), (20.0, -1.6), 3.2),
+             base.with_bay(Bay("pa:1", 40.0, 8.0, math.pi / 2, 2.5, 5.0, 0), (40.0, 1.6), 3.2)]
+    n = 300
+    pick = [areas[i] for i in rng.integers(0, 3, n).tolist()]
+    x, y = rng.uniform(-5, 65, n), rng.uniform(-12, 65, n)
+    h = rng.uniform(-math.pi, math.pi, n)
+    got = off_road_each(pick, x, y, h, VEH)
+    want = np.array([a.off_road(x[k:k + 1], y[k:k + 1], h[k:k + 1], VEH)[0] for k, a in enumerate(pick)])
+    assert got.tobytes() == want.tobytes()
+    assert (got == 0.0).sum() > 10 and (got > 0.0).sum() > 10  # inside and outside both exercised
+    assert off_road_each([], np.zeros(0), np.zeros(0), np.zeros(0), VEH).shape == (0,)
 
 
 def test_bay_and_access_strip_are_added() -> None:
