@@ -223,6 +223,40 @@ def _leads(x: float, y: float, heading: float, front: tuple[float, float, float]
             and abs(math.remainder(heading - fh, math.tau)) < math.radians(CROSSING_LEADER_DEG))
 
 
+_ExitArrays = tuple[list[str], dict[str, list[int]], np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+class _ParkExits(dict[str, tuple[str, float, float, tuple[float, float, float, float]]]):
+    """:attr:`SumoBridge._park_exit` with its bounding boxes as arrays, rebuilt only when it changes."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._arrays: _ExitArrays | None = None
+
+    def __setitem__(self, key: str, value: tuple[str, float, float, tuple[float, float, float, float]]) -> None:
+        self._arrays = None
+        super().__setitem__(key, value)
+
+    def pop(self, key: str, *default: object) -> object:  # type: ignore[override]
+        self._arrays = None
+        return super().pop(key, *default)
+
+    def __delitem__(self, key: str) -> None:
+        self._arrays = None
+        super().__delitem__(key)
+
+    def arrays(self) -> _ExitArrays:
+        """(car ids in order, their rows by exit lane, min x, max x, min y, max y of each way-out segment, m)."""
+        if self._arrays is None:
+            seg = np.array([v[3] for v in self.values()], dtype=float).reshape(-1, 4)
+            by_lane: dict[str, list[int]] = {}
+            for k, v in enumerate(self.values()):
+                by_lane.setdefault(v[0], []).append(k)
+            self._arrays = (list(self), by_lane, np.minimum(seg[:, 0], seg[:, 2]), np.maximum(seg[:, 0], seg[:, 2]),
+                            np.minimum(seg[:, 1], seg[:, 3]), np.maximum(seg[:, 1], seg[:, 3]))
+        return self._arrays
+
+
 def _segment_near(seg: tuple[float, float, float, float], pts: np.ndarray, r: float) -> bool:
     """Whether any of ``pts`` (N, 2) lies within ``r`` (m) of the segment (x0, y0, x1, y1)."""
     if not len(pts):
@@ -271,7 +305,7 @@ class SumoBridge:
         # SUMO cars parked in a parkingArea → (lane, stop end position m, length m): where SUMO puts
         # them back onto the lane when their parking ends (hold_traffic keeps them parked)
         # and the segment (m, front of the car in its space → that point) it jumps along in one step
-        self._park_exit: dict[str, tuple[str, float, float, tuple[float, float, float, float]]] = {}
+        self._park_exit = _ParkExits()
         self._kept: set[str] = set()  # parked cars whose stop hold_traffic prolonged (exit still covered)
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
@@ -957,13 +991,21 @@ class SumoBridge:
         near = [(pts, r, pts[:, 0].min() - r, pts[:, 0].max() + r, pts[:, 1].min() - r, pts[:, 1].max() + r)
                 for pts, hw in corridors.values() if len(pts)
                 for r in (hw + HOLD_OCCUPANT_HALF_WIDTH_M,)]
-        for v, (lane, end, length, seg) in self._park_exit.items():
+        # the way-out boxes of all parked cars against each corridor's box at once (the same comparisons)
+        # (only those, and the cars whose exit lane is covered, can be kept; in their order)
+        cars, by_lane, sx0, sx1, sy0, sy1 = self._park_exit.arrays()
+        boxed = np.zeros((len(cars), len(near)), dtype=bool)
+        for j, (_, _, bx0, bx1, by0, by1) in enumerate(near):
+            boxed[:, j] = (sx0 <= bx1) & (sx1 >= bx0) & (sy0 <= by1) & (sy1 >= by0)
+        cand = set(boxed.any(axis=1).nonzero()[0].tolist())
+        for lane in covered:
+            cand.update(by_lane.get(lane, ()))
+        for k in sorted(cand):
+            v = cars[k]
+            lane, end, length, seg = self._park_exit[v]
             iv = covered.get(lane)
             if not (iv is not None and iv[0] < end + HOLD_GAP_M and iv[1] > end - length - 0.5):
-                x0, y0, x1, y1 = seg
-                if not any(min(x0, x1) <= bx1 and max(x0, x1) >= bx0 and min(y0, y1) <= by1
-                           and max(y0, y1) >= by0 and _segment_near(seg, pts, r)
-                           for pts, r, bx0, bx1, by0, by1 in near):
+                if not any(boxed[k, j] and _segment_near(seg, pts, r) for j, (pts, r, *_) in enumerate(near)):
                     continue
             try:
                 stops = veh.getStops(v, 1)
