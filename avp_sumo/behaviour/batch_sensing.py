@@ -59,6 +59,35 @@ def perceive_batch(models: Sequence[SensorModel], egos: Sequence[VehicleState], 
     return out  # type: ignore[return-value]
 
 
+def within_reach_batch(models: Sequence[SensorModel], egos: Sequence[VehicleState], world: WorldSnapshot,
+                       own: Sequence[int | None]) -> list[bool]:
+    """For every k, ``models[k].anything_within_reach(egos[k], world.without(world.ids[own[k]]))``
+    (``own[k]``: the row of ego k in ``world``, None: not in it), all egos in one (egos × objects)
+    pass: the same element-wise arithmetic (the egos' cos and sin with :mod:`math`), so the same answers."""
+    n_ego = len(models)
+    if not (len(egos) == len(own) == n_ego):
+        raise ValueError("models, egos and own must have the same length")
+    if n_ego == 0:
+        return []
+    n = len(world)
+    rows = np.array([-1 if i is None else i for i in own], dtype=np.int64)
+    if n == 0:
+        return [False] * n_ego
+    rc = np.array([m.vehicle.rear_to_centre for m in models])
+    cth = np.array([math.cos(e.theta) for e in egos])
+    sth = np.array([math.sin(e.theta) for e in egos])
+    cx = np.array([e.x for e in egos]) + rc * cth
+    cy = np.array([e.y for e in egos]) + rc * sth
+    dist_c = np.hypot(world.x[None, :] - cx[:, None], world.y[None, :] - cy[:, None])
+    self_like = dist_c < 0.5 * np.minimum(np.array([m.vehicle.width for m in models])[:, None], world.width[None, :])
+    rad = 0.5 * np.hypot(world.length, world.width)
+    near = (dist_c - rad < np.array([m.reach for m in models])[:, None]) & ~self_like
+    ego_rows = (rows >= 0).nonzero()[0]
+    near[ego_rows, rows[ego_rows]] = False  # each ego's own row is not in its world
+    # an ego whose world has no rows left (it was the only object) gets False, as len(world) == 0 does
+    return near.any(axis=1).tolist()
+
+
 def _perceive_group(models: list[SensorModel], egos: list[VehicleState], world: WorldSnapshot,
                     own: list[int | None], grid: SnapshotGrid | None) -> list[Perception]:
     """Perceive for a group of egos with the same sensor set: the pre-filter of all (ego, object) pairs, then each

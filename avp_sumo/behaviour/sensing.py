@@ -357,12 +357,24 @@ class SensorModel:
                                   for name in SENSOR_BITS])
         self.coverage.setflags(write=False)
         self._prepared: tuple[VehicleState, WorldSnapshot, Perception] | None = None
+        self._prepared_reach: tuple[VehicleState, WorldSnapshot, bool] | None = None
 
     def prepare(self, ego: VehicleState, world: WorldSnapshot, perception: Perception) -> None:
         """Hand in the result of the next :meth:`perceive` call, computed elsewhere (the batched
         tick's one pass for all AVPs, :mod:`avp_sumo.behaviour.batch_sensing`). It is used only if
         that call is for these very ``ego`` and ``world`` objects, and only once."""
         self._prepared = (ego, world, perception)
+
+    def prepare_reach(self, ego: VehicleState, world: WorldSnapshot, within: bool) -> None:
+        """Hand in the result of the next :meth:`anything_within_reach` call, computed elsewhere (the
+        batched tick, :func:`avp_sumo.behaviour.batch_sensing.within_reach_batch`); used only if that
+        call is for these very ``ego`` and ``world`` objects, and only once."""
+        self._prepared_reach = (ego, world, within)
+
+    @property
+    def reach(self) -> float:
+        """The farthest sensor's reach (m) from the footprint centre (:meth:`anything_within_reach`)."""
+        return self._reach
 
     @property
     def max_range(self) -> float:
@@ -373,6 +385,11 @@ class SensorModel:
         """Whether any object of ``world`` (without the ego) comes within the farthest sensor's reach
         of ``ego``'s footprint centre, whatever the fields of view, occlusion or faults: ground truth,
         as the lot's infrastructure knows it (the start-up check's "nothing there to confirm")."""
+        pre = self._prepared_reach
+        if pre is not None:
+            self._prepared_reach = None
+            if pre[0] is ego and pre[1] is world:
+                return pre[2]
         if len(world) == 0:
             return False
         cth, sth = math.cos(ego.theta), math.sin(ego.theta)

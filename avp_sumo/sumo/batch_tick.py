@@ -28,7 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from avp_sumo.agent import AvpAgent
-from avp_sumo.behaviour.batch_sensing import perceive_batch
+from avp_sumo.behaviour.batch_sensing import perceive_batch, within_reach_batch
 from avp_sumo.behaviour.batch_tracking import prepare_tracking
 from avp_sumo.contract import Clearance, StepResult
 from avp_sumo.control.batch import BatchMpc
@@ -67,10 +67,16 @@ class BatchStepper:
                                    [agents[k].state for k in pre], world, own, grid)
             for k, p in zip(pre, percs, strict=True):
                 agents[k].behaviour.sensor_model.prepare(agents[k].state, worlds[k], p)
-        trk = [ag for ag in agents if ag.tracks_at(world.t)]
+        trk = [k for k, ag in enumerate(agents) if ag.tracks_at(world.t)]
         if trk:
-            prepare_tracking(world.t, [ag.behaviour.pipeline for ag in trk],  # type: ignore[misc]
-                             [ag.sensed for ag in trk], [ag.behaviour.sensor_model.coverage for ag in trk])
+            ags = [agents[k] for k in trk]
+            prepare_tracking(world.t, [ag.behaviour.pipeline for ag in ags],  # type: ignore[misc]
+                             [ag.sensed for ag in ags], [ag.behaviour.sensor_model.coverage for ag in ags])
+            # the infrastructure's "nothing within the sensors' reach" of each (ground truth, no randomness)
+            near = within_reach_batch([ag.behaviour.sensor_model for ag in ags], [ag.state for ag in ags], world,
+                                      [world.index(vids[k]) for k in trk])
+            for k, ag, within in zip(trk, ags, near, strict=True):
+                ag.behaviour.sensor_model.prepare_reach(ag.state, worlds[k], within)
         t1 = time.perf_counter()
         c["perceive"] += t1 - t0
         moves = [ag.begin_step(t, w) for ag, w in zip(agents, worlds, strict=True)]

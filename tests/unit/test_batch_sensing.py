@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from avp_sumo.behaviour.batch_sensing import perceive_batch
+from avp_sumo.behaviour.batch_sensing import perceive_batch, within_reach_batch
 from avp_sumo.behaviour.sensing import SensorModel
 from avp_sumo.config import VehicleConfig
 from avp_sumo.control.interface import VehicleState
@@ -103,3 +103,38 @@ def test_a_prepared_perception_is_used_once_and_only_for_its_own_call() -> None:
     other = world.without(world.ids[own[0]])  # an equal snapshot, but not the object it was prepared for
     assert m.perceive(egos[0], other) is not fake
     assert m.perceive(egos[0], w0) is not fake  # dropped by the call it did not match
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_within_reach_of_all_egos_in_one_pass_equals_the_per_ego_answer(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    world = _lot(rng, 40, 8)
+    # egos in the lot, out of it and far from everything (both answers occur), two vehicle sizes
+    egos, own = _egos(rng, world, 15, 15)
+    egos += [VehicleState(500.0, 500.0, 0.3), VehicleState(-300.0, 40.0, 2.0)]
+    own += [None, None]
+    models = [SensorModel(CONFIGS[k % len(CONFIGS)], VEH if k % 3 else VehicleConfig(width=2.2))
+              for k in range(len(egos))]
+    got = within_reach_batch(models, egos, world, own)
+    want = [m.anything_within_reach(e, world if i is None else world.without(world.ids[i]))
+            for m, e, i in zip(models, egos, own, strict=True)]
+    assert got == want
+    assert True in got and False in got
+    one = world.select(np.arange(len(world)) == int(own[0]))  # the ego is the only object: nothing near
+    assert within_reach_batch(models[:1], egos[:1], one, [0]) == [False]
+    assert within_reach_batch([], [], world, []) == []
+
+
+def test_a_prepared_reach_is_used_once_and_only_for_its_own_call() -> None:
+    rng = np.random.default_rng(8)
+    world = _lot(rng, 60, 10)
+    egos, own = _egos(rng, world, 1, 0)
+    m = SensorModel(CONFIGS[0], VEH)
+    w0 = world.without(world.ids[own[0]])
+    truth = m.anything_within_reach(egos[0], w0)
+    m.prepare_reach(egos[0], w0, not truth)
+    assert m.anything_within_reach(egos[0], w0) is (not truth)
+    assert m.anything_within_reach(egos[0], w0) is truth  # only once
+    m.prepare_reach(egos[0], w0, not truth)
+    assert m.anything_within_reach(egos[0], world.without(world.ids[own[0]])) is truth  # another object
+    assert m.anything_within_reach(egos[0], w0) is truth  # dropped by the call it did not match
