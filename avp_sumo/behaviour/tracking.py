@@ -272,9 +272,14 @@ class Tracker:
             fq = self._fq[dt] = (F, Q)
         return fq
 
-    def _meas(self, p: Perception) -> tuple[np.ndarray, np.ndarray]:
-        """Measurement vectors (K, 4) and their covariances (K, 4, 4) from the sensors' noise figures."""
-        z = np.column_stack([p.x, p.y, p.speed * np.cos(p.heading), p.speed * np.sin(p.heading)])
+    def _meas(self, p: Perception) -> tuple[np.ndarray, np.ndarray | None]:
+        """Measurement vectors (K, 4) and their covariances (K, 4, 4) from the sensors' noise figures
+        (None for exact sensors: all zero)."""
+        z = np.empty((len(p), 4))
+        z[:, 0], z[:, 1] = p.x, p.y
+        z[:, 2], z[:, 3] = p.speed * np.cos(p.heading), p.speed * np.sin(p.heading)
+        if self.exact:
+            return z, None
         rv = self.r_speed + p.speed ** 2 * self.r_head  # velocity variance: speed and heading noise
         R = np.zeros((len(p), 4, 4))
         R[:, 0, 0] = R[:, 1, 1] = self.r_pos
@@ -341,6 +346,7 @@ class Tracker:
                 self.h[ti] = p.heading[mi]
                 self.ph[ti] = 0.0
             else:
+                assert R is not None
                 Pp = self.P[ti]
                 S = Pp + R[mi]
                 K = np.linalg.solve(S.transpose(0, 2, 1), Pp.transpose(0, 2, 1)).transpose(0, 2, 1)  # P S⁻¹
@@ -384,7 +390,8 @@ class Tracker:
             self.last_evidence = evidence = evidence & ~vanished
         if new.size:
             P0 = np.zeros((new.size, 4, 4))
-            P0[:, :, :] = R[new]
+            if R is not None:
+                P0[:, :, :] = R[new]
             self.X = np.vstack([self.X, z[new]])
             self.P = np.concatenate([self.P, P0])
             self.h = np.concatenate([self.h, p.heading[new]])

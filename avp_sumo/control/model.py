@@ -86,6 +86,32 @@ def rk4(z: tuple[Any, Any, Any, Any, Any], a: Any, w: Any, dt: float, substeps: 
 _FLOAT = Backend("float", math.sin, math.cos, math.tan, math.atan, math.sqrt, math.exp, min, max, math.tanh)
 
 
+def _rk4_float(z: tuple[float, float, float, float, float], a: float, w: float, dt: float, substeps: int,
+               wheelbase: float) -> tuple[float, float, float, float, float]:
+    """:func:`rk4` on plain floats with :mod:`math` (the ``_FLOAT`` backend), written out: the same
+    operations in the same order (so the same results, ``tests/unit/test_model.py``), without the
+    backend's indirections (the plant model runs several times per AVP per tick)."""
+    h = dt / substeps
+    x, y, th, v, d = z
+    cos, sin, tan = math.cos, math.sin, math.tan
+    hh = 0.5 * h
+    for _ in range(substeps):
+        k1x, k1y, k1t = v * cos(th), v * sin(th), v * tan(d) / wheelbase
+        th2, v2, d2 = th + hh * k1t, v + hh * a, d + hh * w
+        k2x, k2y, k2t = v2 * cos(th2), v2 * sin(th2), v2 * tan(d2) / wheelbase
+        th3, v3, d3 = th + hh * k2t, v + hh * a, d + hh * w
+        k3x, k3y, k3t = v3 * cos(th3), v3 * sin(th3), v3 * tan(d3) / wheelbase
+        th4, v4, d4 = th + h * k3t, v + h * a, d + h * w
+        k4x, k4y, k4t = v4 * cos(th4), v4 * sin(th4), v4 * tan(d4) / wheelbase
+        h6 = h / 6.0
+        x = x + h6 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        y = y + h6 * (k1y + 2 * k2y + 2 * k3y + k4y)
+        th = th + h6 * (k1t + 2 * k2t + 2 * k3t + k4t)
+        v = v + h6 * (a + 2 * a + 2 * a + a)
+        d = d + h6 * (w + 2 * w + 2 * w + w)
+    return x, y, th, v, d
+
+
 DEFAULT_SUBSTEPS = 2
 
 
@@ -109,13 +135,13 @@ def step_model(state: VehicleState, a: float, w_delta: float, ts: float, vehicle
     elif w < 0.0 and d0 + w * ts < -lim:
         t_sat = (-lim - d0) / w
     if t_sat >= ts:
-        z = rk4(z, a, w, ts, substeps, vehicle.wheelbase, _FLOAT)
+        z = _rk4_float(z, a, w, ts, substeps, vehicle.wheelbase)
     else:
         n1 = max(1, round(substeps * t_sat / ts))
         if t_sat > 0.0:
-            z = rk4(z, a, w, t_sat, n1, vehicle.wheelbase, _FLOAT)
+            z = _rk4_float(z, a, w, t_sat, n1, vehicle.wheelbase)
         z = (z[0], z[1], z[2], z[3], math.copysign(lim, w))
-        z = rk4(z, a, 0.0, ts - t_sat, max(1, substeps - n1 + 1), vehicle.wheelbase, _FLOAT)
+        z = _rk4_float(z, a, 0.0, ts - t_sat, max(1, substeps - n1 + 1), vehicle.wheelbase)
     return VehicleState(x=z[0], y=z[1], theta=z[2], v=z[3], delta=min(max(z[4], -lim), lim), a=a)
 
 

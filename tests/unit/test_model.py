@@ -80,3 +80,17 @@ def test_casadi_twin_agrees_with_the_plant() -> None:
         plant = state_array(step_model(VehicleState(*z), a, w, TS, VEH))
         twin = np.asarray(f(z, [a, w])).ravel()
         assert np.max(np.abs(plant - twin)) < 1e-12
+
+
+def test_the_written_out_float_rk4_is_the_generic_one_bit_for_bit() -> None:
+    # step_model's plant integration (_rk4_float) against rk4 on the math backend, random states and
+    # inputs (steering at and beyond the rack stop, reversing, zero speed), 1-3 substeps
+    from avp_sumo.control.model import _FLOAT, _rk4_float, rk4
+
+    rng = np.random.default_rng(12)
+    for _ in range(3000):
+        z = (float(rng.uniform(-100, 100)), float(rng.uniform(-100, 100)), float(rng.uniform(-7, 7)),
+             float(rng.choice([0.0, rng.uniform(-3, 5)])), float(rng.uniform(-0.7, 0.7)))
+        a, w = float(rng.uniform(-4, 3)), float(rng.choice([0.0, rng.uniform(-0.6, 0.6)]))
+        dt, n, wb = float(rng.uniform(0.01, 0.6)), int(rng.integers(1, 4)), float(rng.uniform(2.3, 3.2))
+        assert _rk4_float(z, a, w, dt, n, wb) == rk4(z, a, w, dt, n, wb, _FLOAT)
