@@ -13,6 +13,7 @@ turns a path stretch into points.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -41,13 +42,27 @@ def corridor_points(path: Path, s_from: float, s_to: float, vehicle: VehicleConf
     x = np.interp(ss, path.s, path.x)
     y = np.interp(ss, path.s, path.y)
     # the heading interpolated on the unwrapped samples (no jump at ±π)
-    h = np.interp(ss, path.s, np.unwrap(path.heading))
+    h = np.interp(ss, path.s, _unwrapped(path))
     k = max(2, int(math.ceil(vehicle.length / spacing)) + 1)
     along = np.linspace(-vehicle.rear_overhang, vehicle.rear_to_front_bumper, k)  # from the rear axle
     c, s = np.cos(h)[:, None], np.sin(h)[:, None]
     px = x[:, None] + c * along[None, :]
     py = y[:, None] + s * along[None, :]
     return np.column_stack([px.ravel(), py.ravel()])
+
+
+# the unwrapped headings of each path asked for (a path's samples never change; the corridor of a
+# manoeuvring AVP is asked for every tick, each time on the same path)
+_UNWRAPPED: weakref.WeakKeyDictionary[Path, np.ndarray] = weakref.WeakKeyDictionary()
+
+
+def _unwrapped(path: Path) -> np.ndarray:
+    """``np.unwrap(path.heading)``, once per path."""
+    h = _UNWRAPPED.get(path)
+    if h is None:
+        h = _UNWRAPPED[path] = np.unwrap(path.heading)
+        h.setflags(write=False)
+    return h
 
 
 def corridor_half_width(vehicle: VehicleConfig, margin: float = CORRIDOR_MARGIN_M) -> float:

@@ -42,6 +42,22 @@ def test_corridor_clips_to_the_path_and_accepts_reversed_bounds() -> None:
     assert a[:, 0].max() <= 10.0 + VEH.rear_to_front_bumper + 1e-9
 
 
+def test_the_unwrapped_headings_are_kept_per_path_and_give_the_uncached_points() -> None:
+    # a loop through ±π and a straight one, asked for alternately (the per-path cache must not mix them)
+    loop = chain([straight(0.0, 0.0, math.pi - 0.2, 5.0), arc(-4.9, 1.0, math.pi - 0.2, 4.0, 1.5)])
+    line = straight(0.0, 0.0, 0.3, 20.0)
+    for path in (loop, line, loop, line):
+        got = corridor_points(path, 1.0, 15.0, VEH)
+        # the same computation with np.unwrap every time
+        s0, s1 = float(np.clip(1.0, path.s[0], path.s[-1])), float(np.clip(15.0, path.s[0], path.s[-1]))
+        ss = np.linspace(s0, s1, max(2, int(math.ceil(s1 - s0)) + 1))
+        h = np.interp(ss, path.s, np.unwrap(path.heading))
+        along = np.linspace(-VEH.rear_overhang, VEH.rear_to_front_bumper, max(2, int(math.ceil(VEH.length)) + 1))
+        want = np.column_stack([(np.interp(ss, path.s, path.x)[:, None] + np.cos(h)[:, None] * along).ravel(),
+                                (np.interp(ss, path.s, path.y)[:, None] + np.sin(h)[:, None] * along).ravel()])
+        assert np.array_equal(got, want)
+
+
 def test_a_parked_cars_way_out_is_blocked_by_a_corridor_across_it() -> None:
     """bg3 (240/h seed 2) jumped from its space to its lane across the mouth of the bay avp032 was
     reversing into: the straight way out (space front → lane exit point) meets that corridor."""
