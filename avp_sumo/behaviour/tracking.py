@@ -703,10 +703,10 @@ class SensorHealth:
             _, old_e, old_h = self._hist.popleft()
             self._sums[0] -= old_e
             self._sums[1] -= old_h
-        e, g = self._sums  # the window's totals (integers: a running sum is exact)
+        e, g = self._sums.tolist()  # the window's totals (integers: a running sum is exact)
 
         def status(name: str, i: int, rng: float) -> SensorStatus:
-            ei, gi = int(e[i]), int(g[i])
+            ei, gi = e[i], g[i]
             if rng <= 0.0:
                 state = "blind"
             elif ei < cfg.health_min_expected:
@@ -721,7 +721,8 @@ class SensorHealth:
                 self._judged[name] = state
             return SensorStatus(name, state, ei, gi, rng)
 
-        sts = tuple(status(sen.name, i, float(ranges[i])) for i, sen in enumerate(self.sensors))
+        rngs = ranges.tolist()
+        sts = tuple(status(sen.name, i, float(rngs[i])) for i, sen in enumerate(self.sensors))
         fz = status("fused", len(self.sensors), math.inf)  # judged on the counts alone
         ahead, behind = 0.0, 0.0
         front = self.vehicle.rear_to_front_bumper

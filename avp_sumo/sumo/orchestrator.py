@@ -45,6 +45,7 @@ import numpy as np
 
 from avp_sumo import events as E
 from avp_sumo.agent import AvpAgent
+from avp_sumo.basetypes import VehicleState
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.model import step_model
@@ -153,6 +154,7 @@ class Orchestrator:
         self._areas: dict[str, DrivableArea | None] = {}  # per AVP: drivable area + its bays (off-road check)
         # per AVP: the last off-road check (area, rear-axle pose, m): a car standing still is not measured again
         self._off_road_last: dict[str, tuple[DrivableArea, tuple[float, float, float], float]] = {}
+        self._fp_last: dict[str, tuple[tuple[float, float, float], np.ndarray]] = {}  # likewise the footprint
         self.failed: dict[str, str] = {}  # AVP ids we could not take over, with the reason
         self.events: list[dict[str, object]] = []
         self.on_event = on_event
@@ -556,7 +558,7 @@ class Orchestrator:
         xs = np.array([ag.state.x for ag in ags])
         ys = np.array([ag.state.y for ag in ags])
         swept = self._swept(world, vids, ids)
-        fp = np.array([footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle) for ag in ags])
+        fp = np.array([self._footprint(v, ag.state) for v, ag in zip(vids, ags, strict=True)])
         if grid is not None:
             own = np.array([-1 if (i := world.index(v)) is None else i for v in vids], dtype=np.int64)
             ii, jj, d = clearance_pairs_near(grid, world, xs, ys, fp, own)
@@ -576,9 +578,19 @@ class Orchestrator:
                 safety.last_clearance = math.inf
                 continue
             dk = d[lo:hi]
-            hit = [str(ids[j]) for j, di in zip(jj[lo:hi], dk, strict=True) if di <= 0.0]
+            hit = [str(ids[j]) for j in jj[lo:hi][dk <= 0.0].tolist()]
             self._contact(vid, safety, hit, [b for b in between if b not in hit])
             safety.clearance(float(dk.min()))
+
+    def _footprint(self, vid: str, st: VehicleState) -> np.ndarray:
+        """:func:`~avp_sumo.metrics.footprint` of AVP ``vid`` at ``st`` (kept while it stands on the same pose)."""
+        pose = (st.x, st.y, st.theta)
+        hit = self._fp_last.get(vid)
+        if hit is not None and hit[0] == pose:
+            return hit[1]
+        fp = footprint(st.x, st.y, st.theta, self.cfg.vehicle)
+        self._fp_last[vid] = (pose, fp)
+        return fp
 
     def _pedestrian_safety(self, persons: WorldSnapshot) -> None:
         """Our footprint check against every SUMO person, plus SUMO's own person collisions (once per episode)."""
