@@ -80,6 +80,10 @@ def _visible_group(hm: SensorHealth, egos: list[VehicleState], preds: list[Predi
 
     One pass on purpose: it repeats :meth:`SensorHealth.visible` (owned occluders) stage by stage on
     the stacked rows, so that the results stay bit-identical to it."""
+    if len(egos) == 1:  # one AVP: the per-AVP method itself (the stacking would only add calls)
+        X, h = preds[0].X, hs[0]
+        return [hm.visible(egos[0], X[:, 0], X[:, 1], h, lengths[0], widths[0], ranges[0],
+                           (X[:, 0], X[:, 1], h, lengths[0], widths[0], sigma_pos(preds[0].P)), owned=True)]
     g = hm._geom
     counts = np.array([len(h) for h in hs], dtype=np.intp)
     bounds = np.concatenate([[0], np.cumsum(counts)])

@@ -67,12 +67,17 @@ def test_batched_expectations_are_bit_identical_to_per_avp(seed: int) -> None:
     preds = [pl.tracker.predicted(t) for pl in pls]
     got = expected_batch([pl.health for pl in pls], egos, preds, [pl.tracker.h for pl in pls],
                          [pl.tracker.length for pl in pls], [pl.tracker.width for pl in pls], ranges)
+    # one AVP at a time (the single-AVP path) gives the same too
+    alone = [expected_batch([pl.health], [e], [p], [pl.tracker.h], [pl.tracker.length], [pl.tracker.width], [r])[0]
+             for pl, e, p, r in zip(pls[:8], egos[:8], preds[:8], ranges[:8], strict=True)]
     n_hidden = 0
-    for pl, ego, rng_k, g in zip(pls, egos, ranges, got, strict=True):
+    for k, (pl, ego, rng_k, g) in enumerate(zip(pls, egos, ranges, got, strict=True)):
         pl.tracker.predict(t)
         want = pl.health.expected(ego, pl.tracker, rng_k)
         assert g.dtype == want.dtype and g.shape == want.shape
         assert np.array_equal(g, want)
+        if k < len(alone):
+            assert alone[k].shape == want.shape and np.array_equal(alone[k], want)
         if pl.health.occlusion and len(pl.tracker):
             no_occ = pl.health.visible(ego, pl.tracker.X[:, 0], pl.tracker.X[:, 1], pl.tracker.h,
                                        pl.tracker.length, pl.tracker.width, rng_k, (np.zeros(0),) * 6)
