@@ -98,7 +98,7 @@ def main() -> int:
         for r, fs in runs.items():
             med = {k: statistics.median(f["parts"][k] for f in fs) for k in fs[0]["parts"]}
             print(f"{case} {r} median of {len(fs)}: CPU {statistics.median(f['cpu_s'] for f in fs):.2f} s, "
-                  f"{statistics.median(f['us_per_avp_tick'] for f in fs)} us per AVP-tick; parts: "
+                  f"{statistics.median(f['us_per_avp_tick'] for f in fs):.0f} us per AVP-tick; parts: "
                   + ", ".join(f"{k} {v:.0f}" for k, v in med.items()), flush=True)
     return 0
 
