@@ -494,7 +494,8 @@ class Tracker:
         ``sigma_pos``: :meth:`sigma_pos` of the present tracks when the caller has it already.
         """
         cfg = self.cfg
-        rows = row_of[row_of >= 0]
+        measured = row_of >= 0
+        rows = row_of[measured]
         seen = np.zeros(len(self), dtype=bool)
         seen[rows] = True
         extra = (report & ~seen).nonzero()[0]
@@ -507,19 +508,20 @@ class Tracker:
         c, s = np.cos(h), np.sin(h)
         speed = self.X[order, 2] * c + self.X[order, 3] * s
         if self.exact:  # exact sensors: the measured speed itself (the projection rounds it)
-            speed[: rows.size] = p.speed[row_of >= 0]
+            speed[: rows.size] = p.speed[measured]
         if cfg.speed_margin_sigma > 0.0:
             speed = np.sign(speed) * np.maximum(np.abs(speed) - cfg.speed_margin_sigma * sv, 0.0)
         sensors = np.zeros(order.size, dtype=np.uint8)
-        sensors[: rows.size] = p.sensors[row_of >= 0]
+        sensors[: rows.size] = p.sensors[measured]
         index = np.full(order.size, -1, dtype=int)
-        index[: rows.size] = p.index[row_of >= 0]
+        index[: rows.size] = p.index[measured]
         coasted = np.zeros(order.size, dtype=bool)
         coasted[rows.size:] = True
+        # (indexing with ``order`` copies already: the output shares no memory with the tracks)
         out = Perception(p.t, p.ego, index, tuple(self.labels[i] for i in order.tolist()),
-                         self.X[order, 0].copy(), self.X[order, 1].copy(), h.copy(),
+                         self.X[order, 0], self.X[order, 1], h,
                          self.length[order] + 2.0 * margin, self.width[order] + 2.0 * margin, speed,
-                         self.parked[order].copy(), sensors, self.person[order].copy(), p.coverage)
+                         self.parked[order], sensors, self.person[order], p.coverage)
         return TrackedPerception(out, sp, sv, coasted, margin)
 
 
