@@ -245,6 +245,22 @@ class _ParkExits(dict[str, tuple[str, float, float, tuple[float, float, float, f
         self._arrays = None
         super().__delitem__(key)
 
+    def clear(self) -> None:
+        self._arrays = None
+        super().clear()
+
+    def popitem(self) -> tuple[str, tuple[str, float, float, tuple[float, float, float, float]]]:
+        self._arrays = None
+        return super().popitem()
+
+    def update(self, *args: object, **kwargs: object) -> None:  # type: ignore[override]
+        self._arrays = None
+        super().update(*args, **kwargs)  # type: ignore[arg-type]
+
+    def setdefault(self, key: str, default: object = None) -> object:  # type: ignore[override]
+        self._arrays = None
+        return super().setdefault(key, default)  # type: ignore[arg-type]
+
     def arrays(self) -> _ExitArrays:
         """(car ids in order, their rows by exit lane, min x, max x, min y, max y of each way-out segment, m)."""
         if self._arrays is None:

@@ -69,6 +69,19 @@ def _bridge(rng: np.random.Generator, n: int) -> SumoBridge:
     return br
 
 
+def test_the_exit_arrays_follow_every_change_of_the_parked_cars() -> None:
+    br = _bridge(np.random.default_rng(1), 5)
+    pe = br._park_exit
+    for change in (lambda: pe.pop("bg1"), lambda: pe.__setitem__("bg9", ("e0_0", 1.0, 4.5, (0.0, 0.0, 1.0, 1.0))),
+                   lambda: pe.__delitem__("bg2"), lambda: pe.update({"bg8": ("e1_0", 2.0, 4.5, (1.0, 1.0, 2.0, 2.0))}),
+                   lambda: pe.setdefault("bg7", ("e2_0", 3.0, 4.5, (2.0, 2.0, 3.0, 3.0))), pe.popitem, pe.clear):
+        pe.arrays()
+        change()
+        cars, by_lane, sx0, *_ = pe.arrays()
+        assert cars == list(pe) and len(sx0) == len(pe)
+        assert sorted(k for ks in by_lane.values() for k in ks) == list(range(len(pe)))
+
+
 def test_the_array_prefilter_keeps_the_same_cars_with_the_same_calls() -> None:
     rng = np.random.default_rng(3)
     n_kept = 0
