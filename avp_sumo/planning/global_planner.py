@@ -301,15 +301,18 @@ class GlobalPlanner:
         for du in (-v.rear_overhang, v.rear_to_front_bumper):
             for dv in (-0.5 * v.width, 0.5 * v.width):
                 pts.append(np.column_stack([x + du * c - dv * s, y + du * s + dv * c]))
-        dist, _ = self._road_tree.query(np.vstack(pts))
-        if np.any(dist > 0.5 * self.msg.lane_width + 0.5):
-            return False
         if avoid_xy is not None:
-            # keep the whole body (front bumper reach) away from the jam
+            # keep the whole body (front bumper reach) away from the jam (the cheaper test first: the
+            # answer is the same, both must pass)
             reach = self.vehicle.rear_to_front_bumper + 2.0
             if np.any(np.hypot(path.x - avoid_xy[0], path.y - avoid_xy[1]) < reach):
                 return False
-        return True
+        band = 0.5 * self.msg.lane_width + 0.5
+        # the nearest road sample is needed only up to the band: beyond the bound the tree answers inf
+        # (> band, as the exact distance is), within it the exact distance (the bound is a hair above
+        # the band, so a distance equal to it is still measured)
+        dist, _ = self._road_tree.query(np.vstack(pts), distance_upper_bound=band * (1.0 + 1e-9) + 1e-9)
+        return not bool(np.any(dist > band))
 
 
 def _shortest_run(curve: CurvePath) -> float:
