@@ -287,6 +287,22 @@ def _segment_near(seg: tuple[float, float, float, float], pts: np.ndarray, r: fl
     return bool(np.min(np.hypot(rel[:, 0] - u * d[0], rel[:, 1] - u * d[1])) < r)
 
 
+@dataclass(frozen=True)
+class _Gated:
+    """A SUMO car the insertion gate took back: what its re-insertion needs. ``pos``: front bumper lane
+    position (m); ``stops``: (edge, end pos, lane index, duration, flags, start pos, until) per stop."""
+
+    edges: tuple[str, ...]
+    type_id: str
+    lane: str
+    lane_index: int
+    pos: float
+    length: float
+    speed: float
+    decel: float
+    stops: tuple[tuple[str, float, int, float, int, float, float], ...]
+
+
 class SumoBridge:
     """Reads the world from SUMO and writes the AVP vehicles' poses back. One per simulation.
 
@@ -324,6 +340,10 @@ class SumoBridge:
         self._park_exit = _ParkExits()
         self._kept: set[str] = set()  # parked cars whose stop hold_traffic prolonged (exit still covered)
         self._waiting: frozenset[str] = frozenset()  # SUMO cars waiting for a corridor (see waiting)
+        # the lane intervals the last hold_traffic covered (corridors and crossings), for the insertion gate
+        self._gate_cover: dict[str, tuple[float, float]] = {}
+        self._gated: dict[str, _Gated] = {}  # SUMO cars taken back at insertion (see _gate_departures)
+        self._gate_routes = 0  # routes added for re-inserted cars (their ids are numbered)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
         self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pred: dict[str, tuple[str, ...]] | None = None  # lane → lanes leading into it
@@ -352,7 +372,7 @@ class SumoBridge:
         its parking ends.
         """
         sim, veh = self.conn.simulation, self.conn.vehicle
-        departed = list(sim.getDepartedIDList())
+        departed = self._gate_departures(list(sim.getDepartedIDList()))
         for vid in departed:
             veh.subscribe(vid, _SUBSCRIBED)
             self._tracked[vid] = _Tracked(float(veh.getLength(vid)), float(veh.getWidth(vid)))
@@ -850,6 +870,78 @@ class SumoBridge:
         np.maximum.at(hi, inv, pos + along)
         return {lanes[int(r)]: (max(0.0, float(a)), float(b)) for r, a, b in zip(uniq, lo, hi, strict=True)}
 
+    def _gate_departures(self, departed: list[str]) -> list[str]:
+        """The insertion gate: SUMO inserts a car without regard to an AVP it does not have on that lane
+        (one manoeuvring across it: seen at a dead end, a flow's car inserted at 14.8 m/s into the lane an
+        AVP's U-turn was sweeping, and into its side). A SUMO-driven car SUMO just inserted inside a lane
+        interval the last :meth:`hold_traffic` covered, or too close before one to stop
+        ``HOLD_GAP_M`` short of it at ``HOLD_DECEL_FACTOR`` × its decel, is taken out again and
+        re-inserted (same id, route, vType, lane, position, speed and stops) once that is no longer so, as a
+        gate at the lot's edge would hold it. Returns ``departed`` without the cars taken out.
+
+        The re-insertion is checked every step, before the gate: a car re-inserted into a still-covered
+        interval (the corridor moved back) is taken out again."""
+        veh, cover = self.conn.vehicle, self._gate_cover
+        for vid in [v for v, g in self._gated.items() if not self._gate_blocks(g.lane, g.pos, g.length, g.speed,
+                                                                               g.decel, cover)]:
+            g = self._gated.pop(vid)
+            self._gate_routes += 1
+            rid = f"avp_gate_{self._gate_routes}"
+            try:
+                self.conn.route.add(rid, list(g.edges))
+                veh.add(vid, rid, typeID=g.type_id, depart="now", departLane=str(g.lane_index),
+                        departPos=f"{g.pos:.3f}", departSpeed=f"{g.speed:.3f}")
+                for st in g.stops:
+                    veh.setStop(vid, st[0], st[1], st[2], st[3], st[4], st[5], st[6])
+            except self._err as exc:  # SUMO refused it: the car is lost to the scenario, say so
+                log.warning("insertion gate: %s could not be inserted again: %s", vid, exc)
+        if not cover or not departed:
+            return departed
+        out = []
+        for vid in departed:
+            lane = str(veh.getLaneID(vid))
+            pos, length, speed = float(veh.getLanePosition(vid)), float(veh.getLength(vid)), float(veh.getSpeed(vid))
+            decel = self._vtype_decel(vid)
+            if self.is_avp(vid) or not self._gate_blocks(lane, pos, length, speed, decel, cover, vid):
+                out.append(vid)
+                continue
+            # a stop at a stopping place (parkingArea, busStop, ...) is set again by that place's id
+            stops = tuple((st.stoppingPlaceID or st.lane.rpartition("_")[0], st.endPos,
+                           int(st.lane.rpartition("_")[2]), st.duration, st.stopFlags, st.startPos, st.until)
+                          for st in veh.getStops(vid, 64))
+            self._gated[vid] = _Gated(tuple(veh.getRoute(vid)[veh.getRouteIndex(vid):]), str(veh.getTypeID(vid)),
+                                      lane, int(veh.getLaneIndex(vid)), pos, length, speed, decel, stops)
+            veh.remove(vid)
+        return out
+
+    def _gate_blocks(self, lane: str, pos: float, length: float, speed: float, decel: float,
+                     cover: dict[str, tuple[float, float]], vid: str | None = None) -> bool:
+        """Whether a car with its front at ``pos`` (m) on ``lane`` at ``speed`` (m/s) lies in a covered
+        interval or cannot stop ``HOLD_GAP_M`` before one on its way (``vid``: its id, for the driving
+        distance to intervals on other lanes; None: only its own lane is looked at)."""
+        stop = speed * speed / (2.0 * HOLD_DECEL_FACTOR * max(decel, 0.1)) + HOLD_GAP_M
+        iv = cover.get(lane)
+        if iv is not None and iv[0] - stop <= pos and pos - length <= iv[1]:
+            return True
+        if vid is None:
+            return False
+        for ln, (lo, _hi) in cover.items():
+            if ln == lane:
+                continue
+            edge, _, idx = ln.rpartition("_")
+            try:
+                d = float(self.conn.vehicle.getDrivingDistance(vid, edge, lo, int(idx)))
+            except self._err:
+                continue
+            if 0.0 <= d < stop:
+                return True
+        return False
+
+    @property
+    def gated(self) -> tuple[str, ...]:
+        """SUMO cars the insertion gate holds back now (ids)."""
+        return tuple(self._gated)
+
     def hold_traffic(self, corridors: dict[str, tuple[np.ndarray, float]],
                      crossings: dict[str, tuple[np.ndarray, float]] | None = None) -> dict[str, float]:
         """Make SUMO cars stop before the corridors manoeuvring AVPs will sweep; call every step.
@@ -977,6 +1069,7 @@ class SumoBridge:
                 pass
         self._held = held
         self._waiting = frozenset(waiting)
+        self._gate_cover = _merge_cover([covered, *per_x.values()]) if (covered or per_x) else {}
         return {**held, **{v: 0.0 for v in sorted(kept)}}
 
     def _keep_parked(self, covered: dict[str, tuple[float, float]],

@@ -11,6 +11,8 @@ SUMO's bays, and the AVP parks in a bay behind the U-turn at the dead end.
 
 from __future__ import annotations
 
+import concurrent.futures
+import multiprocessing
 from dataclasses import replace
 from pathlib import Path
 
@@ -134,3 +136,86 @@ def test_avp_parks_behind_the_u_turn(net: Path, tmp_path: Path, in_bay: bool) ->
     assert a["proximity_error_m"] is not None and a["proximity_error_m"] <= 0.3
     assert a["collisions"] == 0 and a["constraint_violations"] == 0
     assert a["max_off_road_m"] == 0.0
+
+
+# -- among SUMO traffic: flows out of the dead ends, where the AVP's U-turns sweep the lanes -------------------
+def _busy(cfg: Path, period: float) -> Path:
+    """``cfg``'s scenario with flows inserted at the dead ends E and B and arriving from W (all through J)."""
+    rou = cfg.parent / next(w for w in cfg.read_text().split('"') if w.endswith(".rou.xml"))
+    txt = rou.read_text().replace(
+        '  <vehicle id="ego1"',
+        f'  <flow id="fe" begin="0" end="400" period="{period}" from="EJ" to="JW" departSpeed="max"/>\n'
+        '  <vehicle id="ego1"', 1).replace(
+        "</routes>",
+        f'  <flow id="fb" begin="3" end="400" period="{2 * period}" from="BJ" to="JW" departSpeed="max"/>\n'
+        f'  <flow id="fw" begin="{period / 2}" end="400" period="{period}" from="WJ" to="JE" departSpeed="max"/>\n'
+        "</routes>")
+    rou.write_text(txt)
+    return cfg
+
+
+@pytest.mark.parametrize(("bay", "in_bay"), [("pej:0", False), ("pbj:1", True)], ids=["dead_end_E", "dead_end_B"])
+def test_u_turn_at_a_dead_end_among_traffic(net: Path, tmp_path: Path, bay: str, in_bay: bool) -> None:
+    """The U-turn at a dead end that is also a source of SUMO traffic (a flow every 8 s inserted on the
+    return lane, right where the turn sweeps), with cars following the AVP and coming towards it.
+    Before: SUMO inserted cars into the turning AVP (2 collisions, ours and SUMO's) and a follower 2.5 m
+    behind the turn held it for the horizon (117 re-plans). Now the turn is a hold corridor, the
+    insertion gate keeps new cars out of it, and the car parks without contact, reversing at −1 m/s."""
+    import shutil
+
+    d = tmp_path / "lot"
+    shutil.copytree(net.parent, d)
+    cfg = _busy(_with_bay(d / net.name, bay, d), 8.0)
+    a = _run(cfg, tmp_path / "out", in_bay, 300.0)
+    assert a["bay"] == bay and a["parked"], (a.get("status"), a.get("unfinished"))
+    assert a["collisions"] == 0 and a["sumo_collisions"] == 0 and a["constraint_violations"] == 0
+    assert a["max_off_road_m"] == 0.0
+    assert a["min_speed_kmh"] >= -1.0 * 3.6 - 0.2  # the paper's −1 m/s (plus the MPC's 0.05 m/s)
+    assert a["replans"] == 0
+
+
+def _gate_case(sumocfg: str) -> dict[str, object]:
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--collision.action",
+                "warn", "--time-to-teleport", "-1"])
+    try:
+        br = SumoBridge(conn, VehicleConfig().rear_to_front_bumper)
+        x0, y0 = conn.lane.getShape("EJ_0")[0]
+        corridor = {"avp": (np.array([[x0 - 2.0 * k, y0] for k in range(6)]), 1.2)}  # EJ's first 10 m
+        conn.route.add("r_fe", ["EJ", "JW"])
+        for k in range(4):  # inserted at EJ's start, inside the corridor, at full speed
+            conn.vehicle.add(f"fe{k}", "r_fe", depart=str(2.0 + 6.0 * k), departSpeed="max")
+        gated, ids_while, route_after = set(), set(), {}
+        for _ in range(60):  # 30 s with the corridor: every fe car SUMO inserts is taken back
+            conn.simulationStep()
+            br.update_membership()
+            br.hold_traffic(corridor)
+            gated |= set(br.gated)
+            ids_while |= {v for v in conn.vehicle.getIDList() if v.startswith("fe")}
+        br.hold_traffic({})
+        for _ in range(20):  # released: back with the same id and route
+            conn.simulationStep()
+            br.update_membership()
+            br.hold_traffic({})
+            for v in gated:
+                if v in conn.vehicle.getIDList():
+                    route_after[v] = tuple(conn.vehicle.getRoute(v))
+        return {"gated": sorted(gated), "ids_while": sorted(ids_while), "route_after": route_after,
+                "left": list(br.gated)}
+    finally:
+        conn.close()
+
+
+def test_the_insertion_gate_holds_new_cars_out_of_a_corridor_and_lets_them_in_after(net: Path) -> None:
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        r = pool.submit(_gate_case, str(net)).result(timeout=120)
+    assert r["gated"] == ["fe0", "fe1", "fe2", "fe3"]  # every car SUMO inserted there was taken back
+    assert r["ids_while"] == []  # none was left in the simulation while the corridor stood
+    assert not r["left"]
+    assert set(r["route_after"]) == set(r["gated"])
+    assert all(rt == ("EJ", "JW") for rt in r["route_after"].values())
