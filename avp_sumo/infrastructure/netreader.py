@@ -53,7 +53,7 @@ import numpy as np
 from avp_sumo.basetypes import make_bay_id
 from avp_sumo.configtools import parse_sumo_bool
 from avp_sumo.errors import NoFreeBayError, ScenarioError, UnknownIdError
-from avp_sumo.infrastructure.v2i import Bay, V2IMessage, Waypoint
+from avp_sumo.infrastructure.v2i import Bay, FoeLine, V2IMessage, Waypoint, Yield
 
 DEFAULT_BAYS = 3  # bays assigned when the vehicle has no avp.bays param
 _DEPART_LANES = {"random", "free", "allowed", "best", "first"}
@@ -70,6 +70,7 @@ MIN_SPACE_LENGTH, MIN_SPACE_WIDTH = 2.0, 1.0  # m: roadside spaces below either 
 BAY_MARGIN_LENGTH = 0.0  # m a bay must exceed the vehicle's length by (SUMO parks a 5 m car in a 5 m space)
 BAY_MARGIN_WIDTH = 0.2  # m ... and its width
 _STOP_STATES = {"s", "w"}
+YIELD_APPROACH_M = 40.0  # m of a foe's approach lane (before the junction) in a Yield's foe line
 
 
 @dataclass(frozen=True, slots=True)
@@ -539,6 +540,7 @@ class _LaneGraph:
 
     def __init__(self, sc: Scenario, vclass: str = "passenger") -> None:
         net = sc.net
+        self._net = net
         self.vclass = vclass
         self.lanes: dict[str, object] = {}
         for e in net.getEdges(withInternal=False):  # type: ignore[attr-defined]
@@ -583,6 +585,104 @@ class _LaneGraph:
                     self.tight_end.add(lid)
                     self.tight_start.add(to)
         self.perimeter_nodes, self._hull = self._perimeter_junctions(self.lanes.values())
+
+    def yield_foes(self, lid: str, to: str) -> tuple[tuple[tuple[tuple[float, float], ...], float], ...]:
+        """The foe links the connection ``lid`` → ``to`` must give way to, by its junction's logic.
+
+        SUMO's request matrix (sumolib ``Node.forbids``): a foe link prohibits this one when the
+        link must wait for vehicles approaching or on it (a minor link against the major road, the
+        left of two equal-priority links in right-before-left). Per foe: its centre line (m) in
+        driving direction, the last ``YIELD_APPROACH_M`` of its approach lane and its internal
+        lanes, and the arc length (m) where it enters the junction. A stop link (state ``s`` or
+        ``w``) gives () (it is a stop node, precedence type 1); so does a link without foes. Cached.
+        """
+        cache: dict[tuple[str, str], tuple] = self.__dict__.setdefault("_yield_foes", {})
+        key = (lid, to)
+        if key in cache:
+            return cache[key]
+        out: list[tuple[tuple[tuple[float, float], ...], float]] = []
+        ln = self.lanes[lid]
+        conn = next((c for c in ln.getOutgoing() if c.getToLane().getID() == to), None)  # type: ignore[attr-defined]
+        node = ln.getEdge().getToNode()  # type: ignore[attr-defined]
+        if conn is not None and conn.getState() not in _STOP_STATES and hasattr(node, "forbids"):
+            links = self._links(node)
+            me = links.get(conn, -1)
+            resp = getattr(node, "_prohibits", {}).get(me, "")
+            for foe, k in links.items():
+                # sumolib's Node.forbids(foe, conn), with the link indices computed once per node
+                if foe is conn or foe.getFromLane() is ln or k >= len(resp) or resp[-(k + 1)] != "1":
+                    continue
+                for item in self._foe_lines(foe):
+                    if item not in out:  # ways that differ only further back are one
+                        out.append(item)
+        cache[key] = tuple(out)
+        return cache[key]
+
+    def _links(self, node: object) -> dict[object, int]:
+        """The connections through ``node`` with their link index (sumolib ``Node.getLinkIndex``), cached."""
+        cache: dict[str, dict[object, int]] = self.__dict__.setdefault("_link_cache", {})
+        nid = node.getID()  # type: ignore[attr-defined]
+        if nid not in cache:
+            conns = [c for e in node.getIncoming() for fl in e.getLanes() for c in fl.getOutgoing()]  # type: ignore[attr-defined]
+            cache[nid] = {c: node.getLinkIndex(c) for c in conns}  # type: ignore[attr-defined]
+        return cache[nid]
+
+    def _foe_lines(self, foe: object) -> list[tuple[tuple[tuple[float, float], ...], float]]:
+        """The ways onto the connection ``foe`` (see :meth:`yield_foes`), cached per connection."""
+        cache: dict[object, list[tuple[tuple[tuple[float, float], ...], float]]] = \
+            self.__dict__.setdefault("_foe_line_cache", {})
+        if foe in cache:
+            return cache[foe]
+        out: list[tuple[tuple[tuple[float, float], ...], float]] = []
+        inner = [np.zeros((0, 2))]
+        via = foe.getViaLaneID()  # type: ignore[attr-defined]
+        while via and len(inner) < 16:  # internal lanes can chain (":n_8_0 -> :n_13_0")
+            vl = self._net.getLane(via)  # type: ignore[attr-defined]
+            inner.append(ln_shape(vl))
+            outs = vl.getOutgoing()
+            via = outs[0].getViaLaneID() if outs else ""
+        for approach in self._approaches(foe.getFromLane()):  # type: ignore[attr-defined]
+            total = float(_cumlen(approach)[-1])
+            pts = _subpart(approach, total - YIELD_APPROACH_M, total) if total > YIELD_APPROACH_M else approach
+            line = np.concatenate([pts, *inner])
+            line = line[np.r_[True, np.hypot(*np.diff(line, axis=0).T) > 1e-6]]
+            item = (tuple((round(float(x), 2), round(float(y), 2)) for x, y in line),
+                    round(min(total, YIELD_APPROACH_M), 2))
+            if len(line) >= 2 and item not in out:  # ways that differ only further back are one
+                out.append(item)
+        cache[foe] = out
+        return out
+
+    def _approaches(self, lane: object) -> list[np.ndarray]:
+        """The ways (m, driving direction) onto ``lane``'s end: the lane itself, preceded through
+        SUMO's connections (and their internal lanes) by the lanes before it until each reaches
+        ``YIELD_APPROACH_M`` (at most 3 lanes back; U-turns left out)."""
+        cache: dict[str, list[np.ndarray]] = self.__dict__.setdefault("_approach_cache", {})
+        hit = cache.get(lane.getID())  # type: ignore[attr-defined]
+        if hit is not None:
+            return hit
+        done: list[np.ndarray] = []
+        cache[lane.getID()] = done  # type: ignore[attr-defined]
+        todo = [(lane, ln_shape(lane), 0)]
+        while todo:
+            head, pts, depth = todo.pop()
+            if float(_cumlen(pts)[-1]) >= YIELD_APPROACH_M or depth >= 3:
+                done.append(pts)
+                continue
+            preds = [c for cs in head.getEdge().getIncoming().values() for c in cs  # type: ignore[attr-defined]
+                     if c.getToLane() is head and c.getDirection() != "t"]
+            if not preds:
+                done.append(pts)
+            for c in preds:
+                parts = [ln_shape(c.getFromLane())]
+                via = c.getViaLaneID()
+                while via and len(parts) < 16:
+                    vl = self._net.getLane(via)  # type: ignore[attr-defined]
+                    parts.append(ln_shape(vl))
+                    outs = vl.getOutgoing()
+                    via = outs[0].getViaLaneID() if outs else ""
+                todo.append((c.getFromLane(), np.concatenate([*parts, pts]), depth + 1))
+        return done
 
     @staticmethod
     def _perimeter_junctions(lanes: Iterable[object]) -> tuple[set[str], list[tuple[np.ndarray, np.ndarray]]]:
@@ -698,6 +798,8 @@ class _MapBuild:
     access: dict[str, int]  # bay id -> waypoint id
     four_way: list[int]
     drop_off: int
+    yields: list[Yield]
+    foe_lines: list[FoeLine]
 
 
 def ln_shape(lane: object) -> np.ndarray:
@@ -988,7 +1090,16 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
             succ[prev].append(lane_nodes[to][0][1])
     waypoints = [Waypoint(w.id, w.x, w.y, w.heading, w.stop, w.perimeter, tuple(dict.fromkeys(succ[w.id])),
                           w.internal) for w in waypoints]
-    return _MapBuild(waypoints, access, four_way, drop_id)
+    yields = []
+    line_ids: dict[tuple[tuple[tuple[float, float], ...], float], int] = {}
+    for lid, nodes in lane_nodes.items():
+        for to, _vl, _chain in lane_graph.succ[lid]:
+            foes = lane_graph.yield_foes(lid, to)
+            if foes and to in lane_nodes and not waypoints[nodes[-1][1]].stop:  # a stop node stays one
+                ids = tuple(line_ids.setdefault(f, len(line_ids)) for f in foes)
+                yields.append(Yield(nodes[-1][1], lane_nodes[to][0][1], ids))
+    lines = [FoeLine(pts, box) for pts, box in line_ids]
+    return _MapBuild(waypoints, access, four_way, drop_id, yields, lines)
 
 
 def _is_four_way(node: object) -> bool:
@@ -1361,4 +1472,6 @@ def build_message(sc: Scenario, vehicle_id: str, occupied: set[str] | None = Non
         lefthand=sc.lefthand,
         parking=v.parking,
         drivable=drivable_polygons(sc, vclass) if drivable else (),
+        yields=tuple(mb.yields),
+        foe_lines=tuple(mb.foe_lines),
     )

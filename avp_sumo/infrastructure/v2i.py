@@ -29,6 +29,13 @@ docs/global_planner.md, "Any SUMO lot"):
 * ``drivable``: the drivable area as polygons, each a shell followed by its
   holes (rings of (x, y) in m): the lanes the vehicle may use and the junction
   shapes. Empty: unknown (the planner then keeps to the lane bands).
+* ``yields``: the junction links SUMO ranks below some of their foes (the
+  junction's request matrix): per link (entry node, exit node) the centre
+  lines of the foe links it must yield to, each its approach lane's last
+  metres and its internal lane, in driving direction (:class:`Yield`,
+  :class:`FoeLine`). The
+  paper's precedence nodes are the stop nodes and the left turn; a straight
+  link that must give way to a car turning left out of the lot is one too.
 
 All coordinates are in the internal frame (m, x east, y north, heading in rad
 CCW from east).
@@ -61,6 +68,32 @@ class Waypoint:
     @property
     def pose(self) -> Pose:
         return Pose(self.x, self.y, self.heading)
+
+
+@dataclass(frozen=True, slots=True)
+class Yield:
+    """A junction link the AVP may drive only after its foes with right of way (addition).
+
+    ``entry``: the waypoint at the end of the lane before the junction; ``exit``: the first
+    waypoint of the lane after it (the link is the junction crossing ``entry`` → ``exit``);
+    ``foes``: indices into the message's ``foe_lines`` of the ways onto the foe links SUMO ranks
+    above this one.
+    """
+
+    entry: int
+    exit: int
+    foes: tuple[int, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class FoeLine:
+    """A way onto a foe link (addition): its centre line (m, internal frame) in driving direction,
+    from up to ``netreader.YIELD_APPROACH_M`` before the junction through the link's internal lane;
+    ``box``: the arc length (m) along it where it enters the junction (before: approaching, after:
+    inside)."""
+
+    points: tuple[tuple[float, float], ...]
+    box: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +145,8 @@ class V2IMessage:
     # the lot's valet cycle (addition; the scenario's avp.parking param): "bay" = drive into the bay,
     # "proximity" = stop at the parking proximity pose (the paper), "" = the vehicle's ParkingConfig decides
     parking: str = ""
+    yields: tuple[Yield, ...] = ()  # links that give way to foes with right of way (addition)
+    foe_lines: tuple[FoeLine, ...] = ()  # the ways onto those foes, shared by the yields (addition)
 
     def __post_init__(self) -> None:
         n = len(self.waypoints)
@@ -130,6 +165,13 @@ class V2IMessage:
         for poly in self.drivable:
             if not poly or any(len(ring) < 3 for ring in poly):
                 raise ScenarioError("V2I message: a drivable polygon has a ring with fewer than 3 points")
+        for y in self.yields:
+            if not (0 <= y.entry < n and 0 <= y.exit < n):
+                raise ScenarioError(f"V2I message: a yield link names unknown waypoints {y.entry} -> {y.exit}")
+            if not all(0 <= k < len(self.foe_lines) for k in y.foes):
+                raise ScenarioError(f"V2I message: yield link {y.entry} -> {y.exit} names an unknown foe line")
+        if any(len(f.points) < 2 for f in self.foe_lines):
+            raise ScenarioError("V2I message: a foe line has fewer than 2 points")
         for i in self.four_way:
             if not 0 <= i < n:
                 raise ScenarioError(f"V2I message: 4-way list names unknown waypoint {i}")
@@ -171,6 +213,8 @@ class V2IMessage:
             w["successors"] = list(w["successors"])
         d["four_way"] = list(self.four_way)
         d["drivable"] = [[[list(p) for p in ring] for ring in poly] for poly in self.drivable]
+        d["yields"] = [{"entry": y.entry, "exit": y.exit, "foes": list(y.foes)} for y in self.yields]
+        d["foe_lines"] = [{"points": [list(p) for p in f.points], "box": f.box} for f in self.foe_lines]
         return d
 
     def to_json(self, indent: int | None = 2) -> str:
@@ -193,6 +237,11 @@ class V2IMessage:
                 parking=str(d.get("parking", "")),
                 drivable=tuple(tuple(tuple((_float(p[0], "drivable x"), _float(p[1], "drivable y")) for p in ring)
                                      for ring in poly) for poly in d.get("drivable", ())),
+                yields=tuple(Yield(_int(y["entry"], "yield entry"), _int(y["exit"], "yield exit"),
+                                   tuple(_int(k, "yield foe") for k in y["foes"])) for y in d.get("yields", ())),
+                foe_lines=tuple(FoeLine(tuple((_float(p[0], "foe line x"), _float(p[1], "foe line y"))
+                                              for p in f["points"]), _float(f["box"], "foe line box"))
+                                for f in d.get("foe_lines", ())),
             )
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise ScenarioError(f"malformed V2I message: {exc}") from None

@@ -358,3 +358,51 @@ def test_the_scenario_chooses_the_valet_cycle_by_the_avp_parking_param(tmp_path,
     assert V2IMessage.from_json(build_message(sc, "v2").to_json()).parking == "bay"
     with pytest.raises(ScenarioError, match="avp.parking='proxy'"):
         scenario('<param key="avp.parking" value="proxy"/>')
+
+
+def _responses(net_file: Path) -> dict[str, dict[int, str]]:
+    """The junctions' request matrices as netconvert wrote them (``<request index response>``)."""
+    import xml.etree.ElementTree as ET
+
+    return {j.get("id"): {int(r.get("index")): r.get("response") for r in j.findall("request")}
+            for j in ET.parse(net_file).getroot().findall("junction")}
+
+
+def test_generated_lot_yields_follow_the_junction_logic(generated):
+    """V2I ``yields``: exactly the links whose request response names a foe (SUMO makes them wait), the
+    stop nodes (allway_stop, ``avp.stop``) excepted; each with one foe line per way onto each such foe. The entry's
+    straight link gives way to the car turning left out of the lot; the perimeter's major link does not."""
+    files, sc = generated
+    msg = build_message(sc, "egoA")
+    resp = _responses(files.net)
+    wps = msg.waypoints
+    ends = {(round(wps[y.entry].x, 2), round(wps[y.entry].y, 2), round(wps[y.exit].x, 2), round(wps[y.exit].y, 2)):
+            y for y in msg.yields}
+    want = set()
+    for ln in _lanes(sc):
+        node = ln.getEdge().getToNode()
+        for c in ln.getOutgoing():
+            if not c.getToLane().allows("passenger") or c.getDirection() == "t":
+                continue
+            r = resp[node.getID()].get(node.getLinkIndex(c), "")
+            if "1" in r and c.getState() not in ("s", "w") and node.getID() not in GEN_STOP_NODES:
+                a, b = ln.getShape()[-1], c.getToLane().getShape()[0]
+                want.add((round(a[0], 2), round(a[1], 2), round(b[0], 2), round(b[1], 2)))
+    assert set(ends) == want
+    assert not any(wps[y.entry].stop for y in msg.yields)  # a stop node stays a stop node (type 1)
+    net = sc.net
+
+    def link(frm: str, to: str) -> tuple[tuple[float, float], tuple[float, float]]:
+        return net.getLane(f"{frm}_0").getShape()[-1], net.getLane(f"{to}_0").getShape()[0]
+
+    (ax, ay), (bx, by) = link("entry_n1_0", "n1_0_n1_1")
+    straight = ends[(round(ax, 2), round(ay, 2), round(bx, 2), round(by, 2))]
+    left_out_end = net.getLane("n1_0_entry_0").getShape()[0]
+    lines = [msg.foe_lines[k] for k in straight.foes]
+    left = [f for f in lines if math.dist(f.points[-1], left_out_end) < 0.05]
+    assert left, [f.points[-1] for f in lines]
+    for f in lines:
+        assert 0.0 < f.box <= 40.0 + TOL
+    (ax, ay), (bx, by) = link("n0_0_n1_0", "n1_0_n2_0")
+    assert (round(ax, 2), round(ay, 2), round(bx, 2), round(by, 2)) not in ends
+    assert V2IMessage.from_json(msg.to_json()) == msg
