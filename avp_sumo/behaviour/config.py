@@ -155,6 +155,10 @@ class BehaviourConfig:
     release_distance: float = 4.0  # m from the yield pose within which a left turn may be released
     opposite_range: float = 40.0  # m beyond the junction entry scanned in the opposite lane
     oncoming_time_gap: float = 15.0  # s; oncoming vehicles arriving later than this are ignored
+    # a link that gives way (V2I ``yields``): a vehicle on a foe's way counts when it is inside the
+    # junction on the foe link, or its front reaches the junction within this many s
+    yield_time_gap: float = 6.0
+    yield_heading_deg: float = 60.0  # ° between a vehicle's heading and the foe line's for it to be on it
     # -- bay / connection --------------------------------------------------------------------------
     near_bay_distance: float = 8.0  # m before the path end where v_des -> 0 and target weights on
     step_preview: float = 0.5  # s of travel subtracted from remaining distances in approach profiles
@@ -200,6 +204,8 @@ class BehaviourConfig:
         check_range(self, "jam_time_leader", 0.0, 600.0)
         check_range(self, "precedence_approach", 0.0, 200.0)
         check_range(self, "oncoming_time_gap", 0.0, 120.0)
+        check_range(self, "yield_time_gap", 0.0, 60.0)
+        check_range(self, "yield_heading_deg", 0.0, 90.0)
         check_range(self, "near_bay_distance", 0.0, 100.0)
         check_range(self, "step_preview", 0.0, 5.0)
         check_range(self, "connection_end_distance", 0.0, 20.0)

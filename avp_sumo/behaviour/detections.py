@@ -52,7 +52,12 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   ignored); *oncoming*: objects in the opposite lane
   beyond a left-turn junction's entry (a right turn's in a left-hand net: the turn that
   crosses the oncoming traffic; entry-pose frame, up to
-  ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``.
+  ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``;
+* *foes* (a crossing whose link gives way, V2I ``yields``): vehicles on one of the foe
+  lines (centre within half a lane + 0.5 m, heading within ``yield_heading_deg``) that are
+  inside the junction on it, or whose front reaches the junction within ``yield_time_gap``;
+  persons, parked cars and the ego's own leaders along its path are left out. While there
+  are any, no leader counts beyond that crossing's entry (the ego gives way first).
 
 Track association across steps uses the perception's ids (the stand-in for a
 tracker); tracks unseen for ``track_timeout`` are dropped.
@@ -126,7 +131,9 @@ class Detections:
     ``s_ego``: arc length (m) of the ego's rear axle on the path; ``path_index``:
     the nearest path sample; ``junction``: index in ``plan.junctions`` of the
     junction scanned (None when none); ``crossing``/``oncoming``: ids detected
-    in its crossing area / oncoming in its opposite lane.
+    in its crossing area / oncoming in its opposite lane; ``foes``: ids on the foe links that the
+    link of the junction passed as ``yield_junction`` gives way to (approaching within
+    ``yield_time_gap`` or inside the junction on them).
     """
 
     t: float
@@ -143,6 +150,7 @@ class Detections:
     crossing: tuple[str, ...] = ()
     oncoming: tuple[str, ...] = ()
     perception: Perception | None = field(default=None, repr=False)
+    foes: tuple[str, ...] = ()
 
     @property
     def stop_cause(self) -> str | None:
@@ -365,7 +373,8 @@ class Detector:
 
     def detect(self, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
                path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
-               leader_limit_s: float | None = None, held: np.ndarray | None = None) -> Detections:
+               leader_limit_s: float | None = None, held: np.ndarray | None = None,
+               yield_junction: int | None = None) -> Detections:
         """All detections at time ``t`` (s).
 
         ``s_ego``/``path_index``: the ego's rear-axle arc length on ``path`` and
@@ -373,7 +382,9 @@ class Detector:
         area, and the opposite lane when it is a left turn); ``leader_limit_s``: arc
         length beyond which an object no longer counts as the leading vehicle; ``held``: centres
         (k, 2) (m) of the cars the infrastructure holds before a manoeuvring AVP (no jam, with the
-        queue behind them).
+        queue behind them); ``yield_junction``: index into ``junctions`` of a crossing whose link
+        gives way (its ``foes``): the vehicles on those foe links are ``Detections.foes`` and, when
+        there are any, no leader counts beyond that crossing's entry (the ego yields first).
 
         One pass on purpose: the sample points and path projections computed once for the objects near the path
         serve every detection kind (leader, obstacles, jam, crossing area, opposite lane, persons).
@@ -406,6 +417,9 @@ class Detector:
         in_corr_all = np.zeros(n, dtype=bool)
         smin_all = s_c - rad
         smax_all = s_c + rad
+        foes: tuple[str, ...] = ()
+        yj = junctions[yield_junction] if yield_junction is not None and 0 <= yield_junction < len(junctions) \
+            else None
         sel = near.nonzero()[0]
         if sel.size:
             if px is None or py is None:
@@ -423,6 +437,13 @@ class Detector:
         if np.logical_or.reduce(is_person):
             in_corr_all |= self._persons_on_path(p, frame, s_ego, s_front, half, s_c, rad, smin_all, smax_all)
         opp_c &= ~in_corr_all
+        if yj is not None and yj.foes:
+            # a car driving along the ego's path ahead (its leader) is no foe, also where a foe link merges
+            along = in_corr_all & (np.abs(wrap_angles(p.heading - np.arctan2(ty_c, tx_c)))
+                                   <= math.radians(cfg.leader_heading_tol_deg))
+            foes = self._foes(p, yj, along)
+            if foes:
+                leader_limit_s = yj.s_entry if leader_limit_s is None else min(leader_limit_s, yj.s_entry)
         on_path: list[PathObject] = []
         opposite: list[PathObject] = []
         keep = (in_corr_all | opp_c).nonzero()[0]
@@ -494,7 +515,50 @@ class Detector:
             if jc.turn == self.across_turn:
                 oncoming = self._oncoming(p, path, jc, set(crossing))
         return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
-                          jam, junction, crossing, oncoming, perception)
+                          jam, junction, crossing, oncoming, perception, foes)
+
+    def _foes(self, p: Perception, jc: JunctionCrossing, exclude: np.ndarray) -> tuple[str, ...]:
+        """Ids of the vehicles on the foe links of ``jc`` (see :class:`Detections`): centre within half
+        a lane width + 0.5 m of a foe line, heading within ``yield_heading_deg`` of it there, and
+        either inside the junction on it (front past the line's ``box``, rear not past its end) or
+        moving towards it with the front reaching ``box`` within ``yield_time_gap`` s. Persons,
+        parked cars and the rows in ``exclude`` (the ego's leaders) are left out."""
+        cfg = self.cfg
+        cand = (~p.person & ~p.parked & ~exclude).nonzero()[0]
+        if cand.size == 0:
+            return ()
+        x, y = p.x[cand], p.y[cand]
+        cos_tol = math.cos(math.radians(cfg.yield_heading_deg))
+        reach = 0.5 * self.lane_width + 0.5
+        half_len = 0.5 * p.length[cand]
+        hit = np.zeros(cand.size, dtype=bool)
+        for line, box in zip(jc.foes, jc.foe_box, strict=True):
+            a, b = line[:-1], line[1:]
+            seg = b - a
+            seg_len = np.hypot(seg[:, 0], seg[:, 1])
+            ok = seg_len > 1e-9
+            a, seg, seg_len = a[ok], seg[ok], seg_len[ok]
+            if len(seg_len) == 0:
+                continue
+            s0 = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+            # projection of every candidate (rows) on every segment (columns)
+            rx, ry = x[:, None] - a[None, :, 0], y[:, None] - a[None, :, 1]
+            f = np.clip((rx * seg[None, :, 0] + ry * seg[None, :, 1]) / (seg_len**2)[None, :], 0.0, 1.0)
+            dx, dy = rx - f * seg[None, :, 0], ry - f * seg[None, :, 1]
+            dist = np.hypot(dx, dy)
+            k = np.argmin(dist, axis=1)
+            rows = np.arange(cand.size)
+            d = dist[rows, k]
+            s = s0[k] + f[rows, k] * seg_len[k]
+            ux, uy = seg[k, 0] / seg_len[k], seg[k, 1] / seg_len[k]
+            aligned = np.cos(p.heading[cand]) * ux + np.sin(p.heading[cand]) * uy >= cos_tol
+            on = (d <= reach) & aligned
+            front = s + half_len
+            inside = (front >= box) & (s - half_len <= s0[-1] + seg_len[-1])
+            v = p.speed[cand]
+            coming = (front < box) & (v > cfg.v_still) & ((box - front) <= cfg.yield_time_gap * np.maximum(v, 0.0))
+            hit |= on & (inside | coming)
+        return tuple(p.ids[int(cand[i])] for i in np.nonzero(hit)[0])
 
     def _persons_on_path(self, p: Perception, frame: PathFrame, s_ego: float, s_front: float, half: float,
                          s_c: np.ndarray, rad: np.ndarray, smin_all: np.ndarray, smax_all: np.ndarray) -> np.ndarray:

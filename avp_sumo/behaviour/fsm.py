@@ -37,6 +37,12 @@ State outputs (v_des, target):
 * Stop: v_des = 0, target = the path pose where a comfortable stop (b_comf)
   ends, but no later than ``stop_standoff`` before the stop cause; the target only
   ever moves back while in Stop.
+* Precedence at a link that gives way (an addition; V2I ``yields``: SUMO's junction logic ranks
+  the ego's link below a foe link's, e.g. a straight link against a car turning left out of the
+  lot): transition 2 fires there under the same distance conditions, but only while the ego's
+  sensors see a vehicle on a foe link (``Detections.foes``); it is handled as type 2 (v_scan,
+  release near the yield pose) with the foe links, not the whole crossing area, as the scan.
+  A stop node stays a stop node (type 1). Without such a vehicle nothing changes.
 * Precedence: target = the stop/yield pose of :func:`junction_stop_s`
   (front bumper ``stop_line_margin`` outside the crossing area, the most forward
   pose that does not invade it, i.e. best visibility), or nearer: no more than
@@ -220,19 +226,8 @@ def _g5_stop_cause(bl: BehaviourLogic, c: _Ctx) -> str | None:
 
 
 def _g2_precedence(bl: BehaviourLogic, c: _Ctx) -> str | None:
-    j = bl._pending
-    if j is None:
-        return None
-    jc = bl.plan.junctions[j]
-    s_stop = bl._stop_s(j)
-    if s_stop - bl.s_ego > bl.cfg.precedence_approach:
-        return None
-    if bl.s_ego + bl.vehicle.rear_to_front_bumper > jc.s_entry + 0.5:
-        return None
-    ld = c.det.leader
-    if ld is not None and ld.s_near < jc.s_entry:  # queue behind the leader first (ACC)
-        return None
-    return "next route node is a precedence node" if jc.stop else "LH turn must be performed"
+    hit = bl._precedence_due(c)
+    return None if hit is None else hit[1]
 
 
 def _g3_leader(bl: BehaviourLogic, c: _Ctx) -> str | None:
@@ -489,8 +484,14 @@ class BehaviourLogic:
         self._update_fault(t)
         scan = self._prec_junction if self.mode is Mode.PRECEDENCE else self._pending
         limit = None if self._pending is None else plan.junctions[self._pending].s_entry
+        # the foes of a link that gives way: looked at from precedence_approach before its stop pose,
+        # and while yielding there
+        yj = self._prec_junction if self.mode is Mode.PRECEDENCE and self._prec_yield else self._yield_pending
+        if yj is not None and self.mode is not Mode.PRECEDENCE \
+                and self._stop_s(yj) - self.s_ego > self.cfg.precedence_approach:
+            yj = None
         det = self.detector.detect(t, ego, perception, plan.path, self.s_ego, self.path_index, plan.junctions,
-                                   scan, limit, self.held)
+                                   scan, limit, self.held, yj)
         self._update_timers(t, dt, ego, det)
         ctx = _Ctx(t, ego, det)
         for tr in TRANSITIONS:
@@ -537,7 +538,9 @@ class BehaviourLogic:
         self._last_v_des = 0.0
         self._handled: set[int] = set()
         self._pending: int | None = None
+        self._yield_pending: int | None = None  # the next crossing whose link gives way (V2I yields)
         self._prec_junction: int | None = None
+        self._prec_yield = False  # the precedence manoeuvre is at a link that gives way
         self._stop_cache: dict[int, float] = {}
         self._need_global_projection = True
         self._floor_index = 0  # localisation never goes back before this sample (past a tracked connection)
@@ -564,20 +567,53 @@ class BehaviourLogic:
     def precedence_open(self, j: int) -> bool:
         """Whether junction crossing ``j`` of the plan still needs its precedence manoeuvre (a stop
         node or the across turn not yet handled, or the one handled now)."""
-        return self._is_precedence(self.plan.junctions[j]) and j not in self._handled
+        return (self._is_precedence(self.plan.junctions[j]) and j not in self._handled) or j == self._prec_junction
+
+    def _crossing_clear(self, det: Detections) -> bool:
+        """The release condition's scan: on a link that gives way, no vehicle on its foe links;
+        else (stop node, across turn) nothing in the crossing area and nothing oncoming."""
+        return not det.foes if self._prec_yield else det.crossing_clear
+
+    def _precedence_due(self, c: _Ctx) -> tuple[int, str] | None:
+        """The junction transition 2 enters Precedence for now, and the reason; None if none.
+
+        A precedence node (stop node, across turn) when the stop pose is within
+        ``precedence_approach`` and the ego's front not yet in the junction (behind a leader
+        entering first, ACC). A link that gives way (V2I ``yields``, SUMO's junction logic) under
+        the same conditions, but only while a vehicle is on one of its foe links (``det.foes``):
+        without one the ego drives on as before."""
+        s_front = self.s_ego + self.vehicle.rear_to_front_bumper
+        cands = [j for j in (self._pending, self._yield_pending) if j is not None]
+        for j in sorted(cands, key=lambda k: self.plan.junctions[k].s_entry):
+            jc = self.plan.junctions[j]
+            if self._stop_s(j) - self.s_ego > self.cfg.precedence_approach or s_front > jc.s_entry + 0.5:
+                continue
+            ld = c.det.leader
+            if ld is not None and ld.s_near < jc.s_entry:  # queue behind the leader first (ACC)
+                continue
+            if j == self._pending:
+                return j, "next route node is a precedence node" if jc.stop else "LH turn must be performed"
+            if c.det.foes:
+                return j, "next route node is a precedence node (its link gives way)"
+        return None
 
     def _update_junctions(self) -> None:
         s_front = self.s_ego + self.vehicle.rear_to_front_bumper
         self._pending = None
+        self._yield_pending = None
         for j, jc in enumerate(self.plan.junctions):
-            if j in self._handled or not self._is_precedence(jc):
+            if j in self._handled or not (self._is_precedence(jc) or jc.foes):
                 continue
             if j != self._prec_junction and s_front > jc.s_entry + 0.5:
                 self._handled.add(j)  # passed without a precedence manoeuvre (e.g. while in ACC)
                 continue
-            if j != self._prec_junction:
+            if j == self._prec_junction:
+                continue
+            if self._is_precedence(jc):
                 self._pending = j
                 break
+            if self._yield_pending is None:
+                self._yield_pending = j  # the first link that gives way before the next precedence node
 
     def _stop_s(self, j: int) -> float:
         if j not in self._stop_cache:
@@ -604,7 +640,7 @@ class BehaviourLogic:
         else:
             self._no_cause_since = None
         if self.mode is Mode.PRECEDENCE:
-            if det.crossing_clear:
+            if self._crossing_clear(det):
                 if self._clear_since is None:
                     self._clear_since = t
             else:
@@ -673,12 +709,14 @@ class BehaviourLogic:
         self.mode = tr.dst
         self.precedence_type = None
         if tr.dst is Mode.PRECEDENCE:
-            j = self._pending
-            assert j is not None
+            due = self._precedence_due(c)
+            assert due is not None
+            j = due[0]
             self._prec_junction = j
-            self._pending = None
+            self._prec_yield = not self._is_precedence(self.plan.junctions[j])
+            self._pending = self._yield_pending = None
             self.precedence_type = 1 if self.plan.junctions[j].stop else 2
-            self._clear_since = c.t if c.det.crossing_clear else None
+            self._clear_since = c.t if self._crossing_clear(c.det) else None
             self._stood_at_stop = 0.0
         elif tr.dst is Mode.STOP:
             self._stop_target_s = None

@@ -65,6 +65,9 @@ class GlobalPlanner:
         self.graph = shared_graph(msg, vehicle, self.cfg)  # built once per road network (issue 17)
         self.blocked: set[tuple[int, int]] = set()
         self.excluded_bays: set[str] = set()
+        # the links that give way (V2I yields) by (entry node, exit node), and their foes' lines
+        self._foes: dict[tuple[int, int], tuple[int, ...]] = {(y.entry, y.exit): y.foes for y in msg.yields}
+        self._lines = tuple(np.array(f.points, dtype=float) for f in msg.foe_lines)
         self._road_tree: cKDTree | None = None
 
     # -- nominal planning -------------------------------------------------------------
@@ -137,9 +140,11 @@ class GlobalPlanner:
             if not arc.crossing:
                 continue
             jn = g.junctions[g.node_junction[a]]
+            foes = self._foes.get((a, b), ())
             junctions.append(JunctionCrossing(
                 s_entry=node_s[i], s_exit=node_s[i + 1], entry_node=a, exit_node=b, turn=arc.kind,
-                stop=self.msg.waypoints[a].stop, four_way=jn.four_way, area=jn.area))
+                stop=self.msg.waypoints[a].stop, four_way=jn.four_way, area=jn.area,
+                foes=tuple(self._lines[k] for k in foes), foe_box=tuple(self.msg.foe_lines[k].box for k in foes)))
         return Plan(bay=bay, route_nodes=tuple(nodes), node_s=tuple(node_s), cost=float(cost),
                     length=path.length, path=path, junctions=tuple(junctions), connection_s=conn_s)
 

@@ -36,6 +36,11 @@ class JunctionCrossing:
     stop: bool
     four_way: bool
     area: np.ndarray
+    # the ways onto the foe links this crossing must give way to (V2I ``yields``, SUMO's junction
+    # logic): per foe (k, 2) centre line (m) in driving direction and the arc length (m) along it
+    # where it enters the junction; () where the link yields to nobody
+    foes: tuple[np.ndarray, ...] = ()
+    foe_box: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)

@@ -458,3 +458,79 @@ def test_a_car_with_right_of_way_is_held_before_an_avp_crossing_the_entry(lot: P
         assert r["moved_on"], r["track"]
     else:
         assert r["min_clearance"] == 0.0, (r["min_clearance"], r["track"])
+
+
+# entry junction n2_0 (5 rows); the perimeter runs straight north through the T junction n1_0 into it
+ENTRY_PARAMS = LotParams(aisles=5, cross_aisles=3, occupancy=0.5, seed=3)
+ENTRY_BAY = "pa_n2_0_n2_1"  # beyond the entry junction, straight on along the entry row (its first free space)
+
+
+def _yield_case(sumocfg: str, cue_m: float, car_pos: float = 0.0) -> dict[str, object]:
+    """The whole stack (``avp_sumo.attach``): the AVP drives from the drop-off straight east through
+    the entry junction n2_0 to a bay beyond it; when its front is ``cue_m`` before the junction box,
+    a car leaving the lot is inserted on the perimeter (n0_0_n1_0 at ``car_pos``, 4 m/s), drives north
+    straight through n1_0 and turns left at n2_0 across the AVP's link onto n2_0_entry. SUMO's request matrix
+    ranks that left turn above the AVP's straight link (the link is minor, V2I ``yields``)."""
+    import libsumo as conn
+
+    import avp_sumo
+    from avp_sumo.sumo.bridge import sumo_binary
+
+    conn.start([sumo_binary(), "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true",
+                "--time-to-teleport", "-1", "--collision.action", "warn", "--collision.check-junctions", "true",
+                "--collision.mingap-factor", "0"])
+    try:
+        h = avp_sumo.attach(conn)
+        box_x = float(conn.lane.getShape("entry_n2_0_0")[-1][0])  # the box's west edge
+        added, hits, car_seen = None, 0, []
+        while conn.simulation.getTime() < 150.0 and not h.all_parked():
+            conn.simulationStep()
+            hits += sum(1 for c in conn.simulation.getCollisions()
+                        if {"car", "avp"} <= {c.collider, c.victim})
+            ids = conn.vehicle.getIDList()
+            if "avp" in ids and added is None and conn.vehicle.getPosition("avp")[0] > box_x - cue_m:
+                added = conn.simulation.getTime()
+                conn.route.add("r_car", ["n0_0_n1_0", "n1_0_n2_0", "n2_0_entry"])
+                conn.vehicle.add("car", "r_car", departPos=f"{car_pos:g}", departSpeed="4")
+            if "car" in ids:
+                car_seen.append((conn.simulation.getTime(), str(conn.vehicle.getLaneID("car"))))
+        s = next((a for a in h.summary() if a.get("id") == "avp"), {})
+        trans = [(e.get("t"), e.get("number"), e.get("reason")) for e in h.events
+                 if e.get("vehicle") == "avp" and e.get("event") == "transition"]
+        return {"summary": s, "sumo_hits": hits, "transitions": trans, "cue_t": added,
+                "car_left": bool(car_seen) and car_seen[-1][1].startswith("n2_0_entry")
+                or "car" not in conn.vehicle.getIDList()}
+    finally:
+        conn.close()
+
+
+@pytest.fixture(scope="module")
+def entry_lot(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from avp_sumo.infrastructure.lotgen import AvpSpec
+
+    d = tmp_path_factory.mktemp("give_way")
+    return make_lot(ENTRY_PARAMS, d, "lot", avp=[AvpSpec("avp", 2.0, (_entry_bay(),))]).sumocfg
+
+
+def _entry_bay() -> str:
+    from avp_sumo.infrastructure.lotgen import lot_layout
+
+    return lot_layout(ENTRY_PARAMS).free_spaces(ENTRY_BAY)[0].bay_id
+
+
+def test_an_avp_gives_way_at_a_minor_straight_link_to_a_car_turning_left_out_of_the_lot(entry_lot: Path) -> None:
+    """The AVP's straight link through the entry junction is minor against the car's left turn out of
+    the lot (SUMO lets the car go). The V2I message marks the link and its foes; the FSM enters
+    Precedence (2) when it sees the car on a foe link, waits before the junction and drives on once
+    the car has gone (1): no contact by our footprint check nor by SUMO's. Before the yields (the FSM
+    gave way only at stop nodes and its own left turn) the same run hit the car: 1 collision, 2 SUMO
+    collision steps."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        r = ex.submit(_yield_case, str(entry_lot), 22.0).result(timeout=300)
+    s = r["summary"]
+    assert r["cue_t"] is not None and r["car_left"], r
+    assert s.get("parked"), (s, r["transitions"])
+    assert s["collisions"] == 0 and r["sumo_hits"] == 0, (s, r["transitions"])
+    gave_way = [t for t, n, why in r["transitions"] if n == 2 and "gives way" in str(why)]
+    assert gave_way, r["transitions"]
+    assert any(n == 1 and t > gave_way[0] for t, n, _ in r["transitions"]), r["transitions"]

@@ -307,8 +307,9 @@ def ref_update_tracks(self: Detector, t: float, p: Perception) -> dict[str, _Tra
 
 def ref_detect(self: Detector, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
            path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
-           leader_limit_s: float | None = None, held: np.ndarray | None = None) -> Detections:
-    """All detections at time ``t`` (s). (The V2I held notice came later: no held cars here.)
+           leader_limit_s: float | None = None, held: np.ndarray | None = None,
+           yield_junction: int | None = None) -> Detections:
+    """All detections at time ``t`` (s). (The V2I held notice and yields came later: none here.)
 
     ``s_ego``/``path_index``: the ego's rear-axle arc length on ``path`` and
     nearest sample; ``junction``: index into ``junctions`` to scan (crossing
@@ -316,6 +317,7 @@ def ref_detect(self: Detector, t: float, ego: VehicleState, perception: Percepti
     length beyond which an object no longer counts as the leading vehicle.
     """
     assert held is None or len(held) == 0
+    assert yield_junction is None or not junctions[yield_junction].foes
     cfg = self.cfg
     tracks = ref_update_tracks(self, t, perception)
     n = len(perception)
