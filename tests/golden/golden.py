@@ -33,6 +33,13 @@ Re-recorded for issue 16 (branch h16; throughput bench deadlock): a slow car on 
 than ``parking_heading_max_deg`` (135 deg) is no parking leader. lot_narrow only: n0's stop at 34.0 s is reported as
 "close-range obstacle on the path" instead of "parking leading vehicle" (the car ahead faces it); every time, pose,
 event and figure else is identical (850 events). paper, lot_summon, lot_multi unchanged.
+Re-recorded for issue 16 (branch h16y; the entry junction's collisions): an AVP whose link SUMO's junction logic ranks
+below a foe link's (V2I ``yields``) enters Precedence there while it sees a vehicle on that foe link. paper only, ego4
+only (ego1, ego2, ego3: events and telemetry identical; ego1 still ends in bay 3 after 2 re-plans): two new
+Precedence episodes at links that give way (62.5-66.5 s, 113.0-117.5 s), parked at 136.5 s instead of 138.5 s
+(time_to_park_s 83.5 -> 81.5, distance_m 152.326 -> 152.392, min_clearance_m 1.009 -> 1.007, max_speed_kmh 11.559 ->
+11.753, max_abs_accel 1.7526 -> 1.6088, max_abs_steer_rate_deg_s 18.541 -> 17.712), 36 -> 42 events, and the speed
+cap of bg_n1_2_n1_3.0 held for ego1 at 84.5 s 4.152 -> 4.33 m/s. lot_summon, lot_multi, lot_narrow unchanged.
 """
 
 from __future__ import annotations
