@@ -79,6 +79,7 @@ from avp_sumo.planning.parking import (
     plan_parking,
     plan_unpark,
 )
+from avp_sumo.planning.path import Path
 from avp_sumo.planning.plan import Plan, PlanRequest, Unreachable
 from avp_sumo.world import WorldSnapshot
 
@@ -339,8 +340,9 @@ class AvpAgent:
             if move.then is not None:
                 move.then(t + self.cfg.mpc.ts, world)
         off = self.off_lanes
+        stays = self.parked and self.parked_in == "manoeuvre_timeout"  # where its manoeuvre timed out
         return StepResult(self.state, self.mission.phase, tuple(self._events), self._route_changed, self.in_bay,
-                          off, self._notice, self._bay_left, self._corridor() if off else None,
+                          off, self._notice, self._bay_left, self._corridor() if off or stays else None,
                           None if off or not self.cfg.sim.crossing_yield else self._crossing_corridor())
 
     def _hold(self, move: _Move, res_c: ControlResult) -> ControlResult:
@@ -409,7 +411,15 @@ class AvpAgent:
                 parts.append(corridor_points(seg, s0, float(seg.s[-1]), veh))
             return (np.concatenate(parts), hw) if parts else None
         if self.parked:
-            return None
+            if self.parked_in != "manoeuvre_timeout":
+                return None
+            # it stays where its manoeuvre timed out, maybe across a lane, for good: its footprint (240/h
+            # bay seed 7 on the yields' branch: avp012 stood across the entry row, 8 SUMO cars drove into it)
+            st = self.state
+            c, sn = math.cos(st.theta), math.sin(st.theta)
+            here = Path(np.array([st.x, st.x + 0.01 * c]), np.array([st.y, st.y + 0.01 * sn]), np.full(2, st.theta),
+                        np.zeros(2), np.ones(2), np.array([0.0, 0.01]))
+            return corridor_points(here, 0.0, 0.0, veh), hw
         s = self.behaviour.s_ego
         return corridor_points(self.plan.path, s, max(s, self._connection_until()), veh), hw
 

@@ -582,8 +582,10 @@ class Orchestrator:
 
     def _hold_traffic(self) -> None:
         """SUMO cars stop before the corridors of the manoeuvring AVPs (SumoBridge.hold_traffic)."""
+        # (a vehicle that stays where its manoeuvre timed out keeps its footprint's corridor for good)
         corridors = {vid: b.corridor for vid, b in sorted(self.books.items())
-                     if b.corridor is not None and not self.agents[vid].done}
+                     if b.corridor is not None and (not self.agents[vid].done
+                                                    or self.agents[vid].parked_in == "manoeuvre_timeout")}
         crossings = {vid: b.crossing for vid, b in sorted(self.books.items())
                      if b.crossing is not None and not self.agents[vid].done}
         before = set(self._held)
