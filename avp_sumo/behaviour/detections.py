@@ -342,6 +342,7 @@ class Detector:
         self._tracks: dict[str, _Track] = {}
         self._frame: PathFrame | None = None
         self._polygons: dict[int, tuple[np.ndarray, Polygon]] = {}
+        self._foe_cache: tuple[JunctionCrossing, tuple | None] | None = None  # (crossing, its foe segments)
 
     def reset(self) -> None:
         """Forget all tracks."""
@@ -519,46 +520,75 @@ class Detector:
 
     def _foes(self, p: Perception, jc: JunctionCrossing, exclude: np.ndarray) -> tuple[str, ...]:
         """Ids of the vehicles on the foe links of ``jc`` (see :class:`Detections`): centre within half
-        a lane width + 0.5 m of a foe line, heading within ``yield_heading_deg`` of it there, and
-        either inside the junction on it (front past the line's ``box``, rear not past its end) or
-        moving towards it with the front reaching ``box`` within ``yield_time_gap`` s. Persons,
-        parked cars and the rows in ``exclude`` (the ego's leaders) are left out."""
+        a lane width + 0.5 m of a foe line, heading within ``yield_heading_deg`` of it there (its
+        nearest segment), and either inside the junction on it (front past the line's ``box``, rear
+        not past its end) or moving towards it with the front reaching ``box`` within
+        ``yield_time_gap`` s. Persons, parked cars and the rows in ``exclude`` (the ego's leaders)
+        are left out. All lines in one pass (segments padded to a (line, segment) grid)."""
         cfg = self.cfg
-        cand = (~p.person & ~p.parked & ~exclude).nonzero()[0]
+        segs = self._foe_segments(jc)
+        if segs is None:
+            return ()
+        ax, ay, sx, sy, ln, s0, box, end, grid, pad, (x0, y0, x1, y1) = segs
+        reach = 0.5 * self.lane_width + 0.5
+        cand = (~p.person & ~p.parked & ~exclude & (p.x >= x0 - reach) & (p.x <= x1 + reach)
+                & (p.y >= y0 - reach) & (p.y <= y1 + reach)).nonzero()[0]
         if cand.size == 0:
             return ()
-        x, y = p.x[cand], p.y[cand]
-        cos_tol = math.cos(math.radians(cfg.yield_heading_deg))
-        reach = 0.5 * self.lane_width + 0.5
-        half_len = 0.5 * p.length[cand]
-        hit = np.zeros(cand.size, dtype=bool)
-        for line, box in zip(jc.foes, jc.foe_box, strict=True):
-            a, b = line[:-1], line[1:]
-            seg = b - a
-            seg_len = np.hypot(seg[:, 0], seg[:, 1])
-            ok = seg_len > 1e-9
-            a, seg, seg_len = a[ok], seg[ok], seg_len[ok]
-            if len(seg_len) == 0:
-                continue
-            s0 = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
-            # projection of every candidate (rows) on every segment (columns)
-            rx, ry = x[:, None] - a[None, :, 0], y[:, None] - a[None, :, 1]
-            f = np.clip((rx * seg[None, :, 0] + ry * seg[None, :, 1]) / (seg_len**2)[None, :], 0.0, 1.0)
-            dx, dy = rx - f * seg[None, :, 0], ry - f * seg[None, :, 1]
-            dist = np.hypot(dx, dy)
-            k = np.argmin(dist, axis=1)
-            rows = np.arange(cand.size)
-            d = dist[rows, k]
-            s = s0[k] + f[rows, k] * seg_len[k]
-            ux, uy = seg[k, 0] / seg_len[k], seg[k, 1] / seg_len[k]
-            aligned = np.cos(p.heading[cand]) * ux + np.sin(p.heading[cand]) * uy >= cos_tol
-            on = (d <= reach) & aligned
-            front = s + half_len
-            inside = (front >= box) & (s - half_len <= s0[-1] + seg_len[-1])
-            v = p.speed[cand]
-            coming = (front < box) & (v > cfg.v_still) & ((box - front) <= cfg.yield_time_gap * np.maximum(v, 0.0))
-            hit |= on & (inside | coming)
+        # projection of every candidate (rows) on every segment of every line (columns)
+        rx, ry = p.x[cand][:, None] - ax[None, :], p.y[cand][:, None] - ay[None, :]
+        f = np.clip((rx * sx[None, :] + ry * sy[None, :]) / (ln**2)[None, :], 0.0, 1.0)
+        dist = np.hypot(rx - f * sx[None, :], ry - f * sy[None, :])
+        # per line its nearest segment (the first of equals)
+        dg = dist[:, grid]
+        dg[:, pad] = np.inf
+        k = grid[np.arange(grid.shape[0])[None, :], np.argmin(dg, axis=2)]  # (candidates, lines) segment index
+        rows = np.arange(cand.size)[:, None]
+        d = dist[rows, k]
+        s_on = s0[k] + f[rows, k] * ln[k]
+        ux, uy = sx[k] / ln[k], sy[k] / ln[k]
+        h = p.heading[cand][:, None]
+        aligned = np.cos(h) * ux + np.sin(h) * uy >= math.cos(math.radians(cfg.yield_heading_deg))
+        half_len = 0.5 * p.length[cand][:, None]
+        front = s_on + half_len
+        inside = (front >= box[k]) & (s_on - half_len <= end[k])
+        v = p.speed[cand][:, None]
+        coming = (front < box[k]) & (v > cfg.v_still) & ((box[k] - front) <= cfg.yield_time_gap * np.maximum(v, 0.0))
+        hit = np.logical_or.reduce((d <= reach) & aligned & (inside | coming), axis=1)
         return tuple(p.ids[int(cand[i])] for i in np.nonzero(hit)[0])
+
+    def _foe_segments(self, jc: JunctionCrossing) -> tuple | None:
+        """The segments of ``jc``'s foe lines as flat arrays (start, vector, length, arc length at the
+        start along its line, the line's ``box`` and end arc length), the (line, segment) index grid
+        with its padding mask, and their bounding box; cached while the same crossing comes back."""
+        hit = self._foe_cache
+        if hit is not None and hit[0] is jc:
+            return hit[1]
+        parts = []
+        for line, box in zip(jc.foes, jc.foe_box, strict=True):
+            a, d = line[:-1], np.diff(line, axis=0)
+            ln = np.hypot(d[:, 0], d[:, 1])
+            ok = ln > 1e-9
+            a, d, ln = a[ok], d[ok], ln[ok]
+            if len(ln) == 0:
+                continue
+            s0 = np.concatenate([[0.0], np.cumsum(ln)[:-1]])
+            parts.append((a, d, ln, s0, np.full(len(ln), box), np.full(len(ln), s0[-1] + ln[-1])))
+        out = None
+        if parts:
+            a, d, ln, s0, box, end = (np.concatenate([pt[k] for pt in parts]) for k in range(6))
+            width = max(len(pt[2]) for pt in parts)
+            starts = np.cumsum([0] + [len(pt[2]) for pt in parts[:-1]])
+            grid = np.zeros((len(parts), width), dtype=np.int64)
+            pad = np.ones((len(parts), width), dtype=bool)
+            for g, (st, pt) in enumerate(zip(starts, parts, strict=True)):
+                grid[g, :len(pt[2])] = np.arange(st, st + len(pt[2]))
+                pad[g, :len(pt[2])] = False
+            pts = np.concatenate([np.asarray(x, dtype=float) for x in jc.foes])
+            bb = (float(pts[:, 0].min()), float(pts[:, 1].min()), float(pts[:, 0].max()), float(pts[:, 1].max()))
+            out = (a[:, 0], a[:, 1], d[:, 0], d[:, 1], ln, s0, box, end, grid, pad, bb)
+        self._foe_cache = (jc, out)
+        return out
 
     def _persons_on_path(self, p: Perception, frame: PathFrame, s_ego: float, s_front: float, half: float,
                          s_c: np.ndarray, rad: np.ndarray, smin_all: np.ndarray, smax_all: np.ndarray) -> np.ndarray:
