@@ -866,7 +866,6 @@ class SumoBridge:
             box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in (*corridors.values(), *crossings.values())
                             if len(p)])
             reach = HOLD_LOOKAHEAD_M + 10.0
-            covered_x = _merge_cover([covered, *per_x.values()])  # a car held for every corridor and crossing
             for i, v in enumerate(ids):
                 x, y = float(xy[i, 0]), float(xy[i, 1])
                 if not len(box) or not np.any((box[:, 0] - reach < x) & (x < box[:, 2] + reach)
@@ -886,13 +885,15 @@ class SumoBridge:
                 # the AVP waiting for it; both stood for good)
                 mine_ = [a for a, c in per.items() if (iv := c.get(cur_lane)) is not None
                          and iv[0] - 0.5 <= cur_pos <= iv[1] and self._behind_on(a, cur_lane, cur_pos)]
-                lanes = covered if not mine_ else _merge_cover(c for a, c in per.items() if a not in mine_)
+                # each corridor's intervals on their own: a hull over two corridors on one lane let a
+                # car standing between them (past the nearer one's start) go into the farther one
+                # (240/h bay seed 7: bg6 released when avp028's corridor began behind it, into avp012)
+                parts = list(per.values()) if not mine_ else [c for a, c in per.items() if a not in mine_]
                 if per_x:  # a crossing AVP's leaders drive its way out of the junction: not held for it
                     hx = float(head[i])
-                    for_x = [c for a, c in per_x.items() if not _leads(x, y, hx, pose_x[a])]
-                    lanes = covered_x if not mine_ and len(for_x) == len(per_x) else _merge_cover([lanes, *for_x])
+                    parts += [c for a, c in per_x.items() if not _leads(x, y, hx, pose_x[a])]
                 dist = math.inf
-                for lane, (lo, _hi) in lanes.items():
+                for lane, (lo, _hi) in ((ln, iv) for part in parts for ln, iv in part.items()):
                     if lane == cur_lane:
                         if cur_pos >= lo - 0.5:  # past it: not held for it
                             continue

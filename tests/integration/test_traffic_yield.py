@@ -534,3 +534,65 @@ def test_an_avp_gives_way_at_a_minor_straight_link_to_a_car_turning_left_out_of_
     gave_way = [t for t, n, why in r["transitions"] if n == 2 and "gives way" in str(why)]
     assert gave_way, r["transitions"]
     assert any(n == 1 and t > gave_way[0] for t, n, _ in r["transitions"]), r["transitions"]
+
+
+def _two_corridors_case(sumocfg: str) -> dict[str, object]:
+    """Two AVPs off SUMO's lanes stand across the eastbound lane of the middle row, one 20 m in (A),
+    one 2 m in (B, behind the car); a car starts between them (8 m) at 4 m/s. Both corridors go to
+    ``hold_traffic`` every step."""
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
+    from avp_sumo.corridor import corridor_half_width, corridor_points
+    from avp_sumo.planning.path import Path as PPath
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--collision.action", "warn",
+                "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--time-to-teleport", "-1"])
+    try:
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        east = "n1_0_n1_1"
+        (x0, y0) = conn.lane.getShape(f"{east}_0")[0]
+
+        def across(x: float) -> tuple[VehicleState, np.ndarray]:
+            st = VehicleState(x, y0 - 1.5, math.radians(100.0), 0.0)  # nose north, across the lane
+            c, sn = math.cos(st.theta), math.sin(st.theta)
+            here = PPath(np.array([st.x, st.x + 0.01 * c]), np.array([st.y, st.y + 0.01 * sn]), np.full(2, st.theta),
+                         np.zeros(2), np.ones(2), np.array([0.0, 0.01]))
+            return st, corridor_points(here, 0.0, 0.0, veh)
+
+        a_state, a_pts = across(x0 + 20.0)
+        _, b_pts = across(x0 + 2.0)
+        hw = corridor_half_width(veh)
+        conn.route.add("r_car", [east, "n1_1_n1_2"])
+        conn.vehicle.add("car", "r_car", departPos="8", departSpeed="4")
+        conn.simulationStep()
+        br.update_membership()
+        clear, hits, t = [], 0, 0.0
+        while t < 20.0:
+            br.hold_traffic({"avpA": (a_pts, hw), "avpB": (b_pts, hw)})
+            conn.simulationStep()
+            br.update_membership()
+            t += br.step_length()
+            h, d = _after_step(conn, br, a_state, veh)
+            hits += h
+            if d is not None:
+                clear.append(d)
+        return {"min_clearance": min(clear) if clear else math.inf, "sumo_collisions": hits,
+                "car_lane": str(conn.vehicle.getLaneID("car")) if "car" in conn.vehicle.getIDList() else None,
+                "car_pos": float(conn.vehicle.getLanePosition("car")) if "car" in conn.vehicle.getIDList() else None}
+    finally:
+        conn.close()
+
+
+def test_a_car_between_two_corridors_on_its_lane_is_held_before_the_one_ahead(lot: Path) -> None:
+    """Each corridor's lane interval counts on its own: the hull of both (from B's, behind the car, to
+    A's) had the car "past" the covered interval, so it was not held and drove into A (240/h bay seed 7:
+    bg6 released when avp028's corridor began behind it, into the timed-out avp012)."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        r = ex.submit(_two_corridors_case, str(lot)).result(timeout=180)
+    assert r["min_clearance"] > 1.0, r
+    assert r["car_lane"] == "n1_0_n1_1_0" and r["car_pos"] < 20.0 - 2.0, r
