@@ -52,7 +52,12 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   ignored); *oncoming*: objects in the opposite lane
   beyond a left-turn junction's entry (a right turn's in a left-hand net: the turn that
   crosses the oncoming traffic; entry-pose frame, up to
-  ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``.
+  ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``;
+* *foes* (a crossing whose link gives way, V2I ``yields``): vehicles on one of the foe
+  lines (centre within half a lane + 0.5 m, heading within ``yield_heading_deg``) that are
+  inside the junction on it, or whose front reaches the junction within ``yield_time_gap``;
+  persons, parked cars and the ego's own leaders along its path are left out. While there
+  are any, no leader counts beyond that crossing's entry (the ego gives way first).
 
 Track association across steps uses the perception's ids (the stand-in for a
 tracker); tracks unseen for ``track_timeout`` are dropped.
@@ -126,7 +131,9 @@ class Detections:
     ``s_ego``: arc length (m) of the ego's rear axle on the path; ``path_index``:
     the nearest path sample; ``junction``: index in ``plan.junctions`` of the
     junction scanned (None when none); ``crossing``/``oncoming``: ids detected
-    in its crossing area / oncoming in its opposite lane.
+    in its crossing area / oncoming in its opposite lane; ``foes``: ids on the foe links that the
+    link of the junction passed as ``yield_junction`` gives way to (approaching within
+    ``yield_time_gap`` or inside the junction on them).
     """
 
     t: float
@@ -143,6 +150,7 @@ class Detections:
     crossing: tuple[str, ...] = ()
     oncoming: tuple[str, ...] = ()
     perception: Perception | None = field(default=None, repr=False)
+    foes: tuple[str, ...] = ()
 
     @property
     def stop_cause(self) -> str | None:
@@ -334,6 +342,7 @@ class Detector:
         self._tracks: dict[str, _Track] = {}
         self._frame: PathFrame | None = None
         self._polygons: dict[int, tuple[np.ndarray, Polygon]] = {}
+        self._foe_cache: tuple[JunctionCrossing, tuple | None] | None = None  # (crossing, its foe segments)
 
     def reset(self) -> None:
         """Forget all tracks."""
@@ -365,7 +374,8 @@ class Detector:
 
     def detect(self, t: float, ego: VehicleState, perception: Perception, path: Path, s_ego: float,
                path_index: int, junctions: tuple[JunctionCrossing, ...] = (), junction: int | None = None,
-               leader_limit_s: float | None = None, held: np.ndarray | None = None) -> Detections:
+               leader_limit_s: float | None = None, held: np.ndarray | None = None,
+               yield_junction: int | None = None) -> Detections:
         """All detections at time ``t`` (s).
 
         ``s_ego``/``path_index``: the ego's rear-axle arc length on ``path`` and
@@ -373,7 +383,9 @@ class Detector:
         area, and the opposite lane when it is a left turn); ``leader_limit_s``: arc
         length beyond which an object no longer counts as the leading vehicle; ``held``: centres
         (k, 2) (m) of the cars the infrastructure holds before a manoeuvring AVP (no jam, with the
-        queue behind them).
+        queue behind them); ``yield_junction``: index into ``junctions`` of a crossing whose link
+        gives way (its ``foes``): the vehicles on those foe links are ``Detections.foes`` and, when
+        there are any, no leader counts beyond that crossing's entry (the ego yields first).
 
         One pass on purpose: the sample points and path projections computed once for the objects near the path
         serve every detection kind (leader, obstacles, jam, crossing area, opposite lane, persons).
@@ -406,6 +418,9 @@ class Detector:
         in_corr_all = np.zeros(n, dtype=bool)
         smin_all = s_c - rad
         smax_all = s_c + rad
+        foes: tuple[str, ...] = ()
+        yj = junctions[yield_junction] if yield_junction is not None and 0 <= yield_junction < len(junctions) \
+            else None
         sel = near.nonzero()[0]
         if sel.size:
             if px is None or py is None:
@@ -427,6 +442,13 @@ class Detector:
         if np.logical_or.reduce(is_person):
             in_corr_all |= self._persons_on_path(p, frame, s_ego, s_front, half, s_c, rad, smin_all, smax_all)
         opp_c &= ~in_corr_all
+        if yj is not None and yj.foes:
+            # a car driving along the ego's path ahead (its leader) is no foe, also where a foe link merges
+            along = in_corr_all & (np.abs(wrap_angles(p.heading - np.arctan2(ty_c, tx_c)))
+                                   <= math.radians(cfg.leader_heading_tol_deg))
+            foes = self._foes(p, yj, along)
+            if foes:
+                leader_limit_s = yj.s_entry if leader_limit_s is None else min(leader_limit_s, yj.s_entry)
         on_path: list[PathObject] = []
         opposite: list[PathObject] = []
         keep = (in_corr_all | opp_c).nonzero()[0]
@@ -498,7 +520,79 @@ class Detector:
             if jc.turn == self.across_turn:
                 oncoming = self._oncoming(p, path, jc, set(crossing))
         return Detections(t, s_ego, path_index, tuple(on_path), tuple(opposite), leader, parking, close, long_obs,
-                          jam, junction, crossing, oncoming, perception)
+                          jam, junction, crossing, oncoming, perception, foes)
+
+    def _foes(self, p: Perception, jc: JunctionCrossing, exclude: np.ndarray) -> tuple[str, ...]:
+        """Ids of the vehicles on the foe links of ``jc`` (see :class:`Detections`): centre within half
+        a lane width + 0.5 m of a foe line, heading within ``yield_heading_deg`` of it there (its
+        nearest segment), and either inside the junction on it (front past the line's ``box``, rear
+        not past its end) or moving towards it with the front reaching ``box`` within
+        ``yield_time_gap`` s. Persons, parked cars and the rows in ``exclude`` (the ego's leaders)
+        are left out. All lines in one pass (segments padded to a (line, segment) grid)."""
+        cfg = self.cfg
+        segs = self._foe_segments(jc)
+        if segs is None:
+            return ()
+        ax, ay, sx, sy, ln, s0, box, end, grid, pad, (x0, y0, x1, y1) = segs
+        reach = 0.5 * self.lane_width + 0.5
+        cand = (~p.person & ~p.parked & ~exclude & (p.x >= x0 - reach) & (p.x <= x1 + reach)
+                & (p.y >= y0 - reach) & (p.y <= y1 + reach)).nonzero()[0]
+        if cand.size == 0:
+            return ()
+        # projection of every candidate (rows) on every segment of every line (columns)
+        rx, ry = p.x[cand][:, None] - ax[None, :], p.y[cand][:, None] - ay[None, :]
+        f = np.clip((rx * sx[None, :] + ry * sy[None, :]) / (ln**2)[None, :], 0.0, 1.0)
+        dist = np.hypot(rx - f * sx[None, :], ry - f * sy[None, :])
+        # per line its nearest segment (the first of equals)
+        dg = dist[:, grid]
+        dg[:, pad] = np.inf
+        k = grid[np.arange(grid.shape[0])[None, :], np.argmin(dg, axis=2)]  # (candidates, lines) segment index
+        rows = np.arange(cand.size)[:, None]
+        d = dist[rows, k]
+        s_on = s0[k] + f[rows, k] * ln[k]
+        ux, uy = sx[k] / ln[k], sy[k] / ln[k]
+        h = p.heading[cand][:, None]
+        aligned = np.cos(h) * ux + np.sin(h) * uy >= math.cos(math.radians(cfg.yield_heading_deg))
+        half_len = 0.5 * p.length[cand][:, None]
+        front = s_on + half_len
+        inside = (front >= box[k]) & (s_on - half_len <= end[k])
+        v = p.speed[cand][:, None]
+        coming = (front < box[k]) & (v > cfg.v_still) & ((box[k] - front) <= cfg.yield_time_gap * np.maximum(v, 0.0))
+        hit = np.logical_or.reduce((d <= reach) & aligned & (inside | coming), axis=1)
+        return tuple(p.ids[int(cand[i])] for i in np.nonzero(hit)[0])
+
+    def _foe_segments(self, jc: JunctionCrossing) -> tuple | None:
+        """The segments of ``jc``'s foe lines as flat arrays (start, vector, length, arc length at the
+        start along its line, the line's ``box`` and end arc length), the (line, segment) index grid
+        with its padding mask, and their bounding box; cached while the same crossing comes back."""
+        hit = self._foe_cache
+        if hit is not None and hit[0] is jc:
+            return hit[1]
+        parts = []
+        for line, box in zip(jc.foes, jc.foe_box, strict=True):
+            a, d = line[:-1], np.diff(line, axis=0)
+            ln = np.hypot(d[:, 0], d[:, 1])
+            ok = ln > 1e-9
+            a, d, ln = a[ok], d[ok], ln[ok]
+            if len(ln) == 0:
+                continue
+            s0 = np.concatenate([[0.0], np.cumsum(ln)[:-1]])
+            parts.append((a, d, ln, s0, np.full(len(ln), box), np.full(len(ln), s0[-1] + ln[-1])))
+        out = None
+        if parts:
+            a, d, ln, s0, box, end = (np.concatenate([pt[k] for pt in parts]) for k in range(6))
+            width = max(len(pt[2]) for pt in parts)
+            starts = np.cumsum([0] + [len(pt[2]) for pt in parts[:-1]])
+            grid = np.zeros((len(parts), width), dtype=np.int64)
+            pad = np.ones((len(parts), width), dtype=bool)
+            for g, (st, pt) in enumerate(zip(starts, parts, strict=True)):
+                grid[g, :len(pt[2])] = np.arange(st, st + len(pt[2]))
+                pad[g, :len(pt[2])] = False
+            pts = np.concatenate([np.asarray(x, dtype=float) for x in jc.foes])
+            bb = (float(pts[:, 0].min()), float(pts[:, 1].min()), float(pts[:, 0].max()), float(pts[:, 1].max()))
+            out = (a[:, 0], a[:, 1], d[:, 0], d[:, 1], ln, s0, box, end, grid, pad, bb)
+        self._foe_cache = (jc, out)
+        return out
 
     def _persons_on_path(self, p: Perception, frame: PathFrame, s_ego: float, s_front: float, half: float,
                          s_c: np.ndarray, rad: np.ndarray, smin_all: np.ndarray, smax_all: np.ndarray) -> np.ndarray:
