@@ -428,6 +428,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         if "error" in a:
             print(f"{a['id']}: rejected: {a['error']}")
             continue
+        if "bay" not in a:  # never taken over (waiting at the drop-off for admission): no stack, no figures
+            wait = a.get("admission_wait_s")
+            print(f"{a['id']}: parked={a['parked']} status={_status_of(a)}"
+                  + (f" waited={wait} s" if wait is not None else ""))
+            continue
         print(f"{a['id']}: parked={a['parked']} bay={a['bay']} (first {a['first_bay']}) replans={a['replans']} "
               f"t_park={a['time_to_park_s']} collisions={a['collisions']} "
               f"violations={a['constraint_violations']} fallbacks={a['fallbacks']} status={_status_of(a)}")

@@ -35,3 +35,23 @@ def test_arrivals_wait_at_the_drop_off_while_the_lot_is_full_of_avps_on_their_wa
     assert nh["a2"] == "waiting_admission" and nh.get("a3") in ("not_departed", "waiting_admission")
     assert exit_status(s) == 3 and not s["complete"]
     assert all(a.get("collisions", 0) == 0 for a in s["avp"])
+
+
+def test_the_cli_reports_an_avp_still_waiting_at_the_drop_off(tmp_path: Path) -> None:
+    """``avp-sumo run`` prints a line for an AVP never taken over (it has no stack, no bay, no figures) and
+    exits 3; before it died with a KeyError traceback while printing the results."""
+    import subprocess
+    import sys
+
+    lot = make_lot(LotParams(aisles=3, cross_aisles=3, occupancy=0.5, seed=3), tmp_path / "lot", "lot",
+                   avp=[AvpSpec(f"a{i}", 1.0 + 3.0 * i) for i in range(4)])
+    toml = tmp_path / "p.toml"
+    toml.write_text("[admission]\nmax_active = 1\n")
+    r = subprocess.run([sys.executable, "-m", "avp_sumo.cli", "run", str(lot.sumocfg), "--out", str(tmp_path / "run"),
+                        "--config", str(toml), "--end", "60", "--seed", "1", "--no-plots", "--quiet"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 3, r.stderr[-2000:]
+    assert "Traceback" not in r.stderr
+    assert "a2: parked=False status=waiting_admission waited=" in r.stdout
+    assert "a2 waiting_admission" in r.stderr  # the one-line reason on stderr
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["complete"] is False
