@@ -76,8 +76,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
     gp = GlobalPlanner(msg, cfg.vehicle, cfg.planner)
     # junction turns SUMO connects that no curve at r_min drives inside the drivable area: routes avoid them
     infeasible = [{"from": j, "to": k, "kind": kind, "x": round(msg.waypoints[j].x, 2),
-                   "y": round(msg.waypoints[j].y, 2)} for j, k, kind in gp.graph.infeasible]
+                   "y": round(msg.waypoints[j].y, 2), "uturn": (j, k) in gp.graph.infeasible_uturns}
+                  for j, k, kind in gp.graph.infeasible]
     for t in infeasible:
+        if t["uturn"]:
+            print(f"avp-sumo: note: the {t['kind']} U-turn (a SUMO turnaround) from waypoint {t['from']} at "
+                  f"({t['x']}, {t['y']}) fits no multi-point turn at r_min = {cfg.vehicle.r_min:.2f} m inside the "
+                  "drivable area: no arc, routes avoid it", file=sys.stderr)
+            continue
         print(f"avp-sumo: note: the {t['kind']} turn from waypoint {t['from']} at ({t['x']}, {t['y']}) is tighter "
               f"than r_min = {cfg.vehicle.r_min:.2f} m inside the drivable area: no arc, routes avoid it",
               file=sys.stderr)

@@ -202,6 +202,12 @@ class ManoeuvreTracker:
 ParkingTracker = ManoeuvreTracker  # the old name
 
 
+OWN_WAY_TIME_S = 0.5  # s of the car's own way ahead checked at its speed (one MPC step) ...
+OWN_WAY_DECEL = 1.0  # m/s² ... plus its braking distance at this deceleration ...
+OWN_WAY_EXTRA_M = 0.2  # m ... plus this
+OWN_WAY_V_MIN = 0.5  # m/s: the speed assumed at least (one MPC step from standstill at 1 m/s²)
+
+
 class ParkingReference:
     """The parking behaviour (a :class:`~avp_sumo.behaviour.reference.ReferenceSource`): the
     tracker's reference, held at standstill (``v_des`` 0, no target) while what the vehicle
@@ -228,11 +234,43 @@ class ParkingReference:
         self.held = False
         if self.tracker.done:
             return ref
-        self.held = moving_too_close(state, perception, self.vehicle, self.cfg) or self._path_blocked(state, perception)
+        self.held = (moving_too_close(state, perception, self.vehicle, self.cfg)
+                     or self._path_blocked(state, perception) or self._own_way_blocked(state, perception))
         if self.held:
             ref = MpcReference(path=ref.path, weights=ref.weights, v_des=0.0, lane_width=ref.lane_width,
                                target=None, path_index=ref.path_index)
         return ref
+
+    def _own_way_blocked(self, state: VehicleState, objects: Objects) -> bool:
+        """The car's own way, not the plan's: its footprint driven on from the present pose on its present
+        steering, in its direction of motion (standing: the current segment's), over ``OWN_WAY_TIME_S`` s
+        at its speed (at least ``OWN_WAY_V_MIN``) plus its braking
+        distance at ``OWN_WAY_DECEL`` m/s² plus ``OWN_WAY_EXTRA_M``, touches a standing object.
+
+        Why: the plan's footprints are clear by the planner's margin, the car's need not be. In the
+        throughput bench (240/h, bay seed 9) a reverse leg at full lock ran 0.52 m off its Reeds-Shepp curve
+        (the steering rate cannot switch lock to lock at a cusp-free L-R change) into the parked car
+        beside the bay, its clearance falling 0.12 → 0 m in 1.5 s while the path stayed clear. Held, the
+        manoeuvre is planned again from where the car stands (``replan_after``)."""
+        v = state.v
+        obs = standing_near(state, objects)
+        if not obs:
+            return False
+        seg, i = self.tracker.segment, self.tracker.index
+        # standing: the way it is about to drive (the segment's direction), else it would creep on step by step
+        sign = math.copysign(1.0, v) if abs(v) > self.cfg.v_stopped else float(seg.direction[min(i, len(seg) - 1)])
+        # from standstill one step may already reach OWN_WAY_V_MIN (the car crept 0.15 m into contact so)
+        w = max(abs(v), OWN_WAY_V_MIN)
+        d = w * OWN_WAY_TIME_S + w * w / (2.0 * OWN_WAY_DECEL) + OWN_WAY_EXTRA_M
+        ds = np.linspace(0.0, d, max(2, int(math.ceil(d / 0.25)) + 1)) * sign
+        k = math.tan(state.delta) / self.vehicle.wheelbase
+        th = state.theta + k * ds
+        if abs(k) > 1e-9:
+            x = state.x + (np.sin(th) - math.sin(state.theta)) / k
+            y = state.y - (np.cos(th) - math.cos(state.theta)) / k
+        else:
+            x, y = state.x + ds * math.cos(state.theta), state.y + ds * math.sin(state.theta)
+        return bool(footprints_hit(x, y, th, obs, self.vehicle, 0.0).any())
 
     def _path_blocked(self, state: VehicleState, objects: Objects) -> bool:
         """A vehicle (one that arrived after planning, e.g. stopped in the aisle) stands on the next

@@ -373,6 +373,7 @@ class WaypointGraph:
         self._paths: dict[tuple[int, int], Path] = {}
         self._fixed: set[tuple[int, int]] = set()  # arcs whose geometry was built with the graph
         self.infeasible: list[tuple[int, int, str]] = []  # (j, k, kind): turns no curve can drive, no arc
+        self.infeasible_uturns: set[tuple[int, int]] = set()  # those of them that are SUMO turnarounds
         self.uturns: dict[tuple[int, int], int] = {}  # U-turn arcs (SUMO turnarounds) and their cusps
         self._drivable: DrivableArea | None | bool = False  # built on first use
         self._eroded: DrivableArea | None | bool = False  # the drivable area shrunk by TRACKING_MARGIN, idem
@@ -646,6 +647,7 @@ class WaypointGraph:
             found = None if self.drivable is None else self._uturn(j, k, sense, pred, nxt)
             if found is None:
                 self.infeasible.append((j, k, kind))
+                self.infeasible_uturns.add((j, k))
                 continue
             p, q, path, cusps = found
             penalty = 1.0 if kind == self.penalised and not (self.perimeter[p] and self.perimeter[q]) else 0.0
