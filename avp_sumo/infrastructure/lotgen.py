@@ -26,6 +26,15 @@ Conventions (the V2I reader and the tests rely on them; units m, frame x east, y
   ``entry_row`` (an interior row, default ``(aisles-1)//2``), so ``n{e}_0`` is a 4-way.
   Inbound edge ``entry_n{e}_0`` (drop-off zone: AVPs and arriving cars depart here),
   outbound edge ``n{e}_0_entry`` (exit).
+* Several entries (``entries = K > 1``, ``make-lot --entries K``): the first is the one above;
+  the others, ``entry1 .. entry{K-1}``, join the perimeter's other T-junctions (interior rows on
+  the west and east sides, interior cross-aisles on the south and north sides, at most
+  ``2 (aisles - 2) + 2 (cross_aisles - 2)`` places), evenly spaced counter-clockwise round them,
+  each ``entry_length`` outside the lot with its drop-off edge ``entry{k}_{node}`` and exit
+  ``{node}_entry{k}``. AVPs without an ``entry`` are dealt round the entries (:func:`avp_entries`),
+  each background arrival draws its entry from a stream of its own and leaves by the exit nearest
+  its bay, a pedestrian walks to or from the entry nearest the bay. ``entries = 1`` writes the
+  files of a one-entry lot byte for byte as before.
 * Bays (``bay_width`` x ``bay_length``, perpendicular) only along horizontal roads, on the
   right-hand side of each lane: the eastbound lane has bays south of the road, the westbound
   lane north of it; perimeter roads only on the inner side. A bay starts at the road edge
@@ -124,9 +133,11 @@ class LotParams:
     # the lot's valet cycle, written as the avp vType's avp.parking param: "bay", "proximity" (the
     # paper lot: stop at the proximity pose) or "" (no param: ParkingConfig decides, in the bay by default)
     avp_parking: str = ""
+    # drop-off entries (each with its exit) spread along the perimeter; the first is the west one at entry_row
+    entries: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("aisles", "cross_aisles", "bays_per_side", "seed", "entry_row"):
+        for name in ("aisles", "cross_aisles", "bays_per_side", "seed", "entry_row", "entries"):
             check_int(self, name)
         check_range(self, "aisles", 3, 50)
         check_range(self, "cross_aisles", 2, 50)
@@ -167,6 +178,11 @@ class LotParams:
         if self.entry_row != -1 and not 1 <= self.entry_row <= self.aisles - 2:
             raise ConfigError(f"LotParams.entry_row = {self.entry_row} must be an interior row "
                               f"(1..{self.aisles - 2}) or -1")
+        slots = len(self._perimeter_slots())
+        if not 1 <= self.entries <= slots:
+            raise ConfigError(f"LotParams.entries = {self.entries} must be 1..{slots} for a {self.aisles} x "
+                              f"{self.cross_aisles} lot (one entry per interior row on the west and east sides "
+                              f"and per interior cross-aisle on the south and north sides)")
         need = self.block_min_length
         if self.aisle_length < need - 1e-9:
             raise ConfigError(f"{self.bays_per_side} bays of {self.bay_width:g} m do not fit in a "
@@ -205,13 +221,63 @@ class LotParams:
 
     @property
     def entry_in_edge(self) -> str:
-        """The edge from the entry node into the lot (to node ``n<entry>_0``, the drop-off)."""
+        """The edge from the (first) entry node into the lot (to node ``n<entry>_0``, the drop-off)."""
         return f"{ENTRY_NODE}_n{self.entry}_0"
 
     @property
     def entry_out_edge(self) -> str:
-        """The edge out of the lot to the entry node (the way home after a pick-up)."""
+        """The edge out of the lot to the (first) entry node (the way home after a pick-up)."""
         return f"n{self.entry}_0_{ENTRY_NODE}"
+
+    def _perimeter_slots(self) -> list[tuple[str, int, int]]:
+        """(side, row i, column j) of every place an entry can join the lot, once round the perimeter.
+
+        The places are the T-junctions of the perimeter road (interior rows on the west and east
+        sides, interior cross-aisles on the south and north sides), counter-clockwise from the
+        west side's ``entry`` row: west going south, south going east, east going north, north
+        going west, then the west side's rows above ``entry``.
+        """
+        last_i, last_j = self.aisles - 1, self.cross_aisles - 1
+        e = self.entry
+        return ([("west", i, 0) for i in range(e, 0, -1)]
+                + [("south", 0, j) for j in range(1, last_j)]
+                + [("east", i, last_j) for i in range(1, last_i)]
+                + [("north", last_i, j) for j in range(last_j - 1, 0, -1)]
+                + [("west", i, 0) for i in range(last_i - 1, e, -1)])
+
+    @property
+    def entry_points(self) -> tuple[Entry, ...]:
+        """The lot's ``entries`` entries, evenly spaced along the perimeter places (the first: the west one
+        at ``entry``, named ``entry``; the others ``entry1``, ``entry2``, ... counter-clockwise)."""
+        slots = self._perimeter_slots()
+        out = []
+        for k in range(self.entries):
+            side, i, j = slots[(k * len(slots)) // self.entries]
+            x, y = j * self.aisle_length, i * self.spacing
+            dx, dy = {"west": (-1.0, 0.0), "east": (1.0, 0.0), "south": (0.0, -1.0), "north": (0.0, 1.0)}[side]
+            out.append(Entry(ENTRY_NODE if k == 0 else f"{ENTRY_NODE}{k}", node_id(i, j), side,
+                             x + dx * self.entry_length, y + dy * self.entry_length))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One entry of a generated lot: the dead-end node ``node`` at (x, y) (m) outside the lot, joined to
+    the perimeter node ``joins`` on side ``side``; ``in_edge`` is its drop-off, ``out_edge`` its exit."""
+
+    node: str
+    joins: str
+    side: str  # "west", "east", "south" or "north"
+    x: float
+    y: float
+
+    @property
+    def in_edge(self) -> str:
+        return f"{self.node}_{self.joins}"
+
+    @property
+    def out_edge(self) -> str:
+        return f"{self.joins}_{self.node}"
 
 
 def first_lane(edge: str) -> str:
@@ -221,11 +287,16 @@ def first_lane(edge: str) -> str:
 
 @dataclass(frozen=True)
 class AvpSpec:
-    """An AVP vehicle: id, departure time (s) and optional assigned bays ``"pa:idx"``."""
+    """An AVP vehicle: id, departure time (s), optional assigned bays ``"pa:idx"`` and optional entry.
+
+    ``entry``: index into ``LotParams.entry_points`` of its drop-off; None = spread over the entries
+    (see :func:`avp_entries`).
+    """
 
     id: str
     depart: float
     bays: tuple[str, ...] | None = None
+    entry: int | None = None
 
 
 @dataclass(frozen=True)
@@ -397,12 +468,13 @@ def _write_xml(root: ET.Element, path: Path) -> None:
     path.write_text('<?xml version="1.0" encoding="UTF-8"?>\n' + text + "\n", encoding="utf-8")
 
 
-def _node_shape(p: LotParams, i: int, j: int) -> str:
+def _node_shape(p: LotParams, i: int, j: int, entry_sides: frozenset[tuple[str, str]]) -> str:
     x, y, c, w = j * p.aisle_length, i * p.spacing, p.cut, p.lane_width
-    west = c if (j > 0 or i == p.entry) else w
-    east = c if j < p.cross_aisles - 1 else w
-    south = c if i > 0 else w
-    north = c if i < p.aisles - 1 else w
+    nid = node_id(i, j)
+    west = c if (j > 0 or (nid, "west") in entry_sides) else w
+    east = c if (j < p.cross_aisles - 1 or (nid, "east") in entry_sides) else w
+    south = c if (i > 0 or (nid, "south") in entry_sides) else w
+    north = c if (i < p.aisles - 1 or (nid, "north") in entry_sides) else w
     pts = [(x - west, y - south), (x + east, y - south), (x + east, y + north), (x - west, y + north)]
     return " ".join(f"{_fmt(a)},{_fmt(b)}" for a, b in pts)
 
@@ -421,8 +493,8 @@ def _road_edges(p: LotParams) -> list[tuple[str, str, str]]:
             t = "perimeter" if j in (0, last_j) else "cross"
             a, b = node_id(i, j), node_id(i + 1, j)
             out += [(edge_id(a, b), a, b, t), (edge_id(b, a), b, a, t)]
-    e = node_id(p.entry, 0)
-    out += [(p.entry_in_edge, ENTRY_NODE, e, "entry"), (p.entry_out_edge, e, ENTRY_NODE, "entry")]
+    for en in p.entry_points:
+        out += [(en.in_edge, en.node, en.joins, "entry"), (en.out_edge, en.joins, en.node, "entry")]
     return out
 
 
@@ -430,14 +502,16 @@ def _write_net_sources(p: LotParams, d: Path, name: str) -> tuple[Path, Path, Pa
     nod, edg, typ, cfg = (d / f"{name}.nod.xml", d / f"{name}.edg.xml", d / f"{name}.typ.xml",
                           d / f"{name}.netccfg")
     stops = set(p.stop_junctions)
+    entries = p.entry_points
+    sides = frozenset((en.joins, en.side) for en in entries)
     nodes = ET.Element("nodes")
     for i in range(p.aisles):
         for j in range(p.cross_aisles):
             nid = node_id(i, j)
             ET.SubElement(nodes, "node", id=nid, x=_fmt(j * p.aisle_length), y=_fmt(i * p.spacing),
-                          type="allway_stop" if nid in stops else p.junction_type, shape=_node_shape(p, i, j))
-    ET.SubElement(nodes, "node", id=ENTRY_NODE, x=_fmt(-p.entry_length), y=_fmt(p.entry * p.spacing),
-                  type="dead_end")
+                          type="allway_stop" if nid in stops else p.junction_type, shape=_node_shape(p, i, j, sides))
+    for en in entries:
+        ET.SubElement(nodes, "node", id=en.node, x=_fmt(en.x), y=_fmt(en.y), type="dead_end")
     _write_xml(nodes, nod)
     types = ET.Element("types")
     for tid, prio in (("perimeter", 2), ("entry", 2), ("aisle", 1), ("cross", 1)):
@@ -525,6 +599,32 @@ def _vehicle(vid: str, vtype: str, depart: float, edges: Sequence[str], **attrs:
     return v
 
 
+def avp_entries(p: LotParams, avp: Sequence[AvpSpec]) -> list[int]:
+    """The entry (index into ``p.entry_points``) of each AVP: its ``entry`` if given, else spread.
+
+    The AVPs without one are dealt round the entries in the order given, in an order of the entries
+    drawn from ``p.seed`` (their own random stream: the rest of the demand does not change with it),
+    so consecutive AVPs enter by different entries and each entry gets every K-th of them.
+    """
+    k = p.entries
+    for spec in avp:
+        if spec.entry is not None and (isinstance(spec.entry, bool) or not isinstance(spec.entry, int)
+                                       or not 0 <= spec.entry < k):
+            raise ConfigError(f"AVP {spec.id!r}: entry = {spec.entry!r} is not an entry of the lot (0..{k - 1})")
+    if k == 1:
+        return [0] * len(avp)
+    order = list(range(k))
+    random.Random(p.seed * 1_000_003 + 43).shuffle(order)
+    out, n = [], 0
+    for spec in avp:
+        if spec.entry is not None:
+            out.append(spec.entry)
+        else:
+            out.append(order[n % k])
+            n += 1
+    return out
+
+
 def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], path: Path,
                   scripted: Sequence[ScriptedSpec] = ()) -> None:
     # AVP bays: validated free, and reserved against background arrivals.
@@ -554,8 +654,10 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
             ET.SubElement(v, "stop", parkingArea=a.id, duration=_fmt(PARKED_STOP_DURATION), parking="true")
             trips.append(_Trip(0.0, v, n))
             n += 1
-    for spec in avp:
-        v = _vehicle(spec.id, "avp", spec.depart, [p.entry_in_edge], departSpeed="0")
+    entries = p.entry_points
+    at = avp_entries(p, avp)
+    for spec, ei in zip(avp, at, strict=True):
+        v = _vehicle(spec.id, "avp", spec.depart, [entries[ei].in_edge], departSpeed="0")
         if spec.bays:
             ET.SubElement(v, "param", key="avp.bays", value=" ".join(spec.bays))
         trips.append(_Trip(spec.depart, v, n))
@@ -579,13 +681,18 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
         rng = random.Random(p.seed * 1_000_003 + 17)
         cap = {a.id: reserved_min.get(a.id, len(a.spaces)) - a.occupied for a in layout.areas}
         busy: dict[str, list[tuple[float, float]]] = {a.id: [] for a in layout.areas}
-        routes: dict[str, tuple[list[str], float]] = {}
+        routes: dict[tuple[int, str], tuple[list[str], float]] = {}
+        exits: dict[str, tuple[list[str], float]] = {}
         v_est = 0.6 * p.speed  # conservative mean speed for the capacity bookkeeping
+        # with several entries each arrival draws its entry from a stream of its own (the arrival
+        # times, bays and parking times keep the one-entry stream) and leaves by the exit nearest its bay
+        erng = random.Random(p.seed * 1_000_003 + 47)
         t, k = 0.0, 0
         while True:
             t += rng.expovariate(p.arrivals_per_hour / 3600.0)
-            for spec in avp:  # keep the drop-off lane clear around AVP departures
-                if abs(t - spec.depart) < 8.0:
+            ei = erng.randrange(len(entries)) if len(entries) > 1 else 0
+            for spec, sei in zip(avp, at, strict=True):  # keep the drop-off lane clear around AVP departures
+                if sei == ei and abs(t - spec.depart) < 8.0:
                     t = spec.depart + 8.0
             if t >= p.duration:
                 break
@@ -594,11 +701,14 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
             for a in layout.areas:
                 if cap[a.id] <= 0:
                     continue
-                if a.id not in routes:
-                    r_in, l_in = _shortest(net, p.entry_in_edge, a.edge)
-                    r_out, l_out = _shortest(net, a.edge, p.entry_out_edge)
-                    routes[a.id] = (r_in + r_out[1:], l_in + l_out)
-                t_end = t + routes[a.id][1] / v_est + park + 30.0
+                if (ei, a.id) not in routes:
+                    r_in, l_in = _shortest(net, entries[ei].in_edge, a.edge)
+                    if a.id not in exits:
+                        exits[a.id] = min((_shortest(net, a.edge, en.out_edge) for en in entries),
+                                          key=lambda r: r[1])  # the first of equally near exits
+                    r_out, l_out = exits[a.id]
+                    routes[(ei, a.id)] = (r_in + r_out[1:], l_in + l_out)
+                t_end = t + routes[(ei, a.id)][1] / v_est + park + 30.0
                 overlap = sum(1 for s, e in busy[a.id] if s < t_end and e > t)
                 if overlap < cap[a.id]:
                     cands.append((a.id, t_end))
@@ -606,7 +716,7 @@ def _write_routes(p: LotParams, layout: LotLayout, net, avp: Sequence[AvpSpec], 
                 continue  # lot full for now: this arrival is dropped
             aid, t_end = cands[rng.randrange(len(cands))]
             busy[aid].append((t, t_end))
-            v = _vehicle(f"bg{k}", "car", t, routes[aid][0])
+            v = _vehicle(f"bg{k}", "car", t, routes[(ei, aid)][0])
             ET.SubElement(v, "stop", parkingArea=aid, duration=_fmt(park), parking="true")
             trips.append(_Trip(t, v, n))
             n += 1
@@ -645,8 +755,7 @@ def _pedestrian_trips(p: LotParams, layout: LotLayout, net, order0: int) -> list
     spaces = [(a, sp) for a in layout.areas for sp in a.spaces]
     if not spaces:
         return []
-    entry_in = net.getEdge(p.entry_in_edge)
-    entry_out = net.getEdge(p.entry_out_edge)
+    entries = p.entry_points
     out: list[_Trip] = []
     t, k = 0.0, 0
     while True:
@@ -657,6 +766,9 @@ def _pedestrian_trips(p: LotParams, layout: LotLayout, net, order0: int) -> list
         lane = net.getLane(a.lane)
         pos = polygonOffsetWithMinimumDistanceToPoint((sp.x, sp.y), lane.getShape())
         pos = min(max(pos, 0.1), lane.getLength() - 0.1)
+        # the entry nearest the bay (straight line; the first of equally near ones)
+        en = min(entries, key=lambda e: math.hypot(e.x - sp.x, e.y - sp.y)) if len(entries) > 1 else entries[0]
+        entry_in, entry_out = net.getEdge(en.in_edge), net.getEdge(en.out_edge)
         if rng.random() < 0.5:  # parked: from the bay to the entry
             person = ET.Element("person", id=f"ped{k}", depart=_fmt(round(t, 1)), departPos=_fmt(round(pos, 2)))
             ET.SubElement(person, "walk", attrib={"from": a.edge, "to": entry_out.getID(),
@@ -757,7 +869,13 @@ def _write_params(path: Path, params: LotParams, avp: Sequence[AvpSpec], scripte
         del lot["pedestrians_per_hour"]  # lots without pedestrians keep their files byte for byte
     if not lot["avp_parking"]:
         del lot["avp_parking"]
-    doc = {"format": 1, "lot": lot, "avp": [asdict(a) for a in avp],
+    if lot["entries"] == 1:
+        del lot["entries"]  # one-entry lots likewise
+    avps = [asdict(a) for a in avp]
+    for a in avps:
+        if a["entry"] is None:
+            del a["entry"]
+    doc = {"format": 1, "lot": lot, "avp": avps,
            "scripted": [asdict(s) for s in scripted]}
     path.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")
 
@@ -786,8 +904,8 @@ def load_lot_params(sumocfg: str | Path) -> LotSource:
         lot = dict(doc["lot"])
         lot["stop_junctions"] = tuple(lot.get("stop_junctions", ()))
         params = LotParams(**lot)
-        avp = tuple(AvpSpec(a["id"], float(a["depart"]), None if a.get("bays") is None else tuple(a["bays"]))
-                    for a in doc.get("avp", ()))
+        avp = tuple(AvpSpec(a["id"], float(a["depart"]), None if a.get("bays") is None else tuple(a["bays"]),
+                            a.get("entry")) for a in doc.get("avp", ()))
         scripted = tuple(ScriptedSpec(**{**s, "edges": tuple(s["edges"])}) for s in doc.get("scripted", ()))
     except (ValueError, KeyError, TypeError) as exc:
         raise ScenarioError(f"{pfile}: invalid lot parameters ({exc})") from None
@@ -985,6 +1103,9 @@ def _add_args(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--duration", type=float, default=d.duration, help="s over which arrivals are generated")
     ap.add_argument("--pedestrians", type=float, default=d.pedestrians_per_hour, metavar="PER_HOUR",
                     help="drivers walking between their bays and the entry, per hour (default 0: none)")
+    ap.add_argument("--entries", type=int, default=d.entries, metavar="K",
+                    help="drop-off entries, each with its exit, spread along the perimeter (default 1: the west "
+                         "one at the middle row); background arrivals are spread over them from --seed")
     ap.add_argument("--avp-parking", choices=("bay", "proximity"), default=None,
                     help="the AVPs' valet cycle, written as the avp vType's avp.parking param: into the bay, "
                          "or stop at the proximity pose (the paper's); default: no param (in the bay unless "
@@ -1012,7 +1133,8 @@ def run_cli(args: argparse.Namespace) -> int:
                                bay_width=args.bay_width, bay_length=args.bay_length, row_spacing=args.row_spacing,
                                junction_type=args.junction_type, stop_junctions=stops, occupancy=args.occupancy,
                                seed=args.seed, arrivals_per_hour=args.arrivals_per_hour, duration=args.duration,
-                               pedestrians_per_hour=args.pedestrians, avp_parking=args.avp_parking or "")
+                               pedestrians_per_hour=args.pedestrians, avp_parking=args.avp_parking or "",
+                               entries=args.entries)
             files = make_lot(params, args.out_dir, args.name)
     except AvpError as exc:
         print(f"make-lot: error: {exc}", file=sys.stderr)
