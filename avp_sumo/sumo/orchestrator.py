@@ -45,6 +45,7 @@ import numpy as np
 
 from avp_sumo import events as E
 from avp_sumo.agent import AvpAgent
+from avp_sumo.basetypes import VehicleState
 from avp_sumo.config import AvpConfig
 from avp_sumo.contract import BayNotice, Clearance, StepResult
 from avp_sumo.control.model import step_model
@@ -165,6 +166,12 @@ class Orchestrator:
         self._steps = 0
         self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
         self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
+        # a parked AVP is no longer stepped and its state object stays the same: what the safety
+        # checks derive from the state alone is kept per AVP and state (the cost of a tick then does
+        # not grow with the AVPs that have parked; identical values)
+        self._fp: dict[str, tuple[VehicleState, np.ndarray]] = {}  # footprint at that state
+        self._off_at: dict[str, VehicleState] = {}  # the state its off-road distance was taken at
+        self._swept_move: dict[str, object] = {}  # the last move swept (each move is swept once)
         # sumo-gui's picture of the plans and modes ([sim] draw_plans; the runner turns it on with --gui)
         self.drawer = PlanDrawer(self.bridge) if self.cfg.sim.draw_plans else None
         self.admission = AdmissionQueue(self.cfg.admission)  # in-bay AVPs waiting at the drop-off
@@ -440,6 +447,14 @@ class Orchestrator:
             return None
         return lane, pos
 
+    def _footprint(self, vid: str, ag: AvpAgent) -> np.ndarray:
+        """(4, 2) corners of ``vid``'s footprint (m) at its state now (kept while the state object is the same)."""
+        st = ag.state
+        c = self._fp.get(vid)
+        if c is None or c[0] is not st:
+            c = self._fp[vid] = (st, footprint(st.x, st.y, st.theta, self.cfg.vehicle))
+        return c[1]
+
     def _off_road(self) -> None:
         """Each AVP's footprint against its drivable area (summary.json max_off_road_m)."""
         for vid, ag in self.agents.items():
@@ -447,6 +462,9 @@ class Orchestrator:
             if area is None or ag.picked_up:
                 continue
             st = ag.state
+            if self._off_at.get(vid) is st:
+                continue  # not moved since it was taken (a parked AVP): the same distance, the same maximum
+            self._off_at[vid] = st
             off = area.off_road(np.array([st.x]), np.array([st.y]), np.array([st.theta]), self.cfg.vehicle)
             self.books[vid].safety.off_road(float(off[0]))
 
@@ -485,8 +503,11 @@ class Orchestrator:
         cxy: list[tuple[float, float]] = []
         for k, vid in enumerate(vids):
             mo = self.agents[vid].last_motion
-            if mo is None:
+            # a parked AVP is no longer stepped and keeps its last move in last_motion: that move is
+            # swept once, in the interval after it, not again at every later instant (it stands still)
+            if mo is None or self._swept_move.get(vid) is mo:
                 continue
+            self._swept_move[vid] = mo
             s0, a, w = mo
             poses = [s0] + [step_model(s0, a, w, self.ts * i / m, veh) for i in range(1, m + 1)]
             hs = np.array([p.theta for p in poses])
@@ -541,7 +562,7 @@ class Orchestrator:
         xs = np.array([ag.state.x for ag in ags])
         ys = np.array([ag.state.y for ag in ags])
         swept = self._swept(world, vids, ids)
-        fp = np.array([footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle) for ag in ags])
+        fp = np.array([self._footprint(v, ag) for v, ag in zip(vids, ags, strict=True)])
         if grid is not None:
             own = np.array([-1 if (i := world.index(v)) is None else i for v in vids], dtype=np.int64)
             ii, jj, d = clearance_pairs_near(grid, world, xs, ys, fp, own)
@@ -574,8 +595,10 @@ class Orchestrator:
                 continue
             sumo = [b if a == vid else a for a, b in hits if vid in (a, b)]
             pm = self.books[vid].pedestrians
+            if not sumo and not len(persons) and not pm.contacts:
+                continue  # no person and no contact to end: the update would change nothing
             before = set(pm.contacts)
-            pm.update(footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle), persons, sumo)
+            pm.update(self._footprint(vid, ag), persons, sumo)
             new = tuple(sorted(set(pm.contacts) - before))
             if new:
                 self.emit(vid, E.PedestrianCollision(persons=new))
