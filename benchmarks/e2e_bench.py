@@ -7,9 +7,13 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
 1. the paper scenario (networks/paper_lot, 4 AVPs, 2 jams);
 2. scaling on a generated 6 × 6-road lot with 200 parked cars and arriving traffic:
    N = 1, 10, 50 AVPs entering 4 s apart;
-3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, half occupied),
-   entering 5 s apart through the lot's one entry (about what it admits), arriving background
-   traffic after them; 3200 s simulated. Left out with ``--quick`` or ``--no-big``.
+3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, 972 of them
+   occupied by parked cars) with ``BIG_ENTRIES`` = 16 drop-off entries round the perimeter
+   (``make-lot --entries``), the AVPs entering 1 s apart over all of them (16 s apart at each
+   entry), dealt round the entries from the seed; background cars arrive by every entry
+   (240 an hour, between the AVPs at each entry), park and leave by the nearest exit. Admission:
+   8 AVPs on their way per entry (``max_active`` 128). Left out with ``--quick`` or ``--no-big``;
+   ``--big-end S`` stops it after S s simulated (a prefix).
 
 Each case runs with the orchestrator's ``--tick`` (default ``batched``, the default tick);
 ``--compare`` runs the per-vehicle tick on the same case too and prints the speed-up.
@@ -41,6 +45,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from avp_sumo.config import AvpConfig, SimConfig  # noqa: E402
+from avp_sumo.infrastructure.admission import AdmissionConfig  # noqa: E402
 from avp_sumo.infrastructure.lotgen import AvpSpec, LotParams, make_lot  # noqa: E402
 from avp_sumo.sumo.runner import run_isolated  # noqa: E402
 
@@ -122,12 +127,18 @@ def scaling_lot(tmp: Path, n_avp: int) -> Path:
     return make_lot(p, tmp / f"scale{n_avp}", "lot", avp=avp).sumocfg
 
 
-def big_lot(tmp: Path, n_avp: int = 500, spacing: float = 5.0) -> Path:
-    # the lot's one entry admits an AVP about every 4–5 s (it starts from standstill at the drop-off);
-    # lotgen keeps background arrivals 8 s away from every AVP departure, so with AVPs 5 s apart the
-    # arriving background cars come after the AVP stream (the 970 parked cars are there throughout)
-    p = LotParams(aisles=10, cross_aisles=10, occupancy=0.5, seed=12, arrivals_per_hour=120.0,
-                  duration=2.0 + spacing * n_avp + 600.0)
+BIG_ENTRIES = 16  # drop-off entries of the big lot (at most 32 on a 10 × 10 lot)
+BIG_SPACING = 1.0  # s between AVP departures over all entries
+BIG_MAX_ACTIVE_PER_ENTRY = 8  # the one-entry lot's admission (AdmissionConfig.max_active), per entry
+
+
+def big_lot(tmp: Path, n_avp: int = 500, entries: int = BIG_ENTRIES, spacing: float = BIG_SPACING) -> Path:
+    # one entry admits an AVP about every 4–5 s (it starts from standstill at the drop-off): with one
+    # entry 500 AVPs took 3000 s simulated. Over 16 entries an AVP enters every 16 s at each; lotgen
+    # keeps background arrivals 8 s away from the AVP departures at their own entry, so they come
+    # in between the AVPs, at every entry
+    p = LotParams(aisles=10, cross_aisles=10, aisle_length=50.0, bays_per_side=12, occupancy=0.5, seed=12,
+                  arrivals_per_hour=240.0, duration=2.0 + spacing * n_avp + 300.0, entries=entries)
     avp = [AvpSpec(f"avp{i:03d}", 2.0 + spacing * i) for i in range(n_avp)]
     return make_lot(p, tmp / f"big{n_avp}", "lot", avp=avp).sumocfg
 
@@ -142,6 +153,9 @@ def main() -> int:
                     help="the orchestrator's tick (default: batched)")
     ap.add_argument("--compare", action="store_true", help="also run the per-vehicle tick on every case")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--big-end", type=float, default=1500.0, metavar="S",
+                    help="simulated time (s) the big case may run at most (default 1500; it ends when all have "
+                         "parked)")
     args = ap.parse_args()
     out: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as td:
@@ -152,8 +166,10 @@ def main() -> int:
         for n in (1, 10) if args.quick else (1, 10, 50):
             cases.append((f"scaling_N{n}", scaling_lot(tmp, n), replace(base, sim=SimConfig(seed=1,
                                                                                       end_time=300.0 + 4.0 * n))))
-        if not (args.quick or args.no_big):
-            cases.append(("big_N500", big_lot(tmp), replace(base, sim=SimConfig(seed=1, end_time=3200.0))))
+        if not (args.quick or args.no_big) and (not args.only or "big_N500" in args.only):
+            big = AdmissionConfig(max_active=BIG_MAX_ACTIVE_PER_ENTRY * BIG_ENTRIES)
+            cases.append(("big_N500", big_lot(tmp), replace(base, sim=SimConfig(seed=1, end_time=args.big_end),
+                                                            admission=big)))
         for name, sumocfg, cfg in cases:
             if args.only and name not in args.only:
                 continue

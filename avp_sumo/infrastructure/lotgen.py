@@ -27,9 +27,8 @@ Conventions (the V2I reader and the tests rely on them; units m, frame x east, y
   Inbound edge ``entry_n{e}_0`` (drop-off zone: AVPs and arriving cars depart here),
   outbound edge ``n{e}_0_entry`` (exit).
 * Several entries (``entries = K > 1``, ``make-lot --entries K``): the first is the one above;
-  the others, ``entry1 .. entry{K-1}``, join the perimeter's other T-junctions (interior rows on
-  the west and east sides, interior cross-aisles on the south and north sides, at most
-  ``2 (aisles - 2) + 2 (cross_aisles - 2)`` places), evenly spaced counter-clockwise round them,
+  the others, ``entry1 .. entry{K-1}``, join the perimeter's other T-junctions on the west and
+  east sides (the interior rows: at most ``2 (aisles - 2)`` entries), evenly spaced counter-clockwise round them,
   each ``entry_length`` outside the lot with its drop-off edge ``entry{k}_{node}`` and exit
   ``{node}_entry{k}``. AVPs without an ``entry`` are dealt round the entries (:func:`avp_entries`),
   each background arrival draws its entry from a stream of its own and leaves by the exit nearest
@@ -181,8 +180,7 @@ class LotParams:
         slots = len(self._perimeter_slots())
         if not 1 <= self.entries <= slots:
             raise ConfigError(f"LotParams.entries = {self.entries} must be 1..{slots} for a {self.aisles} x "
-                              f"{self.cross_aisles} lot (one entry per interior row on the west and east sides "
-                              f"and per interior cross-aisle on the south and north sides)")
+                              f"{self.cross_aisles} lot (one entry per interior row on the west and east sides)")
         need = self.block_min_length
         if self.aisle_length < need - 1e-9:
             raise ConfigError(f"{self.bays_per_side} bays of {self.bay_width:g} m do not fit in a "
@@ -232,17 +230,18 @@ class LotParams:
     def _perimeter_slots(self) -> list[tuple[str, int, int]]:
         """(side, row i, column j) of every place an entry can join the lot, once round the perimeter.
 
-        The places are the T-junctions of the perimeter road (interior rows on the west and east
-        sides, interior cross-aisles on the south and north sides), counter-clockwise from the
-        west side's ``entry`` row: west going south, south going east, east going north, north
-        going west, then the west side's rows above ``entry``.
+        The places are the perimeter road's T-junctions on the west and east sides (the interior
+        rows, where an aisle with bays begins), counter-clockwise from the west side's ``entry``
+        row: west going south, east going north, then the west side's rows above ``entry``.
+        Entries on the south and north sides (into a cross-aisle) build and SUMO drives them, but
+        an AVP dropped off there, facing the bay rows across the perimeter road, stayed in the
+        sensor-health start-up check (minimal-risk stop, ``behaviour/tracking.py``) on the 4 x 4
+        and 10 x 10 lots: they are not offered.
         """
         last_i, last_j = self.aisles - 1, self.cross_aisles - 1
         e = self.entry
         return ([("west", i, 0) for i in range(e, 0, -1)]
-                + [("south", 0, j) for j in range(1, last_j)]
                 + [("east", i, last_j) for i in range(1, last_i)]
-                + [("north", last_i, j) for j in range(last_j - 1, 0, -1)]
                 + [("west", i, 0) for i in range(last_i - 1, e, -1)])
 
     @property

@@ -46,7 +46,7 @@ def test_a_lot_with_k_entries_builds_and_spreads_its_demand(k, tmp_path):
     net = sumolib.net.readNet(str(files.net))
     entries = p.entry_points
     assert [e.node for e in entries] == ["entry"] + [f"entry{i}" for i in range(1, k)]
-    assert len({e.joins for e in entries}) == k and len({e.side for e in entries}) == min(k, 4)
+    assert len({e.joins for e in entries}) == k and {e.side for e in entries} == {"west", "east"}
     for e in entries:  # a dead end outside the lot, joined to its perimeter node both ways
         node = net.getNode(e.node)
         assert [x.getID() for x in node.getOutgoing()] == [e.in_edge]
@@ -110,8 +110,9 @@ def test_avps_from_two_entries_park_without_collisions(tmp_path):
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    (dict(entries=0), "LotParams.entries = 0 must be 1..8 for a 4 x 4 lot"),
-    (dict(entries=9), "LotParams.entries = 9 must be 1..8 for a 4 x 4 lot"),
+    (dict(entries=0), "LotParams.entries = 0 must be 1..4 for a 4 x 4 lot"),
+    (dict(entries=5), "LotParams.entries = 5 must be 1..4 for a 4 x 4 lot"),
+    (dict(aisles=10, cross_aisles=10, entries=17), "LotParams.entries = 17 must be 1..16 for a 10 x 10 lot"),
     (dict(aisles=3, cross_aisles=2, entries=3), "LotParams.entries = 3 must be 1..2 for a 3 x 2 lot"),
     (dict(entries=2.0), "LotParams.entries must be an integer"),
 ])
@@ -135,7 +136,7 @@ def test_cli_entries(tmp_path, capsys):
     net = sumolib.net.readNet(str(tmp_path / "ok" / "lot.net.xml"))
     assert sorted(n.getID() for n in net.getNodes() if n.getID().startswith("entry")) == ["entry", "entry1", "entry2"]
     capsys.readouterr()
-    for bad in ("0", "9"):
+    for bad in ("0", "5"):
         assert main([str(tmp_path / f"bad{bad}"), "--entries", bad]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("make-lot: error: LotParams.entries = "), err
