@@ -9,11 +9,11 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
    N = 1, 10, 50 AVPs entering 4 s apart;
 3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, 972 of them
    occupied by parked cars) with ``BIG_ENTRIES`` = 16 drop-off entries round the perimeter
-   (``make-lot --entries``), the AVPs entering 1 s apart over all of them (16 s apart at each
-   entry), dealt round the entries from the seed; background cars arrive by every entry
-   (240 an hour, between the AVPs at each entry), park and leave by the nearest exit. Admission:
-   8 AVPs on their way per entry (``max_active`` 128). Left out with ``--quick`` or ``--no-big``;
-   ``--big-end S`` stops it after S s simulated (a prefix).
+   (``make-lot --entries``), the AVPs entering 1.5 s apart over all of them (24 s apart at each
+   entry; the last departs at 750.5 s), dealt round the entries from the seed; background cars
+   arrive by every entry (240 an hour, between the AVPs at each entry), park and leave by the
+   nearest exit. Admission: 4 AVPs on their way per entry (``max_active`` 64). Left out with
+   ``--quick`` or ``--no-big``; ``--big-end S`` stops it after S s simulated (a prefix).
 
 Each case runs with the orchestrator's ``--tick`` (default ``batched``, the default tick);
 ``--compare`` runs the per-vehicle tick on the same case too and prints the speed-up.
@@ -112,6 +112,8 @@ def figures(s: dict) -> dict:
         "avp": len(avp),
         "parked": sum(1 for a in avp if a.get("parked")),
         "collisions": sum(a.get("collisions", 0) for a in avp),
+        "sumo_collisions": sum(a.get("sumo_collisions", 0) for a in avp),
+        "not_handled": len(s.get("not_handled", [])),
         "constraint_violations": sum(a.get("constraint_violations", 0) for a in avp),
         "avp_ticks": round(avp_ticks),
         "us_per_avp_tick": round(1e6 * ours / avp_ticks, 1),
@@ -128,13 +130,18 @@ def scaling_lot(tmp: Path, n_avp: int) -> Path:
 
 
 BIG_ENTRIES = 16  # drop-off entries of the big lot (at most 32 on a 10 × 10 lot)
-BIG_SPACING = 1.0  # s between AVP departures over all entries
-BIG_MAX_ACTIVE_PER_ENTRY = 8  # the one-entry lot's admission (AdmissionConfig.max_active), per entry
+# s between AVP departures over all entries, and AVPs on their way per entry before one waits at
+# its drop-off (AdmissionConfig.max_active / BIG_ENTRIES). Tried on the first 200 AVPs, 250 s
+# simulated: 1.0 s and 8 per entry (128) gave 4 AVPs that failed (no way to their bays) and a
+# median 88.5 s to park; 1.5 s and 4 per entry (64): 104 parked, none failed, 0 collisions,
+# median 73.5 s, at most 2 s waited at a drop-off
+BIG_SPACING = 1.5
+BIG_MAX_ACTIVE_PER_ENTRY = 4
 
 
 def big_lot(tmp: Path, n_avp: int = 500, entries: int = BIG_ENTRIES, spacing: float = BIG_SPACING) -> Path:
     # one entry admits an AVP about every 4–5 s (it starts from standstill at the drop-off): with one
-    # entry 500 AVPs took 3000 s simulated. Over 16 entries an AVP enters every 16 s at each; lotgen
+    # entry 500 AVPs took 3000 s simulated. Over 16 entries an AVP enters every 24 s at each; lotgen
     # keeps background arrivals 8 s away from the AVP departures at their own entry, so they come
     # in between the AVPs, at every entry
     p = LotParams(aisles=10, cross_aisles=10, aisle_length=50.0, bays_per_side=12, occupancy=0.5, seed=12,
@@ -209,7 +216,8 @@ def print_case(name: str, f: dict) -> None:
     print(f"{name}: sim {f['sim_time_s']} s, wall {f['wall_time_s']} s, RTF {f['real_time_factor']}x "
           f"(steady {f['rtf_steady']}x); SUMO alone {a['rtf_median']}x median (first start {a['rtf_first']}x), "
           f"ratio {f['ratio_to_sumo_alone']} (steady {f['ratio_to_sumo_alone_steady']}); "
-          f"parked {f['parked']}/{f['avp']}, collisions {f['collisions']}, violations {f['constraint_violations']}"
+          f"parked {f['parked']}/{f['avp']}, collisions {f['collisions']} (SUMO's own reports "
+          f"{f['sumo_collisions']}), violations {f['constraint_violations']}, not handled {f['not_handled']}"
           + ("" if f["complete"] else f", INCOMPLETE ({f['error']})"))
     print(f"   per AVP-tick: {f['us_per_avp_tick']} us ({f['us_per_avp_tick_steady']} us without set-up) "
           f"over {f['avp_ticks']} AVP-ticks; SUMO alone's step {a['ms_per_tick_step']} ms per tick")
