@@ -25,9 +25,10 @@ alone, median) is printed.
 ``real_time_factor``: simulated time over the whole wall time of the run (SUMO's start, every
 AVP's stack built when it departs, everything). ``rtf_steady`` leaves out the membership part
 (agent construction: graph, first plan, MPC set-up). Cost per AVP per tick: the orchestrator's
-wall time (everything but SUMO's own step) per AVP-tick, where AVP-ticks are counted from each
-AVP's take-over to its parking (its ``time_to_park_s``; the simulated time left for one that did
-not park) at 0.5 s per tick; the per-part split (ms per tick and µs per AVP-tick) follows.
+wall time (everything but SUMO's own step) per AVP-tick, where the AVP-ticks are the AVP steps
+the orchestrator took (``tick_cost_s.avp_ticks``: the AVPs stepped at each control instant, from
+each AVP's take-over to its parking; exact also for a run stopped early, and for the parked AVPs,
+which are not stepped, none); the per-part split (ms per tick and µs per AVP-tick) follows.
 """
 
 from __future__ import annotations
@@ -90,7 +91,8 @@ def sumo_alone(sumocfg: Path, end: float, seed: int, starts: int) -> dict[str, f
 
 
 def figures(s: dict) -> dict:
-    cost = s.get("tick_cost_s", {})
+    cost = dict(s.get("tick_cost_s", {}))
+    counted = cost.pop("avp_ticks", None)  # the AVP steps the orchestrator took (a count)
     sim = float(s["sim_time_s"])
     ticks = max(1, int(sim / TS))
     setup = cost.get("membership", 0.0)
@@ -100,6 +102,8 @@ def figures(s: dict) -> dict:
     for a in avp:
         t = a.get("time_to_park_s")
         avp_ticks += (float(t) if t is not None else sim) / TS
+    if counted is not None:  # exact, also for a run stopped before all have parked
+        avp_ticks = float(counted)
     avp_ticks = max(avp_ticks, 1.0)
     ours = sum(v for k, v in cost.items() if k != "sumo_step" and not k.startswith("agent."))
     return {

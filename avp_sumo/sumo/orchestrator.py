@@ -73,7 +73,8 @@ SWEEP_SUBSTEPS = 5  # poses of an AVP's move per Ts in the swept collision check
 
 @dataclass
 class TickCost:
-    """Wall-clock cost split of the ticks so far (s)."""
+    """Wall-clock cost split of the ticks so far (s); ``avp_ticks`` counts the AVP steps (the AVPs
+    stepped at each control instant, summed: what a cost per AVP-tick divides by)."""
 
     sumo_step: float = 0.0
     membership: float = 0.0
@@ -83,6 +84,7 @@ class TickCost:
     reposition: float = 0.0
     safety: float = 0.0
     ticks: int = 0
+    avp_ticks: int = 0
 
     def as_dict(self) -> dict[str, float]:
         d = {k: getattr(self, k) for k in ("sumo_step", "membership", "snapshot", "agents", "reposition",
@@ -234,6 +236,7 @@ class Orchestrator:
         t2 = t2b
         if self._stepper is not None:
             vids = [v for v in sorted(self.agents) if not self.agents[v].done]
+            c.avp_ticks += len(vids)
             books = [self.books[v] for v in vids]
             results = self._stepper.step(t, world, grid, vids, [self.agents[v] for v in vids],
                                          [Clearance(b.safety.last_clearance, b.safety.min_clearance) for b in books])
@@ -246,6 +249,7 @@ class Orchestrator:
                 ag = self.agents[vid]
                 if ag.done:
                     continue
+                c.avp_ticks += 1
                 book = self.books[vid]
                 res = ag.step(t, world.without(vid),
                               Clearance(book.safety.last_clearance, book.safety.min_clearance))

@@ -281,6 +281,7 @@ def _finish(sumocfg: str | os.PathLike[str], scenario: Any, config: AvpConfig, c
     }
     if orch is not None:
         summary["tick_cost_s"] = {k: round(v, 4) for k, v in orch.cost.as_dict().items()}
+        summary["tick_cost_s"]["avp_ticks"] = orch.cost.avp_ticks  # a count (what per AVP-tick costs divide by)
     if out_dir is not None:
         # the telemetry first: a second signal while the figures are drawn loses only figures
         if orch is not None:
