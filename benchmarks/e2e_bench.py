@@ -1,6 +1,6 @@
 """End-to-end co-simulation benchmark: real-time factor, ratio to SUMO alone, cost per AVP per tick.
 
-    python benchmarks/e2e_bench.py [--quick] [--no-big] [--tick batched] [--compare] [--sumo-starts 5] [--json]
+    python benchmarks/e2e_bench.py [--quick] [--no-big] [--tick batched] [--compare] [--sumo-starts 5] [--json] [--cpu]
 
 Cases (each simulation in a fresh process: libsumo runs one simulation per process):
 
@@ -53,8 +53,35 @@ from avp_sumo.sumo.runner import run_isolated  # noqa: E402
 TS = 0.5
 
 
-def _sumo_alone(sumocfg: str, end: float, seed: int) -> dict[str, float]:
+def _cpu_clock(cpu: bool) -> None:
+    # ``--cpu``: every stage timer of the stack (they all read time.perf_counter when they run) and
+    # the run's wall time read this process's CPU time instead (figures that hold on a loaded machine)
+    if cpu:
+        time.perf_counter = time.process_time
+
+
+def _run_case(sumocfg: str, cfg: AvpConfig, tick: str, cpu: bool) -> dict:
+    """One co-simulation (in a fresh process: :func:`run_case`)."""
+    _cpu_clock(cpu)
+    from avp_sumo.sumo.runner import run_scenario
+
+    return run_scenario(sumocfg, None, cfg, plots=False, tick=tick)
+
+
+def run_case(sumocfg: Path, cfg: AvpConfig, tick: str, cpu: bool) -> dict:
+    """:func:`avp_sumo.sumo.runner.run_isolated` with the ``--cpu`` clock (libsumo: one simulation per process)."""
+    if not cpu:
+        return run_isolated(sumocfg, None, cfg, plots=False, tick=tick)
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return pool.submit(_run_case, str(sumocfg), cfg, tick, cpu).result()
+
+
+def _sumo_alone(sumocfg: str, end: float, seed: int, cpu: bool = False) -> dict[str, float]:
     """SUMO by itself on ``sumocfg`` (same options as the co-simulation) up to ``end`` s."""
+    _cpu_clock(cpu)
     from avp_sumo.sumo import bridge
 
     conn = bridge.connection(False)
@@ -74,7 +101,7 @@ def _sumo_alone(sumocfg: str, end: float, seed: int) -> dict[str, float]:
     return {"sim_time_s": sim_t, "wall_time_s": wall, "rtf": sim_t / wall, "step_s": t_step}
 
 
-def sumo_alone(sumocfg: Path, end: float, seed: int, starts: int) -> dict[str, float]:
+def sumo_alone(sumocfg: Path, end: float, seed: int, starts: int, cpu: bool = False) -> dict[str, float]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -82,7 +109,7 @@ def sumo_alone(sumocfg: Path, end: float, seed: int, starts: int) -> dict[str, f
     runs = []
     for _ in range(starts):
         with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
-            runs.append(pool.submit(_sumo_alone, str(sumocfg), end, seed).result())
+            runs.append(pool.submit(_sumo_alone, str(sumocfg), end, seed, cpu).result())
     rtfs = [r["rtf"] for r in runs]
     return {"rtf_first": round(rtfs[0], 1), "rtf_median": round(statistics.median(rtfs), 1),
             "sim_time_s": runs[0]["sim_time_s"],
@@ -164,6 +191,9 @@ def main() -> int:
                     help="the orchestrator's tick (default: batched)")
     ap.add_argument("--compare", action="store_true", help="also run the per-vehicle tick on every case")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--cpu", action="store_true",
+                    help="time everything in CPU seconds of the simulation process (RTF = simulated time / CPU "
+                         "time): for a loaded machine")
     ap.add_argument("--big-end", type=float, default=1500.0, metavar="S",
                     help="simulated time (s) the big case may run at most (default 1500; it ends when all have "
                          "parked)")
@@ -184,17 +214,17 @@ def main() -> int:
         for name, sumocfg, cfg in cases:
             if args.only and name not in args.only:
                 continue
-            f = figures(run_isolated(sumocfg, None, cfg, plots=False, tick=args.tick))
+            f = figures(run_case(sumocfg, cfg, args.tick, args.cpu))
             f["tick"] = args.tick
-            alone = sumo_alone(sumocfg, f["sim_time_s"], cfg.sim.seed, args.sumo_starts)
+            alone = sumo_alone(sumocfg, f["sim_time_s"], cfg.sim.seed, args.sumo_starts, args.cpu)
             f["sumo_alone"] = alone
             f["ratio_to_sumo_alone"] = round(f["real_time_factor"] / alone["rtf_median"], 4)
             f["ratio_to_sumo_alone_steady"] = round(f["rtf_steady"] / alone["rtf_median"], 4)
             out[name] = f
             if not args.json:
-                print_case(f"{name} [{args.tick}]", f)
+                print_case(f"{name} [{args.tick}{', CPU time' if args.cpu else ''}]", f)
             if args.compare and args.tick != "per_vehicle":
-                g = figures(run_isolated(sumocfg, None, cfg, plots=False, tick="per_vehicle"))
+                g = figures(run_case(sumocfg, cfg, "per_vehicle", args.cpu))
                 g["tick"] = "per_vehicle"
                 g["sumo_alone"] = alone
                 g["ratio_to_sumo_alone"] = round(g["real_time_factor"] / alone["rtf_median"], 4)
