@@ -6,7 +6,7 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
 
 1. the paper scenario (networks/paper_lot, 4 AVPs, 2 jams);
 2. scaling on a generated 6 × 6-road lot with 200 parked cars and arriving traffic:
-   N = 1, 10, 50 AVPs entering 4 s apart;
+   N = 1, 10, 50 AVPs entering 4 s apart through its one entry (at most 300 + 12 N s simulated);
 3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, 972 of them
    occupied by parked cars) with ``BIG_ENTRIES`` = 16 drop-off entries round the perimeter
    (``make-lot --entries``), the AVPs entering 1.5 s apart over all of them (24 s apart at each
@@ -205,8 +205,10 @@ def main() -> int:
         cases: list[tuple[str, Path, AvpConfig]] = [
             ("paper_lot", ROOT / "networks" / "paper_lot" / "paper_lot.sumocfg", base)]
         for n in (1, 10) if args.quick else (1, 10, 50):
+            # the run ends when all have parked; 300 + 4 N s (500 s at N = 50) is no longer enough for
+            # the one entry: at 500 s 32 of 50 had parked, 10 were not inserted; all parked at 776.5 s
             cases.append((f"scaling_N{n}", scaling_lot(tmp, n), replace(base, sim=SimConfig(seed=1,
-                                                                                      end_time=300.0 + 4.0 * n))))
+                                                                                      end_time=300.0 + 12.0 * n))))
         if not (args.quick or args.no_big) and (not args.only or "big_N500" in args.only):
             big = AdmissionConfig(max_active=BIG_MAX_ACTIVE_PER_ENTRY * BIG_ENTRIES)
             cases.append(("big_N500", big_lot(tmp), replace(base, sim=SimConfig(seed=1, end_time=args.big_end),
