@@ -60,23 +60,24 @@ def _cpu_clock(cpu: bool) -> None:
         time.perf_counter = time.process_time
 
 
-def _run_case(sumocfg: str, cfg: AvpConfig, tick: str, cpu: bool) -> dict:
+def _run_case(sumocfg: str, cfg: AvpConfig, tick: str, cpu: bool, out: str | None) -> dict:
     """One co-simulation (in a fresh process: :func:`run_case`)."""
     _cpu_clock(cpu)
     from avp_sumo.sumo.runner import run_scenario
 
-    return run_scenario(sumocfg, None, cfg, plots=False, tick=tick)
+    return run_scenario(sumocfg, out, cfg, plots=False, tick=tick)
 
 
-def run_case(sumocfg: Path, cfg: AvpConfig, tick: str, cpu: bool) -> dict:
-    """:func:`avp_sumo.sumo.runner.run_isolated` with the ``--cpu`` clock (libsumo: one simulation per process)."""
+def run_case(sumocfg: Path, cfg: AvpConfig, tick: str, cpu: bool, out: Path | None = None) -> dict:
+    """:func:`avp_sumo.sumo.runner.run_isolated` with the ``--cpu`` clock (libsumo: one simulation per process);
+    ``out``: the run's output directory (summary.json, events.jsonl, telemetry), None = none."""
     if not cpu:
-        return run_isolated(sumocfg, None, cfg, plots=False, tick=tick)
+        return run_isolated(sumocfg, out, cfg, plots=False, tick=tick)
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return pool.submit(_run_case, str(sumocfg), cfg, tick, cpu).result()
+        return pool.submit(_run_case, str(sumocfg), cfg, tick, cpu, None if out is None else str(out)).result()
 
 
 def _sumo_alone(sumocfg: str, end: float, seed: int, cpu: bool = False) -> dict[str, float]:
@@ -191,6 +192,8 @@ def main() -> int:
                     help="the orchestrator's tick (default: batched)")
     ap.add_argument("--compare", action="store_true", help="also run the per-vehicle tick on every case")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--save", type=Path, metavar="DIR",
+                    help="write each case's run outputs (summary.json, events.jsonl) to DIR/CASE")
     ap.add_argument("--cpu", action="store_true",
                     help="time everything in CPU seconds of the simulation process (RTF = simulated time / CPU "
                          "time): for a loaded machine")
@@ -216,7 +219,7 @@ def main() -> int:
         for name, sumocfg, cfg in cases:
             if args.only and name not in args.only:
                 continue
-            f = figures(run_case(sumocfg, cfg, args.tick, args.cpu))
+            f = figures(run_case(sumocfg, cfg, args.tick, args.cpu, None if args.save is None else args.save / name))
             f["tick"] = args.tick
             alone = sumo_alone(sumocfg, f["sim_time_s"], cfg.sim.seed, args.sumo_starts, args.cpu)
             f["sumo_alone"] = alone
