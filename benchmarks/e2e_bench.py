@@ -7,7 +7,7 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
 1. the paper scenario (networks/paper_lot, 4 AVPs, 2 jams);
 2. scaling on a generated 6 × 6-road lot with 200 parked cars and arriving traffic:
    N = 1, 10, 50 AVPs entering 4 s apart through its one entry (at most 300 + 12 N s simulated);
-3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, 972 of them
+3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, 292 of them
    occupied by parked cars) with ``BIG_ENTRIES`` = 16 drop-off entries round the perimeter
    (``make-lot --entries``), the AVPs entering 1.5 s apart over all of them (24 s apart at each
    entry; the last departs at 750.5 s), dealt round the entries from the seed; background cars
@@ -176,7 +176,10 @@ def big_lot(tmp: Path, n_avp: int = 500, entries: int = BIG_ENTRIES, spacing: fl
     # entry 500 AVPs took 3000 s simulated. Over 16 entries an AVP enters every 24 s at each; lotgen
     # keeps background arrivals 8 s away from the AVP departures at their own entry, so they come
     # in between the AVPs, at every entry
-    p = LotParams(aisles=10, cross_aisles=10, aisle_length=50.0, bays_per_side=12, occupancy=0.5, seed=12,
+    # every AVP in the lot keeps its 3 assigned bays claimed (orchestrator._adopt): with half the bays
+    # occupied (972 free) the 325th AVP was the last one a bay could be assigned to, the next ones were
+    # rejected at their drop-offs and blocked them (1500 s, 321 parked). 15 % occupied: 1652 free bays
+    p = LotParams(aisles=10, cross_aisles=10, aisle_length=50.0, bays_per_side=12, occupancy=0.15, seed=12,
                   arrivals_per_hour=240.0, duration=2.0 + spacing * n_avp + 300.0, entries=entries)
     avp = [AvpSpec(f"avp{i:03d}", 2.0 + spacing * i) for i in range(n_avp)]
     return make_lot(p, tmp / f"big{n_avp}", "lot", avp=avp).sumocfg
