@@ -8,8 +8,8 @@ Cases (each simulation in a fresh process: libsumo runs one simulation per proce
 2. scaling on a generated 6 × 6-road lot with 200 parked cars and arriving traffic:
    N = 1, 10, 50 AVPs entering 4 s apart through its one entry (at most 300 + 12 N s simulated);
 3. the big case: N = 500 AVPs on the 10 × 10-road generated lot (1944 bays, 292 of them
-   occupied by parked cars) with ``BIG_ENTRIES`` = 16 drop-off entries round the perimeter
-   (``make-lot --entries``), the AVPs entering 1.5 s apart over all of them (24 s apart at each
+   occupied by parked cars) with ``BIG_ENTRIES`` = 16 drop-off entries on the west and east
+   sides (``make-lot --entries``), the AVPs entering 1.5 s apart over all of them (24 s apart at each
    entry; the last departs at 750.5 s), dealt round the entries from the seed; background cars
    arrive by every entry (240 an hour, between the AVPs at each entry), park and leave by the
    nearest exit. Admission: 4 AVPs on their way per entry (``max_active`` 64). Left out with
@@ -22,7 +22,7 @@ benchmark run (the AVPs then drive under SUMO's own driver), ``--sumo-starts`` t
 process each; first start and median printed), and the ratio RTF(co-simulation) / RTF(SUMO
 alone, median) is printed.
 
-``real_time_factor``: simulated time over the whole wall time of the run (SUMO's start, every
+``real_time_factor``: simulated time over the whole wall time (``--cpu``: CPU time) of the run (SUMO's start, every
 AVP's stack built when it departs, everything). ``rtf_steady`` leaves out the membership part
 (agent construction: graph, first plan, MPC set-up). Cost per AVP per tick: the orchestrator's
 wall time (everything but SUMO's own step) per AVP-tick, where the AVP-ticks are the AVP steps

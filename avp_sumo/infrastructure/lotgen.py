@@ -132,7 +132,7 @@ class LotParams:
     # the lot's valet cycle, written as the avp vType's avp.parking param: "bay", "proximity" (the
     # paper lot: stop at the proximity pose) or "" (no param: ParkingConfig decides, in the bay by default)
     avp_parking: str = ""
-    # drop-off entries (each with its exit) spread along the perimeter; the first is the west one at entry_row
+    # drop-off entries (each with its exit) on the west and east sides; the first is the west one at entry_row
     entries: int = 1
 
     def __post_init__(self) -> None:
@@ -1103,7 +1103,7 @@ def _add_args(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--pedestrians", type=float, default=d.pedestrians_per_hour, metavar="PER_HOUR",
                     help="drivers walking between their bays and the entry, per hour (default 0: none)")
     ap.add_argument("--entries", type=int, default=d.entries, metavar="K",
-                    help="drop-off entries, each with its exit, spread along the perimeter (default 1: the west "
+                    help="drop-off entries, each with its exit, on the west and east sides (default 1: the west "
                          "one at the middle row); background arrivals are spread over them from --seed")
     ap.add_argument("--avp-parking", choices=("bay", "proximity"), default=None,
                     help="the AVPs' valet cycle, written as the avp vType's avp.parking param: into the bay, "
