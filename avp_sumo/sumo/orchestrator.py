@@ -73,7 +73,8 @@ SWEEP_SUBSTEPS = 5  # poses of an AVP's move per Ts in the swept collision check
 
 @dataclass
 class TickCost:
-    """Wall-clock cost split of the ticks so far (s)."""
+    """Wall-clock cost split of the ticks so far (s); ``avp_ticks`` counts the AVP steps (the AVPs
+    stepped at each control instant, summed: what a cost per AVP-tick divides by)."""
 
     sumo_step: float = 0.0
     membership: float = 0.0
@@ -83,6 +84,7 @@ class TickCost:
     reposition: float = 0.0
     safety: float = 0.0
     ticks: int = 0
+    avp_ticks: int = 0
 
     def as_dict(self) -> dict[str, float]:
         d = {k: getattr(self, k) for k in ("sumo_step", "membership", "snapshot", "agents", "reposition",
@@ -169,6 +171,10 @@ class Orchestrator:
         self._steps = 0
         self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
         self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
+        # a parked AVP is no longer stepped and its state object stays the same: what the safety
+        # checks derive from the state alone is kept per AVP and state (the cost of a tick then does
+        # not grow with the AVPs that have parked; identical values)
+        self._swept_move: dict[str, object] = {}  # the last move swept (each move is swept once)
         # sumo-gui's picture of the plans and modes ([sim] draw_plans; the runner turns it on with --gui)
         self.drawer = PlanDrawer(self.bridge) if self.cfg.sim.draw_plans else None
         self.admission = AdmissionQueue(self.cfg.admission)  # in-bay AVPs waiting at the drop-off
@@ -231,6 +237,7 @@ class Orchestrator:
         t2 = t2b
         if self._stepper is not None:
             vids = [v for v in sorted(self.agents) if not self.agents[v].done]
+            c.avp_ticks += len(vids)
             books = [self.books[v] for v in vids]
             results = self._stepper.step(t, world, grid, vids, [self.agents[v] for v in vids],
                                          [Clearance(b.safety.last_clearance, b.safety.min_clearance) for b in books])
@@ -243,6 +250,7 @@ class Orchestrator:
                 ag = self.agents[vid]
                 if ag.done:
                     continue
+                c.avp_ticks += 1
                 book = self.books[vid]
                 res = ag.step(t, world.without(vid),
                               Clearance(book.safety.last_clearance, book.safety.min_clearance))
@@ -502,8 +510,11 @@ class Orchestrator:
         cxy: list[tuple[float, float]] = []
         for k, vid in enumerate(vids):
             mo = self.agents[vid].last_motion
-            if mo is None:
+            # a parked AVP is no longer stepped and keeps its last move in last_motion: that move is
+            # swept once, in the interval after it, not again at every later instant (it stands still)
+            if mo is None or self._swept_move.get(vid) is mo:
                 continue
+            self._swept_move[vid] = mo
             s0, a, w = mo
             poses = [s0] + [step_model(s0, a, w, self.ts * i / m, veh) for i in range(1, m + 1)]
             hs = np.array([p.theta for p in poses])
@@ -607,8 +618,10 @@ class Orchestrator:
                 continue
             sumo = [b if a == vid else a for a, b in hits if vid in (a, b)]
             pm = self.books[vid].pedestrians
+            if not sumo and not len(persons) and not pm.contacts:
+                continue  # no person and no contact to end: the update would change nothing
             before = set(pm.contacts)
-            pm.update(footprint(ag.state.x, ag.state.y, ag.state.theta, self.cfg.vehicle), persons, sumo)
+            pm.update(self._footprint(vid, ag), persons, sumo)
             new = tuple(sorted(set(pm.contacts) - before))
             if new:
                 self.emit(vid, E.PedestrianCollision(persons=new))
