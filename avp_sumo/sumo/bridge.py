@@ -343,6 +343,9 @@ class SumoBridge:
         # the lane intervals the last hold_traffic covered (corridors and crossings), for the insertion gate
         self._gate_cover: dict[str, tuple[float, float]] = {}
         self._gated: dict[str, _Gated] = {}  # SUMO cars taken back at insertion (see _gate_departures)
+        # AVPs standing at the drop-off for admission (hold_still): hold_traffic never caps nor releases them
+        # (its setSpeed(-1) released one, and SUMO's driver took it away: N = 500 case)
+        self._still: set[str] = set()
         self._gate_routes = 0  # routes added for re-inserted cars (their ids are numbered)
         self._decel: dict[str, float] = {}  # vType decel (m/s²) of the held cars, cached
         self._lane_index: tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -393,6 +396,7 @@ class SumoBridge:
                 self._note_park_exit(vid)
         for vid in sim.getArrivedIDList():
             self.heading_to.pop(vid, None)
+            self._still.discard(vid)
             if vid in self._controlled:  # SUMO removed a vehicle we control (not through remove())
                 self._controlled.discard(vid)
                 self.lost.add(vid)
@@ -614,10 +618,12 @@ class SumoBridge:
     def hold_still(self, vid: str) -> None:
         """Keep ``vid`` standing where it is under SUMO's own driver (an AVP waiting at the drop-off)."""
         self.conn.vehicle.setSpeed(vid, 0.0)
+        self._still.add(vid)
 
     def take_over(self, vid: str) -> None:
         """Switch off SUMO's driver for ``vid``: speed mode 0, lane-change mode 0."""
         veh = self.conn.vehicle
+        self._still.discard(vid)
         self._controlled.add(vid)
         veh.setSpeedMode(vid, 0)
         veh.setLaneChangeMode(vid, 0)
@@ -1009,6 +1015,8 @@ class SumoBridge:
                             if len(p)])
             reach = HOLD_LOOKAHEAD_M + 10.0
             for i, v in enumerate(ids):
+                if v in self._still:
+                    continue
                 x, y = float(xy[i, 0]), float(xy[i, 1])
                 if not len(box) or not np.any((box[:, 0] - reach < x) & (x < box[:, 2] + reach)
                                               & (box[:, 1] - reach < y) & (y < box[:, 3] + reach)):

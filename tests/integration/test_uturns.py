@@ -219,3 +219,41 @@ def test_the_insertion_gate_holds_new_cars_out_of_a_corridor_and_lets_them_in_af
     assert not r["left"]
     assert set(r["route_after"]) == set(r["gated"])
     assert all(rt == ("EJ", "JW") for rt in r["route_after"].values())
+
+
+def _still_case(sumocfg: str) -> dict[str, float]:
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true"])
+    try:
+        br = SumoBridge(conn, VehicleConfig().rear_to_front_bumper)
+        conn.route.add("r_w", ["WJ", "JE"])
+        conn.vehicle.add("w", "r_w", depart="0", departPos="10", departSpeed="0")
+        conn.simulationStep()
+        br.update_membership()
+        br.hold_still("w")  # an AVP waiting at the drop-off for admission
+        x0, y0 = conn.lane.getShape("WJ_0")[0]
+        corridor = {"avp": (np.array([[x0 + 14.5 + k, y0] for k in range(6)]), 1.2)}  # covered from 2.3 m ahead
+        out = {}
+        for step in range(40):
+            conn.simulationStep()
+            br.update_membership()
+            br.hold_traffic(corridor if step < 10 else {})  # the corridor comes and goes
+            out["v_max"] = max(out.get("v_max", 0.0), float(conn.vehicle.getSpeed("w")))
+        out["pos"] = float(conn.vehicle.getLanePosition("w"))
+        return out
+    finally:
+        conn.close()
+
+
+def test_an_avp_waiting_for_admission_is_never_released_by_the_traffic_hold(net: Path) -> None:
+    """hold_traffic caps and then releases (setSpeed -1) the SUMO cars heading for a corridor; an AVP that
+    SUMO's driver keeps standing at the drop-off for admission is not one of them (the N = 500 case: two
+    waiting AVPs were released that way and SUMO drove them off)."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        r = pool.submit(_still_case, str(net)).result(timeout=120)
+    assert r["v_max"] == 0.0 and r["pos"] == pytest.approx(10.0, abs=0.01), r
