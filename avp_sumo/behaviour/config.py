@@ -158,6 +158,10 @@ class BehaviourConfig:
     # a link that gives way (V2I ``yields``): a vehicle on a foe's way counts when it is inside the
     # junction on the foe link, or its front reaches the junction within this many s
     yield_time_gap: float = 6.0
+    # ... or it stands with its front within this many m of the junction (the head of the foe link's queue: it
+    # may start at any moment, and SUMO lets it go; seen: 240/h proximity seed 1, a car standing 0.9 m before
+    # the entry junction started its left turn while the AVP crossed in front of it)
+    yield_standing_m: float = 3.0
     yield_heading_deg: float = 60.0  # ° between a vehicle's heading and the foe line's for it to be on it
     # -- bay / connection --------------------------------------------------------------------------
     near_bay_distance: float = 8.0  # m before the path end where v_des -> 0 and target weights on
@@ -205,6 +209,7 @@ class BehaviourConfig:
         check_range(self, "precedence_approach", 0.0, 200.0)
         check_range(self, "oncoming_time_gap", 0.0, 120.0)
         check_range(self, "yield_time_gap", 0.0, 60.0)
+        check_range(self, "yield_standing_m", 0.0, 50.0)
         check_range(self, "yield_heading_deg", 0.0, 90.0)
         check_range(self, "near_bay_distance", 0.0, 100.0)
         check_range(self, "step_preview", 0.0, 5.0)

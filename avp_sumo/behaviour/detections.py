@@ -55,7 +55,8 @@ Definitions (all distances in m, along the current :class:`~avp_sumo.planning.pa
   ``opposite_range``), moving towards it and arriving within ``oncoming_time_gap``;
 * *foes* (a crossing whose link gives way, V2I ``yields``): vehicles on one of the foe
   lines (centre within half a lane + 0.5 m, heading within ``yield_heading_deg``) that are
-  inside the junction on it, or whose front reaches the junction within ``yield_time_gap``;
+  inside the junction on it, or whose front reaches the junction within ``yield_time_gap``
+  or stands within ``yield_standing_m`` of it;
   persons, parked cars and the ego's own leaders along its path are left out. While there
   are any, no leader counts beyond that crossing's entry (the ego gives way first).
 
@@ -527,7 +528,8 @@ class Detector:
         a lane width + 0.5 m of a foe line, heading within ``yield_heading_deg`` of it there (its
         nearest segment), and either inside the junction on it (front past the line's ``box``, rear
         not past its end) or moving towards it with the front reaching ``box`` within
-        ``yield_time_gap`` s. Persons, parked cars and the rows in ``exclude`` (the ego's leaders)
+        ``yield_time_gap`` s, or standing (at any speed) with the front within ``yield_standing_m`` of
+        ``box``. Persons, parked cars and the rows in ``exclude`` (the ego's leaders)
         are left out. All lines in one pass (segments padded to a (line, segment) grid)."""
         cfg = self.cfg
         segs = self._foe_segments(jc)
@@ -558,7 +560,8 @@ class Detector:
         inside = (front >= box[k]) & (s_on - half_len <= end[k])
         v = p.speed[cand][:, None]
         coming = (front < box[k]) & (v > cfg.v_still) & ((box[k] - front) <= cfg.yield_time_gap * np.maximum(v, 0.0))
-        hit = np.logical_or.reduce((d <= reach) & aligned & (inside | coming), axis=1)
+        waiting = (front < box[k]) & (box[k] - front <= cfg.yield_standing_m)  # at the head of the foe link
+        hit = np.logical_or.reduce((d <= reach) & aligned & (inside | coming | waiting), axis=1)
         return tuple(p.ids[int(cand[i])] for i in np.nonzero(hit)[0])
 
     def _foe_segments(self, jc: JunctionCrossing) -> tuple | None:

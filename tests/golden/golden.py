@@ -40,6 +40,11 @@ Precedence episodes at links that give way (62.5-66.5 s, 113.0-117.5 s), parked 
 (time_to_park_s 83.5 -> 81.5, distance_m 152.326 -> 152.392, min_clearance_m 1.009 -> 1.007, max_speed_kmh 11.559 ->
 11.753, max_abs_accel 1.7526 -> 1.6088, max_abs_steer_rate_deg_s 18.541 -> 17.712), 36 -> 42 events, and the speed
 cap of bg_n1_2_n1_3.0 held for ego1 at 84.5 s 4.152 -> 4.33 m/s. lot_summon, lot_multi, lot_narrow unchanged.
+Re-recorded for issue 16 (the 240/h proximity seed 1 collision): a vehicle standing with its front within
+``yield_standing_m`` (3 m) of the junction on a foe link is a foe too. paper only, ego4 only: its Precedence at the
+link that gives way ends at 118.5 s instead of 117.5 s; parked at the same time; max_abs_accel 1.6088 -> 1.5973,
+max_abs_steer_rate_deg_s 17.712 -> 25.0 (the bound), max_speed_kmh 11.753 -> 11.735, distance_m 152.392 -> 152.353;
+42 events as before. ego1-3 identical; lot_summon, lot_multi, lot_narrow unchanged.
 """
 
 from __future__ import annotations

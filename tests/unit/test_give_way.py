@@ -99,8 +99,9 @@ def _perceive(x: float, y: float, heading: float, speed: float, parked: bool = F
 
 
 def test_foe_detection_rules() -> None:
-    """On a foe line: inside the box (moving or standing) or reaching it within yield_time_gap; not
-    when standing before it, parked, driving the other way, or off the line."""
+    """On a foe line: inside the box (moving or standing), reaching it within yield_time_gap, or standing
+    within yield_standing_m before it; not when standing further back, parked, driving the other way, or off
+    the line."""
     _, plan = _scenario()
     det = Detector(BehaviourConfig(), VEH, LANE)
     n = np.pi / 2
@@ -111,7 +112,9 @@ def test_foe_detection_rules() -> None:
     gap = BehaviourConfig().yield_time_gap
     assert foes(FOE_X, -LANE - 2.25 - 4.0 * gap + 1.0, n, 4.0) == ("F",)  # arrives within the gap
     assert foes(FOE_X, -LANE - 2.25 - 4.0 * gap - 1.0, n, 4.0) == ()  # later
-    assert foes(FOE_X, -LANE - 3.0, n, 0.0) == ()  # standing before the box
+    stand = BehaviourConfig().yield_standing_m
+    assert foes(FOE_X, -LANE - 3.0, n, 0.0) == ("F",)  # standing at the head of the foe link (front 0.75 m before)
+    assert foes(FOE_X, -LANE - 2.25 - stand - 1.0, n, 0.0) == ()  # standing further back (a queue's)
     assert foes(FOE_X, 0.0, n, 0.0) == ("F",)  # standing inside on the foe link
     assert foes(FOE_X, -10.0, n, 4.0, parked=True) == ()
     assert foes(FOE_X, -10.0, -n, 4.0) == ()  # the other way
