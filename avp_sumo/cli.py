@@ -79,10 +79,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                    "y": round(msg.waypoints[j].y, 2), "uturn": (j, k) in gp.graph.infeasible_uturns}
                   for j, k, kind in gp.graph.infeasible]
     for t in infeasible:
-        if t["uturn"]:
-            print(f"avp-sumo: note: the {t['kind']} U-turn (a SUMO turnaround) from waypoint {t['from']} at "
-                  f"({t['x']}, {t['y']}) fits no multi-point turn at r_min = {cfg.vehicle.r_min:.2f} m inside the "
-                  "drivable area: no arc, routes avoid it", file=sys.stderr)
+        if t["uturn"]:  # most 2 x 3.2 m roads: no U-turn at r_min fits; listed in the JSON, named on failure
             continue
         print(f"avp-sumo: note: the {t['kind']} turn from waypoint {t['from']} at ({t['x']}, {t['y']}) is tighter "
               f"than r_min = {cfg.vehicle.r_min:.2f} m inside the drivable area: no arc, routes avoid it",
@@ -96,7 +93,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 gp.excluded_bays.add(b.id)
     plan = gp.plan()
     if isinstance(plan, Unreachable):
-        raise AvpError(f"vehicle {args.vehicle!r}: {plan.reason}")
+        u = [t for t in infeasible if t["uturn"]]
+        hint = (f" ({len(u)} SUMO turnaround(s) fit no multi-point turn at r_min = {cfg.vehicle.r_min:.2f} m inside "
+                f"the drivable area, e.g. from waypoint {u[0]['from']} at ({u[0]['x']}, {u[0]['y']}))") if u else ""
+        raise AvpError(f"vehicle {args.vehicle!r}: {plan.reason}{hint}")
     out = plan.to_dict()
     out["blocked_arcs"] = [list(a) for a in sorted(gp.blocked)]
     out["infeasible_turns"] = infeasible

@@ -616,7 +616,7 @@ class _LaneGraph:
             resp = getattr(node, "_prohibits", {}).get(me, "")
             for foe, k in links.items():
                 # sumolib's Node.forbids(foe, conn), with the link indices computed once per node
-                if foe is conn or foe.getFromLane() is ln or k >= len(resp) or resp[-(k + 1)] != "1":
+                if foe is conn or foe.getFromLane() is ln or not 0 <= k < len(resp) or resp[-(k + 1)] != "1":
                     continue
                 for item in self._foe_lines(foe):
                     if item not in out:  # ways that differ only further back are one

@@ -621,7 +621,7 @@ class Orchestrator:
             if not sumo and not len(persons) and not pm.contacts:
                 continue  # no person and no contact to end: the update would change nothing
             before = set(pm.contacts)
-            pm.update(self._footprint(vid, ag), persons, sumo)
+            pm.update(self._footprint(vid, ag.state), persons, sumo)
             new = tuple(sorted(set(pm.contacts) - before))
             if new:
                 self.emit(vid, E.PedestrianCollision(persons=new))
