@@ -1090,36 +1090,30 @@ def _build_waypoints(sc: Scenario, lane_graph: _LaneGraph, bays: Iterable[BayInf
             other = lane_nodes[nb]
             for s, a in nodes[:-1]:
                 succ[a].extend(b for sb, b in other if s + LC_MIN <= sb <= s + LC_MAX)
+    def chain(end_id: int, to_first: int, samples: list[tuple[float, float, float]]) -> int:
+        """Append ``samples`` as internal nodes from lane end ``end_id`` to the target lane's first node
+        ``to_first``; returns the first node after the lane end."""
+        prev = first = end_id
+        for x, y, h in samples:
+            wid = len(waypoints)
+            waypoints.append(Waypoint(wid, x, y, h, internal=True))
+            succ[wid] = []
+            succ[prev].append(wid)
+            first = wid if prev == end_id else first
+            prev = wid
+        succ[prev].append(to_first)
+        return to_first if first == end_id else first
+
     # internal lanes: shape samples of each connection, chained from the lane end to the target's start
     for lid, nodes in lane_nodes.items():
-        end_id = nodes[-1][1]
         for (to, _vl, _chain), samples in zip(lane_graph.succ[lid], internal[lid], strict=True):
-            prev = end_id
-            for x, y, h in samples:
-                wid = len(waypoints)
-                waypoints.append(Waypoint(wid, x, y, h, internal=True))
-                succ[wid] = []
-                succ[prev].append(wid)
-                prev = wid
-            succ[prev].append(lane_nodes[to][0][1])
+            chain(nodes[-1][1], lane_nodes[to][0][1], samples)
     # turnaround connections last (a net without them, or with them at dead ends only, keeps every other
     # node's number); the lane end marks the first node of each as a turnaround
     uturn: dict[int, list[int]] = {}
     for lid, nodes in lane_nodes.items():
-        end_id = nodes[-1][1]
         for (to, _vl, _chain), samples in zip(lane_graph.turnarounds[lid], turnaround[lid], strict=True):
-            prev = end_id
-            for x, y, h in samples:
-                wid = len(waypoints)
-                waypoints.append(Waypoint(wid, x, y, h, internal=True))
-                succ[wid] = []
-                succ[prev].append(wid)
-                if prev == end_id:
-                    uturn.setdefault(end_id, []).append(wid)
-                prev = wid
-            succ[prev].append(lane_nodes[to][0][1])
-            if prev == end_id:
-                uturn.setdefault(end_id, []).append(lane_nodes[to][0][1])
+            uturn.setdefault(nodes[-1][1], []).append(chain(nodes[-1][1], lane_nodes[to][0][1], samples))
     waypoints = [Waypoint(w.id, w.x, w.y, w.heading, w.stop, w.perimeter, tuple(dict.fromkeys(succ[w.id])),
                           w.internal, tuple(dict.fromkeys(uturn.get(w.id, ())))) for w in waypoints]
     yields = []
