@@ -1014,6 +1014,7 @@ class SumoBridge:
             box = np.array([list(p.min(0)) + list(p.max(0)) for p, _ in (*corridors.values(), *crossings.values())
                             if len(p)])
             reach = HOLD_LOOKAHEAD_M + 10.0
+            bodies = self._bodies(corridors)
             for i, v in enumerate(ids):
                 if v in self._still:
                     continue
@@ -1057,6 +1058,12 @@ class SumoBridge:
                         if d < 0.0 or d > 1e8:  # not on its route (SUMO: INVALID)
                             continue
                     dist = min(dist, d)
+                # inside a corridor a car is not held for it, but never driven into the AVP's body there
+                # (240/h bay seed 10: bg7, inside avp022's reverse manoeuvre behind it, crept on whenever SUMO
+                # mapped the AVP onto the other lane, into it)
+                iv = bodies.get(cur_lane)
+                if iv is not None and cur_pos < iv[0]:
+                    dist = min(dist, iv[0] - cur_pos)
                 if dist > HOLD_LOOKAHEAD_M:
                     continue
                 if not stop_state & _STOPPED_BIT:  # a car at a stop of its route waits for that, not us
@@ -1152,6 +1159,20 @@ class SumoBridge:
         own: they stand only until the manoeuvre has passed (the AVPs' V2I notice,
         :attr:`WorldSnapshot.held`, so that their queue is no jam)."""
         return self._waiting
+
+    def _bodies(self, corridors: dict[str, tuple[np.ndarray, float]]) -> dict[str, tuple[float, float]]:
+        """The lane intervals (m) the true bodies of the manoeuvring AVPs cover now (merged per lane): their
+        long axis from the front bumper back, with the corridor's half width."""
+        out: list[dict[str, tuple[float, float]]] = []
+        for avp, (_pts, hw) in corridors.items():
+            tr, true = self._tracked.get(avp), self._true.get(avp)
+            if tr is None or true is None:
+                continue
+            xf, yf, ang, _v = true
+            h = float(sumo_angles_to_headings(np.array([ang]))[0])
+            back = np.linspace(0.0, tr.length, max(2, int(math.ceil(tr.length)) + 1))
+            out.append(self.corridor_lanes(np.column_stack([xf - back * math.cos(h), yf - back * math.sin(h)]), hw))
+        return _merge_cover(out)
 
     def _cover_sumo_image(self, vid: str, cover) -> None:
         """Add where SUMO itself believes AVP ``vid`` is now to the covered lanes.
