@@ -257,3 +257,66 @@ def test_an_avp_waiting_for_admission_is_never_released_by_the_traffic_hold(net:
     with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         r = pool.submit(_still_case, str(net)).result(timeout=120)
     assert r["v_max"] == 0.0 and r["pos"] == pytest.approx(10.0, abs=0.01), r
+
+
+def _body_case(sumocfg: str, fixed: bool) -> dict[str, float]:
+    import libsumo as conn
+    import numpy as np
+
+    from avp_sumo.config import VehicleConfig
+    from avp_sumo.control.interface import VehicleState
+    from avp_sumo.metrics import clearances, footprint
+    from avp_sumo.sumo.bridge import SumoBridge
+
+    conn.start(["sumo", "-c", sumocfg, "--step-length", "0.5", "--no-step-log", "true", "--collision.action",
+                "warn", "--time-to-teleport", "-1"])
+    try:
+        veh = VehicleConfig()
+        br = SumoBridge(conn, veh.rear_to_front_bumper)
+        conn.route.add("r_a", ["WJ"])
+        conn.vehicle.add("a", "r_a", depart="0", departPos="40")
+        conn.route.add("r_c", ["WJ", "JE"])
+        conn.vehicle.add("c", "r_c", depart="0", departPos="5", departSpeed="5")
+        while not {"a", "c"} <= set(conn.vehicle.getIDList()):
+            conn.simulationStep()
+            br.update_membership()
+        br.take_over("a")
+        x0, y0 = conn.lane.getShape("WJ_0")[0]
+        st = VehicleState(x0 + 40.0 - veh.rear_to_front_bumper, y0, 0.0, 0.0)  # standing on WJ, front at 40 m
+        # the rest of its manoeuvre covers WJ from 0 to 45 m: the car at 5 m is inside that corridor
+        corridor = {"a": (np.array([[x0 + k, y0] for k in range(0, 46)]), 1.2)}
+        worst = np.inf
+        for _ in range(40):
+            br.reposition("a", st, manoeuvring=True)
+            # SUMO's image of the AVP elsewhere (as when it maps a manoeuvring AVP onto the other lane)
+            conn.vehicle.moveToXY("a", "", -1, x0 + 40.0, y0 + 4.5, 270.0, 2)
+            conn.simulationStep()
+            br.update_membership()
+            br._true["a"] = (x0 + 40.0, y0, 90.0, 0.0)  # the true front bumper, compass angle (east)
+            if fixed:
+                br.hold_traffic(corridor)
+            if "c" not in conn.vehicle.getIDList():  # drove through (the image was elsewhere) and on to its end
+                break
+            cx, cy = conn.vehicle.getPosition("c")
+            ch = np.radians(90.0 - conn.vehicle.getAngle("c"))
+            # c's centre from its front bumper
+            ego = footprint(st.x, st.y, st.theta, veh)
+            ccx, ccy = np.array([cx - 2.25 * np.cos(ch)]), np.array([cy - 2.25 * np.sin(ch)])
+            worst = min(worst, float(clearances(ego, ccx, ccy, np.array([ch]), np.array([4.5]), np.array([1.8])).min()))
+        return {"clearance": worst}
+    finally:
+        conn.close()
+
+
+def test_a_car_inside_a_corridor_is_held_before_the_avps_true_body() -> None:
+    """A car inside the corridor of a manoeuvring AVP is not held for the corridor (it must clear it), but it
+    must not drive into the AVP's body when SUMO's image of the AVP is elsewhere (240/h bay seed 10)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        cfg = _build(Path(d), NOD, EDG, ADD, "WJ", turnarounds=True)
+        with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+            without = pool.submit(_body_case, str(cfg), False).result(timeout=120)
+            held = pool.submit(_body_case, str(cfg), True).result(timeout=120)
+    assert without["clearance"] <= 0.0  # the control: a real conflict
+    assert held["clearance"] >= 1.0, held
