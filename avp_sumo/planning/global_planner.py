@@ -67,8 +67,16 @@ class GlobalPlanner:
         self.excluded_bays: set[str] = set()
         # the links that give way (V2I yields) by (entry node, exit node), and their foes' lines
         self._foes: dict[tuple[int, int], tuple[int, ...]] = {(y.entry, y.exit): y.foes for y in msg.yields}
-        self._lines = tuple(np.array(f.points, dtype=float) for f in msg.foe_lines)
+        self._lines: dict[int, np.ndarray] = {}  # foe line k as an array, made when a plan first crosses it
         self._road_tree: cKDTree | None = None
+
+    def _line(self, k: int) -> np.ndarray:
+        """Foe line ``k`` of the message as an (n, 2) array (m), converted once (a lot has ~1000; a plan
+        crosses a few: converting all of them cost the planner's set-up 5-10 ms)."""
+        a = self._lines.get(k)
+        if a is None:
+            a = self._lines[k] = np.array(self.msg.foe_lines[k].points, dtype=float)
+        return a
 
     # -- nominal planning -------------------------------------------------------------
     def plan(self, request: PlanRequest | int | None = None, bays: tuple[Bay, ...] | None = None
@@ -144,7 +152,7 @@ class GlobalPlanner:
             junctions.append(JunctionCrossing(
                 s_entry=node_s[i], s_exit=node_s[i + 1], entry_node=a, exit_node=b, turn=arc.kind,
                 stop=self.msg.waypoints[a].stop, four_way=jn.four_way, area=jn.area,
-                foes=tuple(self._lines[k] for k in foes), foe_box=tuple(self.msg.foe_lines[k].box for k in foes)))
+                foes=tuple(self._line(k) for k in foes), foe_box=tuple(self.msg.foe_lines[k].box for k in foes)))
         return Plan(bay=bay, route_nodes=tuple(nodes), node_s=tuple(node_s), cost=float(cost),
                     length=path.length, path=path, junctions=tuple(junctions), connection_s=conn_s)
 
