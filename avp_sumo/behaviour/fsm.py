@@ -465,6 +465,7 @@ class BehaviourLogic:
         self._plan = plan
         self._reset_plan_state()
         self._route_stops, self._zones = route_stops(plan.path, plan.connection_s)
+        self._spans = self._turn_spans()
         # a precedence manoeuvre belongs to the plan it was entered on (its junction is an index into that
         # plan's junctions, cleared just now): leave it, also when a minimal-risk stop interrupted it; from
         # Nominal, transition 2 enters it again on the new plan while the junction is still ahead
@@ -594,6 +595,7 @@ class BehaviourLogic:
         self._floor_index = 0  # localisation never goes back before this sample (past a tracked connection)
         self._route_stops: list[int] = []  # samples where the car stops and steers: U-turn arcs' (set_plan)
         self._zones: list[tuple[int, int]] = []  # sample ranges of those multi-point turns (first, last cusp)
+        self._spans: tuple[tuple[float, float], ...] = ()  # their arc-length spans (turn_spans)
         self._runs: dict[tuple[int, int], Path] = {}  # their direction runs as Paths of their own (the MPC's)
         self._presteer = False  # stopped at a route stop: steering at standstill before the next run
 
@@ -625,7 +627,11 @@ class BehaviourLogic:
     def turn_spans(self) -> tuple[tuple[float, float], ...]:
         """Rear-axle arc-length spans (m) of the plan's multi-point turns (U-turn arcs): from the sample
         before the full-lock arc that ends at the turn's first cusp to the U-turn arc's end node (the first
-        route node after its last cusp: the join onto the return lane ends there). Empty: none."""
+        route node after its last cusp: the join onto the return lane ends there). Empty: none. Set with
+        the plan (the agent asks every step)."""
+        return self._spans
+
+    def _turn_spans(self) -> tuple[tuple[float, float], ...]:
         path, plan = self.plan.path, self.plan
         out = []
         for a, c in self._zones:

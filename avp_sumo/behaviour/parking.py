@@ -234,14 +234,15 @@ class ParkingReference:
         self.held = False
         if self.tracker.done:
             return ref
+        obs = standing_near(state, perception)  # once for both checks below
         self.held = (moving_too_close(state, perception, self.vehicle, self.cfg)
-                     or self._path_blocked(state, perception) or self._own_way_blocked(state, perception))
+                     or self._path_blocked(obs) or self._own_way_blocked(state, obs))
         if self.held:
             ref = MpcReference(path=ref.path, weights=ref.weights, v_des=0.0, lane_width=ref.lane_width,
                                target=None, path_index=ref.path_index)
         return ref
 
-    def _own_way_blocked(self, state: VehicleState, objects: Objects) -> bool:
+    def _own_way_blocked(self, state: VehicleState, obs: tuple[Obstacle, ...]) -> bool:
         """The car's own way, not the plan's: its footprint driven on from the present pose on its present
         steering, in its direction of motion (standing: the current segment's), over ``OWN_WAY_TIME_S`` s
         at its speed (at least ``OWN_WAY_V_MIN``) plus its braking
@@ -253,7 +254,6 @@ class ParkingReference:
         beside the bay, its clearance falling 0.12 → 0 m in 1.5 s while the path stayed clear. Held, the
         manoeuvre is planned again from where the car stands (``replan_after``)."""
         v = state.v
-        obs = standing_near(state, objects)
         if not obs:
             return False
         seg, i = self.tracker.segment, self.tracker.index
@@ -272,14 +272,13 @@ class ParkingReference:
             x, y = state.x + ds * math.cos(state.theta), state.y + ds * math.sin(state.theta)
         return bool(footprints_hit(x, y, th, obs, self.vehicle, 0.0).any())
 
-    def _path_blocked(self, state: VehicleState, objects: Objects) -> bool:
+    def _path_blocked(self, obs: tuple[Obstacle, ...]) -> bool:
         """A vehicle (one that arrived after planning, e.g. stopped in the aisle) stands on the next
         ``block_lookahead`` m of the current segment."""
         tr, pc = self.tracker, self.cfg
         seg = tr.segment
         i0 = tr.index
         i1 = min(len(seg), i0 + 1 + int(pc.block_lookahead / pc.spacing))
-        obs = standing_near(state, objects)
         if not obs:
             return False
         step = max(1, int(0.3 / pc.spacing))

@@ -171,9 +171,9 @@ class Orchestrator:
         self._steps = 0
         self._held: dict[str, float] = {}  # SUMO cars held before AVP corridors → speed cap (m/s)
         self._prev_world: Any = None  # the snapshot of the last control instant (swept check)
-        # a parked AVP is no longer stepped and its state object stays the same: what the safety
-        # checks derive from the state alone is kept per AVP and state (the cost of a tick then does
-        # not grow with the AVPs that have parked; identical values)
+        # a parked AVP is no longer stepped: its footprint and off-road distance are kept while it stands on
+        # the same pose (_fp_last, _off_road_last) and its last move is swept once (the cost of a tick then
+        # does not grow with the AVPs that have parked; identical values)
         self._swept_move: dict[str, object] = {}  # the last move swept (each move is swept once)
         # sumo-gui's picture of the plans and modes ([sim] draw_plans; the runner turns it on with --gui)
         self.drawer = PlanDrawer(self.bridge) if self.cfg.sim.draw_plans else None

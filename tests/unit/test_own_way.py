@@ -11,11 +11,16 @@ import numpy as np
 import pytest
 
 from avp_sumo.basetypes import VehicleConfig, VehicleState
-from avp_sumo.behaviour.parking import OWN_WAY_EXTRA_M, ParkingReference
+from avp_sumo.behaviour.parking import OWN_WAY_EXTRA_M, ParkingReference, standing_near
 from avp_sumo.planning.parking_config import ParkingConfig
 from avp_sumo.planning.path import Path
 
 VEH = VehicleConfig()
+
+
+def _blocked(direction: float, state: VehicleState, objects: SimpleNamespace) -> bool:
+    """The check as ParkingReference.reference calls it: on the vehicles standing near."""
+    return _ref(direction)._own_way_blocked(state, standing_near(state, objects))
 
 
 def _ref(direction: float) -> ParkingReference:
@@ -38,13 +43,13 @@ def _car_behind(gap: float) -> SimpleNamespace:
                                                    (-1.0, 1.5, False)])
 def test_reversing_towards_a_standing_car(v: float, gap: float, blocked: bool) -> None:
     # reach: max(|v|, 0.5) · 0.5 s + v²/2 + 0.2 m (0.575 m at 0.5 m/s, 1.2 m at 1 m/s)
-    assert _ref(-1.0)._own_way_blocked(VehicleState(0.0, 0.0, 0.0, v), _car_behind(gap)) is blocked
+    assert _blocked(-1.0, VehicleState(0.0, 0.0, 0.0, v), _car_behind(gap)) is blocked
 
 
 def test_standing_it_looks_the_way_its_segment_goes() -> None:
     near = _car_behind(0.3)
-    assert _ref(-1.0)._own_way_blocked(VehicleState(0.0, 0.0, 0.0, 0.0), near)  # about to reverse into it
-    assert not _ref(1.0)._own_way_blocked(VehicleState(0.0, 0.0, 0.0, 0.0), near)  # about to drive away
+    assert _blocked(-1.0, VehicleState(0.0, 0.0, 0.0, 0.0), near)  # about to reverse into it
+    assert not _blocked(1.0, VehicleState(0.0, 0.0, 0.0, 0.0), near)  # about to drive away
 
 
 def test_it_follows_the_present_steering_not_a_straight_line() -> None:
@@ -61,5 +66,5 @@ def test_it_follows_the_present_steering_not_a_straight_line() -> None:
     on_arc = SimpleNamespace(x=np.array([x - c * math.cos(th)]), y=np.array([y - c * math.sin(th)]),
                              heading=np.array([th]), length=np.array([4.5]), width=np.array([1.8]),
                              speed=np.array([0.0]))
-    assert _ref(-1.0)._own_way_blocked(st, on_arc)
-    assert not _ref(-1.0)._own_way_blocked(VehicleState(0.0, 0.0, 0.0, v, 0.0), on_arc)
+    assert _blocked(-1.0, st, on_arc)
+    assert not _blocked(-1.0, VehicleState(0.0, 0.0, 0.0, v, 0.0), on_arc)
